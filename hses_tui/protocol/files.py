@@ -1,0 +1,117 @@
+"""File control on port 10041 (PROTOCOL.md §9): packets of the list / save / load / delete flows.
+
+Every packet of one transfer shares the request id. The controller's data blocks are numbered 1, 2, ...
+with bit 31 on the last; each is ACKed by the client with the same block number (and vice versa for loads).
+"""
+
+from __future__ import annotations
+
+import re
+
+from .errors import InvalidRequest
+from .framing import LAST_BLOCK, MAX_DATA, AnswerPacket, Division, RequestPacket, Service
+from .text import DEFAULT_ENCODING, check_encoding
+
+FILE_SERVICES = (Service.FILE_DELETE, Service.FILE_LOAD, Service.FILE_SAVE, Service.FILE_LIST)
+MAX_NAME = 36  # a 32-character job name plus ".JBI" (§4.1, §9.5)
+BLOCK_MASK = 0x7FFF_FFFF
+
+_BAD_NAME = re.compile(r"[\x00-\x1f\x7f/\\:*?\"<>|\ufffd]")
+_BAD_PATTERN = re.compile(r"[\x00-\x1f\x7f/\\:\"<>|\ufffd]")
+
+
+def check_file_name(name: str) -> str:
+    """Refuse a file name that could escape a folder or confuse a terminal, whoever it came from.
+
+    Used for names we send and for names the controller lists: no path separators, no "..", no NUL or
+    control characters, no wildcard, at most 36 characters.
+    """
+    if not isinstance(name, str) or not name:
+        raise InvalidRequest("a file name must not be empty")
+    if len(name) > MAX_NAME:
+        raise InvalidRequest(f"file name of {len(name)} characters is longer than {MAX_NAME}")
+    bad = _BAD_NAME.search(name)
+    if bad:
+        raise InvalidRequest(f"file name {name!r} contains {bad.group()!r}, which a file name cannot have")
+    if name in (".", "..") or ".." in name or name != name.strip() or name.endswith("."):
+        raise InvalidRequest(f"file name {name!r} is not a plain file name")
+    return name
+
+
+def check_pattern(pattern: str) -> str:
+    """A file-list pattern such as ``*.JBI``; the same rules as names but wildcards allowed."""
+    if not pattern:
+        raise InvalidRequest("give a pattern such as *.JBI (some controllers refuse an empty one)")
+    if len(pattern) > MAX_NAME:
+        raise InvalidRequest("pattern is too long")
+    bad = _BAD_PATTERN.search(pattern)
+    if bad or ".." in pattern:
+        raise InvalidRequest(f"pattern {pattern!r} is not a plain file pattern")
+    return pattern
+
+
+def encode_name(name: str, encoding: str = DEFAULT_ENCODING, *, pattern: bool = False) -> bytes:
+    """The name as the request's data part: pendant encoding, no trailing NUL (a NUL gives E49D, §9)."""
+    (check_pattern if pattern else check_file_name)(name)
+    try:
+        return name.encode(check_encoding(encoding))
+    except UnicodeEncodeError:
+        raise InvalidRequest(f"{name!r} cannot be written in the controller's encoding ({encoding})") from None
+
+
+# --------------------------------------------------------------------------- client packets (request layout)
+
+def file_request(service: Service, request_id: int, data: bytes) -> bytes:
+    """The opening request of a transfer: ACK 0, block 0, the name or pattern as data."""
+    return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, data).encode()
+
+
+def file_ack(service: Service, request_id: int, block: int) -> bytes:
+    """The client's ACK of a controller data block: ACK 1, the same block number, no data."""
+    return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, b"", ack=1, block=block).encode()
+
+
+def file_data(service: Service, request_id: int, block: int, chunk: bytes, last: bool) -> bytes:
+    """A client data block of a load (upload): ACK 1, block n (bit 31 on the last)."""
+    number = block | LAST_BLOCK if last else block
+    return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, chunk, ack=1, block=number).encode()
+
+
+# --------------------------------------------------------------------------- controller packets (answer layout)
+
+def controller_data(service: Service, request_id: int, block: int, chunk: bytes) -> bytes:
+    """A controller data block of a list or save; ``block`` already carries bit 31 when last."""
+    return AnswerPacket(Division.FILE, request_id, service | 0x80, data=chunk, block=block).encode()
+
+
+def controller_ack(service: Service, request_id: int, block: int) -> bytes:
+    """The controller's ACK: of a load request (block 0, no bit 31) or of a client data block (same number)."""
+    return AnswerPacket(Division.FILE, request_id, service | 0x80, block=block).encode()
+
+
+def controller_error(service: Service, request_id: int, code: int, status: int = 0x1F) -> bytes:
+    """An error answer: status 0x1F with one added-status word, block 0x8000_0000, no data."""
+    return AnswerPacket(Division.FILE, request_id, service | 0x80, status, (code,) if code else ()).encode()
+
+
+def split_blocks(data: bytes, size: int = MAX_DATA) -> list[tuple[int, bytes]]:
+    """(block number, chunk) pairs for ``data``; the last number carries bit 31. Empty data is one empty block."""
+    if not 1 <= size <= MAX_DATA:
+        raise ValueError(f"block size must be 1..{MAX_DATA}")
+    chunks = [data[i:i + size] for i in range(0, len(data), size)] or [b""]
+    return [(n | LAST_BLOCK if n == len(chunks) else n, chunk) for n, chunk in enumerate(chunks, start=1)]
+
+
+def block_number(block: int) -> int:
+    return block & BLOCK_MASK
+
+
+def parse_file_list(data: bytes, encoding: str = DEFAULT_ENCODING) -> list[str]:
+    """Names from a reassembled file list: CR LF separated; undecodable bytes become U+FFFD (refused later)."""
+    encoding = check_encoding(encoding)
+    return [raw.decode(encoding, errors="replace") for raw in data.split(b"\r\n") if raw]
+
+
+def build_file_list(names: list[bytes]) -> bytes:
+    """The data a controller sends for a file list: every name followed by CR LF (§9.4)."""
+    return b"".join(name + b"\r\n" for name in names)

@@ -1,0 +1,175 @@
+"""The 32-byte HSES header and its request / answer sub-headers (PROTOCOL.md §1)."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+from .errors import ProtocolError
+
+IDENTIFIER = b"YERC"
+HEADER_SIZE = 32
+MAX_DATA = 479  # 0x1DF: the data part of one datagram (§0)
+LAST_BLOCK = 0x8000_0000  # bit 31 of the block number marks the last (or only) answer block
+RESERVE_1 = 0x03
+RESERVE_2 = b"99999999"
+
+# identifier, header size, data size, reserve 1, division, ack, request id, block, reserve 2
+_COMMON = struct.Struct("<4sHHBBBBI8s")
+_REQUEST_SUB = struct.Struct("<HHBBH")  # command, instance, attribute, service, padding
+_ANSWER_SUB = struct.Struct("<BBBBHH")  # service, status, added-status size, padding, added 1, added 2
+
+
+class Division(IntEnum):
+    """Processing division: which port and which half of the protocol (§1)."""
+
+    ROBOT = 1
+    FILE = 2
+
+
+class Service(IntEnum):
+    """Service codes (§2). Answers carry ``service | 0x80``."""
+
+    GET_ALL = 0x01
+    SET_ALL = 0x02
+    GET_SINGLE = 0x0E
+    SET_SINGLE = 0x10
+    READ_PLURAL = 0x33
+    WRITE_PLURAL = 0x34
+    FILE_DELETE = 0x09
+    FILE_LOAD = 0x15
+    FILE_SAVE = 0x16
+    FILE_LIST = 0x32
+
+
+def _check_byte(name: str, value: int) -> None:
+    if not 0 <= value <= 0xFF:
+        raise ValueError(f"{name} must fit in one byte, got {value}")
+
+
+def _check_data(data: bytes) -> None:
+    if len(data) > MAX_DATA:
+        raise ValueError(f"data part of {len(data)} bytes exceeds the {MAX_DATA}-byte limit")
+
+
+@dataclass(frozen=True)
+class RequestPacket:
+    """A datagram in the request layout: a client's request, or its ACK / data block in a file transfer."""
+
+    division: int
+    request_id: int
+    command: int
+    instance: int
+    attribute: int
+    service: int
+    data: bytes = b""
+    ack: int = 0
+    block: int = 0
+
+    def __post_init__(self) -> None:
+        _check_byte("request id", self.request_id)
+        _check_byte("attribute", self.attribute)
+        _check_byte("service", self.service)
+        if not 0 <= self.command <= 0xFFFF or not 0 <= self.instance <= 0xFFFF:
+            raise ValueError("command and instance must fit in 16 bits")
+        _check_data(self.data)
+
+    def encode(self) -> bytes:
+        return (
+            _COMMON.pack(IDENTIFIER, HEADER_SIZE, len(self.data), RESERVE_1, self.division, self.ack,
+                         self.request_id, self.block, RESERVE_2)
+            + _REQUEST_SUB.pack(self.command, self.instance, self.attribute, self.service, 0)
+            + self.data
+        )
+
+
+@dataclass(frozen=True)
+class AnswerPacket:
+    """A datagram in the answer layout: the controller's answer, data block or ACK (§1.2)."""
+
+    division: int
+    request_id: int
+    service: int
+    status: int = 0
+    added_status: tuple[int, ...] = field(default=())
+    data: bytes = b""
+    block: int = LAST_BLOCK
+    ack: int = 1
+
+    def __post_init__(self) -> None:
+        _check_byte("request id", self.request_id)
+        _check_byte("service", self.service)
+        _check_byte("status", self.status)
+        if len(self.added_status) > 2 or any(not 0 <= w <= 0xFFFF for w in self.added_status):
+            raise ValueError("added status is at most two 16-bit words")
+        _check_data(self.data)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == 0
+
+    @property
+    def code(self) -> int:
+        """The first added-status word, 0 when there is none."""
+        return self.added_status[0] if self.added_status else 0
+
+    @property
+    def last(self) -> bool:
+        return bool(self.block & LAST_BLOCK)
+
+    def encode(self) -> bytes:
+        words = tuple(self.added_status) + (0, 0)
+        return (
+            _COMMON.pack(IDENTIFIER, HEADER_SIZE, len(self.data), RESERVE_1, self.division, self.ack,
+                         self.request_id, self.block, RESERVE_2)
+            + _ANSWER_SUB.pack(self.service, self.status, len(self.added_status), 0, words[0], words[1])
+            + self.data
+        )
+
+
+def _decode_common(datagram: bytes) -> tuple[int, int, int, int, bytes]:
+    """Check the common header; return (division, ack, request id, block, data part)."""
+    if not isinstance(datagram, (bytes, bytearray, memoryview)):
+        raise ProtocolError("a datagram must be bytes")
+    datagram = bytes(datagram)
+    if len(datagram) < HEADER_SIZE:
+        raise ProtocolError(f"datagram of {len(datagram)} bytes is shorter than the 32-byte header")
+    ident, header_size, data_size, _r1, division, ack, request_id, block, _r2 = _COMMON.unpack_from(datagram)
+    if ident != IDENTIFIER:
+        raise ProtocolError(f"identifier {ident!r} is not 'YERC'", code=0xE4A6)
+    if header_size != HEADER_SIZE:
+        raise ProtocolError(f"header size {header_size} is not 32", code=0xE4A5)
+    if data_size > MAX_DATA:
+        raise ProtocolError(f"data size {data_size} exceeds {MAX_DATA}", code=0xE49E)
+    if data_size != len(datagram) - HEADER_SIZE:
+        raise ProtocolError(
+            f"data size field says {data_size} bytes but {len(datagram) - HEADER_SIZE} follow the header",
+            code=0xE4A7,
+        )
+    if division not in (Division.ROBOT, Division.FILE):
+        raise ProtocolError(f"unknown processing division {division}", code=0xE4A3)
+    if ack not in (0, 1):
+        raise ProtocolError(f"ACK field {ack} is neither 0 nor 1", code=0xE4A2)
+    return division, ack, request_id, block, datagram[HEADER_SIZE:]
+
+
+def decode_request(datagram: bytes) -> RequestPacket:
+    """Parse a datagram laid out as a request. Raises ProtocolError for anything malformed."""
+    division, ack, request_id, block, data = _decode_common(datagram)
+    command, instance, attribute, service, _pad = _REQUEST_SUB.unpack_from(datagram, 24)
+    return RequestPacket(division, request_id, command, instance, attribute, service, data, ack, block)
+
+
+def decode_answer(datagram: bytes) -> AnswerPacket:
+    """Parse a datagram laid out as an answer. Raises ProtocolError for anything malformed."""
+    division, ack, request_id, block, data = _decode_common(datagram)
+    service, status, size, _pad, word1, word2 = _ANSWER_SUB.unpack_from(datagram, 24)
+    if ack != 1:
+        raise ProtocolError("an answer must have ACK = 1")
+    if not service & 0x80:
+        raise ProtocolError(f"answer service 0x{service:02X} lacks bit 7")
+    if size > 2:
+        raise ProtocolError(f"added-status size {size} is more than two words")
+    added = (word1, word2)[:size]
+    return AnswerPacket(division, request_id, service, status, added, data, block, ack)

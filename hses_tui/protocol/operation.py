@@ -1,0 +1,71 @@
+"""One robot-control exchange described without doing it: what to send, how to read the answer."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from typing import Callable, Generic, TypeVar
+
+from .errors import ControllerError, ProtocolError
+from .framing import AnswerPacket, Division, RequestPacket
+
+T = TypeVar("T")
+
+
+class Kind(Enum):
+    """What an operation does to the controller. Only READ is safe to resend (PROTOCOL.md §10)."""
+
+    READ = "read"
+    WRITE = "write"  # changes data: variables, registers, network inputs, files
+    CONTROL = "control"  # changes what the robot does: reset, hold, servo, cycle, select, start, moves
+
+
+@dataclass(frozen=True)
+class Operation(Generic[T]):
+    """A request on the robot port (division 1) and the decoder of its answer's data part."""
+
+    command: int
+    instance: int
+    attribute: int
+    service: int
+    payload: bytes
+    kind: Kind
+    label: str
+    decode: Callable[[bytes], T]
+
+    @property
+    def retryable(self) -> bool:
+        return self.kind is Kind.READ
+
+    def request(self, request_id: int) -> RequestPacket:
+        return RequestPacket(Division.ROBOT, request_id, self.command, self.instance, self.attribute,
+                             self.service, self.payload)
+
+    def result(self, answer: AnswerPacket) -> T:
+        """The value the answer carries; ControllerError for an error answer, ProtocolError for a bad one."""
+        if answer.division != Division.ROBOT:
+            raise ProtocolError("answer from the file-control division to a robot-control request")
+        if answer.service != (self.service | 0x80):
+            raise ProtocolError(
+                f"answer service 0x{answer.service:02X} does not match request service 0x{self.service:02X}"
+            )
+        if not answer.ok:
+            raise ControllerError(answer.status, answer.added_status, self.label)
+        try:
+            return self.decode(answer.data)
+        except ProtocolError as exc:
+            raise ProtocolError(f"{self.label}: {exc}", exc.code) from None
+
+
+def no_data(data: bytes) -> None:
+    """Decoder for write and control answers: success carries no data (§5)."""
+    return None
+
+
+def plural_write_count(data: bytes) -> int | None:
+    """Plural write answers echo the 4-byte count, or are empty (fizyr): accept both (§6)."""
+    if not data:
+        return None
+    if len(data) != 4:
+        raise ProtocolError(f"plural write answer: expected 0 or 4 bytes, got {len(data)}")
+    return int.from_bytes(data, "little")
