@@ -1,0 +1,431 @@
+"""HSESClient: one object per controller, both ports, one path to the wire (``execute``).
+
+Rules this module enforces (docs/ARCHITECTURE.md, PROTOCOL.md §10):
+- permissions are checked before anything is sent;
+- only Kind.READ is ever retried, each retry with a new request id and counted;
+- a write or control command that gets no answer raises OutcomeUnknown and is not resent.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Iterable, Sequence
+
+from hses_tui import protocol as P
+from hses_tui.protocol import Division, Kind, Operation, VarType
+from hses_tui.protocol.text import check_encoding
+
+from . import detect as _detect
+from . import files as _files
+from .errors import NotPermitted, OutcomeUnknown, Unreachable
+from .link import Link, LinkState, LinkStats
+from .transport import Channel, open_channel
+
+__all__ = ["ClientConfig", "Permissions", "HSESClient"]
+
+Progress = Callable[[int, "int | None"], None]
+
+
+@dataclass(frozen=True)
+class ClientConfig:
+    """How to reach one controller and how patient to be with it.
+
+    ``timeout`` is per robot-port request, ``file_timeout`` per file block. ``retries`` applies to
+    reads only. ``max_in_flight`` > 1 lets reads overlap (bursts); 1 is safe for every controller.
+    ``variable_counts`` maps VarType to the controller's count when the variable-extension
+    option changes the standard ranges (PROTOCOL.md §7).
+    """
+
+    host: str
+    robot_port: int = 10040
+    file_port: int = 10041
+    timeout: float = 0.5
+    file_timeout: float = 2.0
+    retries: int = 2
+    retry_delay: float = 0.05
+    max_in_flight: int = 1
+    encoding: str = "cp932"
+    variable_counts: dict | None = None
+    block_retries: int = 4
+    offline_after: int = 3
+
+    def __post_init__(self) -> None:
+        if self.timeout <= 0 or self.file_timeout <= 0:
+            raise ValueError("timeouts must be positive")
+        if self.retries < 0 or self.block_retries < 0:
+            raise ValueError("retries must be zero or more")
+        if not 1 <= self.max_in_flight <= 200:
+            raise ValueError("max_in_flight must be between 1 and 200")
+        for port in (self.robot_port, self.file_port):
+            if not 0 < port < 65536:
+                raise ValueError(f"port {port} is not between 1 and 65535")
+        check_encoding(self.encoding)
+
+
+@dataclass
+class Permissions:
+    """What this client may change. Mutable on purpose: the app arms writes at run time."""
+
+    writes: bool = False
+    control: bool = False
+
+
+def _vartype(var: "VarType | str") -> VarType:
+    if isinstance(var, VarType):
+        return var
+    try:
+        return VarType[str(var).upper()]
+    except KeyError:
+        raise P.InvalidRequest(f"unknown variable type {var!r} (B, I, D, R, S, P, BP, EX, M, IO)") from None
+
+
+class HSESClient:
+    """An asyncio client for one controller (robot port and file port).
+
+    Use ``async with HSESClient(config) as client:`` or ``open()``/``close()``. Every robot command
+    goes through ``execute(op)``; the other methods are conveniences built on it.
+    """
+
+    def __init__(self, config: ClientConfig, permissions: Permissions | None = None) -> None:
+        self.config = config
+        self.permissions = permissions if permissions is not None else Permissions()
+        self.stats = LinkStats()
+        self._link = Link(self.stats, offline_after=config.offline_after)
+        self.info: _detect.ControllerInfo | None = None
+        self._s_width: int | None = None
+        self._robot: Channel | None = None
+        self._file: Channel | None = None
+        self._slots = asyncio.Semaphore(config.max_in_flight)
+        self._file_lock = asyncio.Lock()
+
+    # -- lifecycle ------------------------------------------------------------------------------
+    async def open(self) -> "HSESClient":
+        """Create both UDP sockets (nothing is sent). OSError if the host does not resolve."""
+        if self._robot is None:
+            self._robot = await open_channel(self.config.host, self.config.robot_port,
+                                             Division.ROBOT, self.stats)
+        if self._file is None:
+            self._file = await open_channel(self.config.host, self.config.file_port,
+                                            Division.FILE, self.stats)
+        return self
+
+    async def close(self) -> None:
+        for channel in (self._robot, self._file):
+            if channel is not None:
+                channel.close()
+        self._robot = self._file = None
+
+    async def __aenter__(self) -> "HSESClient":
+        return await self.open()
+
+    async def __aexit__(self, *exc: object) -> None:
+        await self.close()
+
+    @property
+    def link(self) -> LinkState:
+        """ONLINE / TIMING_OUT / OFFLINE, derived from recent answers and timeouts."""
+        return self._link.state
+
+    def add_link_listener(self, listener: Callable[[LinkState, LinkState], None]) -> None:
+        """``listener(old, new)`` on every connection-state change."""
+        self._link.add_listener(listener)
+
+    @property
+    def s_width(self) -> int:
+        """16 or 32: the S-variable width, known after ``detect()`` (PROTOCOL.md §5.24)."""
+        if self.info is not None:
+            return self.info.s_width
+        return self._s_width or 16
+
+    async def probe_s_width(self) -> int:
+        """Probe (once) whether 32-byte S variables (0x8C) exist; cheaper than a full detect()."""
+        if self.info is None and self._s_width is None:
+            self._s_width = await _detect.probe_s_width(self)
+        return self.s_width
+
+    @property
+    def address(self) -> str:
+        return f"{self.config.host}:{self.config.robot_port}"
+
+    # -- the path to the wire -------------------------------------------------------------------
+    def check_permitted(self, kind: Kind, label: str) -> None:
+        """NotPermitted unless this kind of operation is armed."""
+        if kind is Kind.WRITE and not self.permissions.writes:
+            raise NotPermitted(f"{label}: writes are not allowed (read-only); "
+                               "start with --allow-writes or arm writes first. Nothing was sent.",
+                               label)
+        if kind is Kind.CONTROL and not self.permissions.control:
+            raise NotPermitted(f"{label}: control commands are not allowed; "
+                               "start with --allow-control or arm control first. Nothing was sent.",
+                               label)
+
+    async def execute(self, op: Operation) -> Any:
+        """Send ``op`` on the robot port and return its decoded result.
+
+        Raises NotPermitted (nothing sent), ControllerError (refused), ProtocolError (garbled
+        answer), Unreachable (a read timed out on every attempt) or OutcomeUnknown (a write or
+        control command timed out; sent once, not resent).
+        """
+        self.check_permitted(op.kind, op.label)
+        channel = self._robot
+        if channel is None:
+            raise RuntimeError("the client is not open (use 'async with client' or open())")
+        attempts = 1 + self.config.retries if op.kind is Kind.READ else 1
+        timeout = self.config.timeout
+        async with self._slots:
+            for attempt in range(attempts):
+                if attempt:
+                    self.stats.retries += 1
+                    await asyncio.sleep(self.config.retry_delay)
+                exchange = channel.open_exchange()
+                try:
+                    datagram = op.request(exchange.request_id).encode()
+                    sent_at = time.perf_counter()
+                    try:
+                        exchange.send(datagram)
+                    except OSError as exc:
+                        exchange.close()
+                        raise Unreachable(f"{op.label}: cannot send to {self.address}: "
+                                          f"{exc.strerror or exc}. Nothing was sent.",
+                                          op.label) from None
+                    answer = await exchange.receive(timeout)
+                except TimeoutError:
+                    exchange.close(timed_out=True)
+                    self._link.timed_out()
+                    continue
+                except BaseException:
+                    exchange.close()
+                    raise
+                exchange.close()
+                self._link.answered(time.perf_counter() - sent_at)
+                return op.result(answer)
+        if op.kind is Kind.READ:
+            raise Unreachable(
+                f"{op.label}: no answer from {self.address} after {attempts} attempt(s) of "
+                f"{timeout:g} s. Check the address, the cable and that HSES is enabled.", op.label)
+        raise OutcomeUnknown(
+            f"{op.label}: no answer from {self.address} within {timeout:g} s. The command may or "
+            "may not have been executed; it was NOT resent. Check the controller's state before "
+            "trying again.", op.label)
+
+    async def gather(self, ops: Iterable[Operation]) -> list[Any]:
+        """Execute several operations, overlapping them up to ``max_in_flight``; results in order."""
+        return list(await asyncio.gather(*(self.execute(op) for op in ops)))
+
+    # -- status, alarms, job ----------------------------------------------------------------------
+    async def read_status(self) -> P.Status:
+        return await self.execute(P.read_status())
+
+    async def read_alarm(self, slot: int) -> P.Alarm:
+        return await self.execute(P.read_alarm(slot, encoding=self.config.encoding))
+
+    async def read_active_alarms(self) -> list[P.Alarm]:
+        """The active alarms (slots 1-4, newest first); the first empty slot ends the list."""
+        alarms: list[P.Alarm] = []
+        for slot in range(1, 5):
+            alarm = await self.read_alarm(slot)
+            if alarm.code == 0:
+                break
+            alarms.append(alarm)
+        return alarms
+
+    async def read_alarm_history(self, category: "P.AlarmCategory | int" = 0,
+                                 count: int = 10) -> list[P.Alarm]:
+        """Up to ``count`` most recent entries of one history class; stops at the first empty one."""
+        category = P.AlarmCategory(category)
+        alarms: list[P.Alarm] = []
+        for entry in range(1, count + 1):
+            alarm = await self.execute(P.read_alarm_history(category, entry,
+                                                            encoding=self.config.encoding))
+            if alarm.code == 0:
+                break
+            alarms.append(alarm)
+        return alarms
+
+    async def read_job(self, task: int = 0) -> P.JobInfo:
+        return await self.execute(P.read_job(task, encoding=self.config.encoding))
+
+    # -- axes -------------------------------------------------------------------------------------
+    async def read_axis_config(self, group: str = "R1", cartesian: bool = False) -> P.AxisConfig:
+        return await self.execute(P.read_axis_config(group, cartesian))
+
+    async def read_position(self, group: str = "R1", cartesian: bool = False) -> P.Position:
+        return await self.execute(P.read_position(group, cartesian))
+
+    async def read_torque(self, group: str = "R1") -> P.AxisValues:
+        return await self.execute(P.read_torque(group))
+
+    async def read_position_error(self, group: str = "R1") -> P.AxisValues:
+        return await self.execute(P.read_position_error(group))
+
+    # -- variables, I/O, registers ----------------------------------------------------------------
+    async def read_variable(self, var: "VarType | str", index: int) -> Any:
+        var = _vartype(var)
+        return await self.execute(P.read_variable(var, index, s_width=self.s_width,
+                                                  encoding=self.config.encoding,
+                                                  limit=self._limit(var)))
+
+    async def write_variable(self, var: "VarType | str", index: int, value: Any) -> None:
+        var = _vartype(var)
+        self.check_permitted(Kind.WRITE, f"write {var.name}{index}")
+        await self.execute(P.write_variable(var, index, value, s_width=self.s_width,
+                                            encoding=self.config.encoding,
+                                            limit=self._limit(var)))
+
+    async def read_range(self, var: "VarType | str", start: int, count: int) -> list:
+        """``count`` values from ``start``, in the fewest plural requests (PROTOCOL.md §6)."""
+        var = _vartype(var)
+        s_width, encoding, limit = self.s_width, self.config.encoding, self._limit(var)
+        got: dict[int, Any] = {}
+        for first, n in P.plan_plural_reads(var, start, count, limit, s_width=s_width):
+            if n == 1:
+                got[first] = await self.execute(P.read_variable(
+                    var, first, s_width=s_width, encoding=encoding, limit=limit))
+                continue
+            values = await self.execute(P.read_plural(var, first, n, s_width=s_width,
+                                                      encoding=encoding, limit=limit))
+            got.update(zip(range(first, first + n), values))
+        # A B/IO plan may be widened by one neighbour (even counts, §6): keep only what was asked.
+        return [got[i] for i in range(start, start + count)]
+
+    async def write_range(self, var: "VarType | str", start: int, values: Sequence) -> None:
+        """Write consecutive values with plural writes.
+
+        B and I/O plural counts must be even (§6): an odd tail element is written with a single
+        write, never padded (padding would clobber the neighbour).
+        """
+        var = _vartype(var)
+        values = list(values)
+        if not values:
+            return
+        self.check_permitted(Kind.WRITE, f"write {var.name}{start}..")
+        s_width, encoding, limit = self.s_width, self.config.encoding, self._limit(var)
+        # Build every request first: a bad value anywhere refuses the whole range, nothing sent.
+        ops: list[Operation] = []
+        step = var.max_plural(s_width)
+        even = var.even_counts
+        i = 0
+        while i < len(values):
+            n = min(step, len(values) - i)
+            if even and n % 2:
+                n -= 1
+            if n <= 1:
+                n = 1
+                ops.append(P.write_variable(var, start + i, values[i], s_width=s_width,
+                                            encoding=encoding, limit=limit))
+                i += 1
+                continue
+            ops.append(P.write_plural(var, start + i, values[i:i + n], s_width=s_width,
+                                      encoding=encoding, limit=limit))
+            i += n
+        for op in ops:
+            await self.execute(op)
+
+    def _limit(self, var: VarType) -> int | None:
+        counts = self.config.variable_counts or {}
+        return counts.get(var, counts.get(var.name))
+
+    async def read_io(self, byte: int) -> int:
+        return await self.read_variable(VarType.IO, byte)
+
+    async def write_io(self, byte: int, value: int) -> None:
+        await self.write_variable(VarType.IO, byte, value)
+
+    async def read_register(self, n: int) -> int:
+        return await self.read_variable(VarType.M, n)
+
+    async def write_register(self, n: int, value: int) -> None:
+        await self.write_variable(VarType.M, n, value)
+
+    # -- system -----------------------------------------------------------------------------------
+    async def read_system_info(self, instance: int = 11) -> P.SystemInfo:
+        return await self.execute(P.read_system_info(instance, encoding=self.config.encoding))
+
+    async def read_management_time(self, instance: int = 1) -> P.ManagementTime:
+        return await self.execute(P.read_management_time(instance, encoding=self.config.encoding))
+
+    async def read_encoder_temperature(self, group: str = "R1") -> P.AxisValues:
+        return await self.execute(P.read_encoder_temperature(group))
+
+    async def read_converter_temperature(self, board: int = 1) -> Any:
+        return await self.execute(P.read_converter_temperature(board))
+
+    async def read_regen_power(self) -> P.RegenPower:
+        return await self.execute(P.read_regen_power())
+
+    # -- control (Kind.CONTROL: sent once, never resent) ------------------------------------------
+    async def alarm_reset(self) -> None:
+        await self.execute(P.alarm_reset())
+
+    async def error_cancel(self) -> None:
+        await self.execute(P.error_cancel())
+
+    async def set_hold(self, on: bool) -> None:
+        await self.execute(P.set_hold(on))
+
+    async def set_servo(self, on: bool) -> None:
+        await self.execute(P.set_servo(on))
+
+    async def set_cycle(self, cycle: "P.Cycle | int | str") -> None:
+        """STEP / 1 CYCLE / AUTO; also accepts "step", "one", "auto"."""
+        if isinstance(cycle, str):
+            key = cycle.strip().lower().replace(" ", "").replace("-", "").replace("_", "")
+            names = {"step": 1, "one": 2, "onecycle": 2, "1cycle": 2, "cycle": 2, "auto": 3,
+                     "continuous": 3}
+            if key not in names:
+                raise P.InvalidRequest(f"cycle {cycle!r}: use step, one or auto")
+            cycle = names[key]
+        await self.execute(P.set_cycle(cycle))
+
+    async def select_job(self, name: str, line: int = 0) -> None:
+        await self.execute(P.select_job(name, line, encoding=self.config.encoding))
+
+    async def start_job(self) -> None:
+        await self.execute(P.start_job())
+
+    async def show_message(self, text: str) -> None:
+        await self.execute(P.show_message(text, encoding=self.config.encoding))
+
+    # -- detection --------------------------------------------------------------------------------
+    async def detect(self) -> "_detect.ControllerInfo":
+        """Probe model, software version, S width, axis names; cached in ``self.info``."""
+        self.info = await _detect.detect(self)
+        return self.info
+
+    # -- files (port 10041; serialised against each other) ----------------------------------------
+    def _file_channel(self) -> Channel:
+        if self._file is None:
+            raise RuntimeError("the client is not open (use 'async with client' or open())")
+        return self._file
+
+    async def list_files(self, pattern: str = "*.JBI") -> "_files.FileListing":
+        """Names matching ``pattern``; hostile names are skipped and listed in ``.refused``."""
+        async with self._file_lock:
+            return await _files.list_files(self, pattern)
+
+    async def read_file(self, name: str, progress: Progress | None = None) -> bytes:
+        """The whole content of one controller file (in memory)."""
+        async with self._file_lock:
+            return await _files.read_file(self, name, progress)
+
+    async def download(self, name: str, dest: "str | Path", progress: Progress | None = None,
+                       overwrite: bool = False) -> Path:
+        """Save a controller file into folder or file ``dest``; atomic, never a partial file."""
+        async with self._file_lock:
+            return await _files.download(self, name, Path(dest), progress, overwrite)
+
+    async def upload(self, local_path: "str | Path", name: str | None = None,
+                     progress: Progress | None = None) -> str:
+        """Load a local file into the controller (a write). Returns the name it was stored as."""
+        self.check_permitted(Kind.WRITE, f"upload {name or Path(local_path).name}")
+        async with self._file_lock:
+            return await _files.upload(self, Path(local_path), name, progress)
+
+    async def delete(self, name: str) -> None:
+        """Delete a controller file (a write: sent once, OutcomeUnknown on timeout)."""
+        self.check_permitted(Kind.WRITE, f"delete {name}")
+        async with self._file_lock:
+            await _files.delete(self, name)

@@ -1,0 +1,347 @@
+"""File transfers on the file port (PROTOCOL.md §9): list, save (download), load (upload), delete.
+
+Every transfer is lock-step: one block, one ACK. UDP can lose either, so (§10 leaves recovery to
+us) a download repeats its last ACK and an upload repeats its last data block a few times before
+giving up; the simulator, like a careful controller, resends or re-ACKs idempotently. A list or
+download that has received nothing yet may start again with a new request id (it only reads); an
+upload is never restarted as a whole, and a delete is sent exactly once.
+"""
+
+from __future__ import annotations
+
+import errno
+import logging
+import os
+import tempfile
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Callable
+
+from hses_tui.protocol import (LAST_BLOCK, ControllerError, InvalidRequest, Service,
+                               check_file_name, encode_name, file_ack, file_data, file_request,
+                               parse_file_list, split_blocks)
+
+from .errors import LocalFileError, OutcomeUnknown, TransferError, Unreachable
+
+if TYPE_CHECKING:
+    from .client import HSESClient
+
+__all__ = ["FileListing", "list_files", "read_file", "download", "upload", "delete"]
+
+log = logging.getLogger(__name__)
+Progress = Callable[[int, "int | None"], None]
+
+
+class FileListing(list):
+    """The controller's file names that are safe to use; ``refused`` holds the others (repr'd).
+
+    A name from the controller is only ever used as one path component inside the target folder,
+    and only after protocol.check_file_name accepted it.
+    """
+
+    def __init__(self, names: list[str], refused: list[str]) -> None:
+        super().__init__(names)
+        self.refused: tuple[str, ...] = tuple(refused)
+
+
+def _wire(packet) -> bytes:
+    return packet if isinstance(packet, (bytes, bytearray)) else packet.encode()
+
+
+def _answer_service(service: Service) -> int:
+    return int(service) | 0x80
+
+
+def _name_bytes(client: "HSESClient", name: str, pattern: bool = False) -> bytes:
+    return encode_name(name, client.config.encoding, pattern=pattern)
+
+
+async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes, label: str,
+                          progress: Progress | None) -> bytes:
+    """Run a controller -> PC transfer (list or save) and return the concatenated data."""
+    channel = client._file_channel()
+    config = client.config
+    stats = client.stats
+    link = client._link
+    for attempt in range(1 + config.retries):
+        if attempt:
+            stats.retries += 1
+        exchange = channel.open_exchange()
+        timed_out = False
+        try:
+            request = _wire(file_request(service, exchange.request_id, payload))
+            try:
+                exchange.send(request)
+            except OSError as exc:
+                raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
+                                  f"{exc.strerror or exc}") from None
+            sent_at = time.perf_counter()
+            chunks: list[bytes] = []
+            done = 0
+            expected = 1
+            last_ack: bytes | None = None
+            repeats = 0
+            while True:
+                try:
+                    answer = await exchange.receive(config.file_timeout)
+                except TimeoutError:
+                    link.timed_out()
+                    if last_ack is None:
+                        timed_out = True
+                        break  # nothing arrived: start again with a new id (reads only)
+                    if repeats >= config.block_retries:
+                        timed_out = True
+                        raise TransferError(
+                            f"{label}: the controller stopped sending after {done} bytes "
+                            f"(block {expected} never came, {repeats} ACK repeats). Nothing was "
+                            "saved; try again.") from None
+                    repeats += 1
+                    stats.retries += 1
+                    exchange.send(last_ack)
+                    sent_at = time.perf_counter()
+                    continue
+                if answer.service != _answer_service(service):
+                    stats.discarded_foreign += 1
+                    continue
+                if not answer.ok:
+                    link.answered(time.perf_counter() - sent_at)
+                    raise ControllerError(answer.status, answer.added_status, label)
+                number = answer.block & ~LAST_BLOCK
+                if number == 0 and answer.last and expected == 1:
+                    # A bare 0x8000_0000 single answer (seen in moto-hses' mock): the whole
+                    # result in one packet, nothing to acknowledge.
+                    link.answered(time.perf_counter() - sent_at)
+                    if progress:
+                        progress(len(answer.data), len(answer.data))
+                    return answer.data
+                if number < expected:
+                    # Our ACK of this block was lost and the controller resent it: ACK it again.
+                    stats.discarded_duplicate += 1
+                    exchange.send(_wire(file_ack(service, exchange.request_id, answer.block)))
+                    continue
+                if number > expected:
+                    stats.discarded_malformed += 1  # out of sequence: never concatenate a gap
+                    continue
+                link.answered(time.perf_counter() - sent_at)
+                chunks.append(answer.data)
+                done += len(answer.data)
+                last_ack = _wire(file_ack(service, exchange.request_id, answer.block))
+                exchange.send(last_ack)
+                sent_at = time.perf_counter()
+                repeats = 0
+                if answer.last:
+                    if progress:
+                        progress(done, done)
+                    return b"".join(chunks)
+                if progress:
+                    progress(done, None)
+                expected += 1
+        finally:
+            exchange.close(timed_out=timed_out)
+    raise Unreachable(f"{label}: no answer from {config.host}:{config.file_port} after "
+                      f"{1 + config.retries} attempt(s) of {config.file_timeout:g} s. Check the "
+                      "address, the file port and that HSES file control is enabled.", label)
+
+
+async def list_files(client: "HSESClient", pattern: str = "*.JBI") -> FileListing:
+    data = await _receive_blocks(client, Service.FILE_LIST, _name_bytes(client, pattern, True),
+                                 f"list {pattern}", None)
+    names: list[str] = []
+    refused: list[str] = []
+    for name in parse_file_list(data, client.config.encoding):
+        try:
+            names.append(check_file_name(name))
+        except InvalidRequest as exc:
+            refused.append(repr(name))
+            log.warning("refused a file name from the controller: %r (%s)", name, exc)
+    return FileListing(names, refused)
+
+
+async def read_file(client: "HSESClient", name: str, progress: Progress | None = None) -> bytes:
+    name = check_file_name(name)
+    return await _receive_blocks(client, Service.FILE_SAVE, _name_bytes(client, name),
+                                 f"download {name}", progress)
+
+
+def _local_error(exc: OSError, what: str) -> LocalFileError:
+    if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+        reason = "not enough space on the disk (or file size limit)"
+    elif exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
+        reason = "permission denied (the folder is read-only)"
+    elif exc.errno == errno.ENOENT:
+        reason = "no such file or folder"
+    elif exc.errno == errno.ENOTDIR:
+        reason = "a part of the path is not a folder"
+    else:
+        reason = exc.strerror or str(exc)
+    return LocalFileError(f"{what}: {reason}. Nothing was written.")
+
+
+def target_path(name: str, dest: Path) -> Path:
+    """Where a download of ``name`` into ``dest`` (folder or file path) lands."""
+    name = check_file_name(name)
+    if dest.is_dir():
+        return dest / name
+    if not dest.parent.is_dir():
+        raise LocalFileError(f"cannot save to {dest}: the folder {dest.parent} does not exist")
+    return dest
+
+
+async def download(client: "HSESClient", name: str, dest: Path, progress: Progress | None,
+                   overwrite: bool) -> Path:
+    target = target_path(name, dest)
+    if target.exists() and not overwrite:
+        raise LocalFileError(f"{target} already exists; not overwritten (use overwrite / "
+                             "--overwrite to replace it). Nothing was downloaded.")
+    data = await read_file(client, name, progress)
+    write_atomically(target, data, overwrite=overwrite)
+    return target
+
+
+def write_atomically(target: Path, data: bytes, *, overwrite: bool) -> None:
+    """Write to a temporary file beside ``target``, verify, then put it in place in one step.
+
+    Without ``overwrite`` the final step is a hard link, which fails instead of replacing a file
+    that appeared meanwhile. On any failure the temporary file is removed: nothing partial stays.
+    """
+    try:
+        fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".part")
+    except OSError as exc:
+        raise _local_error(exc, f"cannot write into {target.parent}") from None
+    tmp = Path(tmp_name)
+    try:
+        try:
+            with os.fdopen(fd, "wb") as out:
+                out.write(data)
+                out.flush()
+                os.fsync(out.fileno())
+            if tmp.stat().st_size != len(data):
+                raise LocalFileError(f"cannot save {target}: the written size does not match")
+            if overwrite:
+                os.replace(tmp, target)
+            else:
+                try:
+                    os.link(tmp, target)
+                except FileExistsError:
+                    raise LocalFileError(f"{target} already exists; not overwritten.") from None
+                except OSError:
+                    # File systems without hard links: check, then rename (tiny race accepted).
+                    if target.exists():
+                        raise LocalFileError(f"{target} already exists; not overwritten.") from None
+                    os.replace(tmp, target)
+        except OSError as exc:
+            raise _local_error(exc, f"cannot save {target}") from None
+    finally:
+        try:
+            tmp.unlink()
+        except FileNotFoundError:
+            pass
+
+
+async def upload(client: "HSESClient", local_path: Path, name: str | None,
+                 progress: Progress | None) -> str:
+    name = check_file_name(name if name is not None else local_path.name)
+    try:
+        data = local_path.read_bytes()  # whole file first: a source vanishing later cannot matter
+    except OSError as exc:
+        raise _local_error(exc, f"cannot read {local_path}") from None
+    channel = client._file_channel()
+    config = client.config
+    stats = client.stats
+    link = client._link
+    service = Service.FILE_LOAD
+    label = f"upload {name}"
+    exchange = channel.open_exchange()
+    timed_out = False
+    try:
+        packets = [(0, _wire(file_request(service, exchange.request_id, _name_bytes(client, name))))]
+        for block, chunk in split_blocks(data):
+            number = block & ~LAST_BLOCK
+            last = bool(block & LAST_BLOCK)
+            packets.append((block, _wire(file_data(service, exchange.request_id, number, chunk,
+                                                   last))))
+        total = len(data)
+        done = 0
+        sizes = [0] + [len(chunk) for _, chunk in split_blocks(data)]
+        for index, (block, packet) in enumerate(packets):
+            repeats = 0
+            try:
+                exchange.send(packet)
+            except OSError as exc:
+                raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
+                                  f"{exc.strerror or exc}") from None
+            sent_at = time.perf_counter()
+            while True:
+                try:
+                    answer = await exchange.receive(config.file_timeout)
+                except TimeoutError:
+                    link.timed_out()
+                    if repeats >= config.block_retries:
+                        timed_out = True
+                        final = index == len(packets) - 1
+                        if final:
+                            raise TransferError(
+                                f"{label}: the last block was sent but never confirmed. The "
+                                "controller may or may not have stored the file; list the files "
+                                "to check. It was not sent again.", outcome_unknown=True) from None
+                        raise TransferError(
+                            f"{label}: the controller stopped answering after {done} of {total} "
+                            "bytes. The file was not stored; nothing was restarted.") from None
+                    repeats += 1
+                    stats.retries += 1
+                    exchange.send(packet)  # repeat the same block; the controller re-ACKs it
+                    sent_at = time.perf_counter()
+                    continue
+                if answer.service != _answer_service(service):
+                    stats.discarded_foreign += 1
+                    continue
+                if not answer.ok:
+                    link.answered(time.perf_counter() - sent_at)
+                    raise ControllerError(answer.status, answer.added_status, label)
+                if answer.block != block:
+                    stats.discarded_duplicate += 1  # an ACK of an earlier block, repeated
+                    continue
+                link.answered(time.perf_counter() - sent_at)
+                break
+            done += sizes[index]
+            if progress and index:
+                progress(done, total)
+        return name
+    finally:
+        exchange.close(timed_out=timed_out)
+
+
+async def delete(client: "HSESClient", name: str) -> None:
+    name = check_file_name(name)
+    channel = client._file_channel()
+    config = client.config
+    label = f"delete {name}"
+    service = Service.FILE_DELETE
+    exchange = channel.open_exchange()
+    timed_out = False
+    try:
+        try:
+            exchange.send(_wire(file_request(service, exchange.request_id, _name_bytes(client, name))))
+        except OSError as exc:
+            raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
+                              f"{exc.strerror or exc}. Nothing was sent.") from None
+        sent_at = time.perf_counter()
+        while True:
+            try:
+                answer = await exchange.receive(config.file_timeout)
+            except TimeoutError:
+                timed_out = True
+                client._link.timed_out()
+                raise OutcomeUnknown(
+                    f"{label}: no answer from {config.host}:{config.file_port} within "
+                    f"{config.file_timeout:g} s. The file may or may not have been deleted; the "
+                    "request was NOT resent. List the files to check.", label) from None
+            if answer.service != _answer_service(service):
+                client.stats.discarded_foreign += 1
+                continue
+            client._link.answered(time.perf_counter() - sent_at)
+            if not answer.ok:
+                raise ControllerError(answer.status, answer.added_status, label)
+            return
+    finally:
+        exchange.close(timed_out=timed_out)

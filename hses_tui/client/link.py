@@ -1,0 +1,127 @@
+"""Connection state and round-trip statistics of one controller link.
+
+UDP has no connection, so "online" is an inference from recent exchanges: an answer proves the
+controller is there; a timeout makes it doubtful; several in a row, or a long silence, make it
+offline (PROTOCOL.md §10: no keep-alive exists, only request/answer).
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+__all__ = ["LinkState", "LinkStats", "Link"]
+
+
+class LinkState(enum.Enum):
+    """What the operator sees in the status bar."""
+
+    ONLINE = "ONLINE"
+    TIMING_OUT = "TIMING OUT"
+    OFFLINE = "OFFLINE"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass
+class LinkStats:
+    """Counters of one client (both ports). Discarded answers never reach a caller.
+
+    ``rtt_avg_ms`` is an exponentially weighted moving average (weight 1/8, as TCP's SRTT);
+    ``last_ok`` is a ``time.monotonic()`` stamp of the latest answer, or None.
+    """
+
+    sent: int = 0
+    answered: int = 0
+    timeouts: int = 0
+    retries: int = 0
+    discarded_late: int = 0
+    discarded_duplicate: int = 0
+    discarded_foreign: int = 0
+    discarded_malformed: int = 0
+    rtt_last_ms: float | None = None
+    rtt_avg_ms: float | None = None
+    last_ok: float | None = None
+
+    @property
+    def discarded(self) -> int:
+        """All datagrams thrown away, whatever the reason."""
+        return (self.discarded_late + self.discarded_duplicate + self.discarded_foreign
+                + self.discarded_malformed)
+
+    def as_dict(self) -> dict[str, float | int | None]:
+        """Plain values, for --json output and logs."""
+        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+
+
+Listener = Callable[[LinkState, LinkState], None]
+
+
+class Link:
+    """Derives LinkState from answers and timeouts; notifies listeners on every change."""
+
+    RTT_WEIGHT = 0.125
+
+    def __init__(self, stats: LinkStats, *, offline_after: int = 3,
+                 offline_silence: float = 5.0) -> None:
+        self.stats = stats
+        self.offline_after = offline_after
+        self.offline_silence = offline_silence
+        self.consecutive_failures = 0
+        self._state = LinkState.OFFLINE
+        self._first_failure: float | None = None
+        self._listeners: list[Listener] = []
+
+    @property
+    def state(self) -> LinkState:
+        # A single timeout after a long silence is already "offline": nothing has been heard for
+        # offline_silence seconds although we asked.
+        if (self._state is LinkState.TIMING_OUT and self._first_failure is not None
+                and time.monotonic() - self._first_failure >= self.offline_silence):
+            self._set(LinkState.OFFLINE)
+        return self._state
+
+    def add_listener(self, listener: Listener) -> None:
+        """Call ``listener(old, new)`` whenever the state changes."""
+        self._listeners.append(listener)
+
+    def remove_listener(self, listener: Listener) -> None:
+        if listener in self._listeners:
+            self._listeners.remove(listener)
+
+    def answered(self, rtt_s: float) -> None:
+        stats = self.stats
+        stats.answered += 1
+        rtt_ms = rtt_s * 1000.0
+        stats.rtt_last_ms = rtt_ms
+        if stats.rtt_avg_ms is None:
+            stats.rtt_avg_ms = rtt_ms
+        else:
+            stats.rtt_avg_ms += self.RTT_WEIGHT * (rtt_ms - stats.rtt_avg_ms)
+        stats.last_ok = time.monotonic()
+        self.consecutive_failures = 0
+        self._first_failure = None
+        if self._state is not LinkState.ONLINE:
+            self._set(LinkState.ONLINE)
+
+    def timed_out(self) -> None:
+        self.stats.timeouts += 1
+        self.consecutive_failures += 1
+        now = time.monotonic()
+        if self._first_failure is None:
+            self._first_failure = now
+        if self.consecutive_failures >= self.offline_after:
+            self._set(LinkState.OFFLINE)
+        elif self._state is LinkState.ONLINE:
+            self._set(LinkState.TIMING_OUT)
+        else:
+            self.state  # noqa: B018 - re-evaluates the silence rule
+
+    def _set(self, new: LinkState) -> None:
+        old, self._state = self._state, new
+        if old is not new:
+            for listener in list(self._listeners):
+                listener(old, new)

@@ -1,0 +1,313 @@
+"""Settings for one session: command line > environment > config file > defaults.
+
+The file is TOML at ``platformdirs.user_config_path("hses-tui")/config.toml`` (or $HSES_TUI_CONFIG):
+
+    interval = 0.5            # top-level keys are defaults for every controller
+    theme = "textual-dark"
+    profile = "cell3"         # optional: the controller used when none is named
+
+    [controllers.cell3]
+    host = "192.168.10.31"
+    port = 10040              # robot port ("robot_port" also accepted)
+    file_port = 10041
+
+Arming writes or control is deliberately a command-line decision only (``--allow-writes``,
+``--allow-control``): a file or an environment variable must never arm a robot silently.
+No textual import here: the scripting CLI uses this too.
+"""
+
+from __future__ import annotations
+
+import codecs
+import os
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+__all__ = ["Settings", "ConfigError", "load_settings", "config_path", "describe", "ENV_PREFIX"]
+
+ENV_PREFIX = "HSES_TUI_"
+APP_NAME = "hses-tui"
+
+
+class ConfigError(Exception):
+    """A bad config file, environment value, flag value or unknown profile. Exit status 2."""
+
+    exit_code = 2
+
+
+def _default_log_dir() -> Path:
+    import platformdirs
+    return platformdirs.user_log_path(APP_NAME)
+
+
+@dataclass
+class Settings:
+    """Everything a session needs; ``sources`` says where each value came from."""
+
+    name: str = ""
+    host: str = ""
+    robot_port: int = 10040
+    file_port: int = 10041
+    interval: float = 0.5
+    timeout: float = 0.5
+    retries: int = 2
+    encoding: str = "cp932"
+    theme: str = "textual-dark"
+    allow_writes: bool = False
+    allow_control: bool = False
+    no_mouse: bool = False
+    demo: bool = False
+    max_in_flight: int = 1
+    download_dir: Path = field(default_factory=Path.cwd)
+    log_dir: Path = field(default_factory=_default_log_dir)
+    sources: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def port(self) -> int:
+        return self.robot_port
+
+    def client_config(self, **overrides: Any):
+        """A ClientConfig for this controller (imported lazily: config stays cheap)."""
+        from hses_tui.client import ClientConfig
+        values = dict(host=self.host, robot_port=self.robot_port, file_port=self.file_port,
+                      timeout=self.timeout, retries=self.retries, encoding=self.encoding,
+                      max_in_flight=self.max_in_flight)
+        values.update(overrides)
+        return ClientConfig(**values)
+
+    def permissions(self):
+        from hses_tui.client import Permissions
+        return Permissions(writes=self.allow_writes, control=self.allow_control)
+
+
+# -- value parsing -----------------------------------------------------------------------------
+
+def _port(value: Any) -> int:
+    port = _int(value)
+    if not 1 <= port <= 65535:
+        raise ValueError("a port is 1-65535")
+    return port
+
+
+def _int(value: Any) -> int:
+    if isinstance(value, bool):
+        raise ValueError("expected a whole number")
+    if isinstance(value, int):
+        return value
+    if isinstance(value, str):
+        return int(value.strip(), 10)
+    raise ValueError("expected a whole number")
+
+
+def _positive_float(value: Any) -> float:
+    if isinstance(value, bool):
+        raise ValueError("expected a number of seconds")
+    number = float(value)
+    if not number > 0 or number != number or number == float("inf"):
+        raise ValueError("expected a positive number of seconds")
+    return number
+
+
+def _interval(value: Any) -> float:
+    number = _positive_float(value)
+    if not 0.05 <= number <= 3600:
+        raise ValueError("the poll interval is 0.05-3600 s")
+    return number
+
+
+def _retries(value: Any) -> int:
+    n = _int(value)
+    if not 0 <= n <= 20:
+        raise ValueError("retries are 0-20")
+    return n
+
+
+def _in_flight(value: Any) -> int:
+    n = _int(value)
+    if not 1 <= n <= 200:
+        raise ValueError("max_in_flight is 1-200")
+    return n
+
+
+def _encoding(value: Any) -> str:
+    if not isinstance(value, str):
+        raise ValueError("expected an encoding name such as cp932")
+    try:
+        codecs.lookup(value)
+    except LookupError:
+        raise ValueError(f"unknown encoding {value!r} (try cp932, ascii, latin-1, utf-8)") from None
+    return value
+
+
+def _text(value: Any) -> str:
+    if not isinstance(value, str):
+        raise ValueError("expected text")
+    return value.strip()
+
+
+def _bool(value: Any) -> bool:
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, str) and value.strip().lower() in ("1", "true", "yes", "on"):
+        return True
+    if isinstance(value, str) and value.strip().lower() in ("0", "false", "no", "off", ""):
+        return False
+    raise ValueError("expected true or false")
+
+
+def _path(value: Any) -> Path:
+    if not isinstance(value, (str, Path)) or not str(value):
+        raise ValueError("expected a folder path")
+    return Path(value).expanduser()
+
+
+PARSERS: dict[str, Callable[[Any], Any]] = {
+    "name": _text, "host": _text, "robot_port": _port, "file_port": _port,
+    "interval": _interval, "timeout": _positive_float, "retries": _retries,
+    "encoding": _encoding, "theme": _text, "allow_writes": _bool, "allow_control": _bool,
+    "no_mouse": _bool, "demo": _bool, "max_in_flight": _in_flight, "download_dir": _path,
+    "log_dir": _path,
+}
+# Settings only the command line may give (see module docstring).
+FLAG_ONLY = {"allow_writes", "allow_control", "demo"}
+FILE_ALIASES = {"port": "robot_port"}
+# argparse destination -> setting
+ARG_NAMES = {"host": "host", "port": "robot_port", "file_port": "file_port",
+             "interval": "interval", "timeout": "timeout", "retries": "retries",
+             "encoding": "encoding", "theme": "theme", "allow_writes": "allow_writes",
+             "allow_control": "allow_control", "no_mouse": "no_mouse", "demo": "demo",
+             "max_in_flight": "max_in_flight", "download_dir": "download_dir",
+             "log_dir": "log_dir", "name": "name"}
+
+
+def env_name(setting: str) -> str:
+    return ENV_PREFIX + ("PORT" if setting == "robot_port" else setting.upper())
+
+
+def config_path(environ: Mapping[str, str] = os.environ) -> Path:
+    """The config file in use: $HSES_TUI_CONFIG, or the platform's config folder."""
+    override = environ.get(ENV_PREFIX + "CONFIG")
+    if override:
+        return Path(override).expanduser()
+    import platformdirs
+    return platformdirs.user_config_path(APP_NAME) / "config.toml"
+
+
+def _read_file(path: Path, explicit: bool) -> dict[str, Any]:
+    try:
+        with path.open("rb") as handle:
+            return tomllib.load(handle)
+    except FileNotFoundError:
+        if explicit:
+            raise ConfigError(f"config file {path} does not exist (check HSES_TUI_CONFIG / "
+                              "--config)") from None
+        return {}
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"config file {path} is not valid TOML: {exc}. Fix or remove it.") from None
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {path}: {exc.strerror or exc}") from None
+
+
+def _file_table(table: Mapping[str, Any], where: str, path: Path) -> dict[str, Any]:
+    """Validated settings from one TOML table (defaults or a [controllers.X] table)."""
+    out: dict[str, Any] = {}
+    for key, raw in table.items():
+        setting = FILE_ALIASES.get(key, key)
+        if setting in FLAG_ONLY:
+            raise ConfigError(f"{path}: {where}: '{key}' cannot be set in the config file; use "
+                              f"--{setting.replace('_', '-')} on the command line")
+        if setting not in PARSERS:
+            known = ", ".join(sorted(set(PARSERS) - FLAG_ONLY - {"robot_port"} | {"port"}))
+            raise ConfigError(f"{path}: {where}: unknown setting '{key}' (known: {known})")
+        try:
+            out[setting] = PARSERS[setting](raw)
+        except (ValueError, TypeError) as exc:
+            raise ConfigError(f"{path}: {where}: bad value for '{key}': {raw!r} ({exc})") from None
+    return out
+
+
+def load_settings(args: Any = None, environ: Mapping[str, str] = os.environ) -> Settings:
+    """Merge defaults, the config file, the environment and ``args`` (an argparse Namespace whose
+    unset options are None/False). Raises ConfigError with a message saying what to fix."""
+    settings = Settings()
+    sources = {f.name: "default" for f in fields(Settings) if f.name != "sources"}
+
+    def apply(values: Mapping[str, Any], source: str) -> None:
+        for key, value in values.items():
+            setattr(settings, key, value)
+            sources[key] = source
+
+    # 1. the file
+    explicit_path = getattr(args, "config", None)
+    path = Path(explicit_path).expanduser() if explicit_path else config_path(environ)
+    explicit = bool(explicit_path) or bool(environ.get(ENV_PREFIX + "CONFIG"))
+    document = _read_file(path, explicit)
+    controllers = document.get("controllers", {})
+    if not isinstance(controllers, dict) or not all(isinstance(v, dict) for v in controllers.values()):
+        raise ConfigError(f"{path}: 'controllers' must be tables like [controllers.cell3]")
+    defaults = {k: v for k, v in document.items() if k not in ("controllers", "profile", "defaults")}
+    if isinstance(document.get("defaults"), dict):
+        apply(_file_table(document["defaults"], "[defaults]", path), f"file {path}")
+    apply(_file_table(defaults, "top level", path), f"file {path}")
+
+    # 2. which profile: flag > environment > file
+    profile = getattr(args, "profile", None) or environ.get(ENV_PREFIX + "PROFILE") or None
+    profile_source = "command line --profile" if getattr(args, "profile", None) else (
+        f"env {ENV_PREFIX}PROFILE" if profile else "")
+    host_given = bool(getattr(args, "host", None) or environ.get(ENV_PREFIX + "HOST"))
+    if not profile and not host_given and isinstance(document.get("profile"), str):
+        profile, profile_source = document["profile"], f"file {path}"
+    if profile:
+        if profile not in controllers:
+            known = ", ".join(sorted(controllers)) or "none defined"
+            raise ConfigError(f"unknown profile {profile!r} (from {profile_source}); profiles in "
+                              f"{path}: {known}")
+        apply(_file_table(controllers[profile], f"[controllers.{profile}]", path),
+              f"file {path} [controllers.{profile}]")
+        if sources["name"] == "default":
+            settings.name, sources["name"] = profile, profile_source
+
+    # 3. the environment
+    for setting, parse in PARSERS.items():
+        if setting in FLAG_ONLY or setting == "name":
+            continue
+        variable = env_name(setting)
+        if variable in environ:
+            try:
+                apply({setting: parse(environ[variable])}, f"env {variable}")
+            except (ValueError, TypeError) as exc:
+                raise ConfigError(f"environment {variable}={environ[variable]!r}: {exc}") from None
+
+    # 4. the command line
+    if args is not None:
+        for dest, setting in ARG_NAMES.items():
+            value = getattr(args, dest, None)
+            if value is None or value is False:
+                continue
+            try:
+                apply({setting: PARSERS[setting](value)}, f"command line --{dest.replace('_', '-')}")
+            except (ValueError, TypeError) as exc:
+                raise ConfigError(f"--{dest.replace('_', '-')} {value!r}: {exc}") from None
+
+    if not settings.name:
+        settings.name = settings.host
+        sources["name"] = sources["host"]
+    settings.sources = sources
+    return settings
+
+
+def describe(settings: Settings) -> str:
+    """One line per setting with where it came from (``hses-tui --print-config``)."""
+    rows = []
+    for f in fields(Settings):
+        if f.name == "sources":
+            continue
+        value = getattr(settings, f.name)
+        rows.append((f.name, str(value) if value != "" else '""',
+                     settings.sources.get(f.name, "default")))
+    width = max(len(name) for name, _, _ in rows)
+    vwidth = max(len(value) for _, value, _ in rows)
+    return "\n".join(f"{name:<{width}} = {value:<{vwidth}}  ({source})"
+                     for name, value, source in rows)
