@@ -247,6 +247,8 @@ def load_settings(args: Any = None, environ: Mapping[str, str] = os.environ) -> 
     controllers = document.get("controllers", {})
     if not isinstance(controllers, dict) or not all(isinstance(v, dict) for v in controllers.values()):
         raise ConfigError(f"{path}: 'controllers' must be tables like [controllers.cell3]")
+    checked = {name: _file_table(table, f"[controllers.{name}]", path)
+               for name, table in controllers.items()}  # a bad entry is reported even if unused
     defaults = {k: v for k, v in document.items() if k not in ("controllers", "profile", "defaults")}
     if isinstance(document.get("defaults"), dict):
         apply(_file_table(document["defaults"], "[defaults]", path), f"file {path}")
@@ -264,8 +266,7 @@ def load_settings(args: Any = None, environ: Mapping[str, str] = os.environ) -> 
             known = ", ".join(sorted(controllers)) or "none defined"
             raise ConfigError(f"unknown profile {profile!r} (from {profile_source}); profiles in "
                               f"{path}: {known}")
-        apply(_file_table(controllers[profile], f"[controllers.{profile}]", path),
-              f"file {path} [controllers.{profile}]")
+        apply(checked[profile], f"file {path} [controllers.{profile}]")
         if sources["name"] == "default":
             settings.name, sources["name"] = profile, profile_source
 
