@@ -1,0 +1,125 @@
+"""Simulator configuration: the model, the cell, and every uncertain (`[?]`) protocol fact as an option."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """How the simulated controller is built and how it answers.
+
+    Cell: ``model`` (a key of ``MODELS``), ``robots`` (1 = R1 only), ``base_axes`` (0-3: a base
+    group B1 with that many axes), ``station_axes`` (0-6: a station S1), ``seed`` (same seed, same
+    initial state), ``motion`` (False freezes time-driven changes: ``serve`` does not advance the
+    clock and moves complete instantly; ``Simulator.tick`` still works when called), ``demo``
+    (a lively cell: PLAY + remote, AUTO, servo on, a job running, alarm history, sample files;
+    see ``SimConfig.demo_preset``), ``encoding`` (pendant language for seeded text, cp932).
+    Table sizes: ``b_count`` ``i_count`` ``d_count`` ``r_count`` ``s_count`` (100),
+    ``p_count`` ``bp_count`` ``ex_count`` (128).
+
+    Uncertain facts (PROTOCOL.md §3.3, §13, §16), with their defaults:
+
+    - ``error_style``: ``"added"`` (default) answers bad commands / instances / attributes with
+      0x1F + A000 / A001 / A002; ``"cip"`` answers 0x08 / 0x28 / 0x09 with no added status.
+    - ``service_error``: a service the command does not allow: ``"status"`` (default, 0x08, size 0)
+      or ``"added"`` (0x1F + A002).
+    - ``control_value_error``: added status for a control command value that does not exist
+      (servo 3, cycle 7): 0xB004 (default; 0x1010 and 0x1012 are the alternatives).
+    - ``readonly_write_error``: writing read-only I/O or a register >= 560: 0x2110 (alt. 0xA001).
+    - ``plural_count_error``: plural count 0, odd for B/IO, or over the maximum: 0xB003 (alt. 0xA101).
+    - ``plural_write_echo``: plural writes answer the 4-byte count (True, default) or nothing.
+    - ``pseudo_input_writable``: pseudo inputs writable like network inputs (False, default).
+    - ``p_element_access``: P variables (0x7F) also accept 0x0E / 0x10 per element (True).
+    - ``undefined_position_error``: reading an untaught P/BP/EX: 0xB001 (None = read zeros).
+    - ``duplicates``: ``"execute"`` (default: every datagram is executed, as a stateless controller
+      does) or ``"replay"`` (a repeated (address, request id, bytes) of a write/control request gets
+      the cached answer without executing again).
+    - ``bad_identifier``: ``"drop"`` (default) or ``"answer"`` (0x1F + E4A6).
+    - ``writes_need_remote``: variable / I/O writes need command remote (False, default).
+    - ``writes_in_play``: variable / I/O writes allowed in PLAY (True; False = 0x2080, as with
+      S2C541/S2C542 not set).
+    - ``control_needs_remote``: control commands (0x82-0x87, 0x8A/0x8B) need command remote (True).
+    - File control: ``files_need_remote`` (False; True = load/save/delete/list with remote off gives
+      0x1F + E2B2), ``load_needs_teach`` (False; True = loading in PLAY gives 0x2080),
+      ``file_overwrite`` (True; False = loading over an existing file gives E28C), ``empty_pattern``
+      (``"jobs"``: an empty list pattern lists *.JBI as the manual says; ``"error"``: 0x1F + E2A7 as
+      yrcom saw on a YRC1000), ``no_match`` (``"empty"``: one empty block 0x8000_0001; ``"error"``:
+      E2A7), ``missing_file_error`` (0xE2B3; alt. 0xE29C), ``validate_jobs`` (True: a loaded .JBI
+      without /JOB, NOP and END is refused with 0x5130 / 0x5170), ``file_session_timeout``
+      (5.0 s without progress abandons a transfer), ``cmos_backup_size`` (bytes of the
+      /SPDRV/CMOSBK.BIN batch backup).
+    - Hostile data (reliability tests): ``hostile_names`` seeds files named ``../x``, ``/etc/passwd``,
+      with NUL, control characters, 300 characters, ``[bold]``; ``invalid_text`` puts invalid
+      Shift-JIS bytes into alarm names and S variables.
+    """
+
+    model: str = "yrc1000"
+    seed: int = 0
+    robots: int = 1
+    base_axes: int = 0
+    station_axes: int = 0
+    motion: bool = True
+    demo: bool = False
+    encoding: str = "cp932"
+
+    b_count: int = 100
+    i_count: int = 100
+    d_count: int = 100
+    r_count: int = 100
+    s_count: int = 100
+    p_count: int = 128
+    bp_count: int = 128
+    ex_count: int = 128
+
+    error_style: str = "added"
+    service_error: str = "status"
+    control_value_error: int = 0xB004
+    readonly_write_error: int = 0x2110
+    plural_count_error: int = 0xB003
+    plural_write_echo: bool = True
+    pseudo_input_writable: bool = False
+    p_element_access: bool = True
+    undefined_position_error: int | None = 0xB001
+    duplicates: str = "execute"
+    bad_identifier: str = "drop"
+    writes_need_remote: bool = False
+    writes_in_play: bool = True
+    control_needs_remote: bool = True
+
+    files_need_remote: bool = False
+    load_needs_teach: bool = False
+    file_overwrite: bool = True
+    empty_pattern: str = "jobs"
+    no_match: str = "empty"
+    missing_file_error: int = 0xE2B3
+    validate_jobs: bool = True
+    file_session_timeout: float = 5.0
+    cmos_backup_size: int = 16384
+
+    hostile_names: bool = False
+    invalid_text: bool = False
+
+    def __post_init__(self) -> None:
+        from .models import MODELS
+
+        if self.model not in MODELS:
+            raise ValueError(f"unknown model {self.model!r}; choose one of {', '.join(MODELS)}")
+        if not 1 <= self.robots <= MODELS[self.model].max_robots:
+            raise ValueError(f"robots must be 1..{MODELS[self.model].max_robots} for {self.model}")
+        if not 0 <= self.base_axes <= 3 or not 0 <= self.station_axes <= 6:
+            raise ValueError("base_axes must be 0-3 and station_axes 0-6")
+        for name, allowed in (("error_style", ("added", "cip")), ("service_error", ("status", "added")),
+                              ("duplicates", ("execute", "replay")), ("bad_identifier", ("drop", "answer")),
+                              ("empty_pattern", ("jobs", "error")), ("no_match", ("empty", "error"))):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}")
+
+    @classmethod
+    def demo_preset(cls, **overrides: object) -> "SimConfig":
+        """The lively cell of ``hses-tui --demo`` (overrides apply on top)."""
+        return replace(cls(demo=True, motion=True, base_axes=0, station_axes=0), **overrides)
+
+    def with_(self, **changes: object) -> "SimConfig":
+        """A copy with some fields changed."""
+        return replace(self, **changes)

@@ -1,0 +1,251 @@
+"""The simulator on UDP (ports 10040 / 10041) with seeded fault injection (PROTOCOL.md §10, issue 5)."""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import random
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Any
+
+from hses_tui.protocol import AnswerPacket, Division
+
+from .simulator import Simulator
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Faults:
+    """Network and controller faults, applied per datagram with a seeded RNG (so runs repeat).
+
+    Probabilities are 0..1: ``loss`` (each request and each answer is dropped independently),
+    ``duplicate`` (an answer is sent twice), ``reorder`` (an answer is held back and sent after the
+    next one, or after 50 ms), ``corrupt`` (one byte of an answer flipped), ``truncate`` (an answer cut
+    short), ``error_everything`` (a request is answered 0x1F + ``error_code`` instead of executed).
+    ``delay_ms`` + uniform(0, ``jitter_ms``) delays every answer; ``service_ms`` is the controller's
+    per-request service time (requests are served one at a time, as a controller does, ~10-20 ms
+    on real ones). ``file_port_silent`` / ``robot_port_silent`` drop everything on that port.
+    ``stats`` counts what was done.
+    """
+
+    loss: float = 0.0
+    duplicate: float = 0.0
+    reorder: float = 0.0
+    delay_ms: float = 0.0
+    jitter_ms: float = 0.0
+    corrupt: float = 0.0
+    truncate: float = 0.0
+    service_ms: float = 0.0
+    file_port_silent: bool = False
+    robot_port_silent: bool = False
+    error_everything: float = 0.0
+    error_code: int = 0xCFFF
+    seed: int = 0
+    rng: random.Random = field(init=False, repr=False, compare=False)
+    stats: Counter[str] = field(init=False, repr=False, compare=False, default_factory=Counter)
+
+    def __post_init__(self) -> None:
+        self.rng = random.Random(self.seed)
+
+    def hit(self, probability: float) -> bool:
+        return bool(probability) and self.rng.random() < float(probability)
+
+    def reseed(self, seed: int) -> None:
+        self.seed = seed
+        self.rng = random.Random(seed)
+
+
+class _Port(asyncio.DatagramProtocol):
+    def __init__(self, owner: "RunningSimulator", division: int) -> None:
+        self.owner = owner
+        self.division = division
+        self.transport: asyncio.DatagramTransport | None = None
+
+    def connection_made(self, transport: asyncio.BaseTransport) -> None:
+        self.transport = transport  # type: ignore[assignment]
+
+    def datagram_received(self, data: bytes, addr: Any) -> None:
+        self.owner._incoming(self, data, addr)
+
+    def error_received(self, exc: Exception) -> None:  # ICMP port unreachable from a gone client
+        log.debug("simulator port error: %s", exc)
+
+
+class RunningSimulator:
+    """A Simulator bound to two UDP ports; ``faults`` and ``silent`` may be changed while it runs."""
+
+    def __init__(self, sim: Simulator, faults: Faults) -> None:
+        self.sim = sim
+        self.faults = faults
+        self.silent = False
+        self.robot: _Port | None = None
+        self.file: _Port | None = None
+        self._queue: asyncio.Queue[tuple[_Port, bytes, Any]] = asyncio.Queue()
+        self._worker: asyncio.Task[None] | None = None
+        self._held: tuple[_Port, bytes, Any] | None = None
+        self._last_tick = time.monotonic()
+        self._closed = False
+
+    @property
+    def robot_address(self) -> tuple[str, int]:
+        assert self.robot and self.robot.transport
+        return self.robot.transport.get_extra_info("sockname")[:2]
+
+    @property
+    def file_address(self) -> tuple[str, int]:
+        assert self.file and self.file.transport
+        return self.file.transport.get_extra_info("sockname")[:2]
+
+    @property
+    def state(self) -> Any:
+        return self.sim.state
+
+    @property
+    def counters(self) -> Any:
+        return self.sim.counters
+
+    # -- receive ------------------------------------------------------------------------------------------
+    def _incoming(self, port: _Port, data: bytes, addr: Any) -> None:
+        f = self.faults
+        if self.silent or (port is self.file and f.file_port_silent) or (port is self.robot and f.robot_port_silent):
+            f.stats["silent_drop"] += 1
+            return
+        if f.hit(f.loss):
+            f.stats["lost_request"] += 1
+            return
+        if f.service_ms > 0:
+            self._queue.put_nowait((port, data, addr))
+            if self._worker is None or self._worker.done():
+                self._worker = asyncio.get_running_loop().create_task(self._serve_queue())
+            return
+        self._process(port, data, addr)
+
+    async def _serve_queue(self) -> None:
+        """One request at a time, each taking ``service_ms`` (a controller is not concurrent, §10)."""
+        while not self._queue.empty() and not self._closed:
+            port, data, addr = self._queue.get_nowait()
+            await asyncio.sleep(self.faults.service_ms / 1000)
+            if self.silent:
+                continue
+            self._process(port, data, addr)
+
+    def _process(self, port: _Port, data: bytes, addr: Any) -> None:
+        if self.sim.config.motion:
+            now = time.monotonic()
+            self.sim.tick(now - self._last_tick)
+            self._last_tick = now
+        f = self.faults
+        if f.hit(f.error_everything):
+            req, early = self.sim.check_frame(data, port.division)
+            answers = early if req is None else [
+                AnswerPacket(port.division, req.request_id, req.service | 0x80, 0x1F, (f.error_code,)).encode()]
+            f.stats["error_answer"] += 1
+        elif port is self.robot:
+            answers = self.sim.handle_robot(data, addr)
+        else:
+            answers = self.sim.handle_file(data, addr)
+        for answer in answers:
+            self._send(port, answer, addr)
+
+    # -- send ---------------------------------------------------------------------------------------------
+    def _send(self, port: _Port, answer: bytes, addr: Any) -> None:
+        f = self.faults
+        if f.hit(f.loss):
+            f.stats["lost_answer"] += 1
+            return
+        if f.hit(f.corrupt):
+            pos = f.rng.randrange(len(answer))
+            answer = answer[:pos] + bytes([answer[pos] ^ (1 << f.rng.randrange(8))]) + answer[pos + 1:]
+            f.stats["corrupted"] += 1
+        if f.hit(f.truncate):
+            answer = answer[: f.rng.randrange(len(answer))]
+            f.stats["truncated"] += 1
+        copies = 2 if f.hit(f.duplicate) else 1
+        if copies == 2:
+            f.stats["duplicated"] += 1
+        if f.hit(f.reorder) and self._held is None:
+            f.stats["reordered"] += 1
+            self._held = (port, answer, addr)
+            asyncio.get_running_loop().call_later(0.05, self._flush_held)
+            return
+        for _ in range(copies):
+            self._emit(port, answer, addr)
+        self._flush_held()
+
+    def _flush_held(self) -> None:
+        if self._held is not None:
+            port, answer, addr = self._held
+            self._held = None
+            self._emit(port, answer, addr)
+
+    def _emit(self, port: _Port, answer: bytes, addr: Any) -> None:
+        f = self.faults
+        delay = f.delay_ms + (f.rng.uniform(0, f.jitter_ms) if f.jitter_ms else 0.0)
+        if delay > 0:
+            asyncio.get_running_loop().call_later(delay / 1000, self._sendto, port, answer, addr)
+        else:
+            self._sendto(port, answer, addr)
+
+    def _sendto(self, port: _Port, answer: bytes, addr: Any) -> None:
+        if self._closed or self.silent or port.transport is None or port.transport.is_closing():
+            return
+        port.transport.sendto(answer, addr)
+
+    # -- lifecycle ----------------------------------------------------------------------------------------
+    async def restart(self, silent_for: float = 2.0, power_cycle: bool = False) -> None:
+        """Go silent for a while (drops everything, aborts file transfers), then answer again.
+        ``power_cycle`` also does what a reboot does to the cell: servo off, playback stopped."""
+        self.silent = True
+        self.sim.files.abort_all()
+        while not self._queue.empty():
+            self._queue.get_nowait()
+        self._held = None
+        try:
+            await asyncio.sleep(silent_for)
+        finally:
+            if power_cycle:
+                st = self.sim.state
+                st.running = False
+                st.servo = False
+                st.hold_command = False
+                self.sim.motion.stop()
+            self.silent = False
+
+    async def close(self) -> None:
+        self._closed = True
+        if self._worker is not None:
+            self._worker.cancel()
+            try:
+                await self._worker
+            except (asyncio.CancelledError, Exception):
+                pass
+        for port in (self.robot, self.file):
+            if port is not None and port.transport is not None:
+                port.transport.close()
+
+    async def __aenter__(self) -> "RunningSimulator":
+        return self
+
+    async def __aexit__(self, *exc: object) -> None:
+        await self.close()
+
+
+async def serve(sim: Simulator, host: str = "127.0.0.1", robot_port: int = 0, file_port: int = 0,
+                faults: Faults | None = None) -> RunningSimulator:
+    """Bind the simulator to UDP; port 0 picks a free port (see ``robot_address`` / ``file_address``)."""
+    loop = asyncio.get_running_loop()
+    running = RunningSimulator(sim, faults or Faults())
+    _, robot = await loop.create_datagram_endpoint(lambda: _Port(running, Division.ROBOT),
+                                                   local_addr=(host, robot_port))
+    try:
+        _, file = await loop.create_datagram_endpoint(lambda: _Port(running, Division.FILE),
+                                                      local_addr=(host, file_port))
+    except BaseException:
+        if robot.transport:
+            robot.transport.close()
+        raise
+    running.robot, running.file = robot, file
+    return running
