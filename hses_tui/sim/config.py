@@ -47,7 +47,8 @@ class SimConfig:
       yrcom saw on a YRC1000), ``no_match`` (``"empty"``: one empty block 0x8000_0001; ``"error"``:
       E2A7), ``missing_file_error`` (0xE2B3; alt. 0xE29C), ``validate_jobs`` (True: a loaded .JBI
       without /JOB, NOP and END is refused with 0x5130 / 0x5170), ``file_session_timeout``
-      (5.0 s without progress abandons a transfer), ``cmos_backup_size`` (bytes of the
+      (5.0 s without progress abandons a transfer), ``file_block_size`` (479: bytes per data block
+      the controller sends, §16.4), ``cmos_backup_size`` (bytes of the
       /SPDRV/CMOSBK.BIN batch backup).
     - Hostile data (reliability tests): ``hostile_names`` seeds files named ``../x``, ``/etc/passwd``,
       with NUL, control characters, 300 characters, ``[bold]``; ``invalid_text`` puts invalid
@@ -95,6 +96,7 @@ class SimConfig:
     missing_file_error: int = 0xE2B3
     validate_jobs: bool = True
     file_session_timeout: float = 5.0
+    file_block_size: int = 479
     cmos_backup_size: int = 16384
 
     hostile_names: bool = False
@@ -109,6 +111,8 @@ class SimConfig:
             raise ValueError(f"robots must be 1..{MODELS[self.model].max_robots} for {self.model}")
         if not 0 <= self.base_axes <= 3 or not 0 <= self.station_axes <= 6:
             raise ValueError("base_axes must be 0-3 and station_axes 0-6")
+        if not 1 <= self.file_block_size <= 479:
+            raise ValueError("file_block_size must be 1-479 (one datagram's data part)")
         for name, allowed in (("error_style", ("added", "cip")), ("service_error", ("status", "added")),
                               ("duplicates", ("execute", "replay")), ("bad_identifier", ("drop", "answer")),
                               ("empty_pattern", ("jobs", "error")), ("no_match", ("empty", "error"))):

@@ -47,9 +47,10 @@ class Incoming:
     done_answer: bytes | None = None  # answer to the final block, repeated if the block is repeated
 
 
-def split(data: bytes) -> list[tuple[int, bytes]]:
-    """479-byte blocks numbered 1, 2, ..., the last OR-ed with bit 31; an empty result is 0x8000_0001 (§9.3)."""
-    chunks = [data[i:i + MAX_DATA] for i in range(0, len(data), MAX_DATA)] or [b""]
+def split(data: bytes, size: int = MAX_DATA) -> list[tuple[int, bytes]]:
+    """Blocks of ``size`` (479) bytes numbered 1, 2, ..., the last OR-ed with bit 31; an empty result is
+    one block 0x8000_0001 (§9.3)."""
+    chunks = [data[i:i + size] for i in range(0, len(data), size)] or [b""]
     return [((n + 1) | (LAST_BLOCK if n == len(chunks) - 1 else 0), chunk) for n, chunk in enumerate(chunks)]
 
 
@@ -164,7 +165,7 @@ class FileService:
             raise FileRefusal(0x2090)  # file being accessed by another function
 
     def _send(self, req: RequestPacket, key: tuple[Any, int], now: float, name: str, data: bytes) -> list[bytes]:
-        session = Outgoing(req.service, name, split(data), touched=now)
+        session = Outgoing(req.service, name, split(data, self.sim.config.file_block_size), touched=now)
         self.sessions[key] = session
         self.sim.counters.executed[(0, req.service)] += 1
         block, chunk = session.blocks[0]
