@@ -303,6 +303,14 @@ class HSESClient:
             return
         self.check_permitted(Kind.WRITE, f"write {var.name}{start}..")
         s_width, encoding, limit = self.s_width, self.config.encoding, self._limit(var)
+        # A range split over several datagrams must not fail half-way at the table's end (a
+        # half-applied edit): check its end against the known count (variable_counts or §7).
+        end = start + len(values) - 1
+        if end >= (limit or var.default_count):
+            raise P.InvalidRequest(
+                f"{P.Address(var, start)}..{P.Address(var, end)} goes past the end of {var.prefix} "
+                f"({limit or var.default_count} on this controller; set variable_counts if the "
+                "variable-extension option is used)")
         # Build every request first: a bad value anywhere refuses the whole range, nothing sent.
         ops: list[Operation] = []
         step = var.max_plural(s_width)
