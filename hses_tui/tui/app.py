@@ -1,0 +1,341 @@
+"""HsesApp: the pendant monitor. Layout, the poll loop's wiring, the status bar, navigation, palette.
+
+The operator's write / control / file workflows live in ``operator.py`` (a mixin), the screens in
+``screens/``. The app reaches the core only through the client's public API.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import signal
+from pathlib import Path
+from typing import Any, Iterable
+
+from textual import on, work
+from textual.app import App, ComposeResult, SystemCommand
+from textual.binding import Binding
+from textual.screen import Screen
+from textual.widgets import Footer, TabbedContent, TabPane
+
+from hses_tui.client import HSESClient
+
+from .audit import AuditTrail
+from .clock import Clock
+from .messages import AlarmsUpdated, ControllerDetected, LinkChanged, PollProblem, ScreenData, StatusUpdated
+from .operator import OperatorActions
+from .poller import INTERVALS, Poller
+from .screens.alarms import Alarms
+from .screens.base import Panel
+from .screens.dashboard import Dashboard
+from .screens.files import Files
+from .screens.help import Help
+from .screens.io import IOScreen
+from .screens.log import EventLog, LogEntry
+from .screens.system import System
+from .screens.variables import Variables
+from .widgets.status_bar import StatusBar
+
+PANELS: tuple[type[Panel], ...] = (Dashboard, Alarms, IOScreen, Variables, Files, System, EventLog)
+
+
+def stale_after(interval: float) -> float:
+    """Data older than this is shown as stale: three missed rounds, at least 2 s."""
+    return max(3 * interval, 2.0)
+
+
+class HsesApp(OperatorActions, App[int]):
+    """The pendant monitor for one controller.
+
+    ``client``: an open-able ``HSESClient`` to use (tests); None = build one from ``settings``
+    (or, with ``settings.demo``, start the simulator in-process and connect to it).
+    ``clock``: time source (a FixedClock makes screens deterministic). ``sim_config``: the
+    simulator configuration for demo mode (default: the demo preset).
+    """
+
+    CSS_PATH = "app.tcss"
+    TITLE = "hses-tui"
+    BINDINGS = [
+        *(Binding(str(n), f"show('{p.SCREEN_ID}')", p.TITLE, show=False) for n, p in enumerate(PANELS, 1)),
+        Binding("space", "pause", "Pause"),
+        Binding("plus,equals_sign", "faster", "Rate", key_display="+/-"),
+        Binding("minus", "slower", "Slower", show=False),
+        Binding("question_mark,f1", "help", "Keys", key_display="?"),
+        Binding("q", "quit", "Quit", show=False),
+    ]
+
+    def __init__(self, settings: Any, client: HSESClient | None = None, clock: Clock | None = None,
+                 sim_config: Any = None, handle_signals: bool = False) -> None:
+        super().__init__()
+        self.settings = settings
+        self.clock = clock or Clock()
+        self.client: HSESClient | None = client
+        self._own_client = client is None
+        self.sim_config = sim_config
+        self.sim: Any = None
+        self._sim_server: Any = None
+        self.handle_signals = handle_signals
+        self.animation_level = "none"  # SSH friendly: nothing animates
+        self.controller_name = settings.name or settings.host or ("demo" if settings.demo else "")
+        self.audit = AuditTrail(Path(settings.log_dir), self.controller_name, self.clock)
+        self.events: list[LogEntry] = []
+        self.download_dir = Path(settings.download_dir)
+        self.poller: Poller | None = None
+        self.status: Any = None
+        self.info: Any = None
+        self.alarms: list[Any] = []
+        self._interval = float(settings.interval)
+        self._paused = False
+        self._busy = ""
+        if settings.theme:
+            try:
+                self.theme = settings.theme
+            except Exception:  # an unknown theme name must not stop the monitor
+                self._theme_problem = f"unknown theme {settings.theme!r}"
+
+    # ------------------------------------------------------------------ layout
+    def compose(self) -> ComposeResult:
+        yield StatusBar(id="status-bar")
+        with TabbedContent(id="panes", initial=PANELS[0].SCREEN_ID):
+            for n, panel in enumerate(PANELS, 1):
+                with TabPane(f"{n} {panel.TITLE}", id=panel.SCREEN_ID):
+                    yield panel(id=f"{panel.SCREEN_ID}-panel")
+        yield Footer(compact=True)
+
+    def panel(self, screen_id: str) -> Panel:
+        return self.query_one(f"#{screen_id}-panel", Panel)
+
+    @property
+    def active_id(self) -> str:
+        return self.query_one("#panes", TabbedContent).active or PANELS[0].SCREEN_ID
+
+    @property
+    def bar(self) -> StatusBar:
+        return self.query_one("#status-bar", StatusBar)
+
+    async def on_mount(self) -> None:
+        self.bar.change(name=self.controller_name, interval_s=self._interval,
+                        writes=self._perm("writes"), control=self._perm("control"))
+        self.set_interval(1.0, self._tick)  # data age / stale: a timer, never I/O
+        if self.handle_signals:
+            loop = asyncio.get_running_loop()
+            for sig in (signal.SIGHUP, signal.SIGTERM):
+                try:
+                    loop.add_signal_handler(sig, self._terminal_gone)
+                except (NotImplementedError, RuntimeError, ValueError):
+                    pass
+        self.call_after_refresh(self.panel(self.active_id).focus_main)
+        self._start()
+
+    @work(group="connect", exit_on_error=False)
+    async def _start(self) -> None:
+        try:
+            if self.client is None:
+                self.client = await self._make_client()
+            await self.client.open()
+        except Exception as error:  # a bad host name, a port in use: say so and keep running
+            from .words import explain
+            self.bar.change(problem=explain(error, "cannot open the connection"))
+            self.log_event("link", explain(error, "cannot open the connection"))
+            return
+        self.bar.change(address=self.client.address, writes=self._perm("writes"),
+                        control=self._perm("control"))
+        self.poller = Poller(self.client, self.post_message, self.clock, self._interval, self._visible)
+        self.poller.pause(self._paused)
+        self._poll_loop()
+
+    async def _make_client(self) -> HSESClient:
+        settings = self.settings
+        if settings.demo:
+            from .demo import start_demo
+
+            self.sim, self._sim_server, robot_port, file_port = await start_demo(self.sim_config)
+            config = settings.client_config(host="127.0.0.1", robot_port=robot_port, file_port=file_port)
+        else:
+            config = settings.client_config()
+        return HSESClient(config, permissions=settings.permissions())
+
+    @work(exclusive=True, group="poller", exit_on_error=False)
+    async def _poll_loop(self) -> None:
+        assert self.poller is not None
+        await self.poller.run()
+
+    async def on_unmount(self) -> None:
+        self.workers.cancel_group(self, "poller")
+        if self.client is not None and self._own_client:
+            try:
+                await self.client.close()
+            except Exception:
+                pass
+        if self._sim_server is not None:
+            from .demo import stop_demo
+
+            await stop_demo(self._sim_server)
+
+    def _terminal_gone(self) -> None:
+        """SIGHUP (the SSH session went away) or SIGTERM: stop cleanly; transfers leave no partial file."""
+        self.workers.cancel_all()
+        self.exit(0)
+
+    def _perm(self, kind: str) -> bool:
+        if self.client is not None:
+            return bool(getattr(self.client.permissions, kind))
+        return bool(self.settings.allow_writes if kind == "writes" else self.settings.allow_control)
+
+    def _visible(self) -> tuple[str, Any]:
+        try:
+            screen_id = self.active_id
+            return screen_id, self.panel(screen_id).reader()
+        except Exception:  # during shutdown the DOM may be gone
+            return "", None
+
+    def poll_now(self) -> None:
+        """Read again now (a page changed, a value was written)."""
+        if self.poller is not None:
+            self.poller.wake()
+
+    # ------------------------------------------------------------------ poll results
+    @on(StatusUpdated)
+    def _status_updated(self, message: StatusUpdated) -> None:
+        self.status = message.status
+        self.bar.change(status=message.status, rtt_ms=message.rtt_ms, problem="")
+        self._tick()
+        self.panel("dashboard").on_status(message.status)
+
+    @on(ControllerDetected)
+    def _detected(self, message: ControllerDetected) -> None:
+        self.info = info = message.info
+        self.bar.change(model=getattr(info, "family", "") if getattr(info, "family", "?") != "?" else "",
+                        version=str(getattr(info, "software_version", "")))
+        self.log_event("link", f"controller: {getattr(info, 'model', '?')} {getattr(info, 'software_version', '')}"
+                               f", S variables {getattr(info, 's_width', 16)} bytes")
+        for panel in self.query(Panel):
+            panel.on_detected(info)
+
+    @on(AlarmsUpdated)
+    def _alarms_updated(self, message: AlarmsUpdated) -> None:
+        def key(a: Any) -> tuple:
+            return (a.code, a.data, str(a.time))
+
+        old = {key(a): a for a in self.alarms}
+        new = {key(a): a for a in message.alarms if not a.empty}
+        for k, alarm in new.items():
+            if k not in old:
+                self.log_event("alarm", f"raised {alarm.code:04d} {alarm.name} (sub {alarm.data}, {alarm.time})")
+        for k, alarm in old.items():
+            if k not in new:
+                self.log_event("alarm", f"cleared {alarm.code:04d} {alarm.name}")
+        self.alarms = list(new.values())
+        self.panel("alarms").show_active(self.alarms)
+
+    @on(ScreenData)
+    def _screen_data(self, message: ScreenData) -> None:
+        try:
+            panel = self.panel(message.screen_id)
+        except Exception:
+            return
+        panel.show(message.data)
+
+    @on(LinkChanged)
+    def _link_changed(self, message: LinkChanged) -> None:
+        self.bar.change(link=message.state)
+        self._tick()
+        what = {"ONLINE": "controller answers", "TIMING OUT": "answers are late or missing",
+                "OFFLINE": "no answer"}.get(message.state, "")
+        self.log_event("link", f"{message.state}: {what} ({self.client.address if self.client else ''})")
+
+    @on(PollProblem)
+    def _poll_problem(self, message: PollProblem) -> None:
+        self.bar.change(problem=message.text)
+
+    def _tick(self) -> None:
+        poller = self.poller
+        last_ok = poller.last_ok if poller is not None else None
+        age = None if last_ok is None else max(0.0, self.clock.monotonic() - last_ok)
+        link = self.bar.state.link
+        stale = age is None or age > stale_after(self._interval) or link == "OFFLINE"
+        self.bar.change(age_s=age, stale=stale, paused=self._paused, interval_s=self._interval)
+        self.query_one("#panes", TabbedContent).set_class(stale, "-stale")
+
+    # ------------------------------------------------------------------ navigation and keys
+    def action_show(self, screen_id: str) -> None:
+        self.query_one("#panes", TabbedContent).active = screen_id
+
+    @on(TabbedContent.TabActivated)
+    def _tab_activated(self, event: TabbedContent.TabActivated) -> None:
+        screen_id = event.pane.id or ""
+        try:
+            panel = self.panel(screen_id)
+        except Exception:
+            return
+        panel.activated()
+        self.call_after_refresh(panel.focus_main)
+        self.poll_now()
+
+    def action_pause(self) -> None:
+        self._paused = not self._paused
+        if self.poller is not None:
+            self.poller.pause(self._paused)
+        self.log_event("app", "polling paused" if self._paused else "polling resumed")
+        self._tick()
+
+    def set_poll_interval(self, seconds: float) -> None:
+        if self.poller is not None:
+            self._interval = self.poller.set_interval(seconds)
+        else:
+            self._interval = seconds
+        self._tick()
+
+    def action_faster(self) -> None:
+        smaller = [i for i in INTERVALS if i < self._interval - 1e-9]
+        self.set_poll_interval(smaller[-1] if smaller else INTERVALS[0])
+
+    def action_slower(self) -> None:
+        larger = [i for i in INTERVALS if i > self._interval + 1e-9]
+        self.set_poll_interval(larger[0] if larger else INTERVALS[-1])
+
+    def action_help(self) -> None:
+        panel = self.panel(self.active_id)
+        keys = []
+        for binding in panel.BINDINGS:
+            key, _action, description = (binding if isinstance(binding, tuple)
+                                         else (binding.key_display or binding.key, None, binding.description))
+            keys.append((key, description))
+        self.push_screen(Help(f"{panel.TITLE} screen", keys))
+
+    # ------------------------------------------------------------------ log
+    def log_event(self, kind: str, text: str) -> None:
+        """Add a line to the Log screen (time from the app's clock)."""
+        entry = LogEntry(self.clock.now().strftime("%H:%M:%S"), kind, text)
+        self.events.append(entry)
+        del self.events[:-2000]
+        try:
+            self.panel("log").add(entry)
+        except Exception:  # before compose / after unmount
+            pass
+
+    # ------------------------------------------------------------------ command palette
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        yield from super().get_system_commands(screen)
+        for n, panel in enumerate(PANELS, 1):
+            yield SystemCommand(f"Go to {panel.TITLE} ({n})", f"Show the {panel.TITLE} screen",
+                                lambda p=panel.SCREEN_ID: self.action_show(p))
+        for seconds in INTERVALS:
+            yield SystemCommand(f"Set poll interval {seconds:g} s", "How often the controller is read",
+                                lambda s=seconds: self.set_poll_interval(s))
+        yield SystemCommand("Pause / resume polling", "Stop or restart reading the controller",
+                            self.action_pause)
+        for kind, what in (("writes", "variable, network-input and file writes"),
+                           ("control", "alarm reset, hold, servo, cycle, job select/start, message")):
+            armed = self._perm(kind)
+            yield SystemCommand(f"{'Disarm' if armed else 'Arm'} {kind}",
+                                f"{'Stop allowing' if armed else 'Allow (after a confirmation)'} {what}",
+                                lambda k=kind: self.arm(k))
+        yield SystemCommand("Download the selected file", "Files screen: save it to the download folder",
+                            lambda: self.panel("files").action_download())
+        yield SystemCommand("Upload a file", "Pick a local file and load it into the controller",
+                            self.upload_file)
+        for name, title in (("reset", "Alarm reset"), ("cancel", "Error cancel"), ("hold", "HOLD on / off"),
+                            ("servo", "Servo power on / off"), ("cycle", "Set cycle (STEP / 1 CYCLE / AUTO)"),
+                            ("select", "Select job"), ("start", "Start job"), ("message", "Pendant message")):
+            yield SystemCommand(title, "Control command (needs control armed; asks first)",
+                                lambda n=name: self.action_control(n))

@@ -1,0 +1,74 @@
+"""Typed messages from the poll loop to the screens.
+
+Frequent updates implement ``can_replace`` so that a UI which falls behind shows only the latest
+snapshot instead of working through a queue of old ones (coalescing, as Toolong does).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from textual.message import Message
+
+
+class StatusUpdated(Message):
+    """A fresh status (0x72) read: the essentials every screen and the status bar show."""
+
+    def __init__(self, status: Any, rtt_ms: float) -> None:
+        super().__init__()
+        self.status = status
+        self.rtt_ms = rtt_ms
+
+    def can_replace(self, message: Message) -> bool:
+        return isinstance(message, StatusUpdated)
+
+
+class AlarmsUpdated(Message):
+    """The active alarms (0x70, slots 1-4), read while the ALARM or ERROR bit is set."""
+
+    def __init__(self, alarms: list[Any]) -> None:
+        super().__init__()
+        self.alarms = alarms
+
+    def can_replace(self, message: Message) -> bool:
+        return isinstance(message, AlarmsUpdated)
+
+
+class ScreenData(Message):
+    """What the visible screen asked the poller to read, for that screen only."""
+
+    def __init__(self, screen_id: str, data: Any) -> None:
+        super().__init__()
+        self.screen_id = screen_id
+        self.data = data
+
+    def can_replace(self, message: Message) -> bool:
+        return isinstance(message, ScreenData) and message.screen_id == self.screen_id
+
+
+class LinkChanged(Message):
+    """The connection state changed (ONLINE / TIMING OUT / OFFLINE)."""
+
+    def __init__(self, state: str, detail: str = "") -> None:
+        super().__init__()
+        self.state = state
+        self.detail = detail
+
+
+class ControllerDetected(Message):
+    """Model detection finished (model, software version, S width, axis names)."""
+
+    def __init__(self, info: Any) -> None:
+        super().__init__()
+        self.info = info
+
+
+class PollProblem(Message):
+    """A poll failed for a reason other than silence: shown in words, the loop goes on."""
+
+    def __init__(self, text: str) -> None:
+        super().__init__()
+        self.text = text
+
+    def can_replace(self, message: Message) -> bool:
+        return isinstance(message, PollProblem)

@@ -1,0 +1,433 @@
+"""What the operator changes: variable and network-input writes, control commands, file transfers,
+arming. Every path: permission first (read-only by default), a confirmation, one attempt (never
+resent: a lost answer is "outcome unknown"), an audit line, and the result in words.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Awaitable, Callable
+
+from rich.text import Text
+from textual import work
+
+from hses_tui.client import LocalFileError, NotPermitted, OutcomeUnknown, TransferError
+from hses_tui.protocol import Address, ControllerError, Cycle, HSESError, InvalidRequest, VarType, check_file_name
+
+from .screens.dialogs import Confirm, Prompt, TypedConfirm
+from .screens.editor import VariableEditor
+from .screens.picker import FilePicker
+from .values import same_value, show_value
+from .words import explain
+
+if TYPE_CHECKING:
+    from .app import HsesApp
+
+
+def _result_of(error: BaseException) -> str:
+    if isinstance(error, OutcomeUnknown) or getattr(error, "outcome_unknown", False):
+        return "outcome unknown (no answer; not resent)"
+    if isinstance(error, ControllerError):
+        return f"refused: {error.meaning} ({error.code_text})"
+    if isinstance(error, NotPermitted):
+        return "not permitted (not armed); nothing sent"
+    if isinstance(error, InvalidRequest):
+        return f"invalid: {error}; nothing sent"
+    return f"failed: {error}"
+
+
+class OperatorActions:
+    """Mixed into HsesApp: the workflows that change something."""
+
+    # ------------------------------------------------------------------ helpers
+    def _refuse(self: "HsesApp", kind: str, what: str) -> bool:
+        """True (and say why) when ``kind`` ("writes" / "control") is not armed: nothing is sent."""
+        if self._perm(kind):
+            return False
+        flag = "--allow-writes" if kind == "writes" else "--allow-control"
+        self.notify(f"{what}: refused, the app is read-only for {kind}. Start with {flag} or arm {kind} "
+                    "from the command palette (ctrl+p). Nothing was sent.",
+                    title="Not armed", severity="warning", markup=False, timeout=8)
+        self.log_event("app", f"{what}: refused locally ({kind} not armed), nothing sent")
+        return True
+
+    def _claim(self: "HsesApp", what: str) -> bool:
+        if self._busy:
+            self.notify(f"Wait: {self._busy} is still in progress.", severity="warning", markup=False)
+            return False
+        self._busy = what
+        return True
+
+    def _fail(self: "HsesApp", error: BaseException, what: str) -> None:
+        self.notify(explain(error, what), title="Not done" if not isinstance(error, OutcomeUnknown)
+                    else "Outcome unknown", severity="error", markup=False, timeout=10)
+
+    def _audit(self: "HsesApp", target: str, old: Any, new: Any, result: str, kind: str = "write") -> None:
+        self.audit.record(target, old, new, result)
+        self.log_event(kind, f"{target}: {show_value(old) if old is not None else '-'} -> "
+                             f"{show_value(new) if new is not None else '-'}: {result}")
+        if self.audit.problem:
+            self.notify(self.audit.problem, severity="warning", markup=False)
+
+    # ------------------------------------------------------------------ arming
+    @work(group="operator", exit_on_error=False)
+    async def arm(self: "HsesApp", kind: str) -> None:
+        """Arm (after a confirmation) or disarm writes / control for this session."""
+        if self.client is None:
+            return
+        if self._perm(kind):
+            setattr(self.client.permissions, kind, False)
+            self.log_event("app", f"{kind} disarmed: read-only again for {kind}")
+        else:
+            what = ("variable, network-input and file writes" if kind == "writes"
+                    else "alarm reset, hold, servo, cycle, job select and start, pendant message")
+            body = Text(f"This allows {what} on {self.controller_name} ({self.client.address}).\n"
+                        "Each one still asks for confirmation and is sent once.")
+            if not await self.push_screen_wait(Confirm(f"Arm {kind}?", body, f"Arm {kind}")):
+                return
+            setattr(self.client.permissions, kind, True)
+            self.log_event("app", f"{kind} armed for this session")
+        self.bar.change(writes=self._perm("writes"), control=self._perm("control"))
+
+    # ------------------------------------------------------------------ variables
+    def edit_variable(self: "HsesApp", address: Address, old: Any) -> None:
+        if self._refuse("writes", f"write {address}") or not self._claim(f"editing {address}"):
+            return
+        self._edit_variable(address, old)
+
+    @work(group="operator", exit_on_error=False)
+    async def _edit_variable(self: "HsesApp", address: Address, old: Any) -> None:
+        try:
+            await self._edit_flow(address, old)
+        finally:
+            self._busy = ""
+
+    async def _edit_flow(self: "HsesApp", address: Address, old: Any) -> None:
+        client = self.client
+        assert client is not None
+        var, index = address.var, address.index
+        s_width, encoding = client.s_width, client.config.encoding
+        new = await self.push_screen_wait(VariableEditor(address, old, encoding=encoding, s_width=s_width))
+        if new is None:
+            return
+        body = Text(f"{address}\n\n  {show_value(old)}\n  -> {show_value(new)}\n\n"
+                    f"on {self.controller_name} ({client.address})")
+        if not await self.push_screen_wait(Confirm(f"Write {address}?", body, "Write")):
+            return
+        await self.write_checked(str(address), old, new,
+                                 lambda: client.read_variable(var, index),
+                                 lambda: client.write_variable(var, index, new),
+                                 var.normalize(new, s_width, encoding))
+
+    async def write_checked(self: "HsesApp", target: str, old: Any, new: Any,
+                            read: Callable[[], Awaitable[Any]], write: Callable[[], Awaitable[Any]],
+                            expected: Any) -> bool:
+        """Compare on confirm (re-read: if it changed meanwhile, do not write), write once, read back."""
+        try:
+            current = await read()
+        except HSESError as error:
+            self._fail(error, f"re-reading {target} before the write")
+            self._audit(target, old, new, "not written: " + _result_of(error) + " (re-read failed)")
+            return False
+        if not same_value(current, old):
+            self.notify(f"{target} changed on the controller meanwhile ({show_value(old)} -> "
+                        f"{show_value(current)}). Nothing was written; look at the new value and edit again.",
+                        title="Changed meanwhile", severity="warning", markup=False, timeout=10)
+            self._audit(target, old, new, f"not written: changed meanwhile to {show_value(current)}")
+            self.poll_now()
+            return False
+        try:
+            await write()
+        except HSESError as error:
+            self._fail(error, f"write {target}")
+            self._audit(target, old, new, _result_of(error))
+            return False
+        try:
+            back = await read()
+        except HSESError as error:
+            self.notify(f"{target} written, but reading it back failed: {explain(error)}",
+                        severity="warning", markup=False, timeout=10)
+            self._audit(target, old, new, "written; read-back failed")
+            return True
+        if same_value(back, expected):
+            self.notify(f"{target}: {show_value(old)} -> {show_value(back)} (read back)", title="Written",
+                        markup=False)
+            self._audit(target, old, new, "ok (read back)")
+        else:
+            self.notify(f"{target} written, but it reads back as {show_value(back)}, not {show_value(expected)}.",
+                        title="Read-back differs", severity="warning", markup=False, timeout=10)
+            self._audit(target, old, new, f"written; read back {show_value(back)}")
+        self.poll_now()
+        return True
+
+    # ------------------------------------------------------------------ network inputs
+    def toggle_signal(self: "HsesApp", byte: int, bit: int, old: int) -> None:
+        signal = f"#{byte * 10 + bit:05d}"
+        if self._refuse("writes", f"toggle {signal}") or not self._claim(f"toggling {signal}"):
+            return
+        self._toggle_signal(byte, bit, old)
+
+    @work(group="operator", exit_on_error=False)
+    async def _toggle_signal(self: "HsesApp", byte: int, bit: int, old: int) -> None:
+        try:
+            client = self.client
+            assert client is not None
+            signal = f"#{byte * 10 + bit:05d}"
+            new = old ^ (1 << bit)
+            state = "ON" if new >> bit & 1 else "OFF"
+            body = Text(f"Network input {signal}: {'ON' if old >> bit & 1 else 'OFF'} -> {state}\n"
+                        f"(I/O byte {byte}: {old:08b} -> {new:08b})")
+            if not await self.push_screen_wait(Confirm(f"Set {signal} {state}?", body, f"Set {state}")):
+                return
+            await self.write_checked(f"IO{byte} ({signal})", old, new, lambda: client.read_io(byte),
+                                     lambda: client.write_io(byte, new), new)
+        finally:
+            self._busy = ""
+
+    # ------------------------------------------------------------------ control commands
+    def action_control(self: "HsesApp", name: str) -> None:
+        titles = {"reset": "alarm reset", "cancel": "error cancel", "hold": "HOLD", "servo": "servo power",
+                  "cycle": "cycle", "select": "job select", "start": "job START", "message": "pendant message"}
+        what = titles.get(name, name)
+        if self._refuse("control", what) or not self._claim(what):
+            return
+        self._control(name, what)
+
+    @work(group="operator", exit_on_error=False)
+    async def _control(self: "HsesApp", name: str, what: str) -> None:
+        try:
+            await self._control_flow(name, what)
+        finally:
+            self._busy = ""
+
+    async def _control_flow(self: "HsesApp", name: str, what: str) -> None:
+        client = self.client
+        assert client is not None
+        status = self.status
+        old: Any = None
+        new: Any = None
+        if name == "reset":
+            call, body = client.alarm_reset, "Reset the active alarms (RESET, 0x82 instance 1)."
+        elif name == "cancel":
+            call, body = client.error_cancel, "Cancel the error (CANCEL, 0x82 instance 2)."
+        elif name == "hold":
+            on = not (status is not None and status.hold_command)
+            old, new = ("ON" if not on else "OFF"), ("ON" if on else "OFF")
+            call, body = (lambda: client.set_hold(on)), f"HOLD {new} (command hold)."
+        elif name == "servo":
+            on = not (status is not None and status.servo_on)
+            old, new = ("ON" if not on else "OFF"), ("ON" if on else "OFF")
+            call, body = (lambda: client.set_servo(on)), f"Servo power {new}."
+        elif name == "cycle":
+            text = await self.push_screen_wait(Prompt(
+                "Set cycle", "STEP, 1 CYCLE or AUTO:", check=_check_cycle, placeholder="AUTO"))
+            if text is None:
+                return
+            cycle = _parse_cycle(text)
+            old = status.cycle.label if status is not None and status.cycle is not None else None
+            new = cycle.label
+            call, body = (lambda: client.set_cycle(cycle)), f"Cycle {old or '?'} -> {new}."
+        elif name == "select":
+            text = await self.push_screen_wait(Prompt(
+                "Select job", "Job name (without .JBI):", check=lambda t: _check_job(t, client.config.encoding)))
+            if text is None:
+                return
+            job = text.strip()
+            new = job
+            call, body = (lambda: client.select_job(job)), f"Select job {job} as the executing job."
+        elif name == "start":
+            call, body = client.start_job, "START the selected job. The robot will move."
+        elif name == "message":
+            text = await self.push_screen_wait(Prompt(
+                "Pendant message", "Text to show on the pendant (30 characters at most):",
+                check=lambda t: _check_message(t, client.config.encoding)))
+            if text is None:
+                return
+            new = text
+            call, body = (lambda: client.show_message(text)), "Show it on the pendant."
+        else:
+            return
+        confirm_text = Text(f"{body}\n\non {self.controller_name} ({client.address})")
+        if not await self.push_screen_wait(Confirm(f"{what}?", confirm_text, "Send")):
+            return
+        try:
+            await call()
+        except HSESError as error:
+            self._fail(error, what)
+            self._audit(what, old, new, _result_of(error), kind="control")
+            return
+        self.notify(f"{what}: done", markup=False)
+        self._audit(what, old, new, "ok", kind="control")
+        self.poll_now()
+
+    # ------------------------------------------------------------------ files
+    @work(group="files", exclusive=True, exit_on_error=False)
+    async def list_files(self: "HsesApp", pattern: str) -> None:
+        panel = self.panel("files")
+        if self.client is None:
+            return
+        panel.show_problem(f"reading the list of {pattern} ...")
+        try:
+            names = await self.client.list_files(pattern)
+        except (HSESError, ValueError) as error:
+            panel.show_problem(explain(error, f"file list {pattern}"))
+            return
+        panel.show_names(list(names), pattern)
+        refused = getattr(names, "refused", ())
+        if refused:
+            self.notify(f"{len(refused)} file name(s) from the controller were unsafe and are not shown: "
+                        + ", ".join(refused[:5]), severity="warning", markup=False)
+            self.log_event("file", f"unsafe file names refused: {', '.join(refused)}")
+
+    def download_file(self: "HsesApp", name: str) -> None:
+        if self._claim(f"download {name}"):
+            self._download(name)
+
+    @work(group="operator", exit_on_error=False)
+    async def _download(self: "HsesApp", name: str) -> None:
+        panel = self.panel("files")
+        client = self.client
+        try:
+            assert client is not None
+            folder = self.download_dir
+            target = folder / check_file_name(name)
+            overwrite = False
+            if target.exists():
+                body = Text(f"{target} exists already. Replace it with {name} from the controller?")
+                if not await self.push_screen_wait(TypedConfirm("Overwrite local file?", body, name, "Overwrite")):
+                    return
+                overwrite = True
+            panel.transfer_started(f"download {name}", None)
+            path = await client.download(name, folder, panel.transfer_progress, overwrite=overwrite)
+        except (HSESError, OSError, ValueError) as error:
+            panel.transfer_finished(f"download {name}: failed")
+            self._fail(error, f"download {name}")
+            self.log_event("file", explain(error, f"download {name}"))
+            return
+        finally:
+            self._busy = ""
+        panel.transfer_finished(f"downloaded {name} -> {path}")
+        self.notify(f"{name} saved as {path}", title="Downloaded", markup=False)
+        self.log_event("file", f"downloaded {name} -> {path}")
+
+    def upload_file(self: "HsesApp") -> None:
+        if self._refuse("writes", "upload") or not self._claim("upload"):
+            return
+        self._upload()
+
+    @work(group="operator", exit_on_error=False)
+    async def _upload(self: "HsesApp") -> None:
+        try:
+            await self._upload_flow()
+        finally:
+            self._busy = ""
+
+    async def _upload_flow(self: "HsesApp") -> None:
+        client = self.client
+        assert client is not None
+        panel = self.panel("files")
+        path = await self.push_screen_wait(FilePicker(self.download_dir))
+        if path is None:
+            return
+        try:
+            name = check_file_name(path.name)
+            size = path.stat().st_size
+        except (InvalidRequest, OSError) as error:
+            self._fail(error, f"upload {path.name}")
+            return
+        exists = any(n.upper() == name.upper() for n in panel.names)
+        body = Text(f"Load {path} ({size} bytes) into the controller as {name}.")
+        if exists:
+            body.append(f"\n{name} exists on the controller and will be replaced.")
+            confirmed = await self.push_screen_wait(TypedConfirm("Overwrite controller file?", body, name,
+                                                                 "Overwrite"))
+        else:
+            confirmed = await self.push_screen_wait(Confirm(f"Upload {name}?", body, "Upload"))
+        if not confirmed:
+            return
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+        panel.transfer_started(f"upload {name}", size)
+        target = f"file {name}"
+        try:
+            stored = await client.upload(path, name, panel.transfer_progress)
+        except (HSESError, OSError) as error:
+            panel.transfer_finished(f"upload {name}: failed")
+            self._fail(error, f"upload {name}")
+            self._audit(target, "existed" if exists else None, f"{size} bytes sha256 {digest}", _result_of(error))
+            return
+        panel.transfer_finished(f"uploaded {path.name} -> {stored}")
+        self.notify(f"{path.name} loaded as {stored}", title="Uploaded", markup=False)
+        self._audit(target, "existed" if exists else None, f"{size} bytes sha256 {digest}", "ok")
+        self.list_files(panel.pattern)
+
+    def delete_file(self: "HsesApp", name: str) -> None:
+        if self._refuse("writes", f"delete {name}") or not self._claim(f"delete {name}"):
+            return
+        self._delete(name)
+
+    @work(group="operator", exit_on_error=False)
+    async def _delete(self: "HsesApp", name: str) -> None:
+        try:
+            client = self.client
+            assert client is not None
+            body = Text(f"Delete {name} from {self.controller_name}? This cannot be undone.")
+            if not await self.push_screen_wait(TypedConfirm(f"Delete {name}?", body, name, "Delete")):
+                return
+            try:
+                await client.delete(name)
+            except HSESError as error:
+                self._fail(error, f"delete {name}")
+                self._audit(f"file {name}", "existed", "deleted", _result_of(error))
+                return
+            self.notify(f"{name} deleted", markup=False)
+            self._audit(f"file {name}", "existed", "deleted", "ok")
+            self.list_files(self.panel("files").pattern)
+        finally:
+            self._busy = ""
+
+
+# ---------------------------------------------------------------------- input checks (in place)
+def _parse_cycle(text: str) -> Cycle:
+    key = text.strip().upper().replace("_", " ")
+    for cycle in Cycle:
+        if key in (cycle.label, cycle.name, cycle.name.replace("_", " "), str(cycle.value)):
+            return cycle
+    if key in ("ONE CYCLE", "1CYCLE", "CONTINUOUS"):
+        return Cycle.ONE_CYCLE if "CYCLE" in key else Cycle.AUTO
+    raise InvalidRequest(f"{text!r} is not STEP, 1 CYCLE or AUTO")
+
+
+def _check_cycle(text: str) -> str:
+    try:
+        _parse_cycle(text)
+    except InvalidRequest as error:
+        return str(error)
+    return ""
+
+
+def _check_job(text: str, encoding: str) -> str:
+    name = text.strip()
+    if not name:
+        return "Type a job name."
+    if name.upper().endswith(".JBI"):
+        return "Without the .JBI extension (the controller refuses it)."
+    try:
+        raw = name.encode(encoding)
+    except UnicodeEncodeError:
+        return f"The name cannot be written in {encoding}."
+    if len(raw) > 32:
+        return f"At most 32 bytes ({len(raw)} given)."
+    return ""
+
+
+def _check_message(text: str, encoding: str) -> str:
+    try:
+        raw = text.encode(encoding)
+    except UnicodeEncodeError:
+        return f"The text cannot be written in {encoding}."
+    if not raw:
+        return "Type a message."
+    if len(raw) > 30:
+        return f"At most 30 bytes ({len(raw)} given)."
+    return ""

@@ -1,0 +1,137 @@
+"""Screen 2, Alarms: the active alarms (0x70) and the history by category (0x71); reset / cancel."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.containers import Horizontal
+from textual.widgets import DataTable, Label, Select
+
+from hses_tui.protocol import AlarmCategory
+
+from ..widgets.tables import sync_rows
+from .base import Panel
+
+HISTORY_ENTRIES = 20
+AXES = "SLURBTEW"
+
+
+def sub_code(alarm: Any) -> str:
+    """The sub code as the pendant shows it for the alarm type (PROTOCOL.md §4.5)."""
+    data, kind = alarm.data, alarm.type
+    if alarm.sub_code_info is not None and str(alarm.sub_code_info):
+        return str(alarm.sub_code_info)
+    if kind == 0:
+        return ""
+    if kind == 2:
+        return f"[{data & 0xFF:08b}]"
+    if kind == 10:
+        return f"[{data & 0xFFFF:016b}]"
+    if kind == 3:
+        return "[" + "".join(a for i, a in enumerate(AXES) if data >> i & 1) + "]"
+    if kind == 9:
+        return f"[{data - 0x10000 if data & 0x8000 else data}]"
+    return f"[{data}]"
+
+
+def alarm_row(alarm: Any) -> tuple[Any, ...]:
+    return (
+        Text(f"{alarm.code:04d}", style="bold"),
+        Text(sub_code(alarm)),
+        Text(str(alarm.type)),
+        Text(str(alarm.time)),
+        Text(str(alarm.name)),  # literal: a "[bold]" alarm name shows as typed
+    )
+
+
+@dataclass
+class AlarmData:
+    """Active alarms every round; the history only when it was (re)read."""
+
+    active: list[Any]
+    history: list[Any] | None
+    category: Any
+
+
+class Alarms(Panel):
+    """Active alarms and the alarm history of one category."""
+
+    SCREEN_ID = "alarms"
+    TITLE = "Alarms"
+    BINDINGS = [
+        ("r", "app.control('reset')", "Alarm reset"),
+        ("c", "app.control('cancel')", "Error cancel"),
+        ("f", "refresh_history", "Re-read history"),
+    ]
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.category = AlarmCategory.MAJOR
+        self._history_wanted = True
+
+    def compose(self) -> ComposeResult:
+        yield Label("Active alarms", classes="heading")
+        active = DataTable(id="active", show_cursor=False)
+        self._columns(active)
+        yield active
+        with Horizontal(classes="bar"):
+            yield Label("History", classes="heading")
+            yield Select(
+                [(c.label, c) for c in AlarmCategory], value=AlarmCategory.MAJOR, allow_blank=False,
+                id="category", compact=True,
+            )
+        history = DataTable(id="history", cursor_type="row")
+        history.add_column("#", key="entry", width=3)
+        self._columns(history)
+        yield history
+
+    @staticmethod
+    def _columns(table: DataTable) -> None:
+        table.add_column("Code", key="code", width=4)
+        table.add_column("Sub", key="sub", width=10)
+        table.add_column("Type", key="type", width=4)
+        table.add_column("Time", key="time", width=16)
+        table.add_column("Name", key="name")
+
+    def focus_main(self) -> None:
+        self.query_one("#history", DataTable).focus()
+
+    def on_select_changed(self, event: Select.Changed) -> None:
+        if event.value is not Select.NULL and event.value != self.category:
+            self.category = event.value
+            self.action_refresh_history()
+
+    def action_refresh_history(self) -> None:
+        self._history_wanted = True
+        self.hses.poll_now()
+
+    def activated(self) -> None:
+        self._history_wanted = True
+
+    async def read(self, client: Any) -> AlarmData:
+        active = await client.read_active_alarms()
+        history = None
+        category = self.category
+        if self._history_wanted:
+            history = await client.read_alarm_history(category, HISTORY_ENTRIES)
+            self._history_wanted = False
+        return AlarmData(list(active), None if history is None else list(history), category)
+
+    def show_active(self, alarms: list[Any]) -> None:
+        rows = [(f"a{i}", alarm_row(a)) for i, a in enumerate(x for x in alarms if not x.empty)]
+        if not rows:
+            rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text("no active alarm", style="dim")))]
+        sync_rows(self.query_one("#active", DataTable), rows)
+
+    def show(self, data: AlarmData) -> None:
+        self.show_active(data.active)
+        if data.history is not None and data.category == self.category:
+            entries = [(i, a) for i, a in enumerate(data.history, start=1) if not a.empty]
+            rows = [(f"h{i}", (Text(str(i)), *alarm_row(a))) for i, a in entries]
+            if not rows:
+                rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text(""),
+                                  Text(f"no {data.category.label} alarms in the history", style="dim")))]
+            sync_rows(self.query_one("#history", DataTable), rows)

@@ -1,0 +1,169 @@
+"""Screen 1, Dashboard: every status bit by name, the executing job, positions, torque, position error."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal
+from textual.widgets import DataTable, Static
+
+from hses_tui.client import NoAnswer
+from hses_tui.protocol import ControllerError
+
+from ..widgets.tables import sync_rows
+from .base import Panel
+
+#: Status bits in the pendant's words, in PROTOCOL.md §5.3 order.
+STATUS_BITS = (
+    ("step", "STEP"), ("one_cycle", "1 CYCLE"), ("auto_continuous", "AUTO"), ("running", "RUNNING"),
+    ("speed_limited", "SPEED LIMIT"), ("teach", "TEACH"), ("play", "PLAY"), ("command_remote", "REMOTE"),
+    ("hold_pendant", "HOLD PENDANT"), ("hold_external", "HOLD EXTERN"), ("hold_command", "HOLD COMMAND"),
+    ("alarm", "ALARM"), ("error", "ERROR"), ("servo_on", "SERVO ON"),
+)
+DEFAULT_PULSE_AXES = ("S", "L", "U", "R", "B", "T", "E", "W")
+DEFAULT_CART_AXES = ("X", "Y", "Z", "Rx", "Ry", "Rz", "Re", "")
+
+
+@dataclass
+class DashboardData:
+    """One round of dashboard reads; None where the controller refused or lacks the data."""
+
+    job: Any = None
+    pulse: Any = None
+    cartesian: Any = None
+    torque: Any = None
+    position_error: Any = None
+    pulse_names: tuple[str, ...] | None = None
+    cart_names: tuple[str, ...] | None = None
+    missing: tuple[str, ...] = ()
+
+
+async def _maybe(what: str, missing: list[str], call) -> Any:
+    try:
+        return await call
+    except NoAnswer:
+        raise
+    except ControllerError:
+        missing.append(what)
+        return None
+
+
+class Dashboard(Panel):
+    """Status bits, job, R1 positions (pulse and cartesian side by side), torque and position error."""
+
+    SCREEN_ID = "dashboard"
+    TITLE = "Dashboard"
+    BINDINGS = [
+        ("h", "app.control('hold')", "Hold"),
+        ("o", "app.control('servo')", "Servo"),
+        Binding("y", "app.control('cycle')", "Cycle", show=False),
+        Binding("j", "app.control('select')", "Select job", show=False),
+        Binding("s", "app.control('start')", "Start job", show=False),
+    ]
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.group = "R1"
+        self._names: tuple[tuple[str, ...], tuple[str, ...]] | None = None
+        self._status: Any = None
+
+    def compose(self) -> ComposeResult:
+        with Horizontal(id="dash-top"):
+            yield Static(id="bits")
+            yield Static(id="job")
+        table = DataTable(id="axes", show_cursor=False, zebra_stripes=False)
+        table.add_column("Axis", key="axis", width=4)
+        table.add_column("Pulse", key="pulse", width=10)
+        table.add_column("", key="cname", width=3)
+        table.add_column("Cartesian", key="cart", width=11)
+        table.add_column("Unit", key="unit", width=4)
+        table.add_column("Torque %", key="torque", width=8)
+        table.add_column("Pos err", key="perr", width=7)
+        yield table
+        yield Static(id="posture")
+
+    def on_mount(self) -> None:
+        self.query_one("#bits", Static).update(self._bits_text(None))
+        self.query_one("#job", Static).update(Text("JOB   -"))
+        self.query_one("#posture", Static).update(Text(""))
+
+    async def read(self, client: Any) -> DashboardData:
+        missing: list[str] = []
+        data = DashboardData()
+        if self._names is None:
+            config = await _maybe("axis configuration", missing, client.read_axis_config(self.group, False))
+            cart = await _maybe("axis configuration", missing, client.read_axis_config(self.group, True))
+            data.pulse_names = tuple(config.names) if config else DEFAULT_PULSE_AXES
+            data.cart_names = tuple(cart.names) if cart else DEFAULT_CART_AXES
+        data.job = await _maybe("job", missing, client.read_job())
+        data.pulse = await _maybe("pulse position", missing, client.read_position(self.group, False))
+        data.cartesian = await _maybe("cartesian position", missing, client.read_position(self.group, True))
+        data.torque = await _maybe("torque", missing, client.read_torque(self.group))
+        data.position_error = await _maybe("position error", missing, client.read_position_error(self.group))
+        data.missing = tuple(dict.fromkeys(missing))
+        return data
+
+    def on_status(self, status: Any) -> None:
+        if status != self._status:
+            self._status = status
+            self.query_one("#bits", Static).update(self._bits_text(status))
+
+    def _bits_text(self, status: Any) -> Text:
+        out = Text()
+        theme = self.app.current_theme
+        on_style = f"bold {theme.accent or 'cyan'}"
+        for i, (attr, label) in enumerate(STATUS_BITS):
+            on = bool(status is not None and getattr(status, attr))
+            # A filled / hollow square says on / off without relying on colour.
+            out.append(("■ " if on else "□ ") + f"{label:<13}", style=on_style if on else "dim")
+            if i % 4 == 3:
+                out.append("\n")
+        return out
+
+    def show(self, data: DashboardData) -> None:
+        if data.pulse_names is not None:
+            self._names = (data.pulse_names, data.cart_names or DEFAULT_CART_AXES)
+        pulse_names, cart_names = self._names or (DEFAULT_PULSE_AXES, DEFAULT_CART_AXES)
+        job = Text()
+        if data.job is not None:
+            job.append("JOB   ")
+            job.append(str(data.job.name) or "-", style="bold")  # literal: job names are controller text
+            job.append(f"\nLINE  {data.job.line}   STEP {data.job.step}")
+            job.append(f"\nSPEED {data.job.speed_override_percent:.2f} %")
+        else:
+            job.append("JOB   not available")
+        self.query_one("#job", Static).update(job)
+
+        rows = []
+        count = max(len([n for n in pulse_names if n]), 6)
+        for axis in range(count):
+            pulse = data.pulse.axes[axis] if data.pulse is not None else None
+            cart_values = data.cartesian.values() if data.cartesian is not None else None
+            cart = cart_values[axis] if cart_values is not None else None
+            unit = data.cartesian.unit(axis) if data.cartesian is not None else ""
+            torque = data.torque.values[axis] if data.torque is not None else None
+            perr = data.position_error.values[axis] if data.position_error is not None else None
+            decimals = 3 if unit == "mm" else 4
+            rows.append((f"axis{axis}", (
+                pulse_names[axis] if axis < len(pulse_names) else "",
+                Text("-" if pulse is None else f"{pulse:d}", justify="right"),
+                cart_names[axis] if axis < len(cart_names) else "",
+                Text("-" if cart is None else f"{cart:.{decimals}f}", justify="right"),
+                unit,
+                Text("-" if torque is None else f"{torque:d}", justify="right"),
+                Text("-" if perr is None else f"{perr:d}", justify="right"),
+            )))
+        sync_rows(self.query_one("#axes", DataTable), rows)
+
+        posture = Text()
+        if data.cartesian is not None:
+            c = data.cartesian
+            posture.append(f"Figure {int(c.figure)}: {c.figure.describe()}   Tool {c.tool}   User {c.user_frame}"
+                           f"   Frame {c.frame.name}")
+        if data.missing:
+            posture.append(("\n" if posture else "") + "Not available: " + ", ".join(data.missing), style="dim")
+        self.query_one("#posture", Static).update(posture)

@@ -1,0 +1,157 @@
+"""The variable editor: validation by type, in place; nothing is sent from here.
+
+It returns the new value; the app then shows old -> new, re-reads, writes and reads back.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Grid, Horizontal, Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Button, Input, Label, Select
+
+from hses_tui.protocol import Address, BasePosition, Frame, InvalidRequest, Position, VarType
+
+from ..values import show_value
+
+INT32 = (-2**31, 2**31 - 1)
+
+
+def _number(text: str, what: str, *, integer: bool = False, low: float | None = None,
+            high: float | None = None) -> float:
+    try:
+        value: float = int(text.strip(), 0) if integer else float(text)
+    except ValueError:
+        kind = "a whole number" if integer else "a number"
+        raise InvalidRequest(f"{what}: {text!r} is not {kind}") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise InvalidRequest(f"{what}: {text!r} is not a finite number")
+    if (low is not None and value < low) or (high is not None and value > high):
+        raise InvalidRequest(f"{what}: {value:g} is outside {low:g}..{high:g}")
+    return value
+
+
+class VariableEditor(ModalScreen["Any | None"]):
+    """Edit one variable. Scalars in one field; P / BP / EX field by field in display units."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def __init__(self, address: Address, old: Any, *, encoding: str = "cp932", s_width: int = 16) -> None:
+        super().__init__()
+        self.address = address
+        self.old = old
+        self.encoding = encoding
+        self.s_width = s_width
+
+    @property
+    def var(self) -> VarType:
+        return self.address.var
+
+    def compose(self) -> ComposeResult:
+        var = self.var
+        with Vertical(classes="dialog", id="editor"):
+            yield Label(Text(f"Edit {self.address}  ({var.description})", style="bold"))
+            yield Label(Text("Now: " + show_value(self.old)))
+            if var.positional:
+                frames = [Frame.PULSE, Frame.BASE, Frame.ROBOT, Frame.TOOL, Frame.USER] if var is VarType.P \
+                    else ([Frame.PULSE, Frame.BASE] if var is VarType.BP else [Frame.PULSE])
+                with Horizontal(classes="bar"):
+                    yield Label("Frame")
+                    yield Select([(f.name, f) for f in frames], value=self.old.frame, allow_blank=False,
+                                 id="frame")
+                if var is VarType.P:
+                    with Grid(classes="fields", id="p-extra"):
+                        for key, label, value in (("tool", "Tool", self.old.tool),
+                                                  ("user", "User frame", self.old.user_frame),
+                                                  ("figure", "Figure", int(self.old.figure))):
+                            yield Label(label)
+                            yield Input(str(value), id=key)
+                with Grid(classes="fields", id="axes"):
+                    values = self.old.values()
+                    for axis in range(8):
+                        yield Label(f"Axis {axis + 1}", id=f"label{axis}")
+                        yield Input(self._axis_text(values[axis], self.old.frame, axis), id=f"axis{axis}")
+            else:
+                yield Input(self._scalar_text(), id="value")
+            yield Label(Text(self._rule()), classes="rule")
+            yield Label("", id="problem", classes="problem")
+            with Horizontal(classes="buttons"):
+                yield Button("Cancel", id="cancel")
+                yield Button("Next: confirm", id="ok", variant="primary")
+
+    def _scalar_text(self) -> str:
+        if isinstance(self.old, float):
+            return f"{self.old:.7g}"
+        return str(self.old)
+
+    @staticmethod
+    def _axis_text(value: float, frame: Frame, axis: int) -> str:
+        if not frame.cartesian:
+            return str(int(value))
+        return f"{value:.3f}" if axis < 3 else f"{value:.4f}"
+
+    def _rule(self) -> str:
+        var = self.var
+        if var is VarType.S:
+            return f"Text of at most {self.s_width} bytes in {self.encoding}."
+        if var is VarType.R:
+            return "A 32-bit floating point number (stored rounded to float32)."
+        if var.positional:
+            return "Axes in pulses, or mm (X Y Z) and degrees (Rx Ry Rz) for cartesian frames."
+        return f"A whole number: {var.description}."
+
+    def on_mount(self) -> None:
+        first = self.query("Input").first()
+        first.focus()
+
+    def value(self) -> Any:
+        """The new value, validated; InvalidRequest says what is wrong."""
+        var = self.var
+        if not var.positional:
+            return var.parse_value(self.query_one("#value", Input).value, self.encoding, self.s_width)
+        frame = Frame(self.query_one("#frame", Select).value)
+        values = []
+        for axis in range(8):
+            text = self.query_one(f"#axis{axis}", Input).value
+            number = _number(text, f"axis {axis + 1}", integer=not frame.cartesian)
+            values.append(number)
+        if var is VarType.P:
+            tool = int(_number(self.query_one("#tool", Input).value, "tool", integer=True, low=0, high=63))
+            user = int(_number(self.query_one("#user", Input).value, "user frame", integer=True, low=0, high=63))
+            figure = int(_number(self.query_one("#figure", Input).value, "figure", integer=True, low=0,
+                                 high=255))
+            template = Position(frame, (0,) * 8, figure, tool, user, self.old.extended_figure)
+            value: Any = template.with_values(values)
+        else:
+            scale = 1000 if frame.cartesian else 1
+            value = BasePosition(frame, tuple(round(v * scale) for v in values))
+        for raw in value.axes:
+            if not INT32[0] <= raw <= INT32[1]:
+                raise InvalidRequest(f"an axis value ({raw}) does not fit in 32 bits")
+        var.pack(value, self.s_width, self.encoding)
+        return value
+
+    def _submit(self) -> None:
+        try:
+            value = self.value()
+        except InvalidRequest as error:
+            self.query_one("#problem", Label).update(Text(f"{error} Nothing was sent."))
+            return
+        self.dismiss(value)
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        event.stop()
+        self._submit()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "ok":
+            self._submit()
+        else:
+            self.dismiss(None)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)

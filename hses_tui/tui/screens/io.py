@@ -1,0 +1,151 @@
+"""Screen 3, I/O: the groups of PROTOCOL.md §8, each byte as 8 signals with their pendant numbers."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.containers import Horizontal
+from textual.widgets import DataTable, Label, Select
+
+from hses_tui.protocol import VarType, io_areas
+
+from ..widgets.tables import sync_rows
+from .base import Panel
+
+PAGE = 16
+
+
+@dataclass
+class IOPage:
+    """Values of one page of I/O bytes."""
+
+    area: str
+    start: int
+    values: list[int]
+
+
+class IOScreen(Panel):
+    """One I/O area, a page of bytes at a time; network inputs toggle when writes are armed."""
+
+    SCREEN_ID = "io"
+    TITLE = "I/O"
+    BINDINGS = [
+        ("pageup", "page(-1)", "Prev page"),
+        ("pagedown", "page(1)", "Next page"),
+        ("t", "toggle", "Toggle input"),
+    ]
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.model = "yrc1000"
+        self.areas = io_areas(self.model)
+        self.area = self.areas[0]
+        self.start = self.area.first
+        self.values: dict[int, int] = {}
+
+    def compose(self) -> ComposeResult:
+        with Horizontal(classes="bar"):
+            yield Label("Area", classes="heading")
+            yield Select([(a.name, a.name) for a in self.areas], value=self.area.name, allow_blank=False,
+                         id="area", compact=True)
+            yield Label("", id="io-range")
+        table = DataTable(id="io-table", cursor_type="cell")
+        table.add_column("Signals", key="signals", width=13)
+        table.add_column("Byte", key="byte", width=6)
+        table.add_column("Hex", key="hex", width=4)
+        for bit in range(8):
+            table.add_column(f" {bit}", key=f"bit{bit}", width=3)
+        yield table
+
+    def on_mount(self) -> None:
+        self._label()
+
+    def focus_main(self) -> None:
+        self.query_one("#io-table", DataTable).focus()
+
+    def on_detected(self, info: Any) -> None:
+        model = str(getattr(info, "model_family", "") or getattr(info, "model", "") or "yrc1000").lower()
+        areas = io_areas(model)
+        if areas != self.areas:
+            self.areas = areas
+            self.area = areas[0]
+            self.start = self.area.first
+            select = self.query_one("#area", Select)
+            select.set_options([(a.name, a.name) for a in areas])
+            select.value = self.area.name
+            self._label()
+
+    def _label(self) -> None:
+        last = min(self.start + PAGE - 1, self.area.last)
+        text = f"bytes {self.start}-{last} of {self.area.first}-{self.area.last}"
+        text += "  (writable: network input)" if self.area.writable else "  (read only)"
+        self.query_one("#io-range", Label).update(Text(text))
+
+    def on_select_changed(self, event: Select.Changed) -> None:
+        for area in self.areas:
+            if area.name == event.value and area is not self.area:
+                self.area = area
+                self.start = area.first
+                self._label()
+                self.hses.poll_now()
+
+    def action_page(self, step: int) -> None:
+        start = self.start + step * PAGE
+        if start > self.area.last or start < self.area.first:
+            return
+        self.start = start
+        self._label()
+        self.hses.poll_now()
+
+    async def read(self, client: Any) -> IOPage:
+        area, start = self.area, self.start
+        count = min(PAGE, area.last - start + 1)
+        values = await client.read_range(VarType.IO, start, count)
+        return IOPage(area.name, start, list(values))
+
+    def show(self, data: IOPage) -> None:
+        if data.area != self.area.name or data.start != self.start:
+            return  # an answer for a page the operator has already left
+        self.values = {data.start + i: v for i, v in enumerate(data.values)}
+        rows = []
+        for byte, value in self.values.items():
+            first = byte * 10
+            cells: list[Any] = [Text(f"#{first:05d}-{(first + 7) % 100:02d}"), Text(str(byte)),
+                                Text(f"{value:02X}")]
+            for bit in range(8):
+                on = bool(value >> bit & 1)
+                cells.append(Text("●1" if on else "○0", style="bold" if on else "dim"))
+            rows.append((f"b{byte}", cells))
+        sync_rows(self.query_one("#io-table", DataTable), rows)
+
+    def selected_signal(self) -> tuple[int, int] | None:
+        """(byte, bit) under the cursor, or None when the cursor is not on a signal."""
+        table = self.query_one("#io-table", DataTable)
+        if not table.row_count:
+            return None
+        row, column = table.cursor_coordinate
+        bit = column - 3
+        if not 0 <= bit <= 7:
+            return None
+        byte = self.start + row
+        return (byte, bit) if byte in self.values else None
+
+    def action_toggle(self) -> None:
+        signal = self.selected_signal()
+        if signal is None:
+            self.app.notify("Put the cursor on a signal (columns 0-7) first.", severity="warning")
+            return
+        byte, bit = signal
+        if not self.area.writable:
+            self.app.notify(
+                f"#{byte * 10 + bit:05d} is in the {self.area.name} area: only network inputs can be "
+                "written over HSES.", severity="warning", markup=False)
+            return
+        self.hses.toggle_signal(byte, bit, self.values[byte])
+
+    def on_data_table_cell_selected(self, event: DataTable.CellSelected) -> None:
+        if self.area.writable:
+            self.action_toggle()

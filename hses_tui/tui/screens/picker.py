@@ -1,0 +1,71 @@
+"""Local file picker for uploads: a directory tree, or a path typed in."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Button, DirectoryTree, Input, Label
+
+
+class LocalTree(DirectoryTree):
+    """Hides dot files: a pendant folder is jobs and data, not configuration."""
+
+    def filter_paths(self, paths: Iterable[Path]) -> Iterable[Path]:
+        return [p for p in paths if not p.name.startswith(".")]
+
+
+class FilePicker(ModalScreen["Path | None"]):
+    """Pick a local file to upload."""
+
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+
+    def __init__(self, start: Path) -> None:
+        super().__init__()
+        self.start = start
+
+    def compose(self) -> ComposeResult:
+        with Vertical(classes="dialog", id="picker"):
+            yield Label(Text("Upload: choose a local file", style="bold"))
+            yield LocalTree(self.start, id="tree")
+            yield Input(placeholder="or type a path and press Enter", id="path")
+            yield Label("", id="problem", classes="problem")
+            with Horizontal(classes="buttons"):
+                yield Button("Cancel", id="cancel")
+                yield Button("Choose", id="ok", variant="primary")
+
+    def on_mount(self) -> None:
+        self.query_one("#tree", LocalTree).focus()
+
+    def on_directory_tree_file_selected(self, event: DirectoryTree.FileSelected) -> None:
+        self.query_one("#path", Input).value = str(event.path)
+
+    def _choose(self) -> None:
+        text = self.query_one("#path", Input).value.strip()
+        if not text:
+            self.query_one("#problem", Label).update(Text("Select a file in the tree or type its path."))
+            return
+        path = Path(text).expanduser()
+        if not path.is_absolute():
+            path = self.start / path
+        if not path.is_file():
+            self.query_one("#problem", Label).update(Text(f"{path} is not a file."))
+            return
+        self.dismiss(path)
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        self._choose()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "ok":
+            self._choose()
+        else:
+            self.dismiss(None)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)

@@ -1,0 +1,157 @@
+"""Screen 4, Variables: B, I, D, R, S, P, BP, EX and registers M, a page at a time (plural reads)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.containers import Horizontal
+from textual.widgets import DataTable, Input, Label, Select
+
+from hses_tui.protocol import Address, InvalidRequest, VarType, parse_address
+
+from ..values import show_value
+from ..widgets.tables import sync_rows
+from .base import Panel
+
+PAGE = 16
+TYPES = (VarType.B, VarType.I, VarType.D, VarType.R, VarType.S, VarType.P, VarType.BP, VarType.EX, VarType.M)
+
+
+@dataclass
+class VariablePage:
+    """One page of values as read."""
+
+    var: VarType
+    start: int
+    values: list[Any]
+
+
+class Variables(Panel):
+    """A paged list of one variable type; Enter edits the selected variable."""
+
+    SCREEN_ID = "variables"
+    TITLE = "Variables"
+    BINDINGS = [
+        ("pageup", "page(-1)", "Prev page"),
+        ("pagedown", "page(1)", "Next page"),
+        ("e", "edit", "Edit"),
+        ("g", "jump", "Jump to"),
+    ]
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.var = VarType.B
+        self.start = 0
+        self.values: dict[int, Any] = {}
+
+    def compose(self) -> ComposeResult:
+        with Horizontal(classes="bar"):
+            yield Select([(f"{t.prefix}  {t.description}", t) for t in TYPES], value=VarType.B,
+                         allow_blank=False, id="var-type", compact=True)
+            yield Input(placeholder="jump: 25 or D010", id="jump", restrict=r"[0-9A-Za-z#]*", max_length=8, compact=True)
+            yield Label("", id="var-range")
+        table = DataTable(id="var-table", cursor_type="row")
+        table.add_column("Address", key="address", width=7)
+        table.add_column("Value", key="value")
+        yield table
+
+    def on_mount(self) -> None:
+        self._label()
+
+    def focus_main(self) -> None:
+        self.query_one("#var-table", DataTable).focus()
+
+    def count(self, var: VarType | None = None) -> int:
+        return (var or self.var).default_count
+
+    def _label(self) -> None:
+        last = min(self.start + PAGE, self.count()) - 1
+        self.query_one("#var-range", Label).update(
+            Text(f"{Address(self.var, self.start)}-{Address(self.var, last)} of {self.count()}"))
+
+    def go(self, var: VarType, index: int) -> None:
+        """Show the page holding ``var`` ``index`` with the cursor on it."""
+        index = max(0, min(index, self.count(var) - 1))
+        self.var = var
+        self.start = index - index % PAGE
+        select = self.query_one("#var-type", Select)
+        if select.value != var:
+            with select.prevent(Select.Changed):
+                select.value = var
+        self._cursor_to = index - self.start
+        self.values = {}
+        self.query_one("#var-table", DataTable).clear()
+        self._label()
+        self.hses.poll_now()
+
+    _cursor_to = 0
+
+    def on_select_changed(self, event: Select.Changed) -> None:
+        if event.control.id == "var-type" and event.value is not Select.NULL and event.value != self.var:
+            self.go(event.value, 0)
+
+    def action_page(self, step: int) -> None:
+        start = self.start + step * PAGE
+        if 0 <= start < self.count():
+            self.go(self.var, start)
+
+    def action_jump(self) -> None:
+        self.query_one("#jump", Input).focus()
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        if event.input.id != "jump":
+            return
+        text = event.value.strip()
+        try:
+            if text.isdigit():
+                address = Address(self.var, int(text))
+            else:
+                address = parse_address(text)
+                if address.var not in TYPES:
+                    raise InvalidRequest(f"{text}: use the I/O screen for I/O bytes")
+            if address.index >= self.count(address.var):
+                raise InvalidRequest(f"{address} does not exist (0-{self.count(address.var) - 1})")
+        except InvalidRequest as error:
+            self.app.notify(str(error), severity="warning", markup=False)
+            return
+        event.input.clear()
+        self.go(address.var, address.index)
+        self.focus_main()
+
+    async def read(self, client: Any) -> VariablePage:
+        var, start = self.var, self.start
+        count = min(PAGE, self.count(var) - start)
+        values = await client.read_range(var, start, count)
+        return VariablePage(var, start, list(values))
+
+    def show(self, data: VariablePage) -> None:
+        if data.var is not self.var or data.start != self.start:
+            return  # answer for a page the operator has left
+        self.values = {data.start + i: v for i, v in enumerate(data.values)}
+        rows = [(str(Address(data.var, i)), (Text(str(Address(data.var, i))), Text(show_value(v))))
+                for i, v in self.values.items()]
+        table = self.query_one("#var-table", DataTable)
+        reshaped = sync_rows(table, rows)
+        if reshaped and self._cursor_to:
+            table.move_cursor(row=self._cursor_to, animate=False)
+            self._cursor_to = 0
+
+    def selected(self) -> Address | None:
+        table = self.query_one("#var-table", DataTable)
+        if not table.row_count:
+            return None
+        index = self.start + table.cursor_row
+        return Address(self.var, index) if index in self.values else None
+
+    def action_edit(self) -> None:
+        address = self.selected()
+        if address is None:
+            self.app.notify("No variable selected (wait for the page to be read).", severity="warning")
+            return
+        self.hses.edit_variable(address, self.values[address.index])
+
+    def on_data_table_row_selected(self, event: DataTable.RowSelected) -> None:
+        self.action_edit()

@@ -1,0 +1,1 @@
+"""Widgets of the pendant monitor."""

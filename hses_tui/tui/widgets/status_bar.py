@@ -1,0 +1,155 @@
+"""The always-visible status bar: who, how the link is, how old the data is, and the cell's state.
+
+Every state is spelled out in words (SERVO ON / SERVO OFF, HOLD (pendant), STALE...): colour is
+only a second signal, never the only one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from rich.text import Text
+from textual.widget import Widget
+
+OK = "bold $success"
+
+
+@dataclass(frozen=True)
+class BarState:
+    """Everything the status bar shows; the app replaces it, the bar renders it."""
+
+    name: str = ""
+    address: str = ""
+    model: str = ""
+    version: str = ""
+    link: str = "OFFLINE"
+    rtt_ms: float | None = None
+    age_s: float | None = None
+    stale: bool = True
+    paused: bool = False
+    interval_s: float = 0.5
+    writes: bool = False
+    control: bool = False
+    status: Any = None
+    problem: str = ""
+    extra: tuple[str, ...] = field(default_factory=tuple)
+
+
+def _age(seconds: float | None) -> str:
+    if seconds is None:
+        return "no data yet"
+    if seconds < 10:
+        return f"data {seconds:.1f}s old"
+    if seconds < 120:
+        return f"data {seconds:.0f}s old"
+    return f"data {seconds / 60:.0f}min old"
+
+
+class StatusBar(Widget):
+    """Two lines: identity + link + data age + badge; then mode, cycle, running, servo, hold, alarm."""
+
+    DEFAULT_CSS = """
+    StatusBar { height: 2; background: $panel; padding: 0 1; }
+    """
+
+    def __init__(self, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.state = BarState()
+
+    def show(self, state: BarState) -> None:
+        if state != self.state:
+            self.state = state
+            self.refresh()
+
+    def change(self, **changes: Any) -> None:
+        self.show(replace(self.state, **changes))
+
+    def _colors(self) -> dict[str, str]:
+        theme = self.app.current_theme
+        fallback = {"success": "green", "warning": "yellow", "error": "red", "accent": "cyan"}
+        return {k: getattr(theme, k, None) or v for k, v in fallback.items()}
+
+    def render(self) -> Text:
+        s = self.state
+        c = self._colors()
+        ok, warn, bad, accent = c["success"], c["warning"], c["error"], c["accent"]
+        link_style = {"ONLINE": ok, "TIMING OUT": warn}.get(s.link, bad)
+        version = s.version.split()[0] if s.version.split() else ""
+        # (priority, text, style): on a narrow terminal the highest numbers go first.
+        parts: list[tuple[int, str, str]] = [(0, s.name or s.address, "bold")]
+        if s.name and s.address and s.name != s.address:
+            parts.append((4, f" {s.address}", ""))
+        if s.model:
+            parts.append((3, f" {s.model}", ""))
+        if version:
+            parts.append((5, f" {version}", ""))
+        parts += [(0, "  ", ""), (0, f" {s.link} ", f"bold reverse {link_style}")]
+        if s.link == "ONLINE" and s.rtt_ms is not None:
+            parts.append((2, f" {s.rtt_ms:.0f}ms", ""))
+        parts += [(0, "  ", ""), (0, _age(s.age_s), f"bold {warn}" if s.stale else "")]
+        if s.stale:
+            parts += [(0, " ", ""), (0, " STALE ", f"bold reverse {warn}")]
+        parts.append((6, f"  every {s.interval_s:g}s", ""))
+        if s.paused:
+            parts += [(0, "  ", ""), (0, " PAUSED ", f"bold reverse {warn}")]
+        badge, badge_style = "READ-ONLY", f"bold reverse {ok}"
+        if s.control and s.writes:
+            badge, badge_style = "WRITES+CONTROL", f"bold reverse {bad}"
+        elif s.control:
+            badge, badge_style = "CONTROL", f"bold reverse {bad}"
+        elif s.writes:
+            badge, badge_style = "WRITES", f"bold reverse {warn}"
+        badge_text = Text(f" {badge} ", style=badge_style)
+        width = max(self.size.width - 2, 20)
+        room = width - badge_text.cell_len - 1
+        for drop in (7, 6, 5, 4, 3, 2, 1):
+            kept = [p for p in parts if p[0] < drop]
+            if sum(len(t) for _, t, _ in kept) <= room:
+                break
+        top = Text(no_wrap=True, overflow="ellipsis")
+        for _, text, style in kept:
+            top.append(text, style=style)
+        if top.cell_len > room:
+            top.truncate(room, overflow="ellipsis")
+        top.pad_right(room - top.cell_len + 1)
+        top.append_text(badge_text)
+
+        line = Text(no_wrap=True, overflow="ellipsis")
+        st = s.status
+        if st is None:
+            line.append("controller state unknown" + (f": {s.problem}" if s.problem else ""), style=warn)
+            return Text("\n").join([top, line])
+        mode = st.mode.value if hasattr(st.mode, "value") else str(st.mode)
+        line.append(mode, style="bold")
+        if st.command_remote:
+            line.append(" REMOTE", style="bold")
+        line.append("  ")
+        cycle = st.cycle
+        line.append(cycle.label if cycle is not None else "CYCLE ?")
+        line.append("  ")
+        if st.running:
+            line.append(" RUNNING ", style=f"bold reverse {ok}")
+        else:
+            line.append("STOPPED")
+        line.append("  ")
+        if st.servo_on:
+            line.append("SERVO ON", style=f"bold {ok}")
+        else:
+            line.append("SERVO OFF", style=f"bold {warn}")
+        if st.hold_sources:
+            line.append("  ")
+            line.append(f" HOLD ({', '.join(st.hold_sources)}) ", style=f"bold reverse {warn}")
+        if st.alarm:
+            line.append("  ")
+            line.append(" ALARM ", style=f"bold reverse {bad}")
+        if st.error:
+            line.append("  ")
+            line.append(" ERROR ", style=f"bold reverse {bad}")
+        if st.speed_limited:
+            line.append("  SPEED LIMITED", style=accent)
+        for item in s.extra:
+            line.append(f"  {item}")
+        if s.problem:
+            line.append(f"  {s.problem}", style=warn)
+        return Text("\n").join([top, line])
