@@ -15,7 +15,7 @@ from .commands import SET_ALL, SET_SINGLE, WRITE_PLURAL, Spec
 from .config import SimConfig
 from .files import FileService
 from .motion import Motion
-from .refusal import Refusal, bad_attribute, bad_command, bad_instance, bad_service
+from .refusal import SIZE_ERROR, Refusal, bad_attribute, bad_command, bad_instance, bad_service
 from .seed import seed_state
 from .state import ControllerState
 
@@ -154,6 +154,8 @@ class Simulator:
             raise bad_instance(cfg)
         if not spec.attribute_ok(req.service, req.attribute):
             raise bad_attribute(cfg)
+        if spec.kind == "read" and req.data:
+            raise Refusal(SIZE_ERROR)  # reads carry no request data (§5.0)
         return spec.handler(self, req)
 
     def knows(self, command: int) -> bool:
