@@ -115,9 +115,10 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
                         progress(len(answer.data), len(answer.data))
                     return answer.data
                 if number < expected:
-                    # Our ACK of this block was lost and the controller resent it: ACK it again.
+                    # A duplicate, or a resend after our ACK was lost. Not ACKed again: each
+                    # extra ACK makes the controller send the next block once more, and the
+                    # copies would multiply. A lost ACK is repaired by the timeout below.
                     stats.discarded_duplicate += 1
-                    exchange.send(_wire(file_ack(service, exchange.request_id, answer.block)))
                     continue
                 if number > expected:
                     stats.discarded_malformed += 1  # out of sequence: never concatenate a gap
