@@ -23,7 +23,7 @@ class Faults:
 
     Probabilities are 0..1: ``loss`` (each request and each answer is dropped independently),
     ``duplicate`` (an answer is sent twice), ``reorder`` (an answer is held back and sent after the
-    next one, or after 50 ms), ``corrupt`` (one byte of an answer flipped), ``truncate`` (an answer cut
+    next one, or after ``reorder_hold_ms``), ``corrupt`` (one byte of an answer flipped), ``truncate`` (an answer cut
     short), ``error_everything`` (a request is answered 0x1F + ``error_code`` instead of executed).
     ``delay_ms`` + uniform(0, ``jitter_ms``) delays every answer; ``service_ms`` is the controller's
     per-request service time (requests are served one at a time, as a controller does, ~10-20 ms
@@ -43,6 +43,7 @@ class Faults:
     robot_port_silent: bool = False
     error_everything: float = 0.0
     error_code: int = 0xCFFF
+    reorder_hold_ms: float = 50.0
     seed: int = 0
     rng: random.Random = field(init=False, repr=False, compare=False)
     stats: Counter[str] = field(init=False, repr=False, compare=False, default_factory=Counter)
@@ -86,6 +87,7 @@ class RunningSimulator:
         self._queue: asyncio.Queue[tuple[_Port, bytes, Any]] = asyncio.Queue()
         self._worker: asyncio.Task[None] | None = None
         self._held: tuple[_Port, bytes, Any] | None = None
+        self._held_timer: asyncio.TimerHandle | None = None
         self._last_tick = time.monotonic()
         self._closed = False
 
@@ -169,13 +171,16 @@ class RunningSimulator:
         if f.hit(f.reorder) and self._held is None:
             f.stats["reordered"] += 1
             self._held = (port, answer, addr)
-            asyncio.get_running_loop().call_later(0.05, self._flush_held)
+            self._held_timer = asyncio.get_running_loop().call_later(f.reorder_hold_ms / 1000, self._flush_held)
             return
         for _ in range(copies):
             self._emit(port, answer, addr)
         self._flush_held()
 
     def _flush_held(self) -> None:
+        if self._held_timer is not None:
+            self._held_timer.cancel()
+            self._held_timer = None
         if self._held is not None:
             port, answer, addr = self._held
             self._held = None
@@ -203,6 +208,8 @@ class RunningSimulator:
         while not self._queue.empty():
             self._queue.get_nowait()
         self._held = None
+        if self._held_timer is not None:
+            self._held_timer.cancel()
         try:
             await asyncio.sleep(silent_for)
         finally:
