@@ -7,13 +7,15 @@ The operator's write / control / file workflows live in ``operator.py`` (a mixin
 from __future__ import annotations
 
 import asyncio
+import functools
 import signal
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from textual import on, work
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
+from textual.css.query import NoMatches
 from textual.screen import Screen
 from textual.widgets import Footer, TabbedContent, TabPane
 
@@ -34,6 +36,19 @@ from .screens.log import EventLog, LogEntry
 from .screens.system import System
 from .screens.variables import Variables
 from .widgets.status_bar import StatusBar
+
+def _while_shown(handler: Callable[..., None]) -> Callable[..., None]:
+    """Poll results that arrive while the app is shutting down (widgets gone) are dropped."""
+
+    @functools.wraps(handler)
+    def wrapper(self: "HsesApp", *args: Any) -> None:
+        try:
+            handler(self, *args)
+        except NoMatches:
+            pass
+
+    return wrapper
+
 
 PANELS: tuple[type[Panel], ...] = (Dashboard, Alarms, IOScreen, Variables, Files, System, EventLog)
 
@@ -123,7 +138,7 @@ class HsesApp(OperatorActions, App[int]):
                     loop.add_signal_handler(sig, self._terminal_gone)
                 except (NotImplementedError, RuntimeError, ValueError):
                     pass
-        self.call_after_refresh(self.panel(self.active_id).focus_main)
+        self.call_after_refresh(self._focus_panel, self.active_id)
         self._start()
 
     @work(group="connect", exit_on_error=False)
@@ -137,7 +152,7 @@ class HsesApp(OperatorActions, App[int]):
             self.bar.change(problem=explain(error, "cannot open the connection"))
             self.log_event("link", explain(error, "cannot open the connection"))
             return
-        self.bar.change(address=self.client.address, writes=self._perm("writes"),
+        self.bar.change(address=self.address_label, writes=self._perm("writes"),
                         control=self._perm("control"))
         self.poller = Poller(self.client, self.post_message, self.clock, self._interval, self._visible)
         self.poller.pause(self._paused)
@@ -176,6 +191,13 @@ class HsesApp(OperatorActions, App[int]):
         self.workers.cancel_all()
         self.exit(0)
 
+    @property
+    def address_label(self) -> str:
+        """Where the controller is, for the status bar, confirmations and the log."""
+        if self.settings.demo:
+            return "demo simulator"
+        return self.client.address if self.client is not None else self.settings.host
+
     def _perm(self, kind: str) -> bool:
         if self.client is not None:
             return bool(getattr(self.client.permissions, kind))
@@ -195,6 +217,7 @@ class HsesApp(OperatorActions, App[int]):
 
     # ------------------------------------------------------------------ poll results
     @on(StatusUpdated)
+    @_while_shown
     def _status_updated(self, message: StatusUpdated) -> None:
         self.status = message.status
         self.bar.change(status=message.status, rtt_ms=message.rtt_ms, problem="")
@@ -202,6 +225,7 @@ class HsesApp(OperatorActions, App[int]):
         self.panel("dashboard").on_status(message.status)
 
     @on(ControllerDetected)
+    @_while_shown
     def _detected(self, message: ControllerDetected) -> None:
         self.info = info = message.info
         self.bar.change(model=getattr(info, "family", "") if getattr(info, "family", "?") != "?" else "",
@@ -212,6 +236,7 @@ class HsesApp(OperatorActions, App[int]):
             panel.on_detected(info)
 
     @on(AlarmsUpdated)
+    @_while_shown
     def _alarms_updated(self, message: AlarmsUpdated) -> None:
         def key(a: Any) -> tuple:
             return (a.code, a.data, str(a.time))
@@ -236,17 +261,20 @@ class HsesApp(OperatorActions, App[int]):
         panel.show(message.data)
 
     @on(LinkChanged)
+    @_while_shown
     def _link_changed(self, message: LinkChanged) -> None:
         self.bar.change(link=message.state)
         self._tick()
         what = {"ONLINE": "controller answers", "TIMING OUT": "answers are late or missing",
                 "OFFLINE": "no answer"}.get(message.state, "")
-        self.log_event("link", f"{message.state}: {what} ({self.client.address if self.client else ''})")
+        self.log_event("link", f"{message.state}: {what} ({self.address_label})")
 
     @on(PollProblem)
+    @_while_shown
     def _poll_problem(self, message: PollProblem) -> None:
         self.bar.change(problem=message.text)
 
+    @_while_shown
     def _tick(self) -> None:
         poller = self.poller
         last_ok = poller.last_ok if poller is not None else None
@@ -268,8 +296,13 @@ class HsesApp(OperatorActions, App[int]):
         except Exception:
             return
         panel.activated()
-        self.call_after_refresh(panel.focus_main)
+        self.call_after_refresh(self._focus_panel, screen_id)
         self.poll_now()
+
+    def _focus_panel(self, screen_id: str) -> None:
+        # Only if still the visible one: focusing a widget in a hidden pane would switch tabs back.
+        if self.active_id == screen_id:
+            self.panel(screen_id).focus_main()
 
     def action_pause(self) -> None:
         self._paused = not self._paused

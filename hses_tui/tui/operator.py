@@ -17,6 +17,7 @@ from hses_tui.protocol import Address, ControllerError, Cycle, HSESError, Invali
 
 from .screens.dialogs import Confirm, Prompt, TypedConfirm
 from .screens.editor import VariableEditor
+from .screens.variables import read_one
 from .screens.picker import FilePicker
 from .values import same_value, show_value
 from .words import explain
@@ -82,7 +83,7 @@ class OperatorActions:
         else:
             what = ("variable, network-input and file writes" if kind == "writes"
                     else "alarm reset, hold, servo, cycle, job select and start, pendant message")
-            body = Text(f"This allows {what} on {self.controller_name} ({self.client.address}).\n"
+            body = Text(f"This allows {what} on {self.controller_name} ({self.address_label}).\n"
                         "Each one still asks for confirmation and is sent once.")
             if not await self.push_screen_wait(Confirm(f"Arm {kind}?", body, f"Arm {kind}")):
                 return
@@ -112,11 +113,11 @@ class OperatorActions:
         if new is None:
             return
         body = Text(f"{address}\n\n  {show_value(old)}\n  -> {show_value(new)}\n\n"
-                    f"on {self.controller_name} ({client.address})")
+                    f"on {self.controller_name} ({self.address_label})")
         if not await self.push_screen_wait(Confirm(f"Write {address}?", body, "Write")):
             return
         await self.write_checked(str(address), old, new,
-                                 lambda: client.read_variable(var, index),
+                                 lambda: read_one(client, var, index),
                                  lambda: client.write_variable(var, index, new),
                                  var.normalize(new, s_width, encoding))
 
@@ -248,7 +249,7 @@ class OperatorActions:
             call, body = (lambda: client.show_message(text)), "Show it on the pendant."
         else:
             return
-        confirm_text = Text(f"{body}\n\non {self.controller_name} ({client.address})")
+        confirm_text = Text(f"{body}\n\non {self.controller_name} ({self.address_label})")
         if not await self.push_screen_wait(Confirm(f"{what}?", confirm_text, "Send")):
             return
         try:

@@ -7,10 +7,33 @@ from typing import Any
 from hses_tui.protocol import BasePosition, Position
 
 
+class Unavailable:
+    """A variable the controller would not give: undefined P/BP/EX (0xB001) or refused."""
+
+    def __init__(self, reason: str, undefined: bool = False) -> None:
+        self.reason = reason
+        self.undefined = undefined
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Unavailable) and other.undefined == self.undefined and (
+            self.undefined or other.reason == self.reason)
+
+    def __hash__(self) -> int:
+        return hash(self.undefined)
+
+    def __str__(self) -> str:
+        return "(undefined)" if self.undefined else f"(not readable: {self.reason})"
+
+
+UNDEFINED_POSITION = 0xB001
+
+
 def show_value(value: Any) -> str:
     """One-line display of a variable value: numbers, text, positions with their frame and units."""
     if value is None:
         return "-"
+    if isinstance(value, Unavailable):
+        return str(value)
     if isinstance(value, float):
         return f"{value:.6g}"
     if isinstance(value, Position):

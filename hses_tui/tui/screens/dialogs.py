@@ -9,6 +9,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
+from ..widgets.steady_input import SteadyInput
 from textual.widgets import Button, Input, Label, Static
 
 
@@ -58,7 +59,7 @@ class TypedConfirm(ModalScreen[bool]):
             yield Label(Text(self.title_text, style="bold"))
             yield Static(self.body)
             yield Label(Text(f"Type {self.word} to confirm:"))
-            yield Input(id="typed")
+            yield SteadyInput(id="typed")
             yield Label("", id="problem", classes="problem")
             with Horizontal(classes="buttons"):
                 yield Button("Cancel", id="cancel")
@@ -104,7 +105,7 @@ class Prompt(ModalScreen["str | None"]):
         with Vertical(classes="dialog"):
             yield Label(Text(self.title_text, style="bold"))
             yield Label(Text(self.label))
-            yield Input(value=self.value, id="text", placeholder=self.placeholder)
+            yield SteadyInput(value=self.value, id="text", placeholder=self.placeholder)
             yield Label("", id="problem", classes="problem")
             with Horizontal(classes="buttons"):
                 yield Button("Cancel", id="cancel")

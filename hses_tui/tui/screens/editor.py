@@ -16,7 +16,8 @@ from textual.widgets import Button, Input, Label, Select
 
 from hses_tui.protocol import Address, BasePosition, Frame, InvalidRequest, Position, VarType
 
-from ..values import show_value
+from ..widgets.steady_input import SteadyInput
+from ..values import Unavailable, show_value
 
 INT32 = (-2**31, 2**31 - 1)
 
@@ -43,6 +44,9 @@ class VariableEditor(ModalScreen["Any | None"]):
     def __init__(self, address: Address, old: Any, *, encoding: str = "cp932", s_width: int = 16) -> None:
         super().__init__()
         self.address = address
+        self.shown_old = old
+        if isinstance(old, Unavailable):  # an undefined position: start from zeros
+            old = Position(Frame.PULSE, (0,) * 8) if address.var is VarType.P else BasePosition(Frame.PULSE, (0,) * 8)
         self.old = old
         self.encoding = encoding
         self.s_width = s_width
@@ -55,7 +59,7 @@ class VariableEditor(ModalScreen["Any | None"]):
         var = self.var
         with Vertical(classes="dialog", id="editor"):
             yield Label(Text(f"Edit {self.address}  ({var.description})", style="bold"))
-            yield Label(Text("Now: " + show_value(self.old)))
+            yield Label(Text("Now: " + show_value(self.shown_old)))
             if var.positional:
                 frames = [Frame.PULSE, Frame.BASE, Frame.ROBOT, Frame.TOOL, Frame.USER] if var is VarType.P \
                     else ([Frame.PULSE, Frame.BASE] if var is VarType.BP else [Frame.PULSE])
@@ -69,14 +73,14 @@ class VariableEditor(ModalScreen["Any | None"]):
                                                   ("user", "User frame", self.old.user_frame),
                                                   ("figure", "Figure", int(self.old.figure))):
                             yield Label(label)
-                            yield Input(str(value), id=key)
+                            yield SteadyInput(str(value), id=key)
                 with Grid(classes="fields", id="axes"):
                     values = self.old.values()
                     for axis in range(8):
                         yield Label(f"Axis {axis + 1}", id=f"label{axis}")
-                        yield Input(self._axis_text(values[axis], self.old.frame, axis), id=f"axis{axis}")
+                        yield SteadyInput(self._axis_text(values[axis], self.old.frame, axis), id=f"axis{axis}")
             else:
-                yield Input(self._scalar_text(), id="value")
+                yield SteadyInput(self._scalar_text(), id="value")
             yield Label(Text(self._rule()), classes="rule")
             yield Label("", id="problem", classes="problem")
             with Horizontal(classes="buttons"):

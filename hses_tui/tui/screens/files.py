@@ -9,6 +9,7 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal
 from textual.widgets import DataTable, Input, Label, ProgressBar
 
+from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import sync_rows
 from .base import Panel
 
@@ -38,7 +39,7 @@ class Files(Panel):
     def compose(self) -> ComposeResult:
         with Horizontal(classes="bar"):
             yield Label("Pattern", classes="heading")
-            yield Input(value=DEFAULT_PATTERN, id="pattern", max_length=32, compact=True)
+            yield SteadyInput(value=DEFAULT_PATTERN, id="pattern", max_length=32, compact=True)
             yield Label("", id="files-info")
         table = DataTable(id="file-table", cursor_type="row")
         table.add_column("Name", key="name")

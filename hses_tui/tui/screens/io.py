@@ -7,6 +7,7 @@ from typing import Any
 
 from rich.text import Text
 from textual.app import ComposeResult
+from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.widgets import DataTable, Label, Select
 
@@ -33,8 +34,8 @@ class IOScreen(Panel):
     SCREEN_ID = "io"
     TITLE = "I/O"
     BINDINGS = [
-        ("pageup", "page(-1)", "Prev page"),
-        ("pagedown", "page(1)", "Next page"),
+        Binding("pageup,left_square_bracket", "page(-1)", "Prev page", key_display="PgUp", priority=True),
+        Binding("pagedown,right_square_bracket", "page(1)", "Next page", key_display="PgDn", priority=True),
         ("t", "toggle", "Toggle input"),
     ]
 

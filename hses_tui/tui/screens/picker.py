@@ -10,6 +10,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
+from ..widgets.steady_input import SteadyInput
 from textual.widgets import Button, DirectoryTree, Input, Label
 
 
@@ -33,7 +34,7 @@ class FilePicker(ModalScreen["Path | None"]):
         with Vertical(classes="dialog", id="picker"):
             yield Label(Text("Upload: choose a local file", style="bold"))
             yield LocalTree(self.start, id="tree")
-            yield Input(placeholder="or type a path and press Enter", id="path")
+            yield SteadyInput(placeholder="or type a path and press Enter", id="path")
             yield Label("", id="problem", classes="problem")
             with Horizontal(classes="buttons"):
                 yield Button("Cancel", id="cancel")

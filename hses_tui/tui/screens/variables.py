@@ -7,17 +7,27 @@ from typing import Any
 
 from rich.text import Text
 from textual.app import ComposeResult
+from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.widgets import DataTable, Input, Label, Select
 
-from hses_tui.protocol import Address, InvalidRequest, VarType, parse_address
+from hses_tui.protocol import Address, ControllerError, InvalidRequest, VarType, parse_address
 
-from ..values import show_value
+from ..widgets.steady_input import SteadyInput
+from ..values import UNDEFINED_POSITION, Unavailable, show_value
 from ..widgets.tables import sync_rows
 from .base import Panel
 
 PAGE = 16
 TYPES = (VarType.B, VarType.I, VarType.D, VarType.R, VarType.S, VarType.P, VarType.BP, VarType.EX, VarType.M)
+
+
+async def read_one(client: Any, var: VarType, index: int) -> Any:
+    """One variable, or Unavailable when the controller refuses it (undefined position...)."""
+    try:
+        return await client.read_variable(var, index)
+    except ControllerError as error:
+        return Unavailable(error.meaning, undefined=error.code == UNDEFINED_POSITION)
 
 
 @dataclass
@@ -35,8 +45,8 @@ class Variables(Panel):
     SCREEN_ID = "variables"
     TITLE = "Variables"
     BINDINGS = [
-        ("pageup", "page(-1)", "Prev page"),
-        ("pagedown", "page(1)", "Next page"),
+        Binding("pageup,left_square_bracket", "page(-1)", "Prev page", key_display="PgUp", priority=True),
+        Binding("pagedown,right_square_bracket", "page(1)", "Next page", key_display="PgDn", priority=True),
         ("e", "edit", "Edit"),
         ("g", "jump", "Jump to"),
     ]
@@ -51,7 +61,7 @@ class Variables(Panel):
         with Horizontal(classes="bar"):
             yield Select([(f"{t.prefix}  {t.description}", t) for t in TYPES], value=VarType.B,
                          allow_blank=False, id="var-type", compact=True)
-            yield Input(placeholder="jump: 25 or D010", id="jump", restrict=r"[0-9A-Za-z#]*", max_length=8, compact=True)
+            yield SteadyInput(placeholder="jump: 25 or D010", id="jump", restrict=r"[0-9A-Za-z#]*", max_length=8, compact=True)
             yield Label("", id="var-range")
         table = DataTable(id="var-table", cursor_type="row")
         table.add_column("Address", key="address", width=7)
@@ -124,8 +134,12 @@ class Variables(Panel):
     async def read(self, client: Any) -> VariablePage:
         var, start = self.var, self.start
         count = min(PAGE, self.count(var) - start)
-        values = await client.read_range(var, start, count)
-        return VariablePage(var, start, list(values))
+        try:
+            values = list(await client.read_range(var, start, count))
+        except ControllerError:
+            # One undefined P/BP/EX (0xB001) fails the whole plural read: read one by one.
+            values = [await read_one(client, var, i) for i in range(start, start + count)]
+        return VariablePage(var, start, values)
 
     def show(self, data: VariablePage) -> None:
         if data.var is not self.var or data.start != self.start:
@@ -151,7 +165,12 @@ class Variables(Panel):
         if address is None:
             self.app.notify("No variable selected (wait for the page to be read).", severity="warning")
             return
-        self.hses.edit_variable(address, self.values[address.index])
+        old = self.values[address.index]
+        if isinstance(old, Unavailable) and not old.undefined:
+            self.app.notify(f"{address} cannot be read {old}, so it is not edited from here.",
+                            severity="warning", markup=False)
+            return
+        self.hses.edit_variable(address, old)
 
     def on_data_table_row_selected(self, event: DataTable.RowSelected) -> None:
         self.action_edit()

@@ -1,0 +1,19 @@
+"""Pilot tests of the monitor against the real simulator over loopback (127.0.0.1 only)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+# tests/sim_helpers.py is shared with the core's tests.
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+
+@pytest.fixture(autouse=True)
+def _steady_cursors(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Input cursors do not blink in tests (the app also keeps them steady; belt and braces)."""
+    from textual.widgets import Input
+
+    monkeypatch.setattr(Input, "_toggle_cursor", lambda self: None)

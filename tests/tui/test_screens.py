@@ -1,0 +1,158 @@
+"""Every screen shows what the simulator holds (real UDP on loopback, the real app under pilot)."""
+
+from __future__ import annotations
+
+from textual.widgets import DataTable, TabbedContent
+
+from hses_tui.sim import SimConfig
+from hses_tui.tui.screens.help import Help
+from tui_helpers import monitor
+
+
+async def test_status_bar_and_dashboard_show_the_cell(tmp_path):
+    def prepare(sim):
+        st = sim.state
+        st.set_mode("PLAY", remote=True)
+        st.servo = True
+        st.hold_pendant = True
+        st.job.job = b"WELD-A07"
+        st.job.line = 12
+        st.job.step = 7
+        st.group("R1").set_pulse([1111, -2222, 3333, 4444, 5555, 6666])
+
+    async with monitor(tmp_path, prepare=prepare) as mon:
+        await mon.until(lambda: "WELD-A07" in mon.text())
+        text = mon.text()
+        bar = text.splitlines()[:2]
+        assert "cell-test" in bar[0] and "ONLINE" in bar[0] and "READ-ONLY" in bar[0]
+        assert "YRC1000" in bar[0]
+        assert "PLAY REMOTE" in bar[1] and "AUTO" in bar[1] and "SERVO ON" in bar[1]
+        assert "HOLD (pendant)" in bar[1]
+        assert "LINE  12   STEP 7" in text
+        # Status bits by name, on/off shown by symbol, not only colour.
+        assert "■ PLAY" in text and "□ TEACH" in text and "■ HOLD PENDANT" in text
+        table = mon.app.panel("dashboard").query_one("#axes", DataTable)
+        assert [str(table.get_row_at(i)[1]) for i in range(6)] == ["1111", "-2222", "3333", "4444", "5555", "6666"]
+        assert [str(table.get_row_at(i)[0]) for i in range(6)] == ["S", "L", "U", "R", "B", "T"]
+
+
+async def test_alarms_screen_active_and_history_and_log(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("alarms")
+        history_name = mon.sim.state.history[0][0].name.decode()
+        await mon.until(lambda: history_name in mon.text(), message="history not shown")
+        mon.sim.state.raise_alarm(4460, "DIVIDE BY ZERO", data=3, history=False)
+        await mon.until(lambda: "DIVIDE BY ZERO" in mon.text())
+        assert "ALARM" in mon.text().splitlines()[1]
+        assert any("raised 4460 DIVIDE BY ZERO" in e.text for e in mon.app.events)
+        mon.sim.state.clear_alarms()
+        await mon.until(lambda: any("cleared 4460" in e.text for e in mon.app.events))
+        await mon.until(lambda: "no active alarm" in mon.text())
+
+
+async def test_io_screen_shows_signals_with_their_numbers(tmp_path):
+    def prepare(sim):
+        sim.state.set_variable("IO", 1001, 0b0000_0101)
+
+    async with monitor(tmp_path, prepare=prepare) as mon:
+        await mon.show("io")
+        await mon.until(lambda: "#00010-17" in mon.text())
+        # General output: choose the second area with the keyboard.
+        select = mon.app.panel("io").query_one("#area")
+        select.focus()
+        await mon.press("enter", "down", "enter")
+        await mon.until(lambda: "#10010-17" in mon.text())
+        line = next(l for l in mon.text().splitlines() if "#10010-17" in l)
+        assert "05" in line and line.count("●1") == 2 and line.count("○0") == 6
+
+
+async def test_variables_screen_pages_types_and_jump(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("variables")
+        b3 = mon.sim.state.b[3]
+        await mon.until(lambda: f"B003     {b3}" in mon.text())
+        await mon.press("pagedown")
+        await mon.until(lambda: "B016" in mon.text())
+        await mon.press("g")
+        await mon.type("D012")
+        await mon.press("enter")
+        d12 = mon.sim.state.d[12]
+        await mon.until(lambda: f"D012     {d12}" in mon.text())
+        table = mon.app.panel("variables").query_one("#var-table", DataTable)
+        await mon.until(lambda: str(table.get_row_at(table.cursor_row)[0]) == "D012")
+
+
+async def test_variables_screen_shows_positions_and_strings(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("variables")
+        await mon.press("g")
+        await mon.type("S000")
+        await mon.press("enter")
+        await mon.until(lambda: "WELD CELL 1" in mon.text())
+        await mon.press("g")
+        await mon.type("P001")
+        await mon.press("enter")
+        await mon.until(lambda: "P001     ROBOT" in mon.text())
+
+
+async def test_files_screen_lists_the_controller_files(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("files")
+        names = [n for n in mon.sim.state.files.names() if n.upper().endswith(".JBI")]
+        await mon.until(lambda: all(n in mon.text() for n in names[:5]))
+        pattern = mon.app.panel("files").query_one("#pattern")
+        pattern.focus()
+        await mon.press("home", "ctrl+k")
+        await mon.type("*.DAT")
+        await mon.press("enter")
+        dat = [n for n in mon.sim.state.files.names() if n.upper().endswith(".DAT")]
+        await mon.until(lambda: dat[0] in mon.text() and names[0] not in mon.text())
+
+
+async def test_system_screen(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("system")
+        model = mon.sim.state.system_info[11][1].decode()
+        await mon.until(lambda: model in mon.text())
+        text = mon.text()
+        assert "control power on" in text and "2019/03/22 08:15" in text
+        assert "pulse axes" in text
+
+
+async def test_log_screen_and_help_and_pause_and_rate(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("log")
+        await mon.until(lambda: "LINK    ONLINE" in mon.text())
+        await mon.press("space")
+        await mon.until(lambda: "PAUSED" in mon.text().splitlines()[0])
+        assert mon.app.poller.paused
+        await mon.press("space")
+        await mon.until(lambda: "PAUSED" not in mon.text().splitlines()[0])
+        before = mon.app.poller.interval
+        await mon.press("minus", "minus")
+        assert mon.app.poller.interval > before
+        slower = mon.app.poller.interval
+        await mon.press("plus")
+        assert before < mon.app.poller.interval < slower
+        await mon.press("question_mark")
+        await mon.until(lambda: isinstance(mon.app.screen, Help))
+        assert "pause / resume polling" in mon.text()
+        await mon.press("escape")
+        await mon.until(lambda: not isinstance(mon.app.screen, Help))
+
+
+async def test_tabs_are_clickable(tmp_path):
+    async with monitor(tmp_path) as mon:
+        tabs = mon.app.query_one("#panes", TabbedContent)
+        await mon.pilot.click("#--content-tab-system")
+        await mon.until(lambda: tabs.active == "system")
+
+
+async def test_works_at_80x24_with_status_bar_visible(tmp_path):
+    async with monitor(tmp_path, size=(80, 24), config=SimConfig.demo_preset(motion=False)) as mon:
+        for screen in ("dashboard", "alarms", "io", "variables", "files", "system", "log"):
+            await mon.show(screen)
+            lines = mon.text().splitlines()
+            assert "ONLINE" in lines[0] and "READ-ONLY" in lines[0]
+            assert "PLAY REMOTE" in lines[1]
+            assert "1 Dashboard" in lines[2]

@@ -1,0 +1,112 @@
+"""Running the real app on the real simulator, and reading what the screen shows."""
+
+from __future__ import annotations
+
+import contextlib
+import html
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, AsyncIterator, Callable
+
+from sim_helpers import running_sim, wait_until
+from textual.notifications import Notify
+from textual.pilot import Pilot
+
+from hses_tui.config import Settings
+from hses_tui.sim import Faults, RunningSimulator, SimConfig
+from hses_tui.tui.app import HsesApp
+from hses_tui.tui.clock import Clock
+
+
+def settings_for(sim: RunningSimulator, tmp_path: Path, **overrides: Any) -> Settings:
+    """Settings pointing at ``sim`` with short timeouts (silence is noticed fast)."""
+    host, port = sim.robot_address
+    _, file_port = sim.file_address
+    (tmp_path / "downloads").mkdir(exist_ok=True)
+    values: dict[str, Any] = dict(name="cell-test", host=host, robot_port=port, file_port=file_port,
+                                  interval=0.1, timeout=0.2, retries=1, log_dir=tmp_path / "log",
+                                  download_dir=tmp_path / "downloads")
+    values.update(overrides)
+    return Settings(**values)
+
+
+@dataclass
+class Monitor:
+    """The app, its pilot, the simulator and every message the app handled."""
+
+    app: HsesApp
+    pilot: Pilot
+    sim: RunningSimulator
+    messages: list[Any] = field(default_factory=list)
+
+    async def until(self, predicate: Callable[[], Any], timeout: float = 5.0, message: str = "") -> Any:
+        """Wait (with a deadline) until ``predicate()`` holds, letting the app work meanwhile."""
+
+        async def check() -> Any:
+            await self.pilot.pause()
+            return predicate()
+
+        try:
+            return await wait_until(check, timeout, message or "condition not met")
+        except AssertionError as error:
+            raise AssertionError(f"{error}; the screen shows:\n{self.text()}") from None
+
+    async def press(self, *keys: str) -> None:
+        await self.pilot.press(*keys)
+        await self.pilot.pause()
+
+    async def type(self, text: str) -> None:
+        await self.pilot.press(*text)
+
+    async def show(self, screen_id: str) -> None:
+        """Go to a screen and wait until it has been filled by the poller at least once."""
+        number = [p.SCREEN_ID for p in PANELS].index(screen_id) + 1
+        await self.press(str(number))
+        await self.until(lambda: self.app.active_id == screen_id)
+
+    def notes(self) -> list[str]:
+        """The text of every notification (toast) so far."""
+        return [str(m.notification.message) for m in self.messages if isinstance(m, Notify)]
+
+    def text(self) -> str:
+        return screen_text(self.app)
+
+
+from hses_tui.tui.app import PANELS  # noqa: E402  (after Monitor: used only at call time)
+
+
+@contextlib.asynccontextmanager
+async def monitor(tmp_path: Path, config: SimConfig | None = None, faults: Faults | None = None,
+                  size: tuple[int, int] = (100, 30), clock: Clock | None = None,
+                  prepare: Callable[[RunningSimulator], Any] | None = None,
+                  **overrides: Any) -> AsyncIterator[Monitor]:
+    """The monitor on a fresh simulator, after its first status read."""
+    async with running_sim(config or SimConfig(motion=False), faults) as sim:
+        if prepare is not None:
+            prepare(sim)
+        app = HsesApp(settings_for(sim, tmp_path, **overrides), clock=clock)
+        messages: list[Any] = []
+        async with app.run_test(size=size, message_hook=messages.append) as pilot:
+            mon = Monitor(app, pilot, sim, messages)
+            await mon.until(lambda: app.status is not None and app.info is not None,
+                            message="the app never showed a status")
+            yield mon
+
+
+_TEXT = re.compile(r'<text class="[^"]*" x="([\d.]+)" y="[\d.]+" textLength="[\d.]+" '
+                   r'clip-path="url\(#terminal-\d+-line-(\d+)\)">([^<]*)</text>')
+
+
+def screen_text(app: HsesApp) -> str:
+    """What the terminal shows, as plain text lines (read back from the app's own screenshot)."""
+    svg = app.export_screenshot()
+    width, height = app.size
+    lines = [[" "] * width for _ in range(height)]
+    for x, line, content in _TEXT.findall(svg):
+        column = round(float(x) / 12.2)
+        row = int(line)
+        for offset, char in enumerate(html.unescape(content).replace("\xa0", " ")):
+            if 0 <= row < height and 0 <= column + offset < width:
+                lines[row][column + offset] = char
+    return "\n".join("".join(chars).rstrip() for chars in lines)
