@@ -338,3 +338,12 @@ def test_duplicates_execute_or_replay() -> None:
     assert len(replay.counters.writes) == 2
     replay.handle_robot(datagram, ("127.0.0.1", 50001))  # another client: executed
     assert len(replay.counters.writes) == 4
+
+
+def test_invalid_shift_jis_text_is_sent_raw() -> None:
+    sim = Simulator(SimConfig(motion=False, invalid_text=True))
+    alarm = run(sim, read_alarm(1))
+    assert alarm.code == 1377 and not alarm.name.valid  # the bytes reach the client as they are
+    assert raw(sim, 0x7E, instance=6, attribute=1, service=0x0E)[2].startswith(b"\x81\x20\xff\xfe")
+    values = run(sim, read_plural(VarType.S, 6, 2))
+    assert not values[0].valid and not values[1].valid

@@ -193,6 +193,9 @@ def plural_handler(kind: VarKind):  # noqa: ANN201
         if req.service == READ_PLURAL:
             if len(req.data) != 4:
                 raise Refusal(SIZE_ERROR)
+            if kind.fmt and kind.name != "IO":  # numeric tables: one struct call (bench: bulk reads)
+                table = sim.state._table(kind.name)
+                return req.data[:4] + struct.pack(f"<{count}{kind.fmt[1]}", *table[first:last + 1])
             return req.data[:4] + b"".join(encode_element(sim, kind, i) for i in range(first, last + 1))
         if len(req.data) != 4 + count * kind.width:
             raise Refusal(SIZE_ERROR)
