@@ -51,6 +51,7 @@ class ClientConfig:
     variable_counts: dict | None = None
     block_retries: int = 4
     offline_after: int = 3
+    id_reuse_age: float = 0.1
 
     def __post_init__(self) -> None:
         if self.timeout <= 0 or self.file_timeout <= 0:
@@ -106,10 +107,10 @@ class HSESClient:
         """Create both UDP sockets (nothing is sent). OSError if the host does not resolve."""
         if self._robot is None:
             self._robot = await open_channel(self.config.host, self.config.robot_port,
-                                             Division.ROBOT, self.stats)
+                                             Division.ROBOT, self.stats, self.config.id_reuse_age)
         if self._file is None:
             self._file = await open_channel(self.config.host, self.config.file_port,
-                                            Division.FILE, self.stats)
+                                            Division.FILE, self.stats, self.config.id_reuse_age)
         return self
 
     async def close(self) -> None:
@@ -180,7 +181,7 @@ class HSESClient:
                 if attempt:
                     self.stats.retries += 1
                     await asyncio.sleep(self.config.retry_delay)
-                exchange = channel.open_exchange()
+                exchange = await channel.open_exchange(op.service)
                 try:
                     datagram = op.request(exchange.request_id).encode()
                     sent_at = time.perf_counter()

@@ -66,7 +66,7 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
     for attempt in range(1 + config.retries):
         if attempt:
             stats.retries += 1
-        exchange = channel.open_exchange()
+        exchange = await channel.open_exchange(service)
         timed_out = False
         try:
             request = _wire(file_request(service, exchange.request_id, payload))
@@ -252,7 +252,7 @@ async def upload(client: "HSESClient", local_path: Path, name: str | None,
     link = client._link
     service = Service.FILE_LOAD
     label = f"upload {name}"
-    exchange = channel.open_exchange()
+    exchange = await channel.open_exchange(service)
     timed_out = False
     try:
         packets = [(0, _wire(file_request(service, exchange.request_id, _name_bytes(client, name))))]
@@ -318,7 +318,7 @@ async def delete(client: "HSESClient", name: str) -> None:
     config = client.config
     label = f"delete {name}"
     service = Service.FILE_DELETE
-    exchange = channel.open_exchange()
+    exchange = await channel.open_exchange(service)
     timed_out = False
     try:
         try:

@@ -3,7 +3,9 @@
 Every exchange (one robot command, or one whole file transfer) owns a request id from 1..255
 (PROTOCOL.md §10: one byte, wraps). An id is never given to two exchanges in flight, and an id
 whose answer timed out is kept out of use for a while, so a late answer to it can never be taken
-for the answer to a newer request.
+for the answer to a newer request. An answered id is also kept out of use for ``reuse_age``
+seconds (0.1 s by default): a duplicated answer may trail the first copy, and must find its id
+closed (discarded as a duplicate), never reopened by a new request.
 """
 
 from __future__ import annotations
@@ -25,19 +27,24 @@ FIRST_ID = 1
 LAST_ID = 255
 # How long an id that timed out stays out of use (a late answer may still be in the network).
 QUARANTINE_S = 30.0
+# ...but never more than half the ids at once: under heavy loss the oldest is released first, so
+# the others keep cycling (a late answer that trails 127 newer timeouts is not worth a stall).
+QUARANTINE_MAX = 127
 # Ids of recently finished exchanges: a second answer to them is a duplicate, not a stray.
 RECENT_IDS = 64
 INBOX_LIMIT = 64
+REUSE_AGE_S = 0.1
 
 
 class Exchange:
     """One request id in flight and the answers that arrive for it."""
 
-    __slots__ = ("channel", "request_id", "_inbox", "_waiter", "_closed")
+    __slots__ = ("channel", "request_id", "service", "_inbox", "_waiter", "_closed")
 
-    def __init__(self, channel: "Channel", request_id: int) -> None:
+    def __init__(self, channel: "Channel", request_id: int, service: int | None = None) -> None:
         self.channel = channel
         self.request_id = request_id
+        self.service = service  # the answer service expected (request service | 0x80), or any
         self._inbox: collections.deque[AnswerPacket] = collections.deque()
         self._waiter: asyncio.Future[AnswerPacket] | None = None
         self._closed = False
@@ -91,8 +98,11 @@ def _expire(waiter: asyncio.Future) -> None:
 class Channel(asyncio.DatagramProtocol):
     """The socket for one controller port, shared by every exchange on it."""
 
-    def __init__(self, remote: tuple[str, int], division: int, stats: LinkStats) -> None:
+    def __init__(self, remote: tuple[str, int], division: int, stats: LinkStats,
+                 reuse_age: float = REUSE_AGE_S) -> None:
         self.remote = remote
+        self.reuse_age = reuse_age
+        self._released_at: dict[int, float] = {}
         self.division = division
         self.stats = stats
         self.loop = asyncio.get_running_loop()
@@ -131,6 +141,9 @@ class Channel(asyncio.DatagramProtocol):
             return
         exchange = self._in_flight.get(answer.request_id)
         if exchange is not None:
+            if exchange.service is not None and answer.service != exchange.service:
+                stats.discarded_foreign += 1  # right id, wrong command: not our answer
+                return
             exchange._deliver(answer)
         elif answer.request_id in self._quarantine:
             stats.discarded_late += 1
@@ -140,40 +153,58 @@ class Channel(asyncio.DatagramProtocol):
             stats.discarded_foreign += 1
 
     # -- exchanges ------------------------------------------------------------------------------
-    def open_exchange(self) -> Exchange:
-        """Allocate a free request id (1..255, wrapping) and register it."""
-        request_id = self._allocate()
-        exchange = Exchange(self, request_id)
+    async def open_exchange(self, service: int | None = None) -> Exchange:
+        """Allocate a free request id (1..255, wrapping) and register it.
+
+        ``service`` is the request's service: only answers carrying ``service | 0x80`` are
+        delivered. Waits (briefly) when every id was used within ``reuse_age``.
+        """
+        while True:
+            request_id, wait = self._allocate()
+            if request_id is not None:
+                break
+            await asyncio.sleep(wait)  # a rate limit: at most 255 ids per reuse_age
+        exchange = Exchange(self, request_id, None if service is None else int(service) | 0x80)
         self._in_flight[request_id] = exchange
         self._recent.pop(request_id, None)
         return exchange
 
-    def _allocate(self) -> int:
+    def _allocate(self) -> tuple[int | None, float]:
         now = time.monotonic()
         oldest: tuple[float, int] | None = None
+        youngest_wait = self.reuse_age
         candidate = self._next_id
         for _ in range(LAST_ID):
             if candidate not in self._in_flight:
                 since = self._quarantine.get(candidate)
                 if since is None or now - since >= QUARANTINE_S:
-                    self._quarantine.pop(candidate, None)
-                    self._next_id = candidate % LAST_ID + 1
-                    return candidate
-                if oldest is None or since < oldest[0]:
+                    released = self._released_at.get(candidate)
+                    if released is None or now - released >= self.reuse_age:
+                        self._quarantine.pop(candidate, None)
+                        self._next_id = candidate % LAST_ID + 1
+                        return candidate, 0.0
+                    youngest_wait = min(youngest_wait, self.reuse_age - (now - released))
+                elif oldest is None or since < oldest[0]:
                     oldest = (since, candidate)
             candidate = candidate % LAST_ID + 1
+        if len(self._in_flight) + len(self._quarantine) < LAST_ID:
+            return None, max(youngest_wait, 0.001)  # some ids are merely too fresh: wait
         if oldest is None:
             raise RuntimeError("all 255 request ids are in flight")  # max_in_flight prevents it
         # Every free id is quarantined (heavy loss): reuse the one that timed out longest ago.
         del self._quarantine[oldest[1]]
         self._next_id = oldest[1] % LAST_ID + 1
-        return oldest[1]
+        return oldest[1], 0.0
 
     def _release(self, exchange: Exchange, timed_out: bool) -> None:
         if self._in_flight.get(exchange.request_id) is exchange:
             del self._in_flight[exchange.request_id]
+        self._released_at[exchange.request_id] = time.monotonic()
         if timed_out:
+            self._quarantine.pop(exchange.request_id, None)
             self._quarantine[exchange.request_id] = time.monotonic()
+            while len(self._quarantine) > QUARANTINE_MAX:
+                del self._quarantine[next(iter(self._quarantine))]
         else:
             self._recent[exchange.request_id] = None
             if len(self._recent) > RECENT_IDS:
@@ -206,7 +237,7 @@ async def resolve(host: str, port: int) -> tuple[str, int, int]:
 
 
 async def open_channel(host: str, port: int, division: Division | int,
-                       stats: LinkStats) -> Channel:
+                       stats: LinkStats, reuse_age: float = REUSE_AGE_S) -> Channel:
     """An unconnected UDP socket for one controller port.
 
     Unconnected so that datagrams from other addresses reach us and are counted as foreign
@@ -220,5 +251,6 @@ async def open_channel(host: str, port: int, division: Division | int,
         local = ("127.0.0.1" if loopback else "0.0.0.0", 0)
     loop = asyncio.get_running_loop()
     _, channel = await loop.create_datagram_endpoint(
-        lambda: Channel((ip, port), int(division), stats), local_addr=local, family=family)
+        lambda: Channel((ip, port), int(division), stats, reuse_age), local_addr=local,
+        family=family)
     return channel
