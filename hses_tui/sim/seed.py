@@ -110,7 +110,7 @@ def seed_state(state: ControllerState) -> None:
             state.s[idx] = text.encode("ascii")
     if cfg.invalid_text and len(state.s) > 7:
         state.s[6] = b"\x81\x20\xff\xfeBAD\x82"
-        state.s[7] = b"\xa0\x80\xfd" * 5
+        state.s[7] = b"OK\x9f\x7fLOT\x83\xff" + b"\xfc\xfc" * 3 + b"\x81"
     for idx in range(min(10, len(state.p))):
         axes = [rng.randint(-50000, 50000) for _ in range(6)] + [0, 0]
         state.p[idx] = (0, 0, 0, 0, 0, *axes) if idx % 2 == 0 else (
