@@ -31,6 +31,23 @@ async def test_loss_drops_requests() -> None:
         assert running.counters.writes == [] and running.state.b[5] != 77
 
 
+async def test_answer_loss_alone_applies_the_write() -> None:
+    async with running_sim(faults=Faults(answer_loss=1.0)) as running, udp_peer(running.robot_address) as peer:
+        peer.send(write_variable(VarType.B, 5, 77).request(1).encode())
+        await wait_until(lambda: running.faults.stats["lost_answer"] == 1)
+        running.faults.answer_loss = None
+        await probe(peer)
+        assert running.counters.writes == [("B005", 77)]  # applied once, its answer lost
+
+
+async def test_stray_answers_carry_old_request_ids() -> None:
+    async with running_sim(faults=Faults(stray=1.0)) as running, udp_peer(running.robot_address) as peer:
+        assert decode_answer(await peer.exchange(status(1))).request_id == 1  # nothing earlier to repeat
+        peer.send(status(2))
+        assert [decode_answer(await peer.recv()).request_id for _ in range(2)] == [1, 2]
+        assert running.faults.stats["stray"] == 1
+
+
 async def test_duplicate_corrupt_truncate() -> None:
     clean = Simulator(SimConfig(motion=False)).handle_robot(status(3), ("127.0.0.1", 1))[0]
     async with running_sim(faults=Faults(duplicate=1.0)) as running, udp_peer(running.robot_address) as peer:

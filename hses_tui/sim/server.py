@@ -21,10 +21,13 @@ log = logging.getLogger(__name__)
 class Faults:
     """Network and controller faults, applied per datagram with a seeded RNG (so runs repeat).
 
-    Probabilities are 0..1: ``loss`` (each request and each answer is dropped independently),
+    Probabilities are 0..1: ``loss`` (each request and each answer is dropped independently;
+    ``request_loss`` / ``answer_loss`` override it for one direction, e.g. answer loss alone makes
+    a write's outcome unknown although it was applied),
     ``duplicate`` (an answer is sent twice), ``reorder`` (an answer is held back and sent after the
     next one, or after ``reorder_hold_ms``), ``corrupt`` (one byte of an answer flipped), ``truncate`` (an answer cut
-    short), ``error_everything`` (a request is answered 0x1F + ``error_code`` instead of executed).
+    short), ``stray`` (the previous answer on that port, with its old request id, is sent again
+    just before an answer: a late answer to someone else's request), ``error_everything`` (a request is answered 0x1F + ``error_code`` instead of executed).
     ``delay_ms`` + uniform(0, ``jitter_ms``) delays every answer; ``service_ms`` is the controller's
     per-request service time (requests are served one at a time, as a controller does, ~10-20 ms
     on real ones). ``file_port_silent`` / ``robot_port_silent`` drop everything on that port.
@@ -32,6 +35,9 @@ class Faults:
     """
 
     loss: float = 0.0
+    request_loss: float | None = None
+    answer_loss: float | None = None
+    stray: float = 0.0
     duplicate: float = 0.0
     reorder: float = 0.0
     delay_ms: float = 0.0
@@ -88,6 +94,7 @@ class RunningSimulator:
         self._worker: asyncio.Task[None] | None = None
         self._held: tuple[_Port, bytes, Any] | None = None
         self._held_timer: asyncio.TimerHandle | None = None
+        self._last_answer: dict[int, tuple[bytes, Any]] = {}
         self._last_tick = time.monotonic()
         self._closed = False
 
@@ -115,7 +122,7 @@ class RunningSimulator:
         if self.silent or (port is self.file and f.file_port_silent) or (port is self.robot and f.robot_port_silent):
             f.stats["silent_drop"] += 1
             return
-        if f.hit(f.loss):
+        if f.hit(f.loss if f.request_loss is None else f.request_loss):
             f.stats["lost_request"] += 1
             return
         if f.service_ms > 0:
@@ -155,9 +162,14 @@ class RunningSimulator:
     # -- send ---------------------------------------------------------------------------------------------
     def _send(self, port: _Port, answer: bytes, addr: Any) -> None:
         f = self.faults
-        if f.hit(f.loss):
+        previous = self._last_answer.get(id(port))
+        self._last_answer[id(port)] = (answer, addr)
+        if f.hit(f.loss if f.answer_loss is None else f.answer_loss):
             f.stats["lost_answer"] += 1
             return
+        if previous is not None and previous[1] == addr and f.hit(f.stray):
+            f.stats["stray"] += 1
+            self._emit(port, previous[0], addr)
         if f.hit(f.corrupt):
             pos = f.rng.randrange(len(answer))
             answer = answer[:pos] + bytes([answer[pos] ^ (1 << f.rng.randrange(8))]) + answer[pos + 1:]
