@@ -1,0 +1,395 @@
+"""Every scripting subcommand, run in-process through ``main(argv)`` against the simulator.
+
+The simulator runs on its own event loop in a thread (``main`` runs ``asyncio.run`` itself); the
+tests change its state between commands and check outputs, exit codes and the simulator's state.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import pytest
+
+from hses_tui.cli import main
+from hses_tui.sim import Faults, SimConfig, Simulator, serve
+
+JOB = b"/JOB\r\n//NAME NEWJOB\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\nNOP\r\nEND\r\n"
+
+
+class ThreadedSim:
+    """A RunningSimulator on 127.0.0.1 served by an event loop in a background thread."""
+
+    def __init__(self, config: SimConfig) -> None:
+        self.loop = asyncio.new_event_loop()
+        self._thread = threading.Thread(target=self.loop.run_forever, daemon=True)
+        self._thread.start()
+        self.running = self.call(serve(Simulator(config), "127.0.0.1", 0, 0, Faults()))
+
+    def call(self, coro):
+        return asyncio.run_coroutine_threadsafe(coro, self.loop).result(10)
+
+    @property
+    def state(self):
+        return self.running.state
+
+    @property
+    def counters(self):
+        return self.running.counters
+
+    def args(self) -> list[str]:
+        return ["--host", "127.0.0.1", "--port", str(self.running.robot_address[1]),
+                "--file-port", str(self.running.file_address[1]), "--timeout", "0.3",
+                "--retries", "1"]
+
+    def close(self) -> None:
+        self.call(self.running.close())
+        self.loop.call_soon_threadsafe(self.loop.stop)
+        self._thread.join(10)
+        self.loop.close()
+
+
+@pytest.fixture(autouse=True)
+def no_user_config(tmp_path_factory, monkeypatch) -> None:
+    empty = tmp_path_factory.mktemp("config") / "config.toml"
+    empty.write_text("", encoding="utf-8")
+    monkeypatch.setenv("HSES_TUI_CONFIG", str(empty))
+    for name in list(os.environ):
+        if name.startswith("HSES_TUI_") and name != "HSES_TUI_CONFIG":
+            monkeypatch.delenv(name)
+
+
+@pytest.fixture
+def sim():
+    threaded = ThreadedSim(SimConfig(motion=False))
+    yield threaded
+    threaded.close()
+
+
+@pytest.fixture
+def run(sim, capsys):
+    """run(subcommand..., flags...) -> (exit code, stdout, stderr); connection flags appended."""
+    def invoke(*argv: str, connect: bool = True) -> tuple[int, str, str]:
+        argv_list = list(argv) + (sim.args() if connect else [])
+        code = main(argv_list)
+        out, err = capsys.readouterr()
+        assert "Traceback" not in err
+        return code, out, err
+    return invoke
+
+
+def as_json(out: str):
+    return json.loads(out)
+
+
+def test_status_json_and_table(sim, run) -> None:
+    sim.state.set_mode("PLAY", remote=True)
+    sim.state.servo = True
+    code, out, _ = run("status", "--json")
+    assert code == 0
+    data = as_json(out)
+    assert data["mode"] == "PLAY" and data["servo_on"] and data["command_remote"]
+    assert data["bits"]["teach"] is False and data["cycle"] == "AUTO"
+    code, out, _ = run("status")
+    assert code == 0 and "PLAY" in out and "servo_on" in out
+
+
+def test_connection_flags_before_the_subcommand(sim, capsys) -> None:
+    assert main(sim.args() + ["status", "--json"]) == 0
+    assert as_json(capsys.readouterr().out)["mode"] in ("TEACH", "PLAY")
+
+
+def test_alarms_active_and_history(sim, run) -> None:
+    sim.state.clear_alarms()
+    sim.state.raise_alarm(4107, "OUT OF RANGE [bold]X[/bold]", data=8)
+    code, out, _ = run("alarms", "--json")
+    assert code == 0
+    (alarm,) = as_json(out)["active"]
+    assert alarm["code"] == 4107 and alarm["name"] == "OUT OF RANGE [bold]X[/bold]"
+    code, out, _ = run("alarms")
+    assert "[bold]X[/bold]" in out  # controller text shown literally, markup not interpreted
+    code, out, _ = run("alarms", "--history", "--category", "minor", "--count", "3", "--json")
+    minor = as_json(out)["history"]["minor"]
+    assert code == 0 and minor[0]["code"] == 4107 and len(minor) <= 3
+    code, out, _ = run("alarms", "--history")
+    assert code == 0 and "Alarm history: major" in out
+
+
+def test_job_and_position(sim, run) -> None:
+    sim.state.job.job, sim.state.job.line, sim.state.job.step = b"WELD-A01", 4, 2
+    code, out, _ = run("job", "--json")
+    assert code == 0 and as_json(out)["name"] == "WELD-A01" and as_json(out)["line"] == 4
+    robot = sim.state.group("R1")
+    robot.set_pulse([10, 20, 30, 40, 50, 60])
+    code, out, _ = run("position", "--json")
+    data = as_json(out)
+    assert code == 0 and data["pulse"]["axes"][:6] == [10, 20, 30, 40, 50, 60]
+    assert data["cartesian"]["axes"][:6] == robot.cartesian[:6]
+    assert data["axis_names"][:6] == ["S", "L", "U", "R", "B", "T"]
+    code, out, _ = run("position")
+    assert code == 0 and "mm" in out
+
+
+def test_system(sim, run) -> None:
+    code, out, _ = run("system", "--json")
+    data = as_json(out)
+    assert code == 0 and data["controller"]["s_width"] == 32
+    assert data["controller"]["software_version"] == sim.state.profile.software_version
+    assert "control power on" in data["management_time"]
+    code, out, _ = run("system")
+    assert code == 0 and "YRC1000" in out
+
+
+def test_read_every_kind_of_address(sim, run) -> None:
+    st = sim.state
+    st.b[0], st.i[0], st.d[5], st.s[0] = 9, -5, 123456, b"WELD CELL 1"
+    st.set_variable("R", 2, 1.5)
+    st.registers[0] = 77
+    st.io[1001] = 0xA5
+    for i in range(10, 20):
+        st.b[i] = i
+    argv = ["read", "B000", "B010-B019", "I000", "D005", "R002", "S000", "P001", "BP000", "EX000",
+            "M000", "IO1001", "--json"]
+    code, out, _ = run(*argv)
+    assert code == 0
+    data = as_json(out)
+    assert data["B000"] == 9 and [data[f"B{i:03d}"] for i in range(10, 20)] == list(range(10, 20))
+    assert (data["I000"], data["D005"], data["R002"], data["S000"]) == (-5, 123456, 1.5, "WELD CELL 1")
+    assert data["M000"] == 77 and data["IO1001"] == 0xA5
+    assert data["P001"]["axes"] == list(st.p[1][5:])
+    assert data["BP000"]["axes"] == list(st.bp[0][1:]) and data["EX000"]["axes"] == list(st.ex[0][1:])
+    code, out, _ = run("read", "B000", "S000")
+    assert code == 0 and '"WELD CELL 1"' in out
+
+
+def test_read_refuses_a_bad_address_before_sending(sim, run) -> None:
+    code, _, err = run("read", "Q000")
+    assert code == 2 and "Q000" in err and sim.counters.received == 0
+
+
+def test_write_is_refused_without_allow_writes(sim, run) -> None:
+    code, _, err = run("write", "B005=3")
+    assert code == 2 and "--allow-writes" in err and "Nothing was sent" in err
+    assert sim.counters.received == 0
+
+
+def test_write_validates_everything_before_sending(sim, run) -> None:
+    for bad in (["B005=3", "B006=256"], ["R002=abc"], ["B005"], ["S001=" + "X" * 40], ["P001=3"]):
+        code, _, err = run("write", "--allow-writes", *bad)
+        assert code == 2, bad
+    assert sim.counters.received == 0 and sim.counters.writes == []
+
+
+def test_write_reads_back_and_reports(sim, run) -> None:
+    sim.state.b[5] = 1
+    code, out, _ = run("write", "--allow-writes", "B005=3", "R002=1.5", "S001=TEXT", "M010=9",
+                       "IO2701=255", "--json")
+    assert code == 0
+    report = {r["address"]: r for r in as_json(out)}
+    assert report["B005"] == {"address": "B005", "old": 1, "new": 3, "verified": True}
+    assert report["R002"]["new"] == 1.5 and report["S001"]["new"] == "TEXT"
+    assert all(r["verified"] for r in report.values())
+    assert sim.state.b[5] == 3 and sim.state.s[1] == b"TEXT" and sim.state.registers[10] == 9
+    assert sim.state.io[2701] == 255
+    assert [w for w in sim.counters.writes if w[0] == "B005"] == [("B005", 3)]  # once
+
+
+def test_write_refused_by_the_controller_exits_1(sim, run) -> None:
+    code, _, err = run("write", "--allow-writes", "IO1001=1")
+    assert code == 1 and "refused by the controller" in err
+    assert sim.counters.writes == []
+
+
+def test_files_ls_get_put_rm(sim, run, tmp_path: Path) -> None:
+    code, out, _ = run("files", "ls", "--json")
+    assert code == 0 and "MASTER.JBI" in as_json(out)["files"]
+    code, out, _ = run("files", "ls", "*.DAT")
+    assert code == 0 and all(line.endswith(".DAT") for line in out.split())
+    code, out, _ = run("files", "get", "MASTER.JBI", str(tmp_path), "--json")
+    assert code == 0
+    saved = (tmp_path / "MASTER.JBI").read_bytes()
+    assert saved == sim.state.files.get("MASTER.JBI")
+    assert as_json(out)["sha256"] == hashlib.sha256(saved).hexdigest()
+    (tmp_path / "MASTER.JBI").write_bytes(b"local")
+    code, _, err = run("files", "get", "MASTER.JBI", str(tmp_path))
+    assert code == 2 and "already exists" in err and (tmp_path / "MASTER.JBI").read_bytes() == b"local"
+    code, _, _ = run("files", "get", "MASTER.JBI", str(tmp_path), "--overwrite")
+    assert code == 0 and (tmp_path / "MASTER.JBI").read_bytes() == saved
+    job = tmp_path / "NEWJOB.JBI"
+    job.write_bytes(JOB)
+    code, _, err = run("files", "put", str(job))
+    assert code == 2 and "--allow-writes" in err and "NEWJOB.JBI" not in sim.state.files
+    code, _, _ = run("files", "put", str(job), "--allow-writes")
+    assert code == 0 and sim.state.files.get("NEWJOB.JBI") == JOB
+    code, _, err = run("files", "rm", "NEWJOB.JBI")
+    assert code == 2 and "NEWJOB.JBI" in sim.state.files
+    code, _, _ = run("files", "rm", "NEWJOB.JBI", "--allow-writes")
+    assert code == 0 and "NEWJOB.JBI" not in sim.state.files
+    code, _, err = run("files", "rm", "NEWJOB.JBI", "--allow-writes")
+    assert code == 1 and "file not found" in err.lower()
+    code, _, err = run("files", "get", "../etc/passwd", str(tmp_path))
+    assert code == 2 and sorted(p.name for p in tmp_path.iterdir()) == ["MASTER.JBI", "NEWJOB.JBI"]
+
+
+def test_files_ls_reports_hostile_names(capsys) -> None:
+    threaded = ThreadedSim(SimConfig(motion=False, hostile_names=True))
+    try:
+        code = main(["files", "ls", "*.*", "--json"] + threaded.args())
+        out, err = capsys.readouterr()
+        assert code == 0
+        data = as_json(out)
+        assert len(data["refused"]) == 7 and "refused a file name" in err
+        assert all("/" not in n and "\\" not in n for n in data["files"])
+    finally:
+        threaded.close()
+
+
+def test_backup_writes_files_and_manifest(sim, run, tmp_path: Path) -> None:
+    folder = tmp_path / "backup"
+    code, out, _ = run("backup", str(folder), "--pattern", "*.JBI", "--json")
+    assert code == 0
+    manifest = json.loads((folder / "MANIFEST.json").read_text("utf-8"))
+    names = [entry["name"] for entry in manifest["files"]]
+    assert names == [n for n in sim.state.files.names() if n.endswith(".JBI")]
+    for entry in manifest["files"]:
+        data = (folder / entry["name"]).read_bytes()
+        assert data == sim.state.files.get(entry["name"])
+        assert entry["size"] == len(data) and entry["sha256"] == hashlib.sha256(data).hexdigest()
+    assert manifest["controller"]["host"] == "127.0.0.1" and manifest["time"]
+    assert manifest["failed"] == []
+
+
+def test_backup_partial_failure_is_reported_per_file(sim, run, tmp_path: Path) -> None:
+    folder = tmp_path / "backup"
+    folder.mkdir()
+    (folder / "HOME.JBI").write_bytes(b"keep me")
+    code, _, err = run("backup", str(folder))
+    assert code == 1 and "HOME.JBI" in err
+    manifest = json.loads((folder / "MANIFEST.json").read_text("utf-8"))
+    assert [f["name"] for f in manifest["failed"]] == ["HOME.JBI"]
+    assert (folder / "HOME.JBI").read_bytes() == b"keep me"
+    assert "MASTER.JBI" in [f["name"] for f in manifest["files"]]
+
+
+def test_control_refused_without_allow_control(sim, run) -> None:
+    for action in (["reset"], ["servo", "on"], ["start"], ["message", "HI"]):
+        code, _, err = run("control", *action)
+        assert code == 2 and "--allow-control" in err
+    assert sim.counters.received == 0
+
+
+def test_control_commands(sim, run) -> None:
+    st = sim.state
+    st.set_mode("PLAY", remote=True)
+    steps = [(["servo", "on"], lambda: st.servo), (["cycle", "step"], lambda: st.cycle == "STEP"),
+             (["cycle", "auto"], lambda: st.cycle == "AUTO"),
+             (["select", "WELD-A02"], lambda: st.job.job == b"WELD-A02"),
+             (["start"], lambda: st.running), (["hold", "on"], lambda: st.hold_command),
+             (["hold", "off"], lambda: not st.hold_command),
+             (["message", "HELLO"], lambda: st.pendant_message.rstrip(b"\0") == b"HELLO"),
+             (["servo", "off"], lambda: not st.servo)]
+    for action, check in steps:
+        code, out, _ = run("control", "--allow-control", *action, "--json")
+        assert code == 0 and as_json(out) == {"done": action[0]}, action
+        assert check(), action
+    st.raise_alarm(4107, "OUT OF RANGE")
+    st.error = True
+    assert run("control", "--allow-control", "reset")[0] == 0 and not st.alarms
+    assert run("control", "--allow-control", "cancel")[0] == 0 and not st.error
+
+
+def test_control_refused_by_the_controller_says_why(sim, run) -> None:
+    sim.state.set_mode("PLAY", remote=False)
+    code, _, err = run("control", "--allow-control", "servo", "on")
+    assert code == 1 and "command remote" in err.lower() and not sim.state.servo
+
+
+def test_unreachable_is_exit_3_and_lost_write_says_outcome_unknown(sim, run) -> None:
+    sim.running.silent = True
+    code, _, err = run("status")
+    assert code == 3 and "no answer" in err
+    code, _, err = run("control", "--allow-control", "servo", "on")
+    assert code == 3 and "OUTCOME UNKNOWN" in err and "NOT resent" in err
+    sim.running.silent = False
+    sim.running.faults.file_port_silent = True
+    code, _, err = run("files", "rm", "MASTER.JBI", "--allow-writes")
+    assert code == 3 and "OUTCOME UNKNOWN" in err and "may or may not have been deleted" in err
+
+
+def test_usage_errors_exit_2(run) -> None:
+    assert run("status", connect=False)[0] == 2  # no host
+    assert run("frobnicate", connect=False)[0] == 2
+    assert run("control", "--allow-control", "servo", "maybe")[0] == 2
+    code, out, _ = run("--help", connect=False)
+    assert code == 0 and "status" in out
+
+
+def test_app_without_host_is_a_usage_error(run) -> None:
+    code, _, err = run(connect=False)
+    assert code == 2 and "--demo" in err
+
+
+def readonly_folder(path: Path):
+    """Make ``path`` unwritable even for root (chattr +i); returns an undo callable or None."""
+    if os.geteuid() != 0:
+        path.chmod(0o555)
+        return lambda: path.chmod(0o755)
+    if shutil.which("chattr") and subprocess.run(["chattr", "+i", str(path)],
+                                                 capture_output=True).returncode == 0:
+        return lambda: subprocess.run(["chattr", "-i", str(path)], check=True)
+    return None
+
+
+def test_download_into_a_read_only_folder(sim, run, tmp_path: Path) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    undo = readonly_folder(folder)
+    if undo is None:
+        pytest.skip("cannot make a read-only folder here")
+    try:
+        code, _, err = run("files", "get", "MASTER.JBI", str(folder))
+    finally:
+        undo()
+    assert code == 2 and "read-only" in err and list(folder.iterdir()) == []
+
+
+@contextlib.contextmanager
+def tiny_disk(path: Path, size: str = "8k"):
+    path.mkdir()
+    mounted = os.geteuid() == 0 and subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)],
+        capture_output=True).returncode == 0
+    if not mounted:
+        pytest.skip("cannot mount a small tmpfs here")
+    try:
+        yield path
+    finally:
+        subprocess.run(["umount", str(path)], check=True)
+
+
+def test_download_onto_a_full_disk(sim, run, tmp_path: Path) -> None:
+    sim.state.files.put("BIG.DAT", bytes(range(256)) * 200)  # 51 KB > the 8 KB disk
+    with tiny_disk(tmp_path / "disk") as disk:
+        code, _, err = run("files", "get", "BIG.DAT", str(disk))
+        assert code == 2 and "not enough space" in err
+        assert list(disk.iterdir()) == []
+
+
+def test_as_a_subprocess(sim) -> None:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("HSES_TUI_")}
+    env["HSES_TUI_CONFIG"] = os.devnull
+    result = subprocess.run([sys.executable, "-m", "hses_tui", "read", "B000", "D005", "--json",
+                             *sim.args()], capture_output=True, text=True, timeout=60, env=env)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == {"B000": sim.state.b[0], "D005": sim.state.d[5]}
+    result = subprocess.run([sys.executable, "-m", "hses_tui", "write", "B000=1", *sim.args()],
+                            capture_output=True, text=True, timeout=60, env=env)
+    assert result.returncode == 2 and "Traceback" not in result.stderr
