@@ -84,7 +84,7 @@ async def test_delay_jitter_and_service_time_keep_answers_intact() -> None:
 
 
 async def test_service_time_serves_one_at_a_time_in_order() -> None:
-    async with running_sim(faults=Faults(service_ms=3)) as running, udp_peer(running.robot_address) as peer:
+    async with running_sim(faults=Faults(service_ms=3, service_serial=True)) as running, udp_peer(running.robot_address) as peer:
         for rid in range(1, 8):
             peer.send(status(rid))
         assert [decode_answer(await peer.recv()).request_id for _ in range(7)] == list(range(1, 8))

@@ -64,6 +64,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jitter-ms", type=_non_negative, default=0.0, help="random extra delay")
     parser.add_argument("--service-ms", type=_non_negative, default=0.0,
                         help="per-request service time (real controllers take about 10-20 ms)")
+    parser.add_argument("--service-serial", action="store_true",
+                        help="serve requests strictly one after the other (a burst pays every service time)")
     parser.add_argument("--hostile", action="store_true",
                         help="seed hostile file names and invalid Shift-JIS text (reliability tests)")
 
@@ -74,6 +76,7 @@ def config_from(args: argparse.Namespace) -> tuple[SimConfig, Faults]:
                        hostile_names=args.hostile, invalid_text=args.hostile)
     faults = Faults(loss=args.loss, duplicate=args.duplicate, reorder=args.reorder, corrupt=args.corrupt,
                     delay_ms=args.latency_ms, jitter_ms=args.jitter_ms, service_ms=args.service_ms,
+                    service_serial=args.service_serial,
                     seed=args.seed)
     return config, faults
 

@@ -29,8 +29,10 @@ class Faults:
     short), ``stray`` (the previous answer on that port, with its old request id, is sent again
     just before an answer: a late answer to someone else's request), ``error_everything`` (a request is answered 0x1F + ``error_code`` instead of executed).
     ``delay_ms`` + uniform(0, ``jitter_ms``) delays every answer; ``service_ms`` is the controller's
-    per-request service time (requests are served one at a time, as a controller does, ~10-20 ms
-    on real ones). ``file_port_silent`` / ``robot_port_silent`` drop everything on that port.
+    per-request service time (~10-20 ms on real ones): each request is executed that long after it
+    arrives, overlapping with others (bursts pay it once), or strictly one after the other when
+    ``service_serial`` is set (a burst of n pays n service times; §10 says only one command is
+    processed at a time, but yrcom's bursts suggest the wait overlaps [?]). ``file_port_silent`` / ``robot_port_silent`` drop everything on that port.
     ``stats`` counts what was done.
     """
 
@@ -45,6 +47,7 @@ class Faults:
     corrupt: float = 0.0
     truncate: float = 0.0
     service_ms: float = 0.0
+    service_serial: bool = False
     file_port_silent: bool = False
     robot_port_silent: bool = False
     error_everything: float = 0.0
@@ -125,6 +128,9 @@ class RunningSimulator:
         if f.hit(f.loss if f.request_loss is None else f.request_loss):
             f.stats["lost_request"] += 1
             return
+        if f.service_ms > 0 and not f.service_serial:
+            asyncio.get_running_loop().call_later(f.service_ms / 1000, self._process_later, port, data, addr)
+            return
         if f.service_ms > 0:
             self._queue.put_nowait((port, data, addr))
             if self._worker is None or self._worker.done():
@@ -140,6 +146,14 @@ class RunningSimulator:
             if self.silent:
                 continue
             self._process(port, data, addr)
+
+    def _process_later(self, port: _Port, data: bytes, addr: Any) -> None:
+        if self._closed or self.silent or self._port_closed(port):
+            return
+        self._process(port, data, addr)
+
+    def _port_closed(self, port: _Port) -> bool:
+        return port.transport is None or port.transport.is_closing()
 
     def _process(self, port: _Port, data: bytes, addr: Any) -> None:
         if self.sim.config.motion:
