@@ -206,7 +206,9 @@ def format_value(value: Any) -> str:
     if isinstance(value, float):
         return f"{value:.6g}"
     if isinstance(value, P.Position):
-        values = value.values()
+        values = list(value.values())
+        while len(values) > 6 and not values[-1]:  # axes 7/8 are absent on most robots
+            values.pop()
         body = " ".join(f"{v:.3f}{value.unit(i)}" if value.frame.cartesian else f"{int(v)}"
                         for i, v in enumerate(values))
         return f"{value.frame.name} tool {value.tool} user {value.user_frame}: {body}"
@@ -255,8 +257,10 @@ def error(message: str) -> None:
     print(f"{PROG}: {message}", file=sys.stderr)
 
 
-def progress_reporter(label: str, enabled: bool):
-    """A context manager yielding ``progress(done, total)``: a rich bar on a TTY stderr, else nothing."""
+def progress_reporter(label: str, enabled: bool, unit: str = "bytes"):
+    """A context manager yielding ``progress(done, total)``: a rich bar on a TTY stderr, else None.
+
+    ``unit`` is "bytes" (a transfer) or "files" (a backup: one bar for the whole run)."""
     import contextlib
 
     @contextlib.contextmanager
@@ -265,15 +269,18 @@ def progress_reporter(label: str, enabled: bool):
             yield None
             return
         from rich.console import Console
-        from rich.progress import (BarColumn, DownloadColumn, Progress, TextColumn,
-                                   TransferSpeedColumn)
-        from rich.text import Text
-        with Progress(TextColumn("{task.description}"), BarColumn(), DownloadColumn(),
-                      TransferSpeedColumn(), console=Console(stderr=True), transient=True) as prog:
-            task = prog.add_task(Text(label).plain.replace("[", "\\["), total=None)
+        from rich.markup import escape
+        from rich.progress import (BarColumn, DownloadColumn, MofNCompleteColumn, Progress,
+                                   TextColumn, TransferSpeedColumn)
+        counter = (DownloadColumn(), TransferSpeedColumn()) if unit == "bytes" else (
+            MofNCompleteColumn(),)
+        with Progress(TextColumn("{task.description}"), BarColumn(), *counter,
+                      console=Console(stderr=True), transient=True) as prog:
+            task = prog.add_task(escape(label), total=None)  # names shown literally
 
-            def update(done: int, total: int | None) -> None:
-                prog.update(task, completed=done, total=total)
+            def update(done: int, total: int | None, label: str | None = None) -> None:
+                prog.update(task, completed=done, total=total,
+                            **({"description": escape(label)} if label else {}))
             yield update
     return bar()
 
@@ -403,9 +410,10 @@ async def cmd_system(client: HSESClient, args, out: Output) -> int:
     temperatures: dict[str, Any] = {}
     robot = next((g for g in info.axes if g.startswith("R")), None)
     if robot and info.supports("encoder_temperature"):
-        temperatures["encoder"] = list((await client.read_encoder_temperature(robot)).values)
+        values = (await client.read_encoder_temperature(robot)).values
+        temperatures["encoder"] = list(values[:len(info.axes[robot])])
     if info.supports("converter_temperature"):
-        temperatures["converter"] = jsonable(await client.read_converter_temperature(1))
+        temperatures["converter"] = [(await client.read_converter_temperature(1)).celsius]
     if out.as_json:
         out.json({"controller": info.as_dict(), "management_time": hours,
                   "temperatures": temperatures})
@@ -416,7 +424,8 @@ async def cmd_system(client: HSESClient, args, out: Output) -> int:
             ("optional commands", ", ".join(sorted(info.optional)) or "none")]
     rows += [(f"axes {g}", " ".join(a)) for g, a in info.axes.items()]
     rows += [(f"{k}", f"{v['elapsed']} since {v['since']}") for k, v in hours.items()]
-    rows += [(f"{k} temperature", str(v)) for k, v in temperatures.items()]
+    rows += [(f"{k} temperature", " ".join(f"{t} °C" for t in v))
+             for k, v in temperatures.items()]
     out.table(f"System {client.address}", ["item", "value"], rows)
     return EXIT_OK
 
@@ -437,8 +446,14 @@ async def cmd_read(client: HSESClient, args, out: Output) -> int:
         out.json(values)
     else:
         out.table(f"Values from {client.address}", ["address", "value"],
-                  [(name, format_value(v)) for name, v in values.items()])
+                  [(name, _io_cell(v) if name.startswith("IO") else format_value(v))
+                   for name, v in values.items()])
     return EXIT_OK
+
+
+def _io_cell(value: int) -> str:
+    """An I/O byte as its 8 signals, highest first (bit 0 = lowest signal number, §5.9)."""
+    return f"{value}  signals 8..1: {value:08b}"
 
 
 def _parse_assignments(texts: Sequence[str], client: HSESClient) -> list[tuple[P.VarType, int, Any]]:
@@ -532,19 +547,28 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
     entries, failed = [], []
     for name in listing.refused:
         failed.append({"name": name, "error": "refused: not a safe file name"})
-    for name in listing:
-        try:
-            with progress_reporter(f"backup {name}", True) as progress:
-                path = await client.download(name, folder, progress, overwrite=args.overwrite)
-        except (P.ControllerError, TransferError, P.InvalidRequest) as exc:
-            failed.append({"name": name, "error": str(exc)})
-            error(f"{name}: {exc}")
-            continue
-        data = path.read_bytes()
-        entries.append({"name": name, "size": len(data),
-                        "sha256": hashlib.sha256(data).hexdigest()})
-    manifest = {"controller": {"host": client.config.host, "port": client.config.robot_port,
-                               "file_port": client.config.file_port},
+        error(f"refused a file name from the controller: {name}")
+    with progress_reporter(f"backup {args.pattern}", True, unit="files") as progress:
+        for number, name in enumerate(listing):
+            if progress:
+                progress(number, len(listing), f"backup {name}")
+            try:
+                path = await client.download(name, folder, overwrite=args.overwrite)
+            except (P.ControllerError, TransferError, P.InvalidRequest) as exc:
+                failed.append({"name": name, "error": str(exc)})
+                error(f"{name}: {exc}")
+                continue
+            data = path.read_bytes()
+            entries.append({"name": name, "size": len(data),
+                            "sha256": hashlib.sha256(data).hexdigest()})
+    identity: dict[str, Any] = {"host": client.config.host, "port": client.config.robot_port,
+                                "file_port": client.config.file_port}
+    try:
+        system = await client.read_system_info(11)
+        identity.update(model=system.model.text, software_version=system.software_version.text)
+    except (P.ControllerError, Unreachable):
+        pass  # the files are what matters; identity beyond the address is a bonus
+    manifest = {"controller": identity,
                 "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "pattern": args.pattern,
                 "files": entries, "failed": failed}
     from hses_tui.client.files import write_atomically
