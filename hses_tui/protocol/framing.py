@@ -128,6 +128,10 @@ class AnswerPacket:
         )
 
 
+#: The status bytes a controller answers with (PROTOCOL.md §3.1).
+ANSWER_STATUSES = frozenset((0x00, 0x08, 0x09, 0x1F, 0x28))
+
+
 def _decode_common(datagram: bytes) -> tuple[int, int, int, int, bytes]:
     """Check the common header; return (division, ack, request id, block, data part)."""
     if not isinstance(datagram, (bytes, bytearray, memoryview)):
@@ -171,5 +175,12 @@ def decode_answer(datagram: bytes) -> AnswerPacket:
         raise ProtocolError(f"answer service 0x{service:02X} lacks bit 7")
     if size > 2:
         raise ProtocolError(f"added-status size {size} is more than two words")
+    # §3.1 defines only these statuses, and a normal answer carries no added status. Anything else
+    # is a damaged datagram, not a refusal: taking it for one would report a write that the
+    # controller applied as "refused" (found by the fault matrix, docs/RELIABILITY.md).
+    if status not in ANSWER_STATUSES:
+        raise ProtocolError(f"answer status 0x{status:02X} is not defined (PROTOCOL.md §3.1)")
+    if status == 0 and size:
+        raise ProtocolError("a normal answer (status 0) carries an added status")
     added = (word1, word2)[:size]
     return AnswerPacket(division, request_id, service, status, added, data, block, ack)

@@ -1,0 +1,215 @@
+"""Shared pieces of the fault matrix: result rows, condition waits, simulator / client / app set-up.
+
+Waits are conditions with a deadline (never a sleep used as synchronisation); every loop is bounded.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import html
+import inspect
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, AsyncIterator, Callable
+
+from hses_tui.client import ClientConfig, HSESClient, Permissions
+from hses_tui.sim import Faults, RunningSimulator, SimConfig, Simulator, serve
+
+LOOPBACK = "127.0.0.1"
+
+
+@dataclass
+class Row:
+    """One line of the fault matrix: what was injected, what was done, what happened.
+
+    ``ok`` is the verdict against the safety rules (wrong values 0, writes applied at most once,
+    nothing partial, no crash); ``figures`` are the raw numbers behind ``result``.
+    """
+
+    fault: str
+    done: str
+    result: str = ""
+    ok: "bool | str" = False  # True = PASS, False = FAIL, or a word such as "LIMIT"
+    figures: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Scale:
+    """How much work each scenario does: ``quick`` for CI, ``full`` for scripts/fault_matrix.py."""
+
+    reads: int = 60
+    writes: int = 20
+    app_seconds: float = 1.5
+
+    @classmethod
+    def quick(cls) -> "Scale":
+        return cls(reads=30, writes=10, app_seconds=1.0)
+
+    @classmethod
+    def full(cls) -> "Scale":
+        return cls(reads=600, writes=150, app_seconds=5.0)
+
+
+class Deadline(AssertionError):
+    """A condition was not met in time."""
+
+
+async def wait_until(predicate: Callable[[], Any], timeout: float = 5.0, message: str = "") -> Any:
+    """Poll ``predicate`` (sync or async) until truthy; ``Deadline`` after ``timeout`` seconds."""
+    deadline = time.monotonic() + timeout
+    delay = 0.005
+    while True:
+        value = predicate()
+        if inspect.isawaitable(value):
+            value = await value
+        if value:
+            return value
+        if time.monotonic() >= deadline:
+            raise Deadline(message or f"condition not met within {timeout} s")
+        await asyncio.sleep(delay)
+        delay = min(delay * 2, 0.02)
+
+
+@contextlib.asynccontextmanager
+async def simulator(config: SimConfig | None = None, faults: Faults | None = None) -> AsyncIterator[RunningSimulator]:
+    """The simulator on two free loopback ports (motion frozen unless the config says otherwise)."""
+    sim = Simulator(config or SimConfig(motion=False))
+    running = await serve(sim, host=LOOPBACK, robot_port=0, file_port=0, faults=faults)
+    try:
+        yield running
+    finally:
+        await running.close()
+
+
+def client_for(sim: RunningSimulator, *, writes: bool = False, **overrides: Any) -> HSESClient:
+    """A real client aimed at ``sim`` with short timeouts (so faults show quickly)."""
+    host, port = sim.robot_address
+    _, file_port = sim.file_address
+    values: dict[str, Any] = dict(host=host, robot_port=port, file_port=file_port, timeout=0.1,
+                                  file_timeout=0.25, retries=2, retry_delay=0.0)
+    values.update(overrides)
+    return HSESClient(ClientConfig(**values), permissions=Permissions(writes=writes, control=False))
+
+
+def settings_for(sim: RunningSimulator, folder: Path, **overrides: Any) -> Any:
+    """App settings pointing at ``sim``: 10 Hz polling, 0.2 s timeout, one retry."""
+    from hses_tui.config import Settings
+
+    host, port = sim.robot_address
+    _, file_port = sim.file_address
+    (folder / "downloads").mkdir(parents=True, exist_ok=True)
+    values: dict[str, Any] = dict(name="cell-fault", host=host, robot_port=port, file_port=file_port,
+                                  interval=0.1, timeout=0.2, retries=1, log_dir=folder / "log",
+                                  download_dir=folder / "downloads")
+    values.update(overrides)
+    return Settings(**values)
+
+
+_TEXT = re.compile(r'<text class="[^"]*" x="([\d.]+)" y="[\d.]+" textLength="[\d.]+" '
+                   r'clip-path="url\(#terminal-\d+-line-(\d+)\)">([^<]*)</text>')
+
+
+def screen_text(app: Any) -> str:
+    """What the terminal shows, as plain text lines (read back from the app's own screenshot)."""
+    svg = app.export_screenshot()
+    width, height = app.size
+    lines = [[" "] * width for _ in range(height)]
+    for x, line, content in _TEXT.findall(svg):
+        column = round(float(x) / 12.2)
+        row = int(line)
+        for offset, char in enumerate(html.unescape(content).replace("\xa0", " ")):
+            if 0 <= row < height and 0 <= column + offset < width:
+                lines[row][column + offset] = char
+    return "\n".join("".join(chars).rstrip() for chars in lines)
+
+
+@dataclass
+class AppRun:
+    """The real app under pilot on a running simulator, and every message it handled."""
+
+    app: Any
+    pilot: Any
+    sim: RunningSimulator
+    messages: list[Any]
+
+    async def until(self, predicate: Callable[[], Any], timeout: float = 5.0, message: str = "") -> Any:
+        async def check() -> Any:
+            await self.pilot.pause()
+            return predicate()
+
+        return await wait_until(check, timeout, message)
+
+    def text(self) -> str:
+        return screen_text(self.app)
+
+    def bar(self) -> str:
+        """The two status-bar lines as shown."""
+        return "\n".join(self.text().splitlines()[:2])
+
+    def notes(self) -> list[str]:
+        from textual.notifications import Notify
+
+        return [str(m.notification.message) for m in self.messages if isinstance(m, Notify)]
+
+    async def press(self, *keys: str) -> None:
+        await self.pilot.press(*keys)
+        await self.pilot.pause()
+
+    async def show(self, screen_id: str) -> None:
+        from hses_tui.tui.app import PANELS
+
+        number = [p.SCREEN_ID for p in PANELS].index(screen_id) + 1
+        await self.press(str(number))
+        await self.until(lambda: self.app.active_id == screen_id, message=f"screen {screen_id} not shown")
+
+
+@contextlib.asynccontextmanager
+async def app_on(sim: RunningSimulator, folder: Path, size: tuple[int, int] = (100, 30),
+                 wait_status: bool = True, **overrides: Any) -> AsyncIterator[AppRun]:
+    """The monitor on ``sim``, by default after its first status read (ONLINE)."""
+    from hses_tui.tui.app import HsesApp
+
+    app = HsesApp(settings_for(sim, folder, **overrides))
+    messages: list[Any] = []
+    async with app.run_test(size=size, message_hook=messages.append) as pilot:
+        run = AppRun(app, pilot, sim, messages)
+        if wait_status:
+            await run.until(lambda: app.status is not None and app.info is not None, 10.0,
+                        "the app never showed a status")
+        yield run
+
+
+def verdict_word(row: Row) -> str:
+    if row.ok is True:
+        return "PASS"
+    if row.ok is False:
+        return "FAIL"
+    return str(row.ok)
+
+
+def format_table(rows: list[Row], width: int = 200) -> str:
+    """A plain-text table: fault | what was done | result | verdict."""
+    headers = ("fault", "what was done", "result", "ok")
+    cells = [(r.fault, r.done, r.result, verdict_word(r)) for r in rows]
+    widths = [max(len(h), *(len(c[i]) for c in cells)) if cells else len(h) for i, h in enumerate(headers)]
+    widths[2] = min(widths[2], max(40, width - widths[0] - widths[1] - 12))
+
+    def fmt(values: tuple[str, ...]) -> str:
+        return " | ".join(v.ljust(w) if i < 3 else v for i, (v, w) in enumerate(zip(values, widths)))
+
+    out = [fmt(headers), "-+-".join("-" * w for w in widths)]
+    out += [fmt(c) for c in cells]
+    return "\n".join(out)
+
+
+def markdown_table(rows: list[Row]) -> str:
+    """The same table in Markdown (docs/RELIABILITY.md)."""
+    out = ["| fault | what was done | result | verdict |", "|---|---|---|---|"]
+    for r in rows:
+        word = verdict_word(r)
+        cells = [r.fault, r.done, r.result, f"**{word}**" if word == "FAIL" else word]
+        out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(out)
