@@ -68,9 +68,10 @@ EMPTY_ALARM = AlarmRecord(code=0, type=0)
 
 ROBOT_AXES = (b"S", b"L", b"U", b"R", b"B", b"T", b"E")
 CARTESIAN_AXES = (b"X", b"Y", b"Z", b"Rx", b"Ry", b"Rz")
-# cartesian = BASE + K * pulse (a simple invertible stand-in for kinematics; §4.2 units µm / 0.0001°)
-_CART_BASE = (800_000, 0, 600_000, 1_800_000, 0, 0)
-_CART_K = (2, 3, -2, 10, 10, 10)
+# cartesian = BASE + K * pulse (a simple invertible stand-in for kinematics; §4.2 units µm / 0.0001°).
+# Jobs stay within about ±40000 pulses, so the angles stay inside ±180° without wrapping.
+_CART_BASE = (800_000, 0, 600_000, 1_650_000, 0, 0)
+_CART_K = (2, 3, -2, 3, 3, 3)
 
 
 @dataclass
