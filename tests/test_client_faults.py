@@ -32,7 +32,8 @@ async def connected(faults: Faults, **client_kw):
 
 @pytest.mark.parametrize("seed", [11])
 async def test_thousands_of_reads_return_only_correct_values(seed: int) -> None:
-    faults = Faults(loss=0.25, duplicate=0.2, reorder=0.2, jitter_ms=40, seed=seed)
+    faults = Faults(loss=0.25, duplicate=0.2, reorder=0.2, jitter_ms=40, stray=0.1, truncate=0.02,
+                    seed=seed)
     async with connected(faults) as (sim, client):
         rng = random.Random(seed)
         for i in range(100):  # distinct values, so a misrouted answer would show
@@ -52,6 +53,7 @@ async def test_thousands_of_reads_return_only_correct_values(seed: int) -> None:
         assert len(completed) >= 1900  # retries rescue nearly every read
         stats = client.stats
         assert stats.retries > 100 and stats.discarded_duplicate > 0 and stats.discarded_late > 0
+        assert stats.discarded_malformed > 0  # the truncated ones
 
 
 async def test_plural_reads_under_faults_are_exact() -> None:
@@ -99,3 +101,15 @@ async def _gather_tolerant(client: HSESClient, ops) -> list:
             return exc
 
     return list(await asyncio.gather(*(one(op) for op in ops)))
+
+
+async def test_lost_answers_make_writes_unknown_but_applied_once() -> None:
+    # Every request arrives, every answer is lost: each write ran exactly once and each one
+    # reports "outcome unknown"; none is resent.
+    async with connected(Faults(request_loss=0.0, answer_loss=1.0)) as (sim, client):
+        for n in range(20):
+            with pytest.raises(OutcomeUnknown):
+                await client.write_variable("I", n, n - 10)
+        assert sim.counters.writes == [(str(P.Address(VarType.I, n)), n - 10) for n in range(20)]
+        assert sim.state.i[:20] == [n - 10 for n in range(20)]
+        assert client.stats.sent == 20 and client.stats.retries == 0
