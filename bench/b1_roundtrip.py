@@ -1,0 +1,131 @@
+"""Benchmark 1, round trip: our client's read_status() against a minimal blocking-socket loop.
+
+Both send the same 0x72 datagram, one at a time, to the same simulator (a separate process), so
+the CPU measured here is the client's alone. Goal: client CPU per request within 1.5x of the loop.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+import time
+
+from hses_tui.client import ClientConfig, HSESClient
+from hses_tui.protocol import read_status
+
+from .common import LOOPBACK, Deadline, Row, SimProcess, cpu_now
+
+NAME = "1 round trip"
+
+
+def blocking_loop(port: int, count: int, seconds: float) -> tuple[int, float, float]:
+    """The baseline: sendto / recvfrom on a blocking socket, request id patched, answer id checked."""
+    template = bytearray(read_status().request(1).encode())
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    try:
+        sock.bind((LOOPBACK, 0))
+        sock.settimeout(1.0)
+        target = (LOOPBACK, port)
+        deadline = Deadline(seconds)
+        done = 0
+        cpu0, t0 = cpu_now(), time.perf_counter()
+        for n in range(count):
+            rid = n % 255 + 1
+            template[11] = rid
+            sock.sendto(template, target)
+            answer = sock.recv(512)
+            if answer[11] != rid or answer[25] != 0:
+                raise RuntimeError("baseline: unexpected answer")
+            done += 1
+            if n % 256 == 0 and not deadline:
+                break
+        return done, time.perf_counter() - t0, cpu_now() - cpu0
+    finally:
+        sock.close()
+
+
+async def client_loop(port: int, file_port: int, count: int, seconds: float) -> tuple[int, float, float]:
+    """Ours: ``await client.read_status()`` one after the other (max_in_flight=1)."""
+    client = HSESClient(ClientConfig(LOOPBACK, robot_port=port, file_port=file_port, timeout=1.0))
+    async with client:
+        for _ in range(50):  # warm-up: first-use costs are start-up, not round trip
+            await client.read_status()
+        deadline = Deadline(seconds)
+        done = 0
+        cpu0, t0 = cpu_now(), time.perf_counter()
+        for n in range(count):
+            status = await client.read_status()
+            done += 1
+            if n % 256 == 0 and not deadline:
+                break
+        elapsed, cpu = time.perf_counter() - t0, cpu_now() - cpu0
+        assert status.data1 is not None
+        return done, elapsed, cpu
+
+
+def run(quick: bool = False, smoke: bool = False) -> list[Row]:
+    count = 200 if smoke else 2_000 if quick else 20_000
+    seconds = 2.0 if quick or smoke else 10.0
+    with SimProcess(config={"motion": False}) as sim:
+        port, file_port = sim.addresses[0]
+        blocking_loop(port, 200, 5.0)  # warm-up of the simulator
+        sim_cpu0 = sim.cpu_seconds()
+        b_done, b_wall, b_cpu = blocking_loop(port, count, seconds)
+        sim_cpu1 = sim.cpu_seconds()
+        o_done, o_wall, o_cpu = asyncio.run(client_loop(port, file_port, count, seconds))
+        sim_cpu2 = sim.cpu_seconds()
+    b_us, o_us = b_cpu / b_done * 1e6, o_cpu / o_done * 1e6
+    return [
+        Row(NAME, "client CPU per request", o_us, "us", b_us, "blocking socket loop", "<= 1.5x",
+            o_us <= 1.5 * b_us, {"requests": o_done, "baseline_requests": b_done}),
+        Row(NAME, "requests per second", o_done / o_wall, "req/s", b_done / b_wall, "blocking socket loop",
+            extra={"sim_cpu_us_per_request": (sim_cpu2 - sim_cpu1) / o_done * 1e6,
+                   "sim_cpu_us_per_request_baseline": (sim_cpu1 - sim_cpu0) / b_done * 1e6}),
+    ]
+
+
+class _Minimal:
+    """The floor of asyncio itself: a DatagramProtocol that resolves one future per answer."""
+
+    def __init__(self) -> None:
+        self.waiter: asyncio.Future | None = None
+        self.transport = None
+
+    def connection_made(self, transport) -> None:
+        self.transport = transport
+
+    def datagram_received(self, data: bytes, addr) -> None:
+        if self.waiter is not None and not self.waiter.done():
+            self.waiter.set_result(data)
+
+    def error_received(self, exc) -> None:
+        pass
+
+    def connection_lost(self, exc) -> None:
+        pass
+
+
+async def asyncio_loop(port: int, count: int, seconds: float) -> tuple[int, float, float]:
+    """A second reference: the least an asyncio UDP request loop can do (no ids kept, no decoding)."""
+    loop = asyncio.get_running_loop()
+    transport, proto = await loop.create_datagram_endpoint(_Minimal, local_addr=(LOOPBACK, 0))
+    template = bytearray(read_status().request(1).encode())
+    target = (LOOPBACK, port)
+    try:
+        deadline = Deadline(seconds)
+        done = 0
+        cpu0, t0 = cpu_now(), time.perf_counter()
+        for n in range(count):
+            rid = n % 255 + 1
+            template[11] = rid
+            proto.waiter = loop.create_future()
+            transport.sendto(bytes(template), target)
+            answer = await proto.waiter
+            if answer[11] != rid:
+                raise RuntimeError("asyncio baseline: unexpected answer")
+            done += 1
+            if n % 256 == 0 and not deadline:
+                break
+        return done, time.perf_counter() - t0, cpu_now() - cpu0
+    finally:
+        transport.close()

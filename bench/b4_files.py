@@ -1,0 +1,156 @@
+"""Benchmark 4, file transfer: a 1 MiB file and 200 small job files, downloaded and uploaded, by our
+client beside a minimal lock-step socket loop (one block, one ACK; PROTOCOL.md §9.3) on the same
+simulator (a separate process). Goal: our MB/s within 0.8x of the loop's (ratio >= 0.8).
+Every downloaded byte is compared with what the simulator was seeded with.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import socket
+import struct
+import tempfile
+import time
+from pathlib import Path
+
+from hses_tui.client import ClientConfig, HSESClient, Permissions
+from hses_tui.protocol import LAST_BLOCK, Service, file_ack, file_data, file_request, split_blocks
+
+from .common import LOOPBACK, Row, SimProcess, cpu_now
+from .simproc import BIG_FILE, SMALL_JOBS, big_file, small_job
+
+NAME = "4 file transfer"
+_BLOCK = struct.Struct("<I")
+
+
+class LockStep:
+    """The baseline: a blocking socket doing the file-port flows with no checks beyond the block number."""
+
+    def __init__(self, port: int) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind((LOOPBACK, 0))
+        self.sock.settimeout(2.0)
+        self.target = (LOOPBACK, port)
+        self.rid = 0
+
+    def close(self) -> None:
+        self.sock.close()
+
+    def _next_id(self) -> int:
+        self.rid = self.rid % 255 + 1
+        return self.rid
+
+    def download(self, name: str) -> bytes:
+        rid = self._next_id()
+        sock, target = self.sock, self.target
+        sock.sendto(file_request(Service.FILE_SAVE, rid, name.encode()), target)
+        ack = bytearray(file_ack(Service.FILE_SAVE, rid, 0))
+        chunks = []
+        while True:
+            answer = sock.recv(1024)
+            if answer[11] != rid or answer[25] != 0:
+                raise RuntimeError(f"baseline download {name}: bad answer")
+            ack[16 - 4:16] = answer[12:16]
+            sock.sendto(ack, target)
+            chunks.append(answer[32:])
+            if _BLOCK.unpack_from(answer, 12)[0] & LAST_BLOCK:
+                return b"".join(chunks)
+
+    def upload(self, name: str, data: bytes) -> None:
+        rid = self._next_id()
+        sock, target = self.sock, self.target
+        packets = [file_request(Service.FILE_LOAD, rid, name.encode())]
+        packets += [file_data(Service.FILE_LOAD, rid, block & ~LAST_BLOCK, chunk, bool(block & LAST_BLOCK))
+                    for block, chunk in split_blocks(data)]
+        for packet in packets:
+            sock.sendto(packet, target)
+            answer = sock.recv(1024)
+            if answer[11] != rid or answer[25] != 0 or answer[12:16] != packet[12:16]:
+                raise RuntimeError(f"baseline upload {name}: bad answer")
+
+
+def timed(fn) -> tuple[float, float]:
+    cpu0, t0 = cpu_now(), time.perf_counter()
+    fn()
+    return time.perf_counter() - t0, cpu_now() - cpu0
+
+
+async def atimed(coro) -> tuple[float, float]:
+    cpu0, t0 = cpu_now(), time.perf_counter()
+    await coro
+    return time.perf_counter() - t0, cpu_now() - cpu0
+
+
+def run(quick: bool = False, smoke: bool = False) -> list[Row]:
+    jobs = 3 if smoke else 20 if quick else SMALL_JOBS
+    big = big_file()
+    small = {f"J{n:04d}.JBI": small_job(n) for n in range(jobs)}
+    small_bytes = sum(map(len, small.values()))
+    results: dict[str, tuple[float, float]] = {}
+    with SimProcess(config={"motion": False}, files=True) as sim, tempfile.TemporaryDirectory() as tmp:
+        robot_port, file_port = sim.addresses[0]
+        folder = Path(tmp)
+        (folder / "UPBIG.BIN").write_bytes(big)
+        for name, data in small.items():
+            (folder / ("U" + name[1:])).write_bytes(data)
+
+        loop = LockStep(file_port)
+        try:
+            loop.download("HOME.JBI")  # warm-up
+
+            def dl_big():
+                assert loop.download(BIG_FILE) == big
+
+            def dl_small():
+                for name, data in small.items():
+                    assert loop.download(name) == data
+
+            results["base download 1 MiB"] = timed(dl_big)
+            results["base download small"] = timed(dl_small)
+            results["base upload 1 MiB"] = timed(lambda: loop.upload("BASEBIG.BIN", big))
+            results["base upload small"] = timed(
+                lambda: [loop.upload("B" + name[1:], data) for name, data in small.items()])
+        finally:
+            loop.close()
+
+        async def ours() -> None:
+            client = HSESClient(ClientConfig(LOOPBACK, robot_port=robot_port, file_port=file_port),
+                                Permissions(writes=True))
+            async with client:
+                await client.read_file("HOME.JBI")  # warm-up
+
+                async def dl_big():
+                    assert await client.read_file(BIG_FILE) == big
+
+                async def dl_small():
+                    for name, data in small.items():
+                        assert await client.read_file(name) == data
+
+                async def up_small():
+                    for name in small:
+                        await client.upload(folder / ("U" + name[1:]))
+
+                results["ours download 1 MiB"] = await atimed(dl_big())
+                results["ours download small"] = await atimed(dl_small())
+                results["ours upload 1 MiB"] = await atimed(client.upload(folder / "UPBIG.BIN"))
+                results["ours upload small"] = await atimed(up_small())
+                # What `hses-tui files get` / backup do: to disk, atomically (temp file, fsync, rename).
+                results["ours download 1 MiB to disk"] = await atimed(
+                    client.download(BIG_FILE, folder / "got.bin"))
+                assert (folder / "got.bin").read_bytes() == big
+                assert await client.read_file("UPBIG.BIN") == big  # the upload arrived whole
+
+        asyncio.run(ours())
+    rows = []
+    for what, size in (("download 1 MiB", len(big)), ("download small", small_bytes),
+                       ("upload 1 MiB", len(big)), ("upload small", small_bytes)):
+        (o_wall, o_cpu), (b_wall, b_cpu) = results["ours " + what], results["base " + what]
+        label = what.replace("small", f"{jobs} job files")
+        rows.append(Row(NAME, f"{label}: MB/s", size / o_wall / 1e6, "MB/s", size / b_wall / 1e6,
+                        "lock-step socket loop", ">= 0.8x", size / o_wall >= 0.8 * size / b_wall,
+                        {"bytes": size, "cpu_s": o_cpu, "baseline_cpu_s": b_cpu}))
+    o_wall, _ = results["ours download 1 MiB to disk"]
+    b_wall, _ = results["base download 1 MiB"]
+    rows.append(Row(NAME, "download 1 MiB to disk (atomic): MB/s", len(big) / o_wall / 1e6, "MB/s",
+                    len(big) / b_wall / 1e6, "lock-step socket loop (memory)"))
+    return rows

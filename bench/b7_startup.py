@@ -1,0 +1,105 @@
+"""Benchmark 7, start-up: ``hses-tui status`` to its output and ``hses-tui --demo`` to the first
+rendered controller data, each beside a same-run baseline (the bare interpreter; the smallest
+Textual app). Also the modules the scripting CLI imports: it must not import textual.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import sys
+import time
+
+from .common import ROOT, Row, SimProcess
+from .ptyapp import PtyApp
+
+NAME = "7 start-up"
+READY_TEXT = b"SERVO ON"
+
+_COUNT_MODULES = """
+import sys
+from hses_tui.cli import main
+rc = main(sys.argv[1:])
+mods = sys.modules
+print(json.dumps({"rc": rc, "modules": len(mods), "textual": any(m == "textual" or m.startswith("textual.") for m in mods),
+                  "rich": "rich" in mods, "asyncio": "asyncio" in mods}), file=sys.stderr)
+"""
+
+
+def wall(argv: list[str]) -> float:
+    t0 = time.perf_counter()
+    done = subprocess.run(argv, cwd=ROOT, capture_output=True, timeout=60)
+    elapsed = time.perf_counter() - t0
+    if done.returncode != 0:
+        raise RuntimeError(f"{argv[2:]} failed: {done.stderr.decode(errors='replace')[-500:]}")
+    return elapsed
+
+
+def median_of(repeats: int, fn) -> float:
+    return statistics.median(fn() for _ in range(repeats))
+
+
+def modules(args: list[str]) -> dict:
+    done = subprocess.run([sys.executable, "-c", "import json\n" + _COUNT_MODULES, *args], cwd=ROOT,
+                          capture_output=True, timeout=60, text=True)
+    return json.loads(done.stderr.strip().splitlines()[-1])
+
+
+def to_first_data(args: list[str]) -> float:
+    with PtyApp(args) as app:
+        if not app.pump(60.0, until=READY_TEXT):
+            raise RuntimeError(f"{args}: no data on screen within 60 s")
+        return time.perf_counter() - app.started
+
+
+class _Minimal(PtyApp):
+    """The smallest Textual app under the same pty (bench/minimal_app.py)."""
+
+    def __enter__(self):  # type: ignore[override]
+        import os
+        import fcntl
+        import struct
+        import termios
+
+        master, slave = os.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", self.rows, self.columns, 0, 0))
+        env = dict(os.environ, TERM="xterm-256color", COLORTERM="truecolor")
+        self.started = time.perf_counter()
+        self.proc = subprocess.Popen([sys.executable, "-m", "bench.minimal_app"], cwd=ROOT, stdin=slave,
+                                     stdout=slave, stderr=slave, env=env, start_new_session=True)
+        os.close(slave)
+        self.master = master
+        return self
+
+
+def minimal_first_paint() -> float:
+    with _Minimal([]) as app:
+        if not app.pump(60.0, until=READY_TEXT):
+            raise RuntimeError("the minimal Textual app showed nothing within 60 s")
+        return time.perf_counter() - app.started
+
+
+def run(quick: bool = False, smoke: bool = False) -> list[Row]:
+    repeats = 1 if smoke else 2 if quick else 7
+    py = sys.executable
+    with SimProcess(config={"motion": False}) as sim:
+        robot_port, file_port = sim.addresses[0]
+        target = ["--host", "127.0.0.1", "--port", str(robot_port), "--file-port", str(file_port)]
+        bare = median_of(repeats, lambda: wall([py, "-c", "pass"]))
+        status = median_of(repeats, lambda: wall([py, "-m", "hses_tui", "status", *target]))
+        status_json = median_of(repeats, lambda: wall([py, "-m", "hses_tui", "status", "--json", *target]))
+        mods = modules(["status", *target])
+        mods_json = modules(["status", "--json", *target])
+    bare_textual = median_of(repeats, minimal_first_paint)
+    demo = median_of(repeats, lambda: to_first_data(["--demo"]))
+    return [
+        Row(NAME, "hses-tui status (table) to output", status * 1000, "ms", bare * 1000, "python -c pass",
+            extra={"modules": mods["modules"], "textual_imported": mods["textual"], "rich_imported": mods["rich"]}),
+        Row(NAME, "hses-tui status --json to output", status_json * 1000, "ms", bare * 1000, "python -c pass",
+            "no textual import", not mods_json["textual"] and not mods["textual"],
+            {"modules": mods_json["modules"], "textual_imported": mods_json["textual"],
+             "rich_imported": mods_json["rich"]}),
+        Row(NAME, "hses-tui --demo to first data", demo * 1000, "ms", bare_textual * 1000,
+            "smallest Textual app to first paint"),
+    ]

@@ -1,0 +1,92 @@
+"""Run every benchmark and print one table: ``python -m bench [--quick] [--json] [--only 1,4]``."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+import time
+import traceback
+
+from .common import Row, machine
+
+BENCHMARKS = {
+    "1": "bench.b1_roundtrip",
+    "2": "bench.b2_snapshot",
+    "3": "bench.b3_bulk",
+    "4": "bench.b4_files",
+    "5": "bench.b5_app",
+    "6": "bench.b6_scale",
+    "7": "bench.b7_startup",
+}
+
+
+def _fmt(value: float | None) -> str:
+    if value is None:
+        return "-"
+    if abs(value) >= 100:
+        return f"{value:,.0f}"
+    if abs(value) >= 10:
+        return f"{value:.1f}"
+    return f"{value:.2f}"
+
+
+def table(rows: list[Row]) -> str:
+    """A Markdown table (readable in a terminal and pasteable into RESULTS.md / README)."""
+    head = ["benchmark", "case", "ours", "unit", "baseline", "ratio", "goal", "met"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    for r in rows:
+        ratio = "-" if r.ratio is None else f"{r.ratio:.2f}x"
+        met = "" if r.met is None else ("yes" if r.met else "NO")
+        base = "-" if r.baseline is None else f"{_fmt(r.baseline)} ({r.baseline_label})"
+        lines.append(f"| {r.bench} | {r.case} | {_fmt(r.value)} | {r.unit} | {base} | {ratio} | {r.goal} | {met} |")
+    return "\n".join(lines)
+
+
+def run(selected: list[str], quick: bool, smoke: bool = False) -> tuple[list[Row], dict[str, str]]:
+    rows: list[Row] = []
+    failures: dict[str, str] = {}
+    for key in selected:
+        module = importlib.import_module(BENCHMARKS[key])
+        t0 = time.perf_counter()
+        print(f"running {module.NAME} ...", file=sys.stderr, flush=True)
+        try:
+            rows.extend(module.run(quick=quick, smoke=smoke))
+        except Exception as exc:  # one broken benchmark must not hide the others' figures
+            failures[module.NAME] = f"{type(exc).__name__}: {exc}"
+            traceback.print_exc()
+        print(f"  {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+    return rows, failures
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="a few seconds per benchmark")
+    parser.add_argument("--smoke", action="store_true",
+                        help="the least that exercises each benchmark (for tests; figures mean nothing)")
+    parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+    parser.add_argument("--only", default="", help="comma-separated benchmark numbers, e.g. 1,4")
+    args = parser.parse_args(argv)
+    selected = [k.strip() for k in args.only.split(",") if k.strip()] or list(BENCHMARKS)
+    unknown = [k for k in selected if k not in BENCHMARKS]
+    if unknown:
+        parser.error(f"unknown benchmark(s) {', '.join(unknown)}; choose from {', '.join(BENCHMARKS)}")
+    info = machine()
+    rows, failures = run(selected, args.quick, args.smoke)
+    if args.json:
+        json.dump({"machine": info, "quick": args.quick, "smoke": args.smoke, "rows": [r.as_dict() for r in rows],
+                   "failures": failures}, sys.stdout, indent=2)
+        print()
+    else:
+        print(f"Machine: {info['nproc']} CPUs, {info['cpu_model']}, Python {info['python']}, "
+              f"Textual {info['textual']}, {info['platform']}; {info['date_utc']}"
+              f"{' (smoke mode)' if args.smoke else ' (quick mode)' if args.quick else ''}\n")
+        print(table(rows))
+        for name, problem in failures.items():
+            print(f"\nFAILED {name}: {problem}")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
