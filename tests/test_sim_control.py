@@ -215,6 +215,26 @@ def test_cycles_step_one_cycle_auto() -> None:
     assert st.running
 
 
+def test_call_job_enters_and_returns() -> None:
+    sim = ready()
+    st = sim.state
+    run(sim, select_job("MASTER"))
+    run(sim, set_cycle(Cycle.ONE_CYCLE))
+    run(sim, start_job())
+    seen = []
+    for _ in range(2000):
+        sim.tick(0.1)
+        if not seen or seen[-1] != st.job.job:
+            seen.append(st.job.job)
+        if not st.running:
+            break
+    # MASTER calls HOME, WELD-A01..A05, HOME and returns after each; 1 CYCLE stops at MASTER's END
+    assert seen == [b"MASTER", b"HOME", b"MASTER", *[x for n in range(1, 6) for x in (f"WELD-A0{n}".encode(),
+                                                                                    b"MASTER")],
+                    b"HOME", b"MASTER"]
+    assert not st.running and st.job.line == len(sim.motion.program(b"MASTER").lines) - 1
+
+
 def test_uploaded_job_is_selectable_and_runs() -> None:
     sim = ready()
     import random

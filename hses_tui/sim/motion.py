@@ -15,6 +15,7 @@ if TYPE_CHECKING:
 _POINT = re.compile(rb"^C(\d{5})=(.*)$")
 MOVE_SECONDS = 1.2  # one MOV instruction at 100 % override
 OTHER_SECONDS = 0.3
+MAX_CALL_DEPTH = 8
 DEMO_ALARM_PERIOD = 90.0
 DEMO_ALARM_LENGTH = 8.0
 
@@ -78,6 +79,7 @@ class Motion:
     _line_start: list[int] | None = None
     _demo_alarm_at: float = 40.0
     _demo_clear_at: float | None = None
+    _calls: list[tuple[bytes, int]] = field(default_factory=list)  # (job, return line) of CALL JOB
 
     # -- jobs -------------------------------------------------------------------------------------------
     def find_job(self, name: bytes) -> bytes | None:
@@ -107,17 +109,17 @@ class Motion:
         task.line = line
         self._line_time = 0.0
         self._line_start = None
+        if task is self.sim.state.job:
+            self._calls.clear()
 
     def start(self) -> None:
         st = self.sim.state
         prog = self.program(st.job.job)
-        if prog is not None and st.job.line >= len(prog.lines) - 1:
+        if prog is not None and st.job.line >= len(prog.lines) - 1 and not self._calls:
             self.select(st.job, st.job.job, 0)  # START at END runs the job again from the top
         st.running = True
         self._line_time = 0.0
         self._line_start = None
-        if not self.sim.config.motion:
-            return
 
     def stop(self) -> None:
         self._move = None
@@ -182,16 +184,19 @@ class Motion:
             self.sim.state.running = False
 
     def _advance_job(self, dt: float) -> None:
+        """Execute lines while time allows: moves interpolate toward their taught point, CALL JOB
+        enters the called job (0x73 then shows it), END returns or follows the cycle (STEP / 1 CYCLE / AUTO)."""
         st = self.sim.state
         task = st.job
-        prog = self.program(task.job)
         robot = next((g for g in st.groups if g.kind == "R"), None)
-        if prog is None:
-            st.running = False
-            return
         speed = max(task.speed_override, 1) / 10000
         self._line_time += dt * speed
         while st.running:
+            prog = self.program(task.job)
+            if prog is None:  # the job file went away under us
+                st.running = False
+                self._calls.clear()
+                return
             line = min(task.line, len(prog.lines) - 1)
             target = prog.targets[line]
             length = MOVE_SECONDS if target is not None else OTHER_SECONDS
@@ -207,22 +212,37 @@ class Motion:
             self._line_time -= length
             self._line_start = None
             if line >= len(prog.lines) - 1:  # END
+                if self._calls:
+                    task.job, task.line = self._calls.pop()
+                    task.step = self._step_at(task.job, task.line)
+                    continue
                 if st.cycle == AUTO:
                     task.line, task.step = 0, 0
                 else:
                     st.running = False
                     self._line_time = 0.0
                 return
+            called = prog.lines[line][len(b"CALL JOB:"):].split()[0] if prog.lines[line].startswith(
+                b"CALL JOB:") else None
+            callee = self.find_job(called) if called else None
+            if callee is not None and len(self._calls) < MAX_CALL_DEPTH:
+                self._calls.append((task.job, line + 1))
+                task.job, task.line, task.step = callee, 0, 0
+                continue
             task.line = line + 1
             task.step = prog.steps[task.line]
             if st.cycle == STEP and target is not None:
                 st.running = False
                 self._line_time = 0.0
                 return
-            if st.cycle == ONE_CYCLE and task.line >= len(prog.lines) - 1:
+            if st.cycle == ONE_CYCLE and task.line >= len(prog.lines) - 1 and not self._calls:
                 st.running = False
                 self._line_time = 0.0
                 return
+
+    def _step_at(self, job: bytes, line: int) -> int:
+        prog = self.program(job)
+        return prog.steps[min(line, len(prog.lines) - 1)] if prog else 0
 
     def _readings(self) -> None:
         """Torque and following error follow motion; a deterministic function of time and position."""

@@ -148,9 +148,9 @@ def seed_state(state: ControllerState) -> None:
         state.set_mode(PLAY, remote=True)
         state.cycle = AUTO
         state.servo = True
-        state.job.job = b"WELD-A01"
+        state.job.job = b"MASTER"  # calls HOME, WELD-A01..A05, HOME: 0x73 shows the called job
         state.job.line = 1
-        state.job.step = 1
+        state.job.step = 0
         state.running = True
         state.speed_limited = False
 
