@@ -158,7 +158,8 @@ class RunningSimulator:
     def _process(self, port: _Port, data: bytes, addr: Any) -> None:
         if self.sim.config.motion:
             now = time.monotonic()
-            self.sim.tick(now - self._last_tick)
+            # time advances lazily, on traffic; a long idle spell counts as at most a minute
+            self.sim.tick(min(now - self._last_tick, 60.0))
             self._last_tick = now
         f = self.faults
         if f.hit(f.error_everything):
