@@ -277,6 +277,12 @@ def test_demo_is_lively() -> None:
     for _ in range(15):
         sim.tick(1.0)
     assert not st.alarms and st.running
+    parts = st.d[0]
+    for _ in range(3000):  # a whole MASTER cycle finishes: the part counter D000 counts it
+        sim.tick(0.2)
+        if st.d[0] != parts:
+            break
+    assert st.d[0] == parts + 1
 
 
 def _snapshot(sim: Simulator) -> list[bytes]:

@@ -13,7 +13,8 @@ class SimConfig:
     group B1 with that many axes), ``station_axes`` (0-6: a station S1), ``seed`` (same seed, same
     initial state), ``motion`` (False freezes time-driven changes: ``serve`` does not advance the
     clock and moves complete instantly; ``Simulator.tick`` still works when called), ``demo``
-    (a lively cell: PLAY + remote, AUTO, servo on, a job running, alarm history, sample files;
+    (a lively cell: PLAY + remote, AUTO, servo on, MASTER running and calling its jobs, D000
+    counting finished cycles, a wire-stick alarm now and then, alarm history, sample files;
     see ``SimConfig.demo_preset``), ``encoding`` (pendant language for seeded text, cp932).
     Table sizes: ``b_count`` ``i_count`` ``d_count`` ``r_count`` ``s_count`` (100),
     ``p_count`` ``bp_count`` ``ex_count`` (128).
@@ -41,7 +42,8 @@ class SimConfig:
       S2C541/S2C542 not set).
     - ``control_needs_remote``: control commands (0x82-0x87, 0x8A/0x8B) need command remote (True).
     - File control: ``files_need_remote`` (False; True = load/save/delete/list with remote off gives
-      0x1F + E2B2), ``load_needs_teach`` (False; True = loading in PLAY gives 0x2080),
+      0x1F + E2B2), ``load_needs_teach`` (False; True = loading or deleting in PLAY gives 0x2080; the job
+      being played back can never be loaded over or deleted: 0x2090),
       ``file_overwrite`` (True; False = loading over an existing file gives E28C), ``empty_pattern``
       (``"jobs"``: an empty list pattern lists *.JBI as the manual says; ``"error"``: 0x1F + E2A7 as
       yrcom saw on a YRC1000), ``no_match`` (``"empty"``: one empty block 0x8000_0001; ``"error"``:

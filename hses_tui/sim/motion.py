@@ -216,6 +216,8 @@ class Motion:
                     task.job, task.line = self._calls.pop()
                     task.step = self._step_at(task.job, task.line)
                     continue
+                if self.sim.config.demo and st.d:
+                    st.d[0] = (st.d[0] + 1) & 0x7FFF_FFFF  # the demo's part counter
                 if st.cycle == AUTO:
                     task.line, task.step = 0, 0
                 else:

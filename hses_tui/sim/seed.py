@@ -153,6 +153,8 @@ def seed_state(state: ControllerState) -> None:
         state.job.step = 0
         state.running = True
         state.speed_limited = False
+        if state.d:
+            state.d[0] = 1200 + rng.randint(0, 99)  # parts made; counts up with every MASTER cycle
 
 
 def seed_system(state: ControllerState) -> None:
