@@ -260,6 +260,12 @@ def test_cartesian_tracks_pulses_while_moving() -> None:
     for _ in range(20):
         sim.tick(0.1)
     assert run(sim, read_position("R1")).axes[:6] == (1000,) * 6 and not sim.state.running
+    run(sim, move_pulse(MoveKind.LINK_ABSOLUTE, [-1000] * 6, Speed(SpeedClass.PERCENT, 1000)))
+    sim.tick(0.3)
+    run(sim, set_hold(True))  # HOLD stops the move where it is
+    stopped = list(r1.pulse)
+    sim.tick(2.0)
+    assert r1.pulse == stopped and -1000 < stopped[0] < 1000
 
 
 def test_demo_is_lively() -> None:

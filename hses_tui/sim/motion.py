@@ -155,6 +155,8 @@ class Motion:
         st = self.sim.state
         st.clock += dt
         self._hour_meters(dt)
+        if self._move is not None and not st.running:
+            self._move = None  # an alarm, HOLD or servo OFF stopped the move where it was
         if self._move is not None:
             self._advance_move(dt)
         elif st.running:
