@@ -43,10 +43,11 @@ class Scale:
     reads: int = 60
     writes: int = 20
     app_seconds: float = 1.5
+    slow_app_checks: bool = True  # app checks that wait out the 2 s file timeout several times
 
     @classmethod
     def quick(cls) -> "Scale":
-        return cls(reads=30, writes=10, app_seconds=1.0)
+        return cls(reads=30, writes=10, app_seconds=1.0, slow_app_checks=False)
 
     @classmethod
     def full(cls) -> "Scale":
@@ -140,7 +141,10 @@ class AppRun:
             await self.pilot.pause()
             return predicate()
 
-        return await wait_until(check, timeout, message)
+        try:
+            return await wait_until(check, timeout, message)
+        except Deadline as exc:
+            raise Deadline(f"{exc}; the screen shows:\n{self.text()}") from None
 
     def text(self) -> str:
         return screen_text(self.app)
