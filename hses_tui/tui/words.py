@@ -16,6 +16,12 @@ def literal(value: object) -> Text:
     return Text(str(value) if value is not None else "")
 
 
+def sentence(text: object) -> str:
+    """``text`` ending with a full stop (messages from the core often have none)."""
+    text = str(text).rstrip()
+    return text if text.endswith((".", "!", "?")) else text + "."
+
+
 def explain(error: BaseException, what: str = "") -> str:
     """One or two sentences saying what went wrong and what to check."""
     prefix = f"{what}: " if what else ""
@@ -35,7 +41,7 @@ def explain(error: BaseException, what: str = "") -> str:
         hint = f" Check: {error.hint}" if error.hint else ""
         return f"{prefix}refused by the controller: {error.meaning} ({error.code_text}).{hint}"
     if isinstance(error, InvalidRequest):
-        return f"{prefix}{error} Nothing was sent."
+        return f"{prefix}{sentence(error)} Nothing was sent."
     if isinstance(error, TransferError):
         return f"{prefix}transfer failed: {error}"
     if isinstance(error, ProtocolError):

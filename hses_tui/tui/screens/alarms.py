@@ -12,7 +12,7 @@ from textual.widgets import DataTable, Label, Select
 
 from hses_tui.protocol import AlarmCategory
 
-from ..widgets.tables import sync_rows
+from ..widgets.tables import InfoTable, sync_rows
 from .base import Panel
 
 HISTORY_ENTRIES = 20
@@ -74,7 +74,7 @@ class Alarms(Panel):
 
     def compose(self) -> ComposeResult:
         yield Label("Active alarms", classes="heading")
-        active = DataTable(id="active", show_cursor=False)
+        active = InfoTable(id="active")
         self._columns(active)
         yield active
         with Horizontal(classes="bar"):

@@ -14,7 +14,7 @@ from textual.widgets import DataTable, Static
 from hses_tui.client import NoAnswer
 from hses_tui.protocol import ControllerError
 
-from ..widgets.tables import sync_rows
+from ..widgets.tables import InfoTable, sync_rows
 from .base import Panel
 
 #: Status bits in the pendant's words, in PROTOCOL.md §5.3 order.
@@ -75,7 +75,7 @@ class Dashboard(Panel):
         with Horizontal(id="dash-top"):
             yield Static(id="bits")
             yield Static(id="job")
-        table = DataTable(id="axes", show_cursor=False, zebra_stripes=False)
+        table = InfoTable(id="axes")
         table.add_column("Axis", key="axis", width=4)
         table.add_column("Pulse", key="pulse", width=10)
         table.add_column("", key="cname", width=3)

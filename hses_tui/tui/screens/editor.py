@@ -18,6 +18,7 @@ from hses_tui.protocol import Address, BasePosition, Frame, InvalidRequest, Posi
 
 from ..widgets.steady_input import SteadyInput
 from ..values import Unavailable, show_value
+from ..words import sentence
 
 INT32 = (-2**31, 2**31 - 1)
 
@@ -66,19 +67,20 @@ class VariableEditor(ModalScreen["Any | None"]):
                 with Horizontal(classes="bar"):
                     yield Label("Frame")
                     yield Select([(f.name, f) for f in frames], value=self.old.frame, allow_blank=False,
-                                 id="frame")
+                                 id="frame", compact=True)
                 if var is VarType.P:
                     with Grid(classes="fields", id="p-extra"):
                         for key, label, value in (("tool", "Tool", self.old.tool),
                                                   ("user", "User frame", self.old.user_frame),
                                                   ("figure", "Figure", int(self.old.figure))):
                             yield Label(label)
-                            yield SteadyInput(str(value), id=key)
+                            yield SteadyInput(str(value), id=key, compact=True)
                 with Grid(classes="fields", id="axes"):
                     values = self.old.values()
                     for axis in range(8):
                         yield Label(f"Axis {axis + 1}", id=f"label{axis}")
-                        yield SteadyInput(self._axis_text(values[axis], self.old.frame, axis), id=f"axis{axis}")
+                        yield SteadyInput(self._axis_text(values[axis], self.old.frame, axis), id=f"axis{axis}",
+                                          compact=True)
             else:
                 yield SteadyInput(self._scalar_text(), id="value")
             yield Label(Text(self._rule()), classes="rule")
@@ -143,7 +145,7 @@ class VariableEditor(ModalScreen["Any | None"]):
         try:
             value = self.value()
         except InvalidRequest as error:
-            self.query_one("#problem", Label).update(Text(f"{error} Nothing was sent."))
+            self.query_one("#problem", Label).update(Text(f"{sentence(error)} Nothing was sent."))
             return
         self.dismiss(value)
 

@@ -13,7 +13,7 @@ from textual.widgets import DataTable, Label
 from hses_tui.client import NoAnswer
 from hses_tui.protocol import ControllerError
 
-from ..widgets.tables import sync_rows
+from ..widgets.tables import InfoTable, sync_rows
 from .base import Panel
 
 #: Hour meters (0x88 instances, PROTOCOL.md §5.20) in the maintenance staff's words.
@@ -49,18 +49,18 @@ class System(Panel):
 
     def compose(self) -> ComposeResult:
         with Horizontal(id="sys-top"):
-            info = DataTable(id="sys-info", show_cursor=False)
+            info = InfoTable(id="sys-info")
             info.add_column("Group", key="group", width=13)
             info.add_column("Software", key="software", width=24)
             info.add_column("Model", key="model", width=16)
             info.add_column("Param", key="param", width=8)
             yield info
-        meters = DataTable(id="meters", show_cursor=False)
+        meters = InfoTable(id="meters")
         meters.add_column("Hour meter", key="what", width=25)
         meters.add_column("Since", key="start", width=16)
         meters.add_column("Elapsed", key="elapsed", width=13)
         yield meters
-        axes = DataTable(id="sys-axes", show_cursor=False)
+        axes = InfoTable(id="sys-axes")
         axes.add_column("R1 axis", key="what", width=12)
         for i in range(8):
             axes.add_column(str(i + 1), key=f"a{i}", width=5)

@@ -38,3 +38,12 @@ def sync_rows(table: DataTable, rows: Sequence[tuple[str, Sequence[Any]]]) -> bo
                 if str(old) != str(value) or (isinstance(old, Text) and old.style != value.style):
                     table.update_cell(key, column, value)
     return reshaped
+
+
+class InfoTable(DataTable):
+    """A read-only table without a cursor that never takes the keyboard (the screen keeps it)."""
+
+    can_focus = False
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(show_cursor=False, **kwargs)
