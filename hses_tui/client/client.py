@@ -181,7 +181,8 @@ class HSESClient:
                 if attempt:
                     self.stats.retries += 1
                     await asyncio.sleep(self.config.retry_delay)
-                exchange = await channel.open_exchange(op.service)
+                exchange = (channel.try_open_exchange(op.service)
+                            or await channel.open_exchange(op.service))
                 try:
                     datagram = op.request(exchange.request_id).encode()
                     sent_at = time.perf_counter()

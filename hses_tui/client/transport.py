@@ -159,27 +159,41 @@ class Channel(asyncio.DatagramProtocol):
         ``service`` is the request's service: only answers carrying ``service | 0x80`` are
         delivered. Waits (briefly) when every id was used within ``reuse_age``.
         """
-        while True:
-            request_id, wait = self._allocate()
-            if request_id is not None:
-                break
+        exchange = self.try_open_exchange(service)
+        while exchange is None:
+            _, wait = self._allocate(probe=True)
             await asyncio.sleep(wait)  # a rate limit: at most 255 ids per reuse_age
-        exchange = Exchange(self, request_id, None if service is None else int(service) | 0x80)
+            exchange = self.try_open_exchange(service)
+        return exchange
+
+    def try_open_exchange(self, service: int | None = None) -> Exchange | None:
+        """``open_exchange`` without waiting: None when every free id is too fresh."""
+        request_id, _ = self._allocate()
+        if request_id is None:
+            return None
+        exchange = Exchange(self, request_id, None if service is None else service | 0x80)
         self._in_flight[request_id] = exchange
         self._recent.pop(request_id, None)
         return exchange
 
-    def _allocate(self) -> tuple[int | None, float]:
+    def _allocate(self, probe: bool = False) -> tuple[int | None, float]:
         now = time.monotonic()
+        candidate = self._next_id
+        if not probe and candidate not in self._in_flight and candidate not in self._quarantine:
+            released = self._released_at.get(candidate)
+            if released is None or now - released >= self.reuse_age:  # the usual case
+                self._next_id = candidate % LAST_ID + 1
+                return candidate, 0.0
         oldest: tuple[float, int] | None = None
         youngest_wait = self.reuse_age
-        candidate = self._next_id
         for _ in range(LAST_ID):
             if candidate not in self._in_flight:
                 since = self._quarantine.get(candidate)
                 if since is None or now - since >= QUARANTINE_S:
                     released = self._released_at.get(candidate)
                     if released is None or now - released >= self.reuse_age:
+                        if probe:
+                            return None, 0.0
                         self._quarantine.pop(candidate, None)
                         self._next_id = candidate % LAST_ID + 1
                         return candidate, 0.0
@@ -191,6 +205,8 @@ class Channel(asyncio.DatagramProtocol):
             return None, max(youngest_wait, 0.001)  # some ids are merely too fresh: wait
         if oldest is None:
             raise RuntimeError("all 255 request ids are in flight")  # max_in_flight prevents it
+        if probe:
+            return None, 0.0
         # Every free id is quarantined (heavy loss): reuse the one that timed out longest ago.
         del self._quarantine[oldest[1]]
         self._next_id = oldest[1] % LAST_ID + 1
