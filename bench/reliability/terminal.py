@@ -1,0 +1,208 @@
+"""Concurrency and terminal faults (issue 5).
+
+- A second client changes a variable while the operator has it open in the editor: on confirm
+  the app re-reads, notices, says so and writes nothing (compare on confirm).
+- Resize storms, 80x24 and 300x80 under pilot: every screen still renders the status bar.
+- The terminal closing (SIGHUP) during a download, with the real app in a subprocess under a
+  pty: the process exits, no file (partial or temporary) is left in the download folder.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import pty
+import random
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from hses_tui.protocol import HSESError
+from hses_tui.sim import Faults, SimConfig
+
+from .common import Row, Scale, app_on, client_for, simulator, wait_until
+from .controller import big_job, files_in
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+async def _open_editor(run: Any, address: str) -> None:
+    await run.show("variables")
+    await run.press("g")
+    await run.pilot.press(*address)
+    await run.press("enter")
+    await run.until(lambda: run.app.panel("variables").selected() is not None
+                    and str(run.app.panel("variables").selected()) == address, 10.0, f"{address} not selected")
+    await run.press("e")
+    await run.until(lambda: type(run.app.screen).__name__ == "VariableEditor", 5.0, "editor not open")
+
+
+async def _edit_and_confirm(run: Any, new_value: str, meanwhile: Any = None) -> None:
+    from textual.widgets import Input
+
+    run.app.screen.query_one("#value", Input).value = new_value
+    await run.press("enter")
+    await run.until(lambda: type(run.app.screen).__name__ == "Confirm", 5.0, "no confirmation")
+    if meanwhile is not None:
+        await meanwhile()
+    await run.pilot.click("#ok")
+    await run.until(lambda: not run.app._busy, 10.0, "the write never finished")
+
+
+async def concurrent_edit(folder: Path, scale: Scale) -> Row:
+    done = "B005 open in the editor (writes armed); a second client writes B005 before the confirm"
+    f: dict[str, Any] = {}
+    async with simulator(SimConfig(motion=False)) as sim:
+        sim.state.b[5] = 11
+        sim.state.b[6] = 12
+        async with app_on(sim, folder, allow_writes=True) as run:
+            await _open_editor(run, "B005")
+
+            async def other_client_writes() -> None:
+                async with client_for(sim, writes=True) as other:
+                    await other.write_variable("B", 5, 99)
+
+            await _edit_and_confirm(run, "77", other_client_writes)
+            await run.until(lambda: any("changed on the controller meanwhile" in n for n in run.notes()), 5.0,
+                            "the editor did not say so")
+            f["notice"] = next(n for n in run.notes() if "meanwhile" in n)
+            f["B005"] = sim.state.b[5]
+            f["writes"] = list(sim.counters.writes)
+            # Control: the same flow without interference writes exactly once.
+            await _open_editor(run, "B006")
+            await _edit_and_confirm(run, "66")
+            await run.until(lambda: ("B006", 66) in sim.counters.writes, 5.0, "the normal write did not happen")
+            f["writes after control"] = list(sim.counters.writes)
+    ok = (f["B005"] == 99 and f["writes"] == [("B005", 99)]
+          and f["writes after control"] == [("B005", 99), ("B006", 66)])
+    return Row("concurrent change", done,
+               f"app says {f['notice'][:70]!r}; B005 keeps the other client's 99; writes applied "
+               f"{f['writes after control']} (control edit of B006 written once)", ok, f)
+
+
+async def resize_storm(folder: Path, scale: Scale) -> Row:
+    done = "60 random sizes 20x8..320x90, then 80x24 and 300x80 on every screen"
+    f: dict[str, Any] = {"problems": []}
+    from hses_tui.tui.app import PANELS
+
+    rng = random.Random(5)
+    async with simulator(SimConfig(motion=False, invalid_text=True)) as sim:
+        async with app_on(sim, folder, size=(80, 24)) as run:
+            storm = 60 if scale.slow_app_checks else 20
+            for _ in range(storm):
+                await run.pilot.resize_terminal(rng.randint(20, 320), rng.randint(8, 90))
+                await run.pilot.pause()
+            panels = list(enumerate(PANELS, 1))
+            if not scale.slow_app_checks:  # quick run: two screens (one screenshot costs ~0.1 s)
+                panels = [panels[0], panels[4]]
+            f["screens"] = len(panels)
+            for size in ((80, 24), (300, 80)):
+                await run.pilot.resize_terminal(*size)
+                for n, panel in panels:
+                    await run.press(str(n))
+                    await run.until(lambda: run.app.active_id == panel.SCREEN_ID, 5.0)
+                    await run.until(lambda: "ONLINE" in run.bar(), 5.0, f"bar lost at {size} on {panel.SCREEN_ID}")
+                    lines = run.text().splitlines()
+                    if len(lines) > size[1] or any(len(line) > size[0] for line in lines):
+                        f["problems"].append(f"{panel.SCREEN_ID} overflows {size}")
+                    if "cell-fault" not in lines[0]:
+                        f["problems"].append(f"{panel.SCREEN_ID} at {size}: no controller name")
+            f["running"] = run.app.is_running
+            f["sizes"] = storm
+    ok = f["running"] and not f["problems"]
+    return Row("resize storm", done,
+               f"{f['sizes']} resizes; {f['screens']} screens at 80x24 and 300x80 show the status bar; "
+               f"problems: {f['problems'] or 'none'}", ok, f)
+
+
+def _read_pty(fd: int, sink: bytearray) -> None:
+    try:
+        data = os.read(fd, 65536)
+    except OSError:
+        return
+    sink.extend(data)
+
+
+async def sighup_during_download(folder: Path, scale: Scale) -> Row:
+    done = "real app in a subprocess under a pty, downloading a 24 kB job slowly; SIGHUP mid-transfer"
+    f: dict[str, Any] = {}
+    downloads = folder / "downloads"
+    downloads.mkdir(parents=True, exist_ok=True)
+    # 16-byte blocks and 5 ms per request: the download takes several seconds.
+    async with simulator(SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0)) as sim:
+        sim.state.files.put("MASTER.JBI", big_job())
+        host, port = sim.robot_address
+        _, file_port = sim.file_address
+        env = dict(os.environ, TERM="xterm-256color", COLUMNS="100", LINES="30", HOME=str(folder),
+                   XDG_CONFIG_HOME=str(folder / "config"), PYTHONPATH=str(REPO))
+        env.pop("TEXTUAL", None)
+        pid, fd = pty.fork()
+        if pid == 0:  # the child: the real monitor, as an operator starts it
+            os.chdir(folder)
+            os.execve(sys.executable, [sys.executable, "-m", "hses_tui", "--host", host, "--port", str(port),
+                                       "--file-port", str(file_port), "--interval", "0.2",
+                                       "--download-dir", str(downloads), "--log-dir", str(folder / "log")], env)
+        out = bytearray()
+        loop = asyncio.get_running_loop()
+        loop.add_reader(fd, _read_pty, fd, out)
+        status: int | None = None
+        try:
+            # The monitor is up when the simulator has answered its status reads.
+            await wait_until(lambda: sim.counters.executed.get((0x72, 0x01), 0) >= 2, 20.0, "the app never polled")
+            os.write(fd, b"5")  # Files screen: it lists *.JBI by itself
+            await wait_until(lambda: ("save", "MASTER.JBI") in sim.counters.files or any(
+                True for _ in sim.sim.files.sessions) or b"MASTER.JBI" in out, 10.0, "no file list")
+            await wait_until(lambda: b"MASTER.JBI" in out, 10.0, "file list not drawn")
+            os.write(fd, b"d")  # download the selected (first) file: MASTER.JBI
+            await wait_until(lambda: any(True for _ in sim.sim.files.sessions), 10.0, "download never started")
+            blocks_before = sim.counters.received
+            await wait_until(lambda: sim.counters.received > blocks_before + 20, 10.0, "download not progressing")
+            f["in transfer when hung up"] = bool(sim.sim.files.sessions)
+            t0 = time.monotonic()
+            os.kill(pid, signal.SIGHUP)
+
+            def reaped() -> bool:
+                nonlocal status
+                done_pid, st = os.waitpid(pid, os.WNOHANG)
+                if done_pid == pid:
+                    status = st
+                    return True
+                return False
+
+            await wait_until(reaped, 10.0, "the app did not exit after SIGHUP")
+            f["t_exit"] = time.monotonic() - t0
+        finally:
+            loop.remove_reader(fd)
+            if status is None:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                    os.waitpid(pid, 0)
+                except OSError:
+                    pass
+            os.close(fd)
+        f["exit"] = os.waitstatus_to_exitcode(status) if status is not None else None
+        f["files left"] = files_in(downloads)
+        f["saves completed"] = [x for x in sim.counters.files if x[0] == "save"]
+        f["traceback on screen"] = b"Traceback" in out
+    ok = (f["in transfer when hung up"] and f["exit"] is not None and f["files left"] == []
+          and not f["traceback on screen"])
+    return Row("SIGHUP mid-download", done,
+               f"exited in {f.get('t_exit', float('nan')):.2f} s (status {f['exit']}); files left in the "
+               f"download folder: {len(f['files left'])}; traceback on screen: {f['traceback on screen']}", ok, f)
+
+
+SCENARIOS = [concurrent_edit, resize_storm, sighup_during_download]
+
+
+async def terminal_rows(scale: Scale, folder: Path) -> list[Row]:
+    rows = []
+    for scenario in SCENARIOS:
+        sub = folder / scenario.__name__
+        sub.mkdir(parents=True, exist_ok=True)
+        try:
+            rows.append(await scenario(sub, scale))
+        except (AssertionError, HSESError, OSError) as exc:
+            rows.append(Row(scenario.__name__.replace("_", " "), "", f"scenario failed: {exc}", False))
+    return rows

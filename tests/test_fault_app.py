@@ -1,0 +1,58 @@
+"""Concurrency and terminal faults with the real app (pilot, and a real subprocess under a pty),
+plus the app under heavy loss. 127.0.0.1 only; waits are conditions with deadlines.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from bench.reliability import network, terminal  # noqa: E402
+from bench.reliability.common import Scale, app_on, simulator, wait_until  # noqa: E402
+from hses_tui.sim import Faults, SimConfig  # noqa: E402
+
+SCALE = Scale.quick()
+
+
+async def test_a_concurrent_change_is_noticed_on_confirm_and_nothing_is_written(tmp_path):
+    row = await terminal.concurrent_edit(tmp_path, SCALE)
+    assert row.figures["B005"] == 99
+    assert row.figures["writes after control"] == [("B005", 99), ("B006", 66)]
+    assert row.ok is True, row.result
+
+
+async def test_resize_storm_and_extreme_sizes_keep_the_status_bar(tmp_path):
+    row = await terminal.resize_storm(tmp_path, SCALE)
+    assert row.figures["problems"] == []
+    assert row.ok is True, row.result
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="pty + SIGHUP test is for Linux")
+async def test_sighup_during_a_download_exits_and_leaves_no_file(tmp_path):
+    row = await terminal.sighup_during_download(tmp_path, SCALE)
+    assert row.figures["in transfer when hung up"]
+    assert row.figures["exit"] is not None and row.figures["files left"] == []
+    assert not row.figures["traceback on screen"]
+
+
+async def test_app_goes_offline_stale_and_recovers_after_silence(tmp_path):
+    async with simulator(SimConfig(motion=False), Faults(loss=0.1, seed=7)) as sim:
+        out = await network.app_outage(sim, tmp_path, Scale(app_seconds=0.5))
+    # app_outage waits (with deadlines) for OFFLINE, then STALE, then ONLINE without STALE.
+    assert out["app ok"], out
+    assert {"t_first_status", "t_offline", "t_stale", "t_recover"} <= out.keys()
+    assert out["false OFFLINE while answering"] == 0
+
+
+@pytest.mark.xfail(strict=True, reason="defect (tui poller): the status is posted only after detect() "
+                   "has succeeded once; detect needs ~8 reads in a row to succeed, so under heavy loss the "
+                   "app never shows the status it did read (see docs/RELIABILITY.md)")
+async def test_app_shows_the_status_under_50_percent_loss(tmp_path):
+    async with simulator(SimConfig(motion=False), Faults(loss=0.5, seed=11)) as sim:
+        async with app_on(sim, tmp_path, wait_status=False) as run:
+            await run.until(lambda: "TEACH" in run.bar(), 6.0, "the status was never shown")
