@@ -237,7 +237,8 @@ class Output:
     def table(self, title: str, columns: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
         from rich.table import Table
         from rich.text import Text
-        table = Table(title=Text(title), title_justify="left")
+        self.console.print(Text(title, style="bold"))  # above, not wrapped to the table width
+        table = Table()
         for column in columns:
             table.add_column(Text(column))
         for row in rows:
@@ -664,6 +665,34 @@ def _open_app(settings: Settings) -> int:
     return int(run_app(settings) or 0)
 
 
+class _hangup_is_an_interrupt:
+    """SIGHUP / SIGTERM (terminal closed, kill) end a command like Ctrl-C does, so that cleanup
+    runs (a download's temporary file is removed) instead of the process vanishing mid-write."""
+
+    def __enter__(self) -> None:
+        import signal
+        self._saved = {}
+        if threading_is_main():
+            for name in ("SIGHUP", "SIGTERM"):
+                number = getattr(signal, name, None)
+                if number is not None:
+                    self._saved[number] = signal.signal(number, self._interrupt)
+
+    @staticmethod
+    def _interrupt(signum, frame) -> None:
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc: object) -> None:
+        import signal
+        for number, handler in self._saved.items():
+            signal.signal(number, handler)
+
+
+def threading_is_main() -> bool:
+    import threading
+    return threading.current_thread() is threading.main_thread()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``hses-tui`` and ``python -m hses_tui``; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -690,10 +719,18 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return EXIT_OK
             return _open_app(settings)
         _precheck(args, settings)
-        return asyncio.run(_run_command(args, settings, out))
+        with _hangup_is_an_interrupt():
+            return asyncio.run(_run_command(args, settings, out))
     except KeyboardInterrupt:
-        error("interrupted")
+        error("interrupted; nothing partial was left behind")
         return 130
+    except BrokenPipeError:
+        # `hses-tui files ls | head`: the reader left. Silence the final flush as well.
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return EXIT_OK
     except (ConfigError, UsageError, NotPermitted, LocalFileError) as exc:
         error(str(exc))
         return EXIT_USAGE

@@ -393,3 +393,28 @@ def test_as_a_subprocess(sim) -> None:
     result = subprocess.run([sys.executable, "-m", "hses_tui", "write", "B000=1", *sim.args()],
                             capture_output=True, text=True, timeout=60, env=env)
     assert result.returncode == 2 and "Traceback" not in result.stderr
+
+
+def test_hangup_during_a_download_leaves_nothing(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    threaded = ThreadedSim(SimConfig(motion=False))
+    try:
+        threaded.state.files.put("BIG.DAT", bytes(range(256)) * 800)  # 205 KB, 428 blocks
+        threaded.running.faults.service_ms = 3  # a controller's pace: the transfer takes a while
+        env = {k: v for k, v in os.environ.items() if not k.startswith("HSES_TUI_")}
+        env["HSES_TUI_CONFIG"] = os.devnull
+        process = subprocess.Popen([sys.executable, "-m", "hses_tui", "files", "get", "BIG.DAT",
+                                    str(tmp_path), *threaded.args()], env=env,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 30
+        while threaded.counters.received < 20:  # condition wait: the transfer is under way
+            assert time.monotonic() < deadline and process.poll() is None
+            time.sleep(0.01)
+        process.send_signal(signal.SIGHUP)
+        _, err = process.communicate(timeout=30)
+        assert process.returncode == 130 and "interrupted" in err and "Traceback" not in err
+        assert list(tmp_path.iterdir()) == []
+    finally:
+        threaded.close()
