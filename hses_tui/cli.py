@@ -50,6 +50,8 @@ def _connection_options(parser: argparse.ArgumentParser, default: Any) -> None:
     group.add_argument("--profile", metavar="NAME", help="a [controllers.NAME] entry of the config file", **d)
     group.add_argument("--config", metavar="FILE", help="config file (default: platform config folder)", **d)
     group.add_argument("--timeout", metavar="S", type=float, help="seconds per request (0.5)", **d)
+    group.add_argument("--file-timeout", metavar="S", type=float,
+                       help="seconds per file block (2.0; a CMOS backup may need more)", **d)
     group.add_argument("--retries", metavar="N", type=int, help="retries of a read (2); writes never", **d)
     group.add_argument("--encoding", metavar="E", help="controller text encoding (cp932)", **d)
     group.add_argument("--max-in-flight", metavar="N", type=int, help="requests in flight (1)", **d)
@@ -159,6 +161,7 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
 
 def _first_positional(argv: Sequence[str]) -> str | None:
     takes_value = {"--host", "--port", "--file-port", "--profile", "--config", "--timeout",
+                   "--file-timeout",
                    "--retries", "--encoding", "--max-in-flight", "--interval", "--theme",
                    "--download-dir", "--log-dir"}
     skip = False

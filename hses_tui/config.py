@@ -52,6 +52,7 @@ class Settings:
     file_port: int = 10041
     interval: float = 0.5
     timeout: float = 0.5
+    file_timeout: float = 2.0
     retries: int = 2
     encoding: str = "cp932"
     theme: str = "textual-dark"
@@ -72,7 +73,8 @@ class Settings:
         """A ClientConfig for this controller (imported lazily: config stays cheap)."""
         from hses_tui.client import ClientConfig
         values = dict(host=self.host, robot_port=self.robot_port, file_port=self.file_port,
-                      timeout=self.timeout, retries=self.retries, encoding=self.encoding,
+                      timeout=self.timeout, file_timeout=self.file_timeout,
+                      retries=self.retries, encoding=self.encoding,
                       max_in_flight=self.max_in_flight)
         values.update(overrides)
         return ClientConfig(**values)
@@ -165,7 +167,8 @@ def _path(value: Any) -> Path:
 
 PARSERS: dict[str, Callable[[Any], Any]] = {
     "name": _text, "host": _text, "robot_port": _port, "file_port": _port,
-    "interval": _interval, "timeout": _positive_float, "retries": _retries,
+    "interval": _interval, "timeout": _positive_float, "file_timeout": _positive_float,
+    "retries": _retries,
     "encoding": _encoding, "theme": _text, "allow_writes": _bool, "allow_control": _bool,
     "no_mouse": _bool, "demo": _bool, "max_in_flight": _in_flight, "download_dir": _path,
     "log_dir": _path,
@@ -175,7 +178,8 @@ FLAG_ONLY = {"allow_writes", "allow_control", "demo"}
 FILE_ALIASES = {"port": "robot_port"}
 # argparse destination -> setting
 ARG_NAMES = {"host": "host", "port": "robot_port", "file_port": "file_port",
-             "interval": "interval", "timeout": "timeout", "retries": "retries",
+             "interval": "interval", "timeout": "timeout", "file_timeout": "file_timeout",
+             "retries": "retries",
              "encoding": "encoding", "theme": "theme", "allow_writes": "allow_writes",
              "allow_control": "allow_control", "no_mouse": "no_mouse", "demo": "demo",
              "max_in_flight": "max_in_flight", "download_dir": "download_dir",

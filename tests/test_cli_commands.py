@@ -48,6 +48,7 @@ class ThreadedSim:
     def args(self) -> list[str]:
         return ["--host", "127.0.0.1", "--port", str(self.running.robot_address[1]),
                 "--file-port", str(self.running.file_address[1]), "--timeout", "0.3",
+                "--file-timeout", "0.3",
                 "--retries", "1"]
 
     def close(self) -> None:

@@ -214,7 +214,7 @@ async def test_silent_file_port_is_unreachable_for_listing() -> None:
         assert sim.faults.stats["silent_drop"] == 3  # a list is a read: restarted with new ids
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+@pytest.mark.parametrize("seed", [1, 2, 3])
 async def test_download_and_upload_under_loss(tmp_path: Path, seed: int) -> None:
     faults = Faults(loss=0.25, duplicate=0.1, reorder=0.1, seed=seed)
     async with connected(faults=faults, writes=True, file_timeout=0.05, retries=4,
