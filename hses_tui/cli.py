@@ -30,6 +30,7 @@ from hses_tui.config import ConfigError, Settings, describe, load_settings
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_REFUSED", "EXIT_USAGE", "EXIT_UNREACHABLE"]
 
 EXIT_OK, EXIT_REFUSED, EXIT_USAGE, EXIT_UNREACHABLE = 0, 1, 2, 3
+EXIT_INTERNAL = 70  # EX_SOFTWARE: a bug, not the operator's or the controller's doing
 PROG = "hses-tui"
 
 
@@ -753,6 +754,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except P.ProtocolError as exc:
         error(f"the controller's answer could not be understood: {exc}")
         return EXIT_UNREACHABLE
+    except Exception as exc:  # a bug: say so in one line; the traceback only when asked for
+        if os.environ.get("HSES_TUI_DEBUG"):
+            raise
+        error(f"internal error: {type(exc).__name__}: {exc}. Please report it; set "
+              "HSES_TUI_DEBUG=1 to see the traceback.")
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -237,3 +237,28 @@ async def test_download_and_upload_under_loss(tmp_path: Path, seed: int) -> None
         else:
             assert sim.state.files.get("UP.DAT") == BIG[:5000]
             assert sim.counters.files.count(("load", "UP.DAT")) == 1
+
+
+async def test_controller_restart_mid_download_and_mid_upload(tmp_path: Path) -> None:
+    import asyncio
+
+    async with connected(writes=True, file_timeout=0.05) as (sim, client):
+        sim.state.files.put("BIG.DAT", BIG)
+        restarts: list[asyncio.Task] = []
+
+        def restart_once(done: int, total: int | None) -> None:
+            if done >= 10 * 479 and not restarts:
+                restarts.append(asyncio.ensure_future(sim.restart(silent_for=0.1)))
+
+        with pytest.raises(TransferError):
+            await client.download("BIG.DAT", tmp_path, progress=restart_once)
+        await restarts.pop()
+        assert leftovers(tmp_path) == []
+        source = tmp_path / "UP.DAT"
+        source.write_bytes(BIG)
+        with pytest.raises(TransferError) as caught:
+            await client.upload(source, progress=restart_once)
+        await restarts.pop()
+        assert not caught.value.outcome_unknown and "UP.DAT" not in sim.state.files
+        # and the link is usable again without reopening the client
+        assert (await client.read_file("MASTER.JBI")) == sim.state.files.get("MASTER.JBI")

@@ -237,7 +237,13 @@ class HSESClient:
     async def read_alarm_history(self, category: "P.AlarmCategory | int" = 0,
                                  count: int = 10) -> list[P.Alarm]:
         """Up to ``count`` most recent entries of one history class; stops at the first empty one."""
-        category = P.AlarmCategory(category)
+        try:
+            category = P.AlarmCategory(category)
+        except ValueError:
+            raise P.InvalidRequest(f"alarm category {category!r}: use AlarmCategory (MAJOR, MINOR, "
+                                   "USER_SYSTEM, USER, OFFLINE)") from None
+        if not 1 <= count <= 100:
+            raise P.InvalidRequest("an alarm history class holds 100 entries: count is 1-100")
         alarms: list[P.Alarm] = []
         for entry in range(1, count + 1):
             alarm = await self.execute(P.read_alarm_history(category, entry,
