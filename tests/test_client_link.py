@@ -188,3 +188,36 @@ async def test_closed_client_refuses_cleanly() -> None:
         pass
     with pytest.raises(RuntimeError, match="not open"):
         await client.read_status()
+
+
+def _with_data(answer: bytes, data: bytes) -> bytes:
+    """The same answer header with another data part (and a matching size field)."""
+    return answer[:6] + len(data).to_bytes(2, "little") + answer[8:32] + data
+
+
+async def test_garbled_read_answer_is_one_failed_attempt() -> None:
+    async with connected(retries=2) as (sim, client):
+        original = sim._sendto
+        spoiled = []
+
+        def spoil_first(port, answer, addr):
+            if not spoiled:
+                spoiled.append(answer)
+                answer = _with_data(answer, answer[32:] + b"\x00")  # 9 bytes for an 8-byte status
+            original(port, answer, addr)
+
+        sim._sendto = spoil_first
+        status = await client.read_status()
+        assert status == P.Status(*sim.state.status_words())
+        assert client.stats.discarded_malformed == 1 and client.stats.retries == 1
+
+
+async def test_garbled_write_answer_is_outcome_unknown_not_refused() -> None:
+    async with connected(writes=True) as (sim, client):
+        original = sim._sendto
+        sim._sendto = lambda port, answer, addr: original(port, _with_data(answer, b"\x01\x02\x03"), addr)
+        with pytest.raises(OutcomeUnknown, match="could not be understood"):
+            await client.write_range("D", 10, [5, 6, 7])  # a plural write: 0 or 4 bytes expected
+        assert sim.state.d[10:13] == [5, 6, 7]
+        assert [w for w in sim.counters.writes if w[0] == "D010"] == [("D010", 5)]
+        assert client.stats.retries == 0

@@ -203,7 +203,21 @@ class HSESClient:
                     raise
                 exchange.close()
                 self._link.answered(time.perf_counter() - sent_at)
-                return op.result(answer)
+                try:
+                    return op.result(answer)
+                except P.ProtocolError as garbled:
+                    # Right id and service, unreadable content (a corrupted datagram). For a
+                    # read it is one failed attempt; for a write it is no confirmation at all.
+                    self.stats.discarded_malformed += 1
+                    if op.kind is not Kind.READ:
+                        raise OutcomeUnknown(
+                            f"{op.label}: the answer from {self.address} could not be understood "
+                            f"({garbled}). The command may or may not have been executed; it was "
+                            "NOT resent. Check the controller's state before trying again.",
+                            op.label) from None
+                    if attempt == attempts - 1:
+                        raise
+                    continue
         if op.kind is Kind.READ:
             raise Unreachable(
                 f"{op.label}: no answer from {self.address} after {attempts} attempt(s) of "
