@@ -166,9 +166,10 @@ class HSESClient:
     async def execute(self, op: Operation) -> Any:
         """Send ``op`` on the robot port and return its decoded result.
 
-        Raises NotPermitted (nothing sent), ControllerError (refused), ProtocolError (garbled
-        answer), Unreachable (a read timed out on every attempt) or OutcomeUnknown (a write or
-        control command timed out; sent once, not resent).
+        Raises NotPermitted (nothing sent), ControllerError (refused), ProtocolError (a read's
+        answer was garbled on every attempt), Unreachable (a read timed out on every attempt) or
+        OutcomeUnknown (a write or control command got no answer, or one that could not be
+        understood; it was sent once and not resent).
         """
         self.check_permitted(op.kind, op.label)
         channel = self._robot
