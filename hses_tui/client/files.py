@@ -255,15 +255,16 @@ async def upload(client: "HSESClient", local_path: Path, name: str | None,
     exchange = await channel.open_exchange(service)
     timed_out = False
     try:
+        # Every packet is built before the first is sent: a bad name fails with nothing sent.
         packets = [(0, _wire(file_request(service, exchange.request_id, _name_bytes(client, name))))]
+        sizes = [0]
         for block, chunk in split_blocks(data):
-            number = block & ~LAST_BLOCK
-            last = bool(block & LAST_BLOCK)
-            packets.append((block, _wire(file_data(service, exchange.request_id, number, chunk,
-                                                   last))))
+            packets.append((block, _wire(file_data(service, exchange.request_id,
+                                                   block & ~LAST_BLOCK, chunk,
+                                                   bool(block & LAST_BLOCK)))))
+            sizes.append(len(chunk))
         total = len(data)
         done = 0
-        sizes = [0] + [len(chunk) for _, chunk in split_blocks(data)]
         for index, (block, packet) in enumerate(packets):
             repeats = 0
             try:
