@@ -169,4 +169,10 @@ class Simulator:
         req, early = self.check_frame(datagram, Division.FILE)
         if req is None:
             return self._out(early)
-        return self._out(self.files.handle(req, addr))
+        try:
+            return self._out(self.files.handle(req, addr))
+        except Exception:  # as on the robot port: a bug answers "other error", never kills the server
+            log.exception("simulator failed on file service 0x%X", req.service)
+            self.files.sessions.pop((addr, req.request_id), None)
+            return self._out([AnswerPacket(Division.FILE, req.request_id, req.service | 0x80, 0x1F,
+                                           (0xCFFF,)).encode()])
