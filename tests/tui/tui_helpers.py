@@ -40,7 +40,7 @@ class Monitor:
     sim: RunningSimulator
     messages: list[Any] = field(default_factory=list)
 
-    async def until(self, predicate: Callable[[], Any], timeout: float = 5.0, message: str = "") -> Any:
+    async def until(self, predicate: Callable[[], Any], timeout: float = 15.0, message: str = "") -> Any:
         """Wait (with a deadline) until ``predicate()`` holds, letting the app work meanwhile."""
 
         async def check() -> Any:

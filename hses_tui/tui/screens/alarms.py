@@ -7,6 +7,7 @@ from typing import Any
 
 from rich.text import Text
 from textual.app import ComposeResult
+from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.widgets import DataTable, Label, Select
 
@@ -64,7 +65,7 @@ class Alarms(Panel):
     BINDINGS = [
         ("r", "app.control('reset')", "Alarm reset"),
         ("c", "app.control('cancel')", "Error cancel"),
-        ("f", "refresh_history", "Re-read history"),
+        Binding("f", "refresh_history", "Re-read history", show=False),
     ]
 
     def __init__(self, **kwargs: Any) -> None:

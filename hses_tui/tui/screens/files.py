@@ -6,6 +6,7 @@ from typing import Any
 
 from rich.text import Text
 from textual.app import ComposeResult
+from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.widgets import DataTable, Input, Label, ProgressBar
 
@@ -23,11 +24,11 @@ class Files(Panel):
     TITLE = "Files"
     POLLED = False
     BINDINGS = [
-        ("r", "reload", "Re-read list"),
+        ("r", "reload", "Reload"),
         ("d", "download", "Download"),
         ("u", "upload", "Upload"),
         ("x", "delete", "Delete"),
-        ("slash", "filter", "Filter"),
+        Binding("slash", "filter", "Filter", show=False),
     ]
 
     def __init__(self, **kwargs: Any) -> None:
@@ -49,7 +50,8 @@ class Files(Panel):
             yield ProgressBar(id="transfer-bar", show_eta=False)
 
     def on_mount(self) -> None:
-        self.query_one("#transfer", Horizontal).display = False
+        self.query_one("#transfer-label", Label).update(Text(f"Downloads go to {self.hses.download_dir}"))
+        self.query_one("#transfer-bar", ProgressBar).display = False
 
     def focus_main(self) -> None:
         self.query_one("#file-table", DataTable).focus()
@@ -75,8 +77,7 @@ class Files(Panel):
         self.names = list(names)
         rows = [(f"f{i}:{n}", (Text(n),)) for i, n in enumerate(self.names)]
         sync_rows(self.query_one("#file-table", DataTable), rows)
-        self.query_one("#files-info", Label).update(
-            Text(f"{len(self.names)} file(s) matching {pattern}   download folder: {self.hses.download_dir}"))
+        self.query_one("#files-info", Label).update(Text(f"{len(self.names)} file(s) matching {pattern}"))
 
     def show_problem(self, text: str) -> None:
         self.query_one("#files-info", Label).update(Text(text))
@@ -107,7 +108,7 @@ class Files(Panel):
 
     # ----------------------------------------------------------------- progress
     def transfer_started(self, label: str, total: int | None) -> None:
-        self.query_one("#transfer", Horizontal).display = True
+        self.query_one("#transfer-bar", ProgressBar).display = True
         self.query_one("#transfer-label", Label).update(Text(label))
         self.query_one("#transfer-bar", ProgressBar).update(total=total, progress=0)
 

@@ -14,7 +14,7 @@ GLOBAL_KEYS = (
     ("1-7", "go to Dashboard, Alarms, I/O, Variables, Files, System, Log"),
     ("space", "pause / resume polling"),
     ("+ / -", "poll faster / slower"),
-    ("ctrl+p", "command palette: screens, interval, arm writes / control, download, theme, control commands"),
+    ("ctrl+p", "commands: screens, interval, arm writes or control, files, theme, control"),
     ("? / F1", "this help"),
     ("ctrl+q / q", "quit"),
 )

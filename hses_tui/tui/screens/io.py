@@ -34,8 +34,9 @@ class IOScreen(Panel):
     SCREEN_ID = "io"
     TITLE = "I/O"
     BINDINGS = [
-        Binding("pageup,left_square_bracket", "page(-1)", "Prev page", key_display="PgUp", priority=True),
-        Binding("pagedown,right_square_bracket", "page(1)", "Next page", key_display="PgDn", priority=True),
+        Binding("pageup,left_square_bracket", "page(-1)", "Previous page", key_display="PgUp", priority=True,
+                show=False),
+        Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True),
         ("t", "toggle", "Toggle input"),
     ]
 

@@ -45,8 +45,9 @@ class Variables(Panel):
     SCREEN_ID = "variables"
     TITLE = "Variables"
     BINDINGS = [
-        Binding("pageup,left_square_bracket", "page(-1)", "Prev page", key_display="PgUp", priority=True),
-        Binding("pagedown,right_square_bracket", "page(1)", "Next page", key_display="PgDn", priority=True),
+        Binding("pageup,left_square_bracket", "page(-1)", "Previous page", key_display="PgUp", priority=True,
+                show=False),
+        Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True),
         ("e", "edit", "Edit"),
         ("g", "jump", "Jump to"),
     ]

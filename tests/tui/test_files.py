@@ -1,0 +1,105 @@
+"""File screen workflows: download (bytes compared), overwrite with a typed confirmation,
+upload from the local picker (found in the simulator), delete with a typed confirmation."""
+
+from __future__ import annotations
+
+from textual.widgets import DataTable, Input
+
+from hses_tui.tui.screens.dialogs import Confirm, TypedConfirm
+from hses_tui.tui.screens.picker import FilePicker
+from tui_helpers import Monitor, monitor
+
+
+async def select_file(mon: Monitor, name: str) -> None:
+    await mon.show("files")
+    panel = mon.app.panel("files")
+    await mon.until(lambda: name in panel.names)
+    table = panel.query_one("#file-table", DataTable)
+    table.focus()
+    table.move_cursor(row=panel.names.index(name))
+    await mon.until(lambda: panel.selected() == name)
+
+
+async def type_word(mon: Monitor, word: str) -> None:
+    await mon.until(lambda: isinstance(mon.app.screen, TypedConfirm))
+    await mon.type(word)
+    await mon.press("enter")
+
+
+async def test_download_saves_the_exact_bytes(tmp_path):
+    async with monitor(tmp_path) as mon:
+        name = "TEST.JBI"
+        await select_file(mon, name)
+        await mon.press("d")
+        target = tmp_path / "downloads" / name
+        await mon.until(lambda: target.exists())
+        assert target.read_bytes() == mon.sim.state.files.get(name)
+        await mon.until(lambda: f"downloaded {name}" in mon.text())
+        assert [p.name for p in target.parent.iterdir()] == [name]  # no temporary files left
+
+
+async def test_download_over_an_existing_file_needs_the_typed_name(tmp_path):
+    async with monitor(tmp_path) as mon:
+        name = "HOME.JBI"
+        target = tmp_path / "downloads" / name
+        target.write_bytes(b"old local copy")
+        await select_file(mon, name)
+        await mon.press("d")
+        await type_word(mon, "HOME")  # not the name: refused in place
+        await mon.until(lambda: "That is not HOME.JBI; nothing done." in mon.text())
+        await mon.press("escape")
+        await mon.until(lambda: not isinstance(mon.app.screen, TypedConfirm))
+        assert target.read_bytes() == b"old local copy"
+        await mon.press("d")
+        await type_word(mon, name)
+        await mon.until(lambda: target.read_bytes() == mon.sim.state.files.get(name))
+
+
+async def test_upload_from_the_picker_puts_the_file_in_the_controller(tmp_path):
+    job = b"/JOB\r\n//NAME NEWJOB\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\n///DATE 2024/05/14 10:00\r\n" \
+          b"///ATTR SC,RW\r\n///GROUP1 RB1\r\nNOP\r\nEND\r\n"
+    local = tmp_path / "downloads" / "NEWJOB.JBI"
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        local.write_bytes(job)
+        await mon.show("files")
+        await mon.until(lambda: mon.app.panel("files").names)
+        await mon.press("u")
+        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
+        path_field = mon.app.screen.query_one("#path", Input)
+        path_field.focus()
+        await mon.type(str(local))
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        assert "NEWJOB.JBI" in mon.text()
+        await mon.pilot.click("#ok")
+        await mon.until(lambda: mon.sim.state.files.get("NEWJOB.JBI") == job)
+        await mon.until(lambda: "NEWJOB.JBI" in mon.app.panel("files").names)
+        assert ("load", "NEWJOB.JBI") in mon.sim.counters.files
+        assert '"target": "file NEWJOB.JBI"' in mon.app.audit.path.read_text()
+
+
+async def test_upload_over_an_existing_controller_file_needs_the_typed_name(tmp_path):
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        original = mon.sim.state.files.get("TEST.JBI")
+        local = tmp_path / "downloads" / "TEST.JBI"
+        local.write_bytes(original.replace(b"NOP", b"NOP\r\n'changed here", 1))
+        await mon.show("files")
+        await mon.until(lambda: "TEST.JBI" in mon.app.panel("files").names)
+        await mon.press("u")
+        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
+        mon.app.screen.query_one("#path", Input).focus()
+        await mon.type(str(local))
+        await mon.press("enter")
+        await type_word(mon, "TEST.JBI")
+        await mon.until(lambda: mon.sim.state.files.get("TEST.JBI") == local.read_bytes())
+
+
+async def test_delete_needs_the_typed_name(tmp_path):
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        name = "PICK-01.JBI"
+        await select_file(mon, name)
+        await mon.press("x")
+        await type_word(mon, name)
+        await mon.until(lambda: name not in mon.sim.state.files)
+        await mon.until(lambda: name not in mon.app.panel("files").names)
+        assert ("delete", name) in mon.sim.counters.files

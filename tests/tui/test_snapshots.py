@@ -1,0 +1,82 @@
+"""Snapshots of every screen (pytest-textual-snapshot; sync tests, as the plugin requires).
+
+Deterministic: the demo cell with motion off, a fixed clock (data age 0, fixed log times), fixed
+folder names; each run waits (with a deadline) until the screen shows its data.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from pathlib import Path
+from typing import Callable
+
+import pytest
+
+from hses_tui.config import Settings
+from hses_tui.sim import SimConfig
+from hses_tui.tui.app import HsesApp
+from hses_tui.tui.clock import FixedClock
+
+FOLDER = Path("/srv/hses-tui")  # shown on screen only; nothing is written in these tests
+
+
+def demo_app() -> HsesApp:
+    settings = Settings(name="cell3", demo=True, interval=0.2, log_dir=FOLDER / "log",
+                        download_dir=FOLDER / "downloads")
+    return HsesApp(settings, clock=FixedClock(), sim_config=SimConfig.demo_preset(motion=False))
+
+
+async def until(pilot, predicate: Callable[[HsesApp], bool], timeout: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not predicate(pilot.app):
+        if time.monotonic() > deadline:
+            raise AssertionError("the screen never showed its data")
+        await asyncio.sleep(0.02)
+    await pilot.pause()
+
+
+def shown(screen_id: str, ready: Callable[[HsesApp], bool]):
+    async def run_before(pilot) -> None:
+        await until(pilot, lambda app: app.status is not None and app.info is not None)
+        app = pilot.app
+        app.action_show(screen_id)
+        await until(pilot, lambda app: app.active_id == screen_id and ready(app))
+        # One more full round so every table has the same (motionless) values.
+        rounds = app.poller.rounds
+        await until(pilot, lambda app: app.poller.rounds >= rounds + 2)
+
+    return run_before
+
+
+def table_rows(screen_id: str, table: str, rows: int = 1) -> Callable[[HsesApp], bool]:
+    return lambda app: app.panel(screen_id).query_one(f"#{table}").row_count >= rows
+
+
+SCREENS = {
+    "dashboard": table_rows("dashboard", "axes", 6),
+    "alarms": table_rows("alarms", "history", 5),
+    "io": table_rows("io", "io-table", 16),
+    "variables": table_rows("variables", "var-table", 16),
+    "files": lambda app: len(app.panel("files").names) > 3,
+    "system": table_rows("system", "meters", 5),
+    "log": lambda app: len(app.events) >= 2,
+}
+
+
+@pytest.mark.parametrize("screen_id", list(SCREENS))
+def test_screen_80x24(snap_compare, screen_id):
+    assert snap_compare(demo_app(), terminal_size=(80, 24), run_before=shown(screen_id, SCREENS[screen_id]))
+
+
+def test_dashboard_120x40(snap_compare):
+    assert snap_compare(demo_app(), terminal_size=(120, 40), run_before=shown("dashboard", SCREENS["dashboard"]))
+
+
+def test_help(snap_compare):
+    async def run_before(pilot) -> None:
+        await shown("dashboard", SCREENS["dashboard"])(pilot)
+        await pilot.press("question_mark")
+        await pilot.pause()
+
+    assert snap_compare(demo_app(), terminal_size=(80, 24), run_before=run_before)
