@@ -268,6 +268,18 @@ def test_cartesian_tracks_pulses_while_moving() -> None:
     assert r1.pulse == stopped and -1000 < stopped[0] < 1000
 
 
+def test_scheduled_actions_run_with_time() -> None:
+    sim = ready()
+    run(sim, start_job())
+    sim.after(1.0, lambda st: st.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)"))
+    sim.tick(0.5)
+    assert not sim.state.alarms and sim.state.running
+    sim.tick(0.6)
+    assert [a.code for a in sim.state.alarms] == [4107] and not sim.state.running  # an alarm stops playback
+    sim.tick(5.0)
+    assert len(sim.state.alarms) == 1  # once
+
+
 def test_demo_is_lively() -> None:
     sim = Simulator(SimConfig.demo_preset())
     st = sim.state

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import heapq
 import logging
 import struct
 import time
@@ -65,11 +66,23 @@ class Simulator:
         for module in (readers, variables, control):
             self._commands.update(module.commands(self))
         self._replay: dict[tuple[Address, int], tuple[bytes, bytes]] = {}
+        self._timers: list[tuple[float, int, Callable[[ControllerState], Any]]] = []
+        self._timer_seq = 0
 
     # -- time -----------------------------------------------------------------------------------------
     def tick(self, dt_seconds: float) -> None:
-        """Advance time: moving axes, job line / step while running, hour meters, demo alarms."""
+        """Advance time: moving axes, job line / step while running, hour meters, demo alarms,
+        and the actions scheduled with ``after``."""
         self.motion.tick(dt_seconds)
+        while self._timers and self._timers[0][0] <= self.state.clock:
+            _, _, action = heapq.heappop(self._timers)
+            action(self.state)
+
+    def after(self, seconds: float, action: Callable[[ControllerState], Any]) -> None:
+        """Run ``action(state)`` once simulated time has advanced ``seconds`` (e.g. raise an alarm
+        in the middle of a poll: ``sim.after(2.0, lambda st: st.raise_alarm(4107, "OUT OF RANGE"))``)."""
+        self._timer_seq += 1
+        heapq.heappush(self._timers, (self.state.clock + seconds, self._timer_seq, action))
 
     # -- robot port (10040) -----------------------------------------------------------------------------
     def handle_robot(self, datagram: bytes, addr: Address = ("127.0.0.1", 0)) -> list[bytes]:
