@@ -83,6 +83,15 @@ async def test_delay_jitter_and_service_time_keep_answers_intact() -> None:
         assert running.counters.executed[(0x72, 0x01)] == 5
 
 
+async def test_delay_spike_lets_a_later_answer_overtake() -> None:
+    faults = Faults(spike=1.0, spike_ms=60_000)
+    async with running_sim(faults=faults) as running, udp_peer(running.robot_address) as peer:
+        peer.send(status(1))
+        await wait_until(lambda: running.faults.stats["spiked"] == 1)
+        running.faults.spike = 0.0
+        await probe(peer)  # answer 1 is still on its way
+
+
 async def test_service_time_serves_one_at_a_time_in_order() -> None:
     async with running_sim(faults=Faults(service_ms=3, service_serial=True)) as running, udp_peer(running.robot_address) as peer:
         for rid in range(1, 8):

@@ -28,7 +28,8 @@ class Faults:
     next one, or after ``reorder_hold_ms``), ``corrupt`` (one byte of an answer flipped), ``truncate`` (an answer cut
     short), ``stray`` (the previous answer on that port, with its old request id, is sent again
     just before an answer: a late answer to someone else's request), ``error_everything`` (a request is answered 0x1F + ``error_code`` instead of executed).
-    ``delay_ms`` + uniform(0, ``jitter_ms``) delays every answer; ``service_ms`` is the controller's
+    ``delay_ms`` + uniform(0, ``jitter_ms``) delays every answer, and with probability ``spike``
+    an answer is delayed ``spike_ms`` more (a delay spike, e.g. longer than the client's timeout); ``service_ms`` is the controller's
     per-request service time (~10-20 ms on real ones): each request is executed that long after it
     arrives, overlapping with others (bursts pay it once), or strictly one after the other when
     ``service_serial`` is set (a burst of n pays n service times; §10 says only one command is
@@ -44,6 +45,8 @@ class Faults:
     reorder: float = 0.0
     delay_ms: float = 0.0
     jitter_ms: float = 0.0
+    spike: float = 0.0
+    spike_ms: float = 0.0
     corrupt: float = 0.0
     truncate: float = 0.0
     service_ms: float = 0.0
@@ -216,6 +219,9 @@ class RunningSimulator:
     def _emit(self, port: _Port, answer: bytes, addr: Any) -> None:
         f = self.faults
         delay = f.delay_ms + (f.rng.uniform(0, f.jitter_ms) if f.jitter_ms else 0.0)
+        if f.hit(f.spike):
+            f.stats["spiked"] += 1
+            delay += f.spike_ms
         if delay > 0:
             asyncio.get_running_loop().call_later(delay / 1000, self._sendto, port, answer, addr)
         else:
