@@ -19,6 +19,8 @@ _SEQ = 0x7FFF_FFFF
 
 
 class FileRefusal(Exception):
+    """A file request refused with 0x1F and this added status (§3.2 Exxx, 2xxx, 5xxx)."""
+
     def __init__(self, code: int) -> None:
         super().__init__(f"0x{code:04X}")
         self.code = code

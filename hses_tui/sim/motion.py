@@ -60,6 +60,8 @@ class JobProgram:
 
 @dataclass
 class Move:
+    """A 0x8A / 0x8B move in progress (when motion is on)."""
+
     group: Group
     start_pulse: list[int]
     end_pulse: list[int]

@@ -143,6 +143,8 @@ class Task:
 
 @dataclass
 class ManagementTime:
+    """One hour meter of 0x88 (§5.20): start time text and elapsed seconds (shown hhhhhh:mm'ss)."""
+
     start: bytes
     seconds: float = 0.0
 
