@@ -31,8 +31,10 @@ class PtyApp:
     Config, audit log and downloads go to a temporary folder (nothing of the user's is touched).
     """
 
-    def __init__(self, args: list[str], columns: int = 100, rows: int = 32) -> None:
+    def __init__(self, args: list[str], columns: int = 100, rows: int = 32,
+                 entry: tuple[str, ...] = ("-m", "hses_tui")) -> None:
         self.args = args
+        self.entry = entry  # what follows the interpreter: the app, or a profiling wrapper
         self.columns, self.rows = columns, rows
         self.proc: subprocess.Popen | None = None
         self.master = -1
@@ -49,7 +51,7 @@ class PtyApp:
                    XDG_CONFIG_HOME=str(tmp / "config"), XDG_STATE_HOME=str(tmp / "state"),
                    XDG_DATA_HOME=str(tmp / "data"), COLUMNS=str(self.columns), LINES=str(self.rows))
         env.pop("TEXTUAL", None)
-        argv = [sys.executable, "-m", "hses_tui", *self.args, "--log-dir", str(tmp / "log"),
+        argv = [sys.executable, *self.entry, *self.args, "--log-dir", str(tmp / "log"),
                 "--download-dir", str(tmp)]
         self.started = time.perf_counter()
         self.proc = subprocess.Popen(argv, cwd=ROOT, stdin=slave, stdout=slave, stderr=slave, env=env,

@@ -7,15 +7,18 @@ with bit 31 on the last; each is ACKed by the client with the same block number 
 from __future__ import annotations
 
 import re
+import struct
 
 from .errors import InvalidRequest
-from .framing import LAST_BLOCK, MAX_DATA, AnswerPacket, Division, RequestPacket, Service
+from .framing import (HEADER_SIZE, IDENTIFIER, LAST_BLOCK, MAX_DATA, RESERVE_1, RESERVE_2, AnswerPacket, Division,
+                      RequestPacket, Service)
 from .text import DEFAULT_ENCODING, check_encoding
 
 FILE_SERVICES = (Service.FILE_DELETE, Service.FILE_LOAD, Service.FILE_SAVE, Service.FILE_LIST)
 MAX_NAME = 36  # a 32-character job name plus ".JBI" (§4.1, §9.5)
 BLOCK_MASK = 0x7FFF_FFFF
 
+_ACK = struct.Struct("<4sHHBBBBI8sHHBBH")  # a whole request header (framing.py), no data
 _BAD_NAME = re.compile(r"[\x00-\x1f\x7f/\\:*?\"<>|\ufffd]")
 _BAD_PATTERN = re.compile(r"[\x00-\x1f\x7f/\\:\"<>|\ufffd]")
 
@@ -68,6 +71,10 @@ def file_request(service: Service, request_id: int, data: bytes) -> bytes:
 
 def file_ack(service: Service, request_id: int, block: int) -> bytes:
     """The client's ACK of a controller data block: ACK 1, the same block number, no data."""
+    if type(request_id) is int and 0 <= request_id <= 0xFF and 0 <= service <= 0xFF:
+        # Sent once per block of every download: packed directly (same bytes, bench/codec.py).
+        return _ACK.pack(IDENTIFIER, HEADER_SIZE, 0, RESERVE_1, Division.FILE, 1, request_id, block, RESERVE_2,
+                         0, 0, 0, service, 0)
     return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, b"", ack=1, block=block).encode()
 
 

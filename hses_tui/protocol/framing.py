@@ -6,6 +6,7 @@ import struct
 from dataclasses import dataclass, field
 from enum import IntEnum
 
+from ._fast import trusted as _trusted
 from .errors import ProtocolError
 
 IDENTIFIER = b"YERC"
@@ -15,10 +16,12 @@ LAST_BLOCK = 0x8000_0000  # bit 31 of the block number marks the last (or only) 
 RESERVE_1 = 0x03
 RESERVE_2 = b"99999999"
 
-# identifier, header size, data size, reserve 1, division, ack, request id, block, reserve 2
-_COMMON = struct.Struct("<4sHHBBBBI8s")
-_REQUEST_SUB = struct.Struct("<HHBBH")  # command, instance, attribute, service, padding
-_ANSWER_SUB = struct.Struct("<BBBBHH")  # service, status, added-status size, padding, added 1, added 2
+# The whole 32-byte header in one (un)pack, the hot path of every request and file block (bench/):
+# identifier, header size, data size, reserve 1, division, ack, request id, block, reserve 2, then
+# request: command, instance, attribute, service, padding;
+# answer: service, status, added-status size, padding, added status 1, added status 2.
+_REQUEST = struct.Struct("<4sHHBBBBI8sHHBBH")
+_ANSWER = struct.Struct("<4sHHBBBBI8sBBBBHH")
 
 
 class Division(IntEnum):
@@ -68,20 +71,20 @@ class RequestPacket:
     block: int = 0
 
     def __post_init__(self) -> None:
-        _check_byte("request id", self.request_id)
-        _check_byte("attribute", self.attribute)
-        _check_byte("service", self.service)
+        # One combined test on the hot path; the precise message only when it fails.
+        if not (0 <= self.request_id <= 0xFF and 0 <= self.attribute <= 0xFF and 0 <= self.service <= 0xFF):
+            _check_byte("request id", self.request_id)
+            _check_byte("attribute", self.attribute)
+            _check_byte("service", self.service)
         if not 0 <= self.command <= 0xFFFF or not 0 <= self.instance <= 0xFFFF:
             raise ValueError("command and instance must fit in 16 bits")
         _check_data(self.data)
 
     def encode(self) -> bytes:
-        return (
-            _COMMON.pack(IDENTIFIER, HEADER_SIZE, len(self.data), RESERVE_1, self.division, self.ack,
-                         self.request_id, self.block, RESERVE_2)
-            + _REQUEST_SUB.pack(self.command, self.instance, self.attribute, self.service, 0)
-            + self.data
-        )
+        data = self.data
+        return _REQUEST.pack(IDENTIFIER, HEADER_SIZE, len(data), RESERVE_1, self.division, self.ack,
+                             self.request_id, self.block, RESERVE_2, self.command, self.instance,
+                             self.attribute, self.service, 0) + data
 
 
 @dataclass(frozen=True)
@@ -120,26 +123,19 @@ class AnswerPacket:
 
     def encode(self) -> bytes:
         words = tuple(self.added_status) + (0, 0)
-        return (
-            _COMMON.pack(IDENTIFIER, HEADER_SIZE, len(self.data), RESERVE_1, self.division, self.ack,
-                         self.request_id, self.block, RESERVE_2)
-            + _ANSWER_SUB.pack(self.service, self.status, len(self.added_status), 0, words[0], words[1])
-            + self.data
-        )
+        data = self.data
+        return _ANSWER.pack(IDENTIFIER, HEADER_SIZE, len(data), RESERVE_1, self.division, self.ack,
+                            self.request_id, self.block, RESERVE_2, self.service, self.status,
+                            len(self.added_status), 0, words[0], words[1]) + data
 
 
 #: The status bytes a controller answers with (PROTOCOL.md §3.1).
 ANSWER_STATUSES = frozenset((0x00, 0x08, 0x09, 0x1F, 0x28))
 
 
-def _decode_common(datagram: bytes) -> tuple[int, int, int, int, bytes]:
-    """Check the common header; return (division, ack, request id, block, data part)."""
-    if not isinstance(datagram, (bytes, bytearray, memoryview)):
-        raise ProtocolError("a datagram must be bytes")
-    datagram = bytes(datagram)
-    if len(datagram) < HEADER_SIZE:
-        raise ProtocolError(f"datagram of {len(datagram)} bytes is shorter than the 32-byte header")
-    ident, header_size, data_size, _r1, division, ack, request_id, block, _r2 = _COMMON.unpack_from(datagram)
+def _check_common(datagram: bytes, ident: bytes, header_size: int, data_size: int, division: int,
+                  ack: int) -> None:
+    """The common header checks, in the order a controller applies them (PROTOCOL.md §11.1)."""
     if ident != IDENTIFIER:
         raise ProtocolError(f"identifier {ident!r} is not 'YERC'", code=0xE4A6)
     if header_size != HEADER_SIZE:
@@ -155,20 +151,40 @@ def _decode_common(datagram: bytes) -> tuple[int, int, int, int, bytes]:
         raise ProtocolError(f"unknown processing division {division}", code=0xE4A3)
     if ack not in (0, 1):
         raise ProtocolError(f"ACK field {ack} is neither 0 nor 1", code=0xE4A2)
-    return division, ack, request_id, block, datagram[HEADER_SIZE:]
+
+
+def _as_bytes(datagram: bytes) -> bytes:
+    if type(datagram) is not bytes:
+        if not isinstance(datagram, (bytes, bytearray, memoryview)):
+            raise ProtocolError("a datagram must be bytes")
+        datagram = bytes(datagram)
+    if len(datagram) < HEADER_SIZE:
+        raise ProtocolError(f"datagram of {len(datagram)} bytes is shorter than the 32-byte header")
+    return datagram
 
 
 def decode_request(datagram: bytes) -> RequestPacket:
     """Parse a datagram laid out as a request. Raises ProtocolError for anything malformed."""
-    division, ack, request_id, block, data = _decode_common(datagram)
-    command, instance, attribute, service, _pad = _REQUEST_SUB.unpack_from(datagram, 24)
-    return RequestPacket(division, request_id, command, instance, attribute, service, data, ack, block)
+    datagram = _as_bytes(datagram)
+    (ident, header_size, data_size, _r1, division, ack, request_id, block, _r2, command, instance, attribute,
+     service, _pad) = _REQUEST.unpack_from(datagram)
+    if ident != IDENTIFIER or header_size != HEADER_SIZE or data_size != len(datagram) - HEADER_SIZE or \
+            data_size > MAX_DATA or division not in (1, 2) or ack not in (0, 1):
+        _check_common(datagram, ident, header_size, data_size, division, ack)
+    # Every field came out of a struct of matching widths: RequestPacket's checks cannot fail.
+    return _trusted(RequestPacket, {"division": division, "request_id": request_id, "command": command,
+                                    "instance": instance, "attribute": attribute, "service": service,
+                                    "data": datagram[HEADER_SIZE:], "ack": ack, "block": block})
 
 
 def decode_answer(datagram: bytes) -> AnswerPacket:
     """Parse a datagram laid out as an answer. Raises ProtocolError for anything malformed."""
-    division, ack, request_id, block, data = _decode_common(datagram)
-    service, status, size, _pad, word1, word2 = _ANSWER_SUB.unpack_from(datagram, 24)
+    datagram = _as_bytes(datagram)
+    (ident, header_size, data_size, _r1, division, ack, request_id, block, _r2, service, status, size, _pad,
+     word1, word2) = _ANSWER.unpack_from(datagram)
+    if ident != IDENTIFIER or header_size != HEADER_SIZE or data_size != len(datagram) - HEADER_SIZE or \
+            data_size > MAX_DATA or division not in (1, 2) or ack not in (0, 1):
+        _check_common(datagram, ident, header_size, data_size, division, ack)
     if ack != 1:
         raise ProtocolError("an answer must have ACK = 1")
     if not service & 0x80:
@@ -182,5 +198,7 @@ def decode_answer(datagram: bytes) -> AnswerPacket:
         raise ProtocolError(f"answer status 0x{status:02X} is not defined (PROTOCOL.md §3.1)")
     if status == 0 and size:
         raise ProtocolError("a normal answer (status 0) carries an added status")
-    added = (word1, word2)[:size]
-    return AnswerPacket(division, request_id, service, status, added, data, block, ack)
+    added = () if size == 0 else (word1,) if size == 1 else (word1, word2)
+    return _trusted(AnswerPacket, {"division": division, "request_id": request_id, "service": service,
+                                   "status": status, "added_status": added, "data": datagram[HEADER_SIZE:],
+                                   "block": block, "ack": ack})

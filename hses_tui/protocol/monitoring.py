@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import struct
-from functools import partial
+from functools import lru_cache, partial, wraps
 
 from .errors import InvalidRequest
 from .framing import Service
@@ -25,11 +25,28 @@ from .values import (
 )
 
 
+def _reused(builder):
+    """Hand out one Operation per distinct argument list: an Operation is immutable, and the
+    dashboard asks for the same few reads ten times a second (bench/codec.py: building a read
+    costs more than encoding it). Unhashable arguments simply bypass the cache."""
+    cached = lru_cache(maxsize=256, typed=True)(builder)
+
+    @wraps(builder)
+    def build(*args, **kwargs):
+        try:
+            return cached(*args, **kwargs)
+        except TypeError:
+            return builder(*args, **kwargs)
+
+    return build
+
+
 def _read(command: int, instance: int, label: str, decode, attribute: int = 0,
           service: int = Service.GET_ALL) -> Operation:
     return Operation(command, instance, attribute, service, b"", Kind.READ, label, decode)
 
 
+@_reused
 def read_status() -> Operation[Status]:
     """0x72: the two status words (mode, cycle, running, holds, alarm, servo)."""
     return _read(0x72, 1, "read status", Status.decode)
@@ -59,11 +76,13 @@ def _history_instance(category: AlarmCategory, entry: int) -> int:
     return AlarmCategory(category).value + entry
 
 
+@_reused
 def read_alarm(slot: int, encoding: str = DEFAULT_ENCODING) -> Operation[Alarm]:
     """0x70: active alarm ``slot`` (1 = latest of the four the pendant shows); code 0 = empty slot."""
     return _read(0x70, _slot(slot), f"read alarm {slot}", partial(Alarm.decode, encoding=check_encoding(encoding)))
 
 
+@_reused
 def read_alarm_code(slot: int) -> Operation[int]:
     """0x70 single element (attribute 1): the alarm code of ``slot`` alone."""
     return _read(0x70, _slot(slot), f"read alarm {slot} code", _uint32, 1, Service.GET_SINGLE)
@@ -90,6 +109,7 @@ def read_alarm_history_detail(category: AlarmCategory, entry: int,
                  partial(Alarm.decode, encoding=check_encoding(encoding)))
 
 
+@_reused
 def read_job(task: int = 0, encoding: str = DEFAULT_ENCODING) -> Operation[JobInfo]:
     """0x73: executing job of ``task`` (0 = master task, 1.. = sub tasks)."""
     if not 0 <= task <= 15:
@@ -98,6 +118,7 @@ def read_job(task: int = 0, encoding: str = DEFAULT_ENCODING) -> Operation[JobIn
     return _read(0x73, task + 1, label, partial(JobInfo.decode, encoding=check_encoding(encoding)))
 
 
+@_reused
 def read_axis_config(group: "str | ControlGroup" = "R1", cartesian: bool = False) -> Operation[AxisConfig]:
     """0x74: axis names of a control group (pulse: S L U R B T ...; cartesian: X Y Z Rx Ry Rz)."""
     g = ControlGroup.parse(group)
@@ -105,6 +126,7 @@ def read_axis_config(group: "str | ControlGroup" = "R1", cartesian: bool = False
     return _read(0x74, instance, f"read axis configuration {g}", AxisConfig.decode)
 
 
+@_reused
 def read_position(group: "str | ControlGroup" = "R1", cartesian: bool = False) -> Operation[Position]:
     """0x75: current position, in pulses or cartesian (base frame only, §5.6)."""
     g = ControlGroup.parse(group)
@@ -115,12 +137,14 @@ def read_position(group: "str | ControlGroup" = "R1", cartesian: bool = False) -
     return _read(0x75, instance, f"read {g} {frame} position", Position.decode)
 
 
+@_reused
 def read_position_error(group: "str | ControlGroup" = "R1") -> Operation[AxisValues]:
     """0x76: following error per axis, pulses."""
     g = ControlGroup.parse(group)
     return _read(0x76, g.pulse_instance, f"read {g} position error", AxisValues.decode)
 
 
+@_reused
 def read_torque(group: "str | ControlGroup" = "R1") -> Operation[AxisValues]:
     """0x77: torque per axis, % of rated torque (signed)."""
     g = ControlGroup.parse(group)

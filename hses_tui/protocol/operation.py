@@ -6,8 +6,9 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Callable, Generic, TypeVar
 
+from ._fast import trusted
 from .errors import ControllerError, ProtocolError
-from .framing import AnswerPacket, Division, RequestPacket
+from .framing import MAX_DATA, AnswerPacket, Division, RequestPacket
 
 T = TypeVar("T")
 
@@ -38,18 +39,26 @@ class Operation(Generic[T]):
         return self.kind is Kind.READ
 
     def request(self, request_id: int) -> RequestPacket:
+        # The checks of RequestPacket.__post_init__, inline: this runs for every request sent.
+        if (type(request_id) is int and 0 <= request_id <= 0xFF and 0 <= self.command <= 0xFFFF
+                and 0 <= self.instance <= 0xFFFF and 0 <= self.attribute <= 0xFF and 0 <= self.service <= 0xFF
+                and len(self.payload) <= MAX_DATA):
+            return trusted(RequestPacket, {"division": Division.ROBOT, "request_id": request_id,
+                                           "command": self.command, "instance": self.instance,
+                                           "attribute": self.attribute, "service": self.service,
+                                           "data": self.payload, "ack": 0, "block": 0})
         return RequestPacket(Division.ROBOT, request_id, self.command, self.instance, self.attribute,
                              self.service, self.payload)
 
     def result(self, answer: AnswerPacket) -> T:
         """The value the answer carries; ControllerError for an error answer, ProtocolError for a bad one."""
-        if answer.division != Division.ROBOT:
+        if answer.division != 1:  # Division.ROBOT (a plain int compares faster)
             raise ProtocolError("answer from the file-control division to a robot-control request")
         if answer.service != (self.service | 0x80):
             raise ProtocolError(
                 f"answer service 0x{answer.service:02X} does not match request service 0x{self.service:02X}"
             )
-        if not answer.ok:
+        if answer.status != 0:
             raise ControllerError(answer.status, answer.added_status, self.label)
         try:
             return self.decode(answer.data)

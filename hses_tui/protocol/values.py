@@ -11,12 +11,18 @@ import struct
 from dataclasses import dataclass, field
 from enum import Enum, IntEnum
 
+from ._fast import trusted
 from .errors import InvalidRequest, ProtocolError
 from .text import DEFAULT_ENCODING, Text
 
+_TWO_WORDS = struct.Struct("<II")
+_POSITION = struct.Struct("<13i")
+_EIGHT = struct.Struct("<8i")
+
 
 def _need(data: bytes, size: int, what: str, *, at_least: int | None = None) -> bytes:
-    data = bytes(data)
+    if type(data) is not bytes:
+        data = bytes(data)
     low = size if at_least is None else at_least
     if not low <= len(data) <= size:
         want = f"{size}" if at_least is None else f"{at_least}-{size}"
@@ -71,8 +77,8 @@ class Status:
 
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "Status":
-        d1, d2 = struct.unpack("<II", _need(data, 8, "status"))
-        return cls(d1, d2)
+        d1, d2 = _TWO_WORDS.unpack(_need(data, 8, "status"))
+        return trusted(cls, {"data1": d1, "data2": d2})
 
     def encode(self) -> bytes:
         return struct.pack("<II", self.data1, self.data2)
@@ -307,6 +313,8 @@ class AxisValues:
         data = _need(data, 32, "axis values", at_least=24)
         if len(data) % 4:
             raise ProtocolError(f"axis values: {len(data)} bytes is not a whole number of int32")
+        if len(data) == 32:
+            return trusted(cls, {"values": _EIGHT.unpack(data)})
         values = struct.unpack(f"<{len(data) // 4}i", data)
         return cls(values + (0,) * (8 - len(values)))
 
@@ -330,6 +338,8 @@ class Frame(IntEnum):
     def cartesian(self) -> bool:
         return self is not Frame.PULSE
 
+
+_FRAMES = {frame.value: frame for frame in Frame}
 
 _FIGURE_BITS = ("back", "lower_arm", "no_flip", "r_ge_180", "t_ge_180", "s_ge_180", "redundant_back",
                 "use_stored_figure")
@@ -382,12 +392,16 @@ class Position:
         data = _need(data, 52, "position", at_least=44)
         if len(data) % 4:
             raise ProtocolError(f"position: {len(data)} bytes is not a whole number of int32")
-        words = struct.unpack(f"<{len(data) // 4}i", data)
-        try:
-            frame = Frame(words[0])
-        except ValueError:
-            raise ProtocolError(f"position: unknown data type {words[0]}") from None
-        return cls(frame, words[5:], Figure(words[1] & 0xFFFFFFFF), words[2], words[3], words[4])
+        words = _POSITION.unpack(data) if len(data) == 52 else struct.unpack(f"<{len(data) // 4}i", data)
+        frame = _FRAMES.get(words[0])
+        if frame is None:
+            raise ProtocolError(f"position: unknown data type {words[0]}")
+        axes = words[5:]
+        if len(axes) < 8:
+            axes += (0,) * (8 - len(axes))
+        # What __post_init__ would normalise is already normal: Frame, Figure, 8 ints.
+        return trusted(cls, {"frame": frame, "axes": axes, "figure": Figure(words[1] & 0xFFFFFFFF),
+                             "tool": words[2], "user_frame": words[3], "extended_figure": words[4]})
 
     def encode(self) -> bytes:
         return struct.pack("<13i", int(self.frame), int(self.figure), self.tool, self.user_frame,
