@@ -18,9 +18,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
 from hses_tui.protocol import (LAST_BLOCK, ControllerError, InvalidRequest, Service,
-                               check_file_name, encode_name, file_ack, file_data, file_request,
+                               check_file_name, encode_name, file_data, file_request,
                                parse_file_list, split_blocks)
 
+from .blocks import Download, NothingArrived, Upload
 from .errors import LocalFileError, OutcomeUnknown, TransferError, Unreachable
 
 if TYPE_CHECKING:
@@ -44,10 +45,6 @@ class FileListing(list):
         self.refused: tuple[str, ...] = tuple(refused)
 
 
-def _wire(packet) -> bytes:
-    return packet if isinstance(packet, (bytes, bytearray)) else packet.encode()
-
-
 def _answer_service(service: Service) -> int:
     return int(service) | 0x80
 
@@ -61,82 +58,23 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
     """Run a controller -> PC transfer (list or save) and return the concatenated data."""
     channel = client._file_channel()
     config = client.config
-    stats = client.stats
-    link = client._link
     for attempt in range(1 + config.retries):
         if attempt:
-            stats.retries += 1
+            client.stats.retries += 1
         exchange = await channel.open_exchange(service)
         timed_out = False
         try:
-            request = _wire(file_request(service, exchange.request_id, payload))
+            transfer = Download(client, exchange, service, label, progress)
             try:
-                exchange.send(request)
+                return await transfer.run(file_request(service, exchange.request_id, payload))
+            except NothingArrived:
+                timed_out = True  # nothing came: start again with a new id (a list/save only reads)
+            except TransferError:
+                timed_out = True
+                raise
             except OSError as exc:
                 raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
                                   f"{exc.strerror or exc}") from None
-            sent_at = time.perf_counter()
-            chunks: list[bytes] = []
-            done = 0
-            expected = 1
-            last_ack: bytes | None = None
-            repeats = 0
-            while True:
-                try:
-                    answer = await exchange.receive(config.file_timeout)
-                except TimeoutError:
-                    link.timed_out()
-                    if last_ack is None:
-                        timed_out = True
-                        break  # nothing arrived: start again with a new id (reads only)
-                    if repeats >= config.block_retries:
-                        timed_out = True
-                        raise TransferError(
-                            f"{label}: the controller stopped sending after {done} bytes "
-                            f"(block {expected} never came, {repeats} ACK repeats). Nothing was "
-                            "saved; try again.") from None
-                    repeats += 1
-                    stats.retries += 1
-                    exchange.send(last_ack)
-                    sent_at = time.perf_counter()
-                    continue
-                if answer.service != _answer_service(service):
-                    stats.discarded_foreign += 1
-                    continue
-                if not answer.ok:
-                    link.answered(time.perf_counter() - sent_at)
-                    raise ControllerError(answer.status, answer.added_status, label)
-                number = answer.block & ~LAST_BLOCK
-                if number == 0 and answer.last and expected == 1:
-                    # A bare 0x8000_0000 single answer (seen in moto-hses' mock): the whole
-                    # result in one packet, nothing to acknowledge.
-                    link.answered(time.perf_counter() - sent_at)
-                    if progress:
-                        progress(len(answer.data), len(answer.data))
-                    return answer.data
-                if number < expected:
-                    # A duplicate, or a resend after our ACK was lost. Not ACKed again: each
-                    # extra ACK makes the controller send the next block once more, and the
-                    # copies would multiply. A lost ACK is repaired by the timeout below.
-                    stats.discarded_duplicate += 1
-                    continue
-                if number > expected:
-                    stats.discarded_malformed += 1  # out of sequence: never concatenate a gap
-                    continue
-                link.answered(time.perf_counter() - sent_at)
-                chunks.append(answer.data)
-                done += len(answer.data)
-                last_ack = _wire(file_ack(service, exchange.request_id, answer.block))
-                exchange.send(last_ack)
-                sent_at = time.perf_counter()
-                repeats = 0
-                if answer.last:
-                    if progress:
-                        progress(done, done)
-                    return b"".join(chunks)
-                if progress:
-                    progress(done, None)
-                expected += 1
         finally:
             exchange.close(timed_out=timed_out)
     raise Unreachable(f"{label}: no answer from {config.host}:{config.file_port} after "
@@ -248,66 +186,28 @@ async def upload(client: "HSESClient", local_path: Path, name: str | None,
         raise _local_error(exc, f"cannot read {local_path}") from None
     channel = client._file_channel()
     config = client.config
-    stats = client.stats
-    link = client._link
     service = Service.FILE_LOAD
     label = f"upload {name}"
+    name_bytes = _name_bytes(client, name)
     exchange = await channel.open_exchange(service)
     timed_out = False
     try:
         # Every packet is built before the first is sent: a bad name fails with nothing sent.
-        packets = [(0, _wire(file_request(service, exchange.request_id, _name_bytes(client, name))))]
+        packets = [(0, file_request(service, exchange.request_id, name_bytes))]
         sizes = [0]
         for block, chunk in split_blocks(data):
-            packets.append((block, _wire(file_data(service, exchange.request_id,
-                                                   block & ~LAST_BLOCK, chunk,
-                                                   bool(block & LAST_BLOCK)))))
+            packets.append((block, file_data(service, exchange.request_id, block & ~LAST_BLOCK,
+                                             chunk, bool(block & LAST_BLOCK))))
             sizes.append(len(chunk))
-        total = len(data)
-        done = 0
-        for index, (block, packet) in enumerate(packets):
-            repeats = 0
-            try:
-                exchange.send(packet)
-            except OSError as exc:
-                raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
-                                  f"{exc.strerror or exc}") from None
-            sent_at = time.perf_counter()
-            while True:
-                try:
-                    answer = await exchange.receive(config.file_timeout)
-                except TimeoutError:
-                    link.timed_out()
-                    if repeats >= config.block_retries:
-                        timed_out = True
-                        final = index == len(packets) - 1
-                        if final:
-                            raise TransferError(
-                                f"{label}: the last block was sent but never confirmed. The "
-                                "controller may or may not have stored the file; list the files "
-                                "to check. It was not sent again.", outcome_unknown=True) from None
-                        raise TransferError(
-                            f"{label}: the controller stopped answering after {done} of {total} "
-                            "bytes. The file was not stored; nothing was restarted.") from None
-                    repeats += 1
-                    stats.retries += 1
-                    exchange.send(packet)  # repeat the same block; the controller re-ACKs it
-                    sent_at = time.perf_counter()
-                    continue
-                if answer.service != _answer_service(service):
-                    stats.discarded_foreign += 1
-                    continue
-                if not answer.ok:
-                    link.answered(time.perf_counter() - sent_at)
-                    raise ControllerError(answer.status, answer.added_status, label)
-                if answer.block != block:
-                    stats.discarded_duplicate += 1  # an ACK of an earlier block, repeated
-                    continue
-                link.answered(time.perf_counter() - sent_at)
-                break
-            done += sizes[index]
-            if progress and index:
-                progress(done, total)
+        transfer = Upload(client, exchange, label, packets, sizes, progress)
+        try:
+            await transfer.run(packets[0][1])
+        except TransferError:
+            timed_out = True
+            raise
+        except OSError as exc:
+            raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
+                              f"{exc.strerror or exc}") from None
         return name
     finally:
         exchange.close(timed_out=timed_out)
@@ -323,7 +223,7 @@ async def delete(client: "HSESClient", name: str) -> None:
     timed_out = False
     try:
         try:
-            exchange.send(_wire(file_request(service, exchange.request_id, _name_bytes(client, name))))
+            exchange.send(file_request(service, exchange.request_id, _name_bytes(client, name)))
         except OSError as exc:
             raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
                               f"{exc.strerror or exc}. Nothing was sent.") from None

@@ -39,12 +39,15 @@ REUSE_AGE_S = 0.1
 class Exchange:
     """One request id in flight and the answers that arrive for it."""
 
-    __slots__ = ("channel", "request_id", "service", "_inbox", "_waiter", "_closed")
+    __slots__ = ("channel", "request_id", "service", "handler", "_inbox", "_waiter", "_closed")
 
     def __init__(self, channel: "Channel", request_id: int, service: int | None = None) -> None:
         self.channel = channel
         self.request_id = request_id
         self.service = service  # the answer service expected (request service | 0x80), or any
+        # A callback that takes every answer as it arrives (file transfers answer each block
+        # from the socket callback); None: answers queue up for receive().
+        self.handler: Callable[[AnswerPacket], None] | None = None
         self._inbox: collections.deque[AnswerPacket] = collections.deque()
         self._waiter: asyncio.Future[AnswerPacket] | None = None
         self._closed = False
@@ -54,6 +57,9 @@ class Exchange:
         self.channel.send(datagram)
 
     def _deliver(self, answer: AnswerPacket) -> None:
+        if self.handler is not None:
+            self.handler(answer)
+            return
         waiter = self._waiter
         if waiter is not None and not waiter.done():
             waiter.set_result(answer)
