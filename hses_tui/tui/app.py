@@ -195,7 +195,7 @@ class HsesApp(OperatorActions, App[int]):
     def address_label(self) -> str:
         """Where the controller is, for the status bar, confirmations and the log."""
         if self.settings.demo:
-            return "demo simulator"
+            return "in-process simulator"
         return self.client.address if self.client is not None else self.settings.host
 
     def _perm(self, kind: str) -> bool:

@@ -112,8 +112,9 @@ class OperatorActions:
         new = await self.push_screen_wait(VariableEditor(address, old, encoding=encoding, s_width=s_width))
         if new is None:
             return
-        body = Text(f"{address}\n\n  {show_value(old)}\n  -> {show_value(new)}\n\n"
-                    f"on {self.controller_name} ({self.address_label})")
+        body = Text(f"{address}:  {show_value(old)}  ->  {show_value(new)}\n\n"
+                    f"on {self.controller_name} ({self.address_label}); it is read again first, and "
+                    "not written if it changed meanwhile.")
         if not await self.push_screen_wait(Confirm(f"Write {address}?", body, "Write")):
             return
         await self.write_checked(str(address), old, new,

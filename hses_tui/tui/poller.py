@@ -51,6 +51,7 @@ class Poller:
         self._running.set()
         self._wake = asyncio.Event()
         self._had_alarms = False
+        self._detect_failed = False
 
     # ------------------------------------------------------------------ control
     @property
@@ -106,10 +107,17 @@ class Poller:
             rtt_ms = (self.clock.monotonic() - started) * 1000.0
             self.last_ok = self.clock.monotonic()
             self._set_link()
-            if self.info is None:
-                self.info = await self.client.detect()
-                self.post(ControllerDetected(self.info))
             self.post(StatusUpdated(status, rtt_ms))
+            if self.info is None and not self._detect_failed:
+                try:
+                    self.info = await self.client.detect()
+                except (asyncio.CancelledError, NoAnswer):
+                    raise
+                except Exception as error:  # the monitor works without it (default axis names, S16)
+                    self._detect_failed = True
+                    self.post(PollProblem(explain(error, "model detection")))
+                else:
+                    self.post(ControllerDetected(self.info))
             if status.alarm or status.error or self._had_alarms:
                 alarms = await self.client.read_active_alarms()
                 self._had_alarms = bool(status.alarm or status.error or alarms)

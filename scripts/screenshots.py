@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""Write an SVG of each screen of the monitor into screenshots/, from the real app on the simulator.
+
+    .venv/bin/python scripts/screenshots.py [--out screenshots] [--size 100x30]
+
+The simulator runs in-process (the --demo cell, motion frozen so that the pictures do not change
+from run to run) and the clock is fixed. A PNG next to each SVG is made with ``convert`` when a
+working one is installed (ImageMagick with an SVG delegate); otherwise only SVGs are written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from hses_tui.config import Settings  # noqa: E402
+from hses_tui.sim import SimConfig  # noqa: E402
+from hses_tui.tui.app import HsesApp  # noqa: E402
+from hses_tui.tui.clock import FixedClock  # noqa: E402
+from hses_tui.tui.screens.editor import VariableEditor  # noqa: E402
+
+
+async def until(pilot, predicate: Callable[[], bool], timeout: float = 15.0) -> None:
+    """Wait for a condition (with a deadline), letting the app work meanwhile."""
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise SystemExit("the app did not show its data in time")
+        await pilot.pause(0.02)
+    await pilot.pause()
+
+
+async def settle(pilot, app: HsesApp) -> None:
+    rounds = app.poller.rounds
+    await until(pilot, lambda: app.poller.rounds >= rounds + 2)
+
+
+async def shoot(out: Path, size: tuple[int, int]) -> list[Path]:
+    settings = Settings(name="cell3", demo=True, interval=0.2, allow_writes=True,
+                        log_dir=Path("/srv/hses-tui/log"), download_dir=Path("/srv/hses-tui/downloads"))
+    app = HsesApp(settings, clock=FixedClock(), sim_config=SimConfig.demo_preset(motion=False))
+    written: list[Path] = []
+    async with app.run_test(size=size) as pilot:
+        await until(pilot, lambda: app.status is not None and app.info is not None)
+        # An active alarm, so that the alarm screen and the status bar show one.
+        app.sim.state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=2, type=1, time="2024/05/14 09:12")
+
+        ready = {
+            "dashboard": lambda: app.panel("dashboard").query_one("#axes").row_count >= 6,
+            "alarms": lambda: app.panel("alarms").query_one("#history").row_count >= 5 and app.alarms,
+            "io": lambda: app.panel("io").query_one("#io-table").row_count >= 8,
+            "variables": lambda: app.panel("variables").query_one("#var-table").row_count >= 8,
+            "files": lambda: len(app.panel("files").names) > 3,
+            "system": lambda: app.panel("system").query_one("#meters").row_count >= 5,
+            "log": lambda: len(app.events) >= 3,
+        }
+        for number, (screen_id, is_ready) in enumerate(ready.items(), 1):
+            app.action_show(screen_id)
+            await until(pilot, lambda: app.active_id == screen_id and is_ready())
+            await settle(pilot, app)
+            name = f"{number}-{screen_id}.svg"
+            written.append(Path(app.save_screenshot(filename=name, path=str(out))))
+
+        # The variable editor and its old -> new confirmation.
+        app.action_show("variables")
+        await until(pilot, lambda: app.active_id == "variables")
+        await pilot.press("e")
+        await until(pilot, lambda: isinstance(app.screen, VariableEditor))
+        await pilot.press("home", "ctrl+k", *"42")
+        written.append(Path(app.save_screenshot(filename="8-edit-variable.svg", path=str(out))))
+        await pilot.press("enter")
+        await until(pilot, lambda: type(app.screen).__name__ == "Confirm")
+        written.append(Path(app.save_screenshot(filename="9-confirm-write.svg", path=str(out))))
+        await pilot.press("escape")
+    return written
+
+
+def to_png(svg: Path) -> Path | None:
+    """PNG beside the SVG with ImageMagick's convert, if it works here; None otherwise."""
+    convert = shutil.which("convert")
+    if convert is None:
+        return None
+    png = svg.with_suffix(".png")
+    result = subprocess.run([convert, str(svg), str(png)], capture_output=True, text=True)
+    if result.returncode != 0 or not png.exists():
+        png.unlink(missing_ok=True)
+        return None
+    return png
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=ROOT / "screenshots")
+    parser.add_argument("--size", default="100x30", help="terminal size, COLUMNSxROWS")
+    args = parser.parse_args()
+    columns, rows = (int(n) for n in args.size.lower().split("x"))
+    args.out.mkdir(parents=True, exist_ok=True)
+    written = asyncio.run(shoot(args.out, (columns, rows)))
+    pngs = 0
+    for svg in written:
+        png = to_png(svg)
+        pngs += png is not None
+        print(f"wrote {svg.relative_to(ROOT) if svg.is_relative_to(ROOT) else svg}" + (f" and {png.name}" if png else ""))
+    if not pngs:
+        print("no PNGs: no working ImageMagick convert with SVG support here (SVGs only)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
