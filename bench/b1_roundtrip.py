@@ -13,6 +13,7 @@ import time
 from hses_tui.client import ClientConfig, HSESClient
 from hses_tui.protocol import read_status
 
+from .codec import codec_costs
 from .common import LOOPBACK, Deadline, Row, SimProcess, cpu_now
 
 NAME = "1 round trip"
@@ -44,9 +45,10 @@ def blocking_loop(port: int, count: int, seconds: float) -> tuple[int, float, fl
         sock.close()
 
 
-async def client_loop(port: int, file_port: int, count: int, seconds: float) -> tuple[int, float, float]:
+async def client_loop(port: int, file_port: int, count: int, seconds: float,
+                      **config: object) -> tuple[int, float, float]:
     """Ours: ``await client.read_status()`` one after the other (max_in_flight=1)."""
-    client = HSESClient(ClientConfig(LOOPBACK, robot_port=port, file_port=file_port, timeout=1.0))
+    client = HSESClient(ClientConfig(LOOPBACK, robot_port=port, file_port=file_port, timeout=1.0, **config))
     async with client:
         for _ in range(50):  # warm-up: first-use costs are start-up, not round trip
             await client.read_status()
@@ -74,13 +76,27 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
         sim_cpu1 = sim.cpu_seconds()
         o_done, o_wall, o_cpu = asyncio.run(client_loop(port, file_port, count, seconds))
         sim_cpu2 = sim.cpu_seconds()
+        # id_reuse_age keeps an answered id unused for 0.1 s (a late duplicate answer cannot be
+        # taken for a newer request): at most 255 requests per 0.1 s on one port. Without it:
+        f_done, f_wall, f_cpu = asyncio.run(client_loop(port, file_port, count, seconds, id_reuse_age=0.0))
+        a_done, a_wall, a_cpu = asyncio.run(asyncio_loop(port, count, seconds))
     b_us, o_us = b_cpu / b_done * 1e6, o_cpu / o_done * 1e6
+    f_us, a_us = f_cpu / f_done * 1e6, a_cpu / a_done * 1e6
+    codec = codec_costs(2_000 if quick or smoke else 20_000)
     return [
         Row(NAME, "client CPU per request", o_us, "us", b_us, "blocking socket loop", "<= 1.5x",
             o_us <= 1.5 * b_us, {"requests": o_done, "baseline_requests": b_done}),
         Row(NAME, "requests per second", o_done / o_wall, "req/s", b_done / b_wall, "blocking socket loop",
             extra={"sim_cpu_us_per_request": (sim_cpu2 - sim_cpu1) / o_done * 1e6,
                    "sim_cpu_us_per_request_baseline": (sim_cpu1 - sim_cpu0) / b_done * 1e6}),
+        Row(NAME, "client CPU per request, id_reuse_age=0", f_us, "us", b_us, "blocking socket loop",
+            extra={"requests_per_s": f_done / f_wall}),
+        Row(NAME, "asyncio floor: CPU per request", a_us, "us", b_us, "blocking socket loop",
+            extra={"what": "a bare asyncio DatagramProtocol loop, no ids, no decoding",
+                   "requests_per_s": a_done / a_wall}),
+        Row(NAME, "codec CPU per status read (build, encode, decode)", codec["status_us"], "us",
+            codec["bare_struct_us"], "bare struct pack/unpack",
+            extra={"position_read_us": codec["position_us"], "file_block_us": codec["file_block_us"]}),
     ]
 
 
