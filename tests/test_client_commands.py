@@ -154,6 +154,19 @@ async def test_system_information_and_temperatures() -> None:
         assert list(temps.values) == sim.state.group("R1").encoder_temperature
         converter = await client.read_converter_temperature(1)
         assert converter.celsius == sim.state.converter_temperature[0]
+        regen = await client.read_regen_power()
+        assert regen.valid_boards == sim.state.regen_mask
+        assert regen.boards[0] == tuple(sim.state.regen_values[0])
+
+
+async def test_gather_overlaps_reads_and_keeps_their_order() -> None:
+    async with connected(max_in_flight=4) as (sim, client):
+        for i in range(10):
+            sim.state.i[i] = 100 - i
+        ops = [P.read_variable(VarType.I, i) for i in range(10)] + [P.read_status()]
+        results = await client.gather(ops)
+        assert results[:10] == [100 - i for i in range(10)]
+        assert results[10] == P.Status(*sim.state.status_words())
 
 
 async def test_plural_reads_use_the_fewest_datagrams() -> None:

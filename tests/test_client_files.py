@@ -15,7 +15,7 @@ import signal
 from pathlib import Path
 
 import pytest
-from sim_helpers import running_sim
+from sim_helpers import running_sim, wait_until
 
 from hses_tui import protocol as P
 from hses_tui.client import (ClientConfig, HSESClient, LocalFileError, NotPermitted,
@@ -262,3 +262,15 @@ async def test_controller_restart_mid_download_and_mid_upload(tmp_path: Path) ->
         assert not caught.value.outcome_unknown and "UP.DAT" not in sim.state.files
         # and the link is usable again without reopening the client
         assert (await client.read_file("MASTER.JBI")) == sim.state.files.get("MASTER.JBI")
+
+
+async def test_closing_the_client_ends_a_transfer_at_once(tmp_path: Path) -> None:
+    import asyncio
+
+    async with connected(None, Faults(file_port_silent=True), file_timeout=30) as (sim, client):
+        task = asyncio.ensure_future(client.download("MASTER.JBI", tmp_path))
+        await wait_until(lambda: client._file._in_flight)
+        await client.close()
+        with pytest.raises(Unreachable, match="closed"):
+            await task  # not after the 30 s block timeout
+        assert leftovers(tmp_path) == []

@@ -49,6 +49,7 @@ class _Transfer:
         self.last_send = self.last_progress = time.monotonic()
         self._timer: asyncio.TimerHandle | None = None
         exchange.handler = self._on_answer
+        exchange.on_abort = self.fail
 
     async def run(self, first: bytes) -> Any:
         """Send ``first`` and wait for the transfer's outcome."""
@@ -60,6 +61,7 @@ class _Transfer:
             if self._timer is not None:
                 self._timer.cancel()
             self.exchange.handler = None
+            self.exchange.on_abort = None
 
     def send(self, datagram: bytes) -> None:
         self.exchange.send(datagram)

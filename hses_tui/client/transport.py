@@ -39,7 +39,8 @@ REUSE_AGE_S = 0.1
 class Exchange:
     """One request id in flight and the answers that arrive for it."""
 
-    __slots__ = ("channel", "request_id", "service", "handler", "_inbox", "_waiter", "_closed")
+    __slots__ = ("channel", "request_id", "service", "handler", "on_abort", "_inbox", "_waiter",
+                 "_closed")
 
     def __init__(self, channel: "Channel", request_id: int, service: int | None = None) -> None:
         self.channel = channel
@@ -48,6 +49,7 @@ class Exchange:
         # A callback that takes every answer as it arrives (file transfers answer each block
         # from the socket callback); None: answers queue up for receive().
         self.handler: Callable[[AnswerPacket], None] | None = None
+        self.on_abort: Callable[[BaseException], None] | None = None  # the handler's way out
         self._inbox: collections.deque[AnswerPacket] = collections.deque()
         self._waiter: asyncio.Future[AnswerPacket] | None = None
         self._closed = False
@@ -245,9 +247,12 @@ class Channel(asyncio.DatagramProtocol):
         if self.transport is not None:
             self.transport.close()
         for exchange in list(self._in_flight.values()):
+            error = ConnectionError("the client was closed")
             waiter = exchange._waiter
             if waiter is not None and not waiter.done():
-                waiter.set_exception(ConnectionError("the client was closed"))
+                waiter.set_exception(error)
+            if exchange.on_abort is not None:
+                exchange.on_abort(error)
 
 
 async def resolve(host: str, port: int) -> tuple[str, int, int]:
