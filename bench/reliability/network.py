@@ -128,6 +128,9 @@ def summary(f: dict[str, Any]) -> str:
              f"applied >1: {f.get('writes applied more than once', 0)}",
              f"outcome unknown {f.get('outcome unknown reported', 0)}"
              f" (applied {f.get('unknown (applied)', 0)})"]
+    if f.get("said not done, but applied"):
+        parts.append(f"reported refused but applied {f['said not done, but applied']} "
+                     f"(status 0x00->0x08 flips {f.get('status 0x00->0x08 flips', 0)})")
     if f.get("reads refused/garbled"):
         parts.append(f"shown as error {f['reads refused/garbled']}")
     discards = {k: f.get(k, 0) for k in ("discarded late", "discarded duplicate", "discarded foreign",
@@ -213,13 +216,17 @@ class Corrupter:
         self.sim, self.probability, self.where = sim, probability, where
         self.rng = random.Random(seed)
         self.flipped = 0
+        self.status_to_08 = 0  # 0x00 -> 0x08 is a defined status ("command not defined"): undetectable
         original = sim._sendto
 
         def sendto(port: Any, answer: bytes, addr: Any) -> None:
             lo, hi = (0, 32) if where == "header" else (32, len(answer))
-            if hi > lo and self.rng.random() < probability:
+            if hi > lo and self.rng.random() < self.probability:
                 pos = self.rng.randrange(lo, hi)
-                answer = answer[:pos] + bytes([answer[pos] ^ (1 << self.rng.randrange(8))]) + answer[pos + 1:]
+                bit = 1 << self.rng.randrange(8)
+                if pos == 25 and answer[25] == 0 and bit == 0x08:
+                    self.status_to_08 += 1
+                answer = answer[:pos] + bytes([answer[pos] ^ bit]) + answer[pos + 1:]
                 self.flipped += 1
             original(port, answer, addr)
 
@@ -272,6 +279,7 @@ async def network_row(name: str, scale: Scale, folder: Path | None = None, seed:
                 figures["forged answers sent"] = figures_sent
             if isinstance(helper, Corrupter):
                 figures["bits flipped"] = helper.flipped
+                figures["status 0x00->0x08 flips"] = helper.status_to_08
                 helper.probability = 0.0
         if folder is not None:
             figures.update(await app_outage(sim, folder / name.replace(" ", "_").replace("%", "pct"), scale))
@@ -282,6 +290,10 @@ async def network_row(name: str, scale: Scale, folder: Path | None = None, seed:
         # that no client can detect. On a real link UDP's checksum drops it before the client;
         # the simulator flips after the kernel checksummed. A protocol limit, reported as such.
         ok = "LIMIT" if verdict(dict(figures, **{"wrong values": 0})) else False
+    if name == "corruption (header)" and not ok and verdict(dict(figures, **{"said not done, but applied": 0})) \
+            and figures.get("said not done, but applied", 0) <= figures.get("status 0x00->0x08 flips", 0):
+        # Status 0x08 is a defined refusal: a 0x00 -> 0x08 flip is a well-formed error answer.
+        ok = "LIMIT"
     if name.startswith("foreign") and figures.get("discarded foreign", 0) + figures.get("discarded late", 0) \
             + figures.get("discarded duplicate", 0) == 0:
         ok = False  # the attack never reached the client: the row proves nothing
