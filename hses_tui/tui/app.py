@@ -9,6 +9,7 @@ from __future__ import annotations
 import asyncio
 import functools
 import signal
+import sys
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
@@ -51,6 +52,13 @@ def _while_shown(handler: Callable[..., None]) -> Callable[..., None]:
 
 
 PANELS: tuple[type[Panel], ...] = (Dashboard, Alarms, IOScreen, Variables, Files, System, EventLog)
+
+
+def _terminal_present() -> bool:
+    try:
+        return sys.stdin is not None and sys.stdin.isatty()
+    except (ValueError, OSError):  # closed
+        return False
 
 
 def stale_after(interval: float) -> float:
@@ -276,6 +284,9 @@ class HsesApp(OperatorActions, App[int]):
 
     @_while_shown
     def _tick(self) -> None:
+        if self.handle_signals and not _terminal_present():
+            self._terminal_gone()  # the terminal went away without a SIGHUP: do not spin
+            return
         poller = self.poller
         last_ok = poller.last_ok if poller is not None else None
         age = None if last_ok is None else max(0.0, self.clock.monotonic() - last_ok)

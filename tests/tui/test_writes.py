@@ -73,7 +73,7 @@ async def test_confirmation_shows_old_and_new(tmp_path):
         await mon.press("enter")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         text = mon.text()
-        assert f"  {old}" in text and "-> -1234" in text
+        assert f"I003:  {old}  ->  -1234" in text
         await mon.press("escape")  # cancel: nothing is written
         await mon.until(lambda: not isinstance(mon.app.screen, Confirm))
         assert writes_sent(mon) == [] and mon.sim.state.i[3] == old

@@ -69,7 +69,8 @@ class IOScreen(Panel):
         self.query_one("#io-table", DataTable).focus()
 
     def on_detected(self, info: Any) -> None:
-        model = str(getattr(info, "model_family", "") or getattr(info, "model", "") or "yrc1000").lower()
+        family = str(getattr(info, "family", "") or "")
+        model = family.lower() if family and family != "?" else "yrc1000"
         areas = io_areas(model)
         if areas != self.areas:
             self.areas = areas

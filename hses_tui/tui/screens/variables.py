@@ -76,7 +76,12 @@ class Variables(Panel):
         self.query_one("#var-table", DataTable).focus()
 
     def count(self, var: VarType | None = None) -> int:
-        return (var or self.var).default_count
+        """How many of this type the controller has: the configured count (variable-extension
+        option, PROTOCOL.md §7) or the standard one."""
+        var = var or self.var
+        client = self.hses.client
+        counts = getattr(getattr(client, "config", None), "variable_counts", None) or {}
+        return int(counts.get(var, counts.get(var.prefix, var.default_count)))
 
     def _label(self) -> None:
         last = min(self.start + PAGE, self.count()) - 1

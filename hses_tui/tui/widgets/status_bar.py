@@ -39,6 +39,8 @@ class BarState:
 def _age(seconds: float | None) -> str:
     if seconds is None:
         return "no data yet"
+    if seconds < 1:
+        return "data <1s old"  # steadier than tenths at 10 Hz: less to redraw over SSH
     if seconds < 10:
         return f"data {seconds:.1f}s old"
     if seconds < 120:
