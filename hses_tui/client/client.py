@@ -381,7 +381,7 @@ class HSESClient:
     async def read_encoder_temperature(self, group: str = "R1") -> P.AxisValues:
         return await self.execute(P.read_encoder_temperature(group))
 
-    async def read_converter_temperature(self, board: int = 1) -> Any:
+    async def read_converter_temperature(self, board: int = 1) -> "P.ConverterTemperature":
         return await self.execute(P.read_converter_temperature(board))
 
     async def read_regen_power(self) -> P.RegenPower:
