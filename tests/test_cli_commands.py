@@ -419,3 +419,28 @@ def test_hangup_during_a_download_leaves_nothing(tmp_path: Path) -> None:
         assert list(tmp_path.iterdir()) == []
     finally:
         threaded.close()
+
+
+def test_sim_subcommand_serves_until_interrupted() -> None:
+    import re
+    import signal
+
+    process = subprocess.Popen([sys.executable, "-m", "hses_tui", "sim", "--port", "0",
+                                "--file-port", "0", "--no-motion"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = process.stdout.readline()
+        match = re.match(r"listening robot=127\.0\.0\.1:(\d+) file=127\.0\.0\.1:(\d+)", line)
+        assert match, line
+        # the scripting CLI talks to it
+        result = subprocess.run([sys.executable, "-m", "hses_tui", "status", "--json", "--host",
+                                 "127.0.0.1", "--port", match[1], "--file-port", match[2]],
+                                capture_output=True, text=True, timeout=60,
+                                env={**os.environ, "HSES_TUI_CONFIG": os.devnull})
+        assert result.returncode == 0 and json.loads(result.stdout)["mode"] == "TEACH"
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=30) == 0
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
