@@ -274,3 +274,10 @@ async def test_closing_the_client_ends_a_transfer_at_once(tmp_path: Path) -> Non
         with pytest.raises(Unreachable, match="closed"):
             await task  # not after the 30 s block timeout
         assert leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("no_match", ["empty", "error"])
+async def test_a_pattern_without_matches_is_an_empty_list(no_match: str) -> None:
+    async with connected(SimConfig(motion=False, no_match=no_match)) as (sim, client):
+        names = await client.list_files("*.XYZ")
+        assert list(names) == [] and names.refused == ()

@@ -30,6 +30,7 @@ if TYPE_CHECKING:
 __all__ = ["FileListing", "list_files", "read_file", "download", "upload", "delete"]
 
 log = logging.getLogger(__name__)
+NO_MATCH = 0xE2A7  # "file not in the requested file list"
 Progress = Callable[[int, "int | None"], None]
 
 
@@ -83,8 +84,13 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
 
 
 async def list_files(client: "HSESClient", pattern: str = "*.JBI") -> FileListing:
-    data = await _receive_blocks(client, Service.FILE_LIST, _name_bytes(client, pattern, True),
-                                 f"list {pattern}", None)
+    try:
+        data = await _receive_blocks(client, Service.FILE_LIST, _name_bytes(client, pattern, True),
+                                     f"list {pattern}", None)
+    except ControllerError as error:
+        if error.code != NO_MATCH:
+            raise
+        data = b""  # some controllers answer "no file matches" with E2A7 (users.md P8)
     names: list[str] = []
     refused: list[str] = []
     for name in parse_file_list(data, client.config.encoding):
