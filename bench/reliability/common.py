@@ -172,13 +172,14 @@ class AppRun:
 
 @contextlib.asynccontextmanager
 async def app_on(sim: RunningSimulator, folder: Path, size: tuple[int, int] = (100, 30),
-                 wait_status: bool = True, **overrides: Any) -> AsyncIterator[AppRun]:
-    """The monitor on ``sim``, by default after its first status read (ONLINE)."""
+                 wait_status: bool = True, record: bool = True, **overrides: Any) -> AsyncIterator[AppRun]:
+    """The monitor on ``sim``, by default after its first status read (ONLINE).
+    ``record``: keep every message the app handles (tests; not for a soak)."""
     from hses_tui.tui.app import HsesApp
 
     app = HsesApp(settings_for(sim, folder, **overrides))
     messages: list[Any] = []
-    async with app.run_test(size=size, message_hook=messages.append) as pilot:
+    async with app.run_test(size=size, message_hook=messages.append if record else None) as pilot:
         run = AppRun(app, pilot, sim, messages)
         if wait_status:
             await run.until(lambda: app.status is not None and app.info is not None, 10.0,
