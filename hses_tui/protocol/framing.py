@@ -101,10 +101,13 @@ class AnswerPacket:
     ack: int = 1
 
     def __post_init__(self) -> None:
-        _check_byte("request id", self.request_id)
-        _check_byte("service", self.service)
-        _check_byte("status", self.status)
-        if len(self.added_status) > 2 or any(not 0 <= w <= 0xFFFF for w in self.added_status):
+        # One combined test on the hot path (the simulator builds every answer here).
+        if not (0 <= self.request_id <= 0xFF and 0 <= self.service <= 0xFF and 0 <= self.status <= 0xFF):
+            _check_byte("request id", self.request_id)
+            _check_byte("service", self.service)
+            _check_byte("status", self.status)
+        added = self.added_status
+        if added and (len(added) > 2 or any(not 0 <= w <= 0xFFFF for w in added)):
             raise ValueError("added status is at most two 16-bit words")
         _check_data(self.data)
 
