@@ -132,6 +132,10 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     p.add_argument("dir")
     p.add_argument("--pattern", default="*.JBI", help="file pattern (*.JBI)")
     p.add_argument("--overwrite", action="store_true", help="replace files already in DIR")
+    p.add_argument("--cmos", action="store_true",
+                   help="also save the batch CMOS backup CMOSBK.BIN (auto-backup device RAMDISK)")
+    p.add_argument("--cmos-timeout", metavar="S", type=float, default=600.0,
+                   help="seconds to wait for the controller to build the CMOS backup (600)")
     _json_option(p)
     p = command("control", "control commands (needs --allow-control)")
     csub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
@@ -566,6 +570,20 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
             data = path.read_bytes()
             entries.append({"name": name, "size": len(data),
                             "sha256": hashlib.sha256(data).hexdigest()})
+    if args.cmos:
+        if not args.cmos_timeout > 0:
+            raise UsageError("--cmos-timeout must be a positive number of seconds")
+        with progress_reporter("CMOS backup", True) as progress:
+            try:
+                path = await client.download_cmos_backup(folder, progress, args.overwrite,
+                                                         args.cmos_timeout)
+            except (P.ControllerError, TransferError, Unreachable) as exc:
+                failed.append({"name": "CMOSBK.BIN", "error": str(exc)})
+                error(f"CMOSBK.BIN: {exc}")
+            else:
+                data = path.read_bytes()
+                entries.append({"name": path.name, "size": len(data),
+                                "sha256": hashlib.sha256(data).hexdigest()})
     identity: dict[str, Any] = {"host": client.config.host, "port": client.config.robot_port,
                                 "file_port": client.config.file_port}
     try:

@@ -268,6 +268,18 @@ def test_backup_writes_files_and_manifest(sim, run, tmp_path: Path) -> None:
     assert manifest["failed"] == []
 
 
+def test_backup_with_the_cmos_batch_backup(sim, run, tmp_path: Path) -> None:
+    folder = tmp_path / "backup"
+    code, _, _ = run("backup", str(folder), "--cmos", "--cmos-timeout", "5")
+    assert code == 0
+    manifest = json.loads((folder / "MANIFEST.json").read_text("utf-8"))
+    entry = manifest["files"][-1]
+    data = (folder / "CMOSBK.BIN").read_bytes()
+    assert entry == {"name": "CMOSBK.BIN", "size": len(data),
+                     "sha256": hashlib.sha256(data).hexdigest()}
+    assert len(data) == sim.running.sim.config.cmos_backup_size
+
+
 def test_backup_partial_failure_is_reported_per_file(sim, run, tmp_path: Path) -> None:
     folder = tmp_path / "backup"
     folder.mkdir()

@@ -281,3 +281,21 @@ async def test_a_pattern_without_matches_is_an_empty_list(no_match: str) -> None
     async with connected(SimConfig(motion=False, no_match=no_match)) as (sim, client):
         names = await client.list_files("*.XYZ")
         assert list(names) == [] and names.refused == ()
+
+
+async def test_cmos_batch_backup(tmp_path: Path) -> None:
+    config = SimConfig(motion=False, cmos_backup_size=30_000, seed=4)
+    async with connected(config) as (sim, client):
+        path = await client.download_cmos_backup(tmp_path)
+        assert path == tmp_path / "CMOSBK.BIN"
+        assert path.read_bytes() == random.Random(4).randbytes(30_000)
+        with pytest.raises(LocalFileError, match="already exists"):
+            await client.download_cmos_backup(tmp_path)
+        assert leftovers(tmp_path) == ["CMOSBK.BIN"]
+
+
+async def test_cmos_backup_is_requested_once(tmp_path: Path) -> None:
+    async with connected(None, Faults(file_port_silent=True), retries=3) as (sim, client):
+        with pytest.raises(Unreachable, match="1 attempt"):
+            await client.download_cmos_backup(tmp_path, first_block_timeout=0.1)
+        assert sim.faults.stats["silent_drop"] == 1 and leftovers(tmp_path) == []

@@ -97,6 +97,11 @@ class _Transfer:
         self.repeats = 0
 
     # -- the timer side -------------------------------------------------------------------------
+    def _reschedule(self) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+        self._timer = self.loop.call_later(self.timeout, self._check)
+
     def _check(self) -> None:
         if self.outcome.done():
             return
@@ -133,9 +138,13 @@ class Download(_Transfer):
     """Controller -> PC (file list 0x32, file save 0x16): collect blocks 1..n, ACK each."""
 
     def __init__(self, client: "HSESClient", exchange: "Exchange", service: Service, label: str,
-                 progress: Progress | None) -> None:
+                 progress: Progress | None, first_timeout: float | None = None) -> None:
         super().__init__(client, exchange, label, progress)
         self.service = service
+        # A batch backup is prepared before its first block comes (seconds to minutes, §9.5).
+        self.block_timeout = self.timeout
+        if first_timeout is not None:
+            self.timeout = first_timeout
         self.chunks: list[bytes] = []
         self.done_bytes = 0
         self.expected = 1
@@ -160,6 +169,9 @@ class Download(_Transfer):
             self.client.stats.discarded_malformed += 1  # out of sequence: never leave a gap
             return
         self.progressed()
+        if self.timeout != self.block_timeout:  # the first block came: back to the block pace
+            self.timeout = self.block_timeout
+            self._reschedule()
         self.chunks.append(answer.data)
         self.done_bytes += len(answer.data)
         self.last_ack = file_ack(self.service, self.exchange.request_id, answer.block)

@@ -448,6 +448,17 @@ class HSESClient:
         async with self._file_lock:
             return await _files.download(self, name, Path(dest), progress, overwrite)
 
+    async def download_cmos_backup(self, dest: "str | Path", progress: Progress | None = None,
+                                   overwrite: bool = False,
+                                   first_block_timeout: float = 120.0) -> Path:
+        """Save the batch CMOS backup (/SPDRV/CMOSBK.BIN) as CMOSBK.BIN in folder/file ``dest``.
+
+        A read, but sent once: every request makes the controller build a new backup.
+        """
+        async with self._file_lock:
+            return await _files.download_cmos_backup(self, Path(dest), progress, overwrite,
+                                                     first_block_timeout)
+
     async def upload(self, local_path: "str | Path", name: str | None = None,
                      progress: Progress | None = None) -> str:
         """Load a local file into the controller (a write). Returns the name it was stored as."""

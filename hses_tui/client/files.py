@@ -27,7 +27,8 @@ from .errors import LocalFileError, OutcomeUnknown, TransferError, Unreachable
 if TYPE_CHECKING:
     from .client import HSESClient
 
-__all__ = ["FileListing", "list_files", "read_file", "download", "upload", "delete"]
+__all__ = ["FileListing", "list_files", "read_file", "download", "upload", "delete",
+           "download_cmos_backup"]
 
 log = logging.getLogger(__name__)
 NO_MATCH = 0xE2A7  # "file not in the requested file list"
@@ -55,17 +56,19 @@ def _name_bytes(client: "HSESClient", name: str, pattern: bool = False) -> bytes
 
 
 async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes, label: str,
-                          progress: Progress | None) -> bytes:
+                          progress: Progress | None, *, first_timeout: float | None = None,
+                          attempts: int | None = None) -> bytes:
     """Run a controller -> PC transfer (list or save) and return the concatenated data."""
     channel = client._file_channel()
     config = client.config
-    for attempt in range(1 + config.retries):
+    attempts = 1 + config.retries if attempts is None else attempts
+    for attempt in range(attempts):
         if attempt:
             client.stats.retries += 1
         exchange = await channel.open_exchange(service)
         timed_out = False
         try:
-            transfer = Download(client, exchange, service, label, progress)
+            transfer = Download(client, exchange, service, label, progress, first_timeout)
             try:
                 return await transfer.run(file_request(service, exchange.request_id, payload))
             except NothingArrived:
@@ -78,9 +81,10 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
                                   f"{exc.strerror or exc}") from None
         finally:
             exchange.close(timed_out=timed_out)
+    wait = first_timeout if first_timeout is not None else config.file_timeout
     raise Unreachable(f"{label}: no answer from {config.host}:{config.file_port} after "
-                      f"{1 + config.retries} attempt(s) of {config.file_timeout:g} s. Check the "
-                      "address, the file port and that HSES file control is enabled.", label)
+                      f"{attempts} attempt(s) of {wait:g} s. Check the address, the file port "
+                      "and that HSES file control is enabled.", label)
 
 
 async def list_files(client: "HSESClient", pattern: str = "*.JBI") -> FileListing:
@@ -106,6 +110,30 @@ async def read_file(client: "HSESClient", name: str, progress: Progress | None =
     name = check_file_name(name)
     return await _receive_blocks(client, Service.FILE_SAVE, _name_bytes(client, name),
                                  f"download {name}", progress)
+
+
+# Batch CMOS backup (PROTOCOL.md §9.5): a save of this fixed path. The path is ours, a constant,
+# so it is sent without the file-name check that refuses "/" in every other name.
+CMOS_BACKUP_PATH = b"/SPDRV/CMOSBK.BIN"
+CMOS_BACKUP_NAME = "CMOSBK.BIN"
+
+
+async def download_cmos_backup(client: "HSESClient", dest: Path, progress: Progress | None,
+                               overwrite: bool, first_block_timeout: float) -> Path:
+    """Save the controller's batch CMOS backup as CMOSBK.BIN (atomic, like ``download``).
+
+    Sent once, never restarted: each request makes the controller build a new backup, which
+    takes seconds to minutes (hence ``first_block_timeout``). The controller's auto-backup
+    device must be RAMDISK (§9.5).
+    """
+    target = target_path(CMOS_BACKUP_NAME, dest)
+    if target.exists() and not overwrite:
+        raise LocalFileError(f"{target} already exists; not overwritten (use overwrite / "
+                             "--overwrite to replace it). Nothing was downloaded.")
+    data = await _receive_blocks(client, Service.FILE_SAVE, CMOS_BACKUP_PATH, "CMOS backup",
+                                 progress, first_timeout=first_block_timeout, attempts=1)
+    write_atomically(target, data, overwrite=overwrite)
+    return target
 
 
 def _local_error(exc: OSError, what: str) -> LocalFileError:
