@@ -66,6 +66,11 @@ def _json_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="machine-readable output")
 
 
+def _yes_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("-y", "--yes", action="store_true",
+                        help="do not ask for confirmation on a terminal (scripts never are asked)")
+
+
 def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG, description="Terminal pendant monitor and scripting tool for Yaskawa Motoman "
@@ -109,6 +114,7 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     p = command("write", "write variables/registers/network inputs (needs --allow-writes): B005=3 R002=1.5")
     p.add_argument("assignments", nargs="+", metavar="ADDRESS=VALUE")
     _json_option(p)
+    _yes_option(p)
     p = command("files", "list, download, upload or delete controller files")
     fsub = p.add_subparsers(dest="files_command", metavar="ACTION", required=True)
     q = fsub.add_parser("ls", help="list files matching PATTERN (*.JBI)")
@@ -123,9 +129,11 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     q.add_argument("file")
     q.add_argument("--name", help="name on the controller (default: the file's name)")
     _json_option(q)
+    _yes_option(q)
     q = fsub.add_parser("rm", help="delete NAME on the controller (needs --allow-writes)")
     q.add_argument("name")
     _json_option(q)
+    _yes_option(q)
     for q in fsub.choices.values():
         _connection_options(q, S)
     p = command("backup", "download every matching file into DIR with a MANIFEST.json")
@@ -155,6 +163,7 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     for q in csub.choices.values():
         _connection_options(q, S)
         _json_option(q)
+        _yes_option(q)
 
     p = sub.add_parser("sim", help="run the simulated controller standalone",
                        description="Run the simulated controller on UDP.")
@@ -659,6 +668,32 @@ def _precheck(args, settings: Settings) -> None:
             address.var.parse_value(raw, settings.encoding, 32)
     if command == "read":
         _addresses(args.addresses)
+    if wants_writes or command == "control":
+        _confirm(args, settings)
+
+
+def _what_changes(args) -> str:
+    if args.command == "write":
+        return "write " + ", ".join(args.assignments)
+    if args.command == "files":
+        return f"upload {args.file}" if args.files_command == "put" else f"delete {args.name}"
+    detail = {"hold": getattr(args, "state", ""), "servo": getattr(args, "state", ""),
+              "cycle": getattr(args, "cycle", ""), "select": getattr(args, "job", ""),
+              "message": repr(getattr(args, "text", ""))}.get(args.action, "")
+    return f"{args.action} {detail}".strip()
+
+
+def _confirm(args, settings: Settings) -> None:
+    """On a terminal, a change is confirmed first (team rule: a switch *and* a confirmation).
+    Scripts (stdin not a terminal) and ``--yes`` rely on the --allow-* switch alone."""
+    if getattr(args, "yes", False) or not sys.stdin.isatty():
+        return
+    where = f"{settings.name or settings.host} ({settings.host}:{settings.robot_port})"
+    sys.stderr.write(f"{_what_changes(args)} on {where}? [y/N] ")  # stdout stays for --json
+    sys.stderr.flush()
+    answer = sys.stdin.readline()
+    if answer.strip().lower() not in ("y", "yes"):
+        raise UsageError("not confirmed; nothing was sent")
 
 
 async def _run_command(args, settings: Settings, out: Output) -> int:

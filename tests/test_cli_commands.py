@@ -456,3 +456,47 @@ def test_sim_subcommand_serves_until_interrupted() -> None:
         if process.poll() is None:
             process.kill()
             process.wait()
+
+
+@pytest.mark.parametrize("answer, applied", [("n\n", False), ("y\n", True)])
+def test_a_change_is_confirmed_on_a_terminal(answer: str, applied: bool) -> None:
+    import pty
+    import select
+    import time
+
+    threaded = ThreadedSim(SimConfig(motion=False))
+    primary, secondary = pty.openpty()
+    try:
+        threaded.state.b[7] = 1
+        env = {k: v for k, v in os.environ.items() if not k.startswith("HSES_TUI_")}
+        env["HSES_TUI_CONFIG"] = os.devnull
+        process = subprocess.Popen([sys.executable, "-m", "hses_tui", "write", "--allow-writes",
+                                    "B007=42", *threaded.args()], stdin=secondary,
+                                   stdout=subprocess.PIPE, stderr=secondary, env=env)
+        os.close(secondary)
+
+        def read_until(marker: bytes) -> bytes:
+            seen = b""
+            deadline = time.monotonic() + 30
+            while marker not in seen:  # condition wait on what the terminal shows
+                assert time.monotonic() < deadline, seen
+                ready, _, _ = select.select([primary], [], [], 0.5)
+                if ready:
+                    try:
+                        seen += os.read(primary, 1024)
+                    except OSError:  # the process closed the terminal
+                        break
+            return seen
+
+        prompt = read_until(b"[y/N]")
+        assert b"write B007=42 on 127.0.0.1" in prompt
+        os.write(primary, answer.encode())
+        err = read_until(b"\n" if applied else b"not confirmed").decode(errors="replace")
+        process.communicate(timeout=30)
+        assert (process.returncode == 0) is applied, err
+        assert (threaded.state.b[7] == 42) is applied
+        if not applied:
+            assert "not confirmed" in err and threaded.counters.received == 0
+    finally:
+        os.close(primary)
+        threaded.close()
