@@ -59,6 +59,13 @@ class ThreadedSim:
 
 
 @pytest.fixture(autouse=True)
+def no_terminal_stdin(monkeypatch) -> None:
+    # In-process runs are scripts: never a confirmation question, even under `pytest -s`.
+    import io
+    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
+
+
+@pytest.fixture(autouse=True)
 def no_user_config(tmp_path_factory, monkeypatch) -> None:
     empty = tmp_path_factory.mktemp("config") / "config.toml"
     empty.write_text("", encoding="utf-8")
