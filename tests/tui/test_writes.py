@@ -37,6 +37,11 @@ async def confirm(mon: Monitor) -> None:
     await mon.pilot.click("#ok")
 
 
+def problem(mon: Monitor) -> str:
+    """The editor's in-place refusal (the dialog shows it below the fields)."""
+    return str(mon.app.screen.query_one("#problem").render())
+
+
 def writes_sent(mon: Monitor) -> list:
     return list(mon.sim.counters.writes)
 
@@ -86,13 +91,13 @@ async def test_invalid_input_is_refused_in_place_and_nothing_is_sent(tmp_path):
         for bad, words in (("300", "0..255"), ("abc", "not a whole number"), ("-1", "0..255")):
             await replace_text(mon, "#value", bad)
             await mon.press("enter")
-            await mon.until(lambda: words in mon.text() and "Nothing was sent" in mon.text())
+            await mon.until(lambda: words in problem(mon) and "Nothing was sent" in problem(mon))
             assert isinstance(mon.app.screen, VariableEditor)
         await mon.press("escape")
         await open_editor(mon, "S001")
-        await replace_text(mon, "#value", "X" * 40)  # S is 32 bytes on this YRC1000 (probed)
+        await replace_text(mon, "#value", "X" * 33)  # S is 32 bytes on this YRC1000 (probed)
         await mon.press("enter")
-        await mon.until(lambda: "field holds 32" in mon.text())
+        await mon.until(lambda: "is 33 bytes in cp932; the field holds 32" in problem(mon))
         await mon.press("escape")
         assert writes_sent(mon) == [] and mon.sim.state.b[2] == old
         assert audit_lines(mon) == []
@@ -142,11 +147,11 @@ async def test_position_field_validation(tmp_path):
         await open_editor(mon, "P001")  # a cartesian one: mm and degrees
         await replace_text(mon, "#tool", "99")
         await mon.pilot.click("#ok")
-        await mon.until(lambda: "tool: 99 is outside 0..63" in mon.text())
+        await mon.until(lambda: "tool: 99 is outside 0..63" in problem(mon))
         await replace_text(mon, "#tool", "0")
         await replace_text(mon, "#axis0", "12,5")
         await mon.pilot.click("#ok")
-        await mon.until(lambda: "axis 1: '12,5' is not a number" in mon.text())
+        await mon.until(lambda: "axis 1: '12,5' is not a number" in problem(mon))
         await mon.press("escape")
         assert writes_sent(mon) == []
 

@@ -25,7 +25,7 @@ def settings_for(sim: RunningSimulator, tmp_path: Path, **overrides: Any) -> Set
     _, file_port = sim.file_address
     (tmp_path / "downloads").mkdir(exist_ok=True)
     values: dict[str, Any] = dict(name="cell-test", host=host, robot_port=port, file_port=file_port,
-                                  interval=0.1, timeout=0.2, retries=1, log_dir=tmp_path / "log",
+                                  interval=0.25, timeout=0.2, retries=1, log_dir=tmp_path / "log",
                                   download_dir=tmp_path / "downloads")
     values.update(overrides)
     return Settings(**values)
