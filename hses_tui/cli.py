@@ -192,9 +192,10 @@ def _first_positional(argv: Sequence[str]) -> str | None:
 # ============================================================================ output
 
 def jsonable(value: Any) -> Any:
-    """Protocol values as plain JSON: Text as its text, enums by name, positions with units."""
+    """Protocol values as plain JSON: Text as its exact decoded text (JSON escapes control
+    characters), enums by name, positions with units."""
     if isinstance(value, P.Text):
-        return value.text
+        return getattr(value, "decoded", value.text)
     if isinstance(value, Enum):
         return value.name
     if isinstance(value, P.Position):
@@ -234,6 +235,15 @@ def format_value(value: Any) -> str:
     return str(value)
 
 
+_CONTROL = {c: f"\\x{c:02x}" for c in [*range(0x20), *range(0x7F, 0xA0)]}
+
+
+def literal(text: str) -> str:
+    """Controller text made harmless for a terminal: control characters (ESC sequences, bells,
+    C1 codes) become visible ``\\xNN`` escapes instead of acting on the screen."""
+    return text.translate(_CONTROL)
+
+
 class Output:
     """Tables for people (rich, imported on first use), JSON for scripts; errors to stderr."""
 
@@ -260,7 +270,7 @@ class Output:
             table.add_column(Text(column))
         for row in rows:
             # Text() cells: markup in controller strings is shown, never interpreted.
-            table.add_row(*(Text(cell if isinstance(cell, str) else format_value(cell))
+            table.add_row(*(Text(literal(cell if isinstance(cell, str) else format_value(cell)))
                             for cell in row))
         self.console.print(table)
 
@@ -268,11 +278,11 @@ class Output:
         if self.as_json:
             return
         from rich.text import Text
-        self.console.print(Text(text))
+        self.console.print(Text(literal(text)))
 
 
 def error(message: str) -> None:
-    print(f"{PROG}: {message}", file=sys.stderr)
+    print(f"{PROG}: {literal(message)}", file=sys.stderr)
 
 
 def progress_reporter(label: str, enabled: bool, unit: str = "bytes"):

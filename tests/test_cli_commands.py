@@ -507,3 +507,16 @@ def test_a_change_is_confirmed_on_a_terminal(answer: str, applied: bool) -> None
     finally:
         os.close(primary)
         threaded.close()
+
+
+def test_control_characters_from_the_controller_never_reach_the_terminal(sim, run) -> None:
+    sim.state.s[3] = b"\x1b[2JCLEAR\x07"
+    sim.state.clear_alarms()
+    sim.state.raise_alarm(1234, b"BAD\x1b]0;title\x07NAME")
+    code, out, _ = run("read", "S003")
+    assert code == 0 and "\x1b" not in out and "\x07" not in out and "CLEAR" in out
+    code, out, _ = run("alarms")
+    assert code == 0 and "\x1b" not in out and "\x07" not in out and "title" in out
+    code, out, _ = run("read", "S003", "--json")
+    assert json.loads(out)["S003"] == "\x1b[2JCLEAR\x07"  # JSON keeps the text, escaped
+    assert "\x1b" not in out
