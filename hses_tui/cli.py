@@ -546,6 +546,8 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
         return EXIT_OK
     if action == "get":
         dest = Path(args.dest) if args.dest else settings.download_dir
+        if args.dest and args.dest.endswith(("/", os.sep)) and not dest.is_dir():
+            raise LocalFileError(f"the folder {args.dest} does not exist; nothing was downloaded")
         with progress_reporter(f"get {args.name}", True) as progress:
             path = await client.download(args.name, dest, progress, overwrite=args.overwrite)
         data = path.read_bytes()

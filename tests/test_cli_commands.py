@@ -243,6 +243,8 @@ def test_files_ls_get_put_rm(sim, run, tmp_path: Path) -> None:
     assert code == 0 and "NEWJOB.JBI" not in sim.state.files
     code, _, err = run("files", "rm", "NEWJOB.JBI", "--allow-writes")
     assert code == 1 and "file not found" in err.lower()
+    code, _, err = run("files", "get", "MASTER.JBI", str(tmp_path / "nosuchdir") + "/")
+    assert code == 2 and "does not exist" in err
     code, _, err = run("files", "get", "../etc/passwd", str(tmp_path))
     assert code == 2 and sorted(p.name for p in tmp_path.iterdir()) == ["MASTER.JBI", "NEWJOB.JBI"]
 
