@@ -579,19 +579,26 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
         failed.append({"name": name, "error": "refused: not a safe file name"})
         error(f"refused a file name from the controller: {name}")
     with progress_reporter(f"backup {args.pattern}", True, unit="files") as progress:
+        lost: Unreachable | None = None
         for number, name in enumerate(listing):
             if progress:
                 progress(number, len(listing), f"backup {name}")
+            if lost is not None:  # the controller is gone: do not wait out every file
+                failed.append({"name": name, "error": "not attempted: the controller stopped "
+                               "answering"})
+                continue
             try:
                 path = await client.download(name, folder, overwrite=args.overwrite)
-            except (P.ControllerError, TransferError, P.InvalidRequest) as exc:
+            except (P.ControllerError, TransferError, P.InvalidRequest, Unreachable) as exc:
                 failed.append({"name": name, "error": str(exc)})
                 error(f"{name}: {exc}")
+                if isinstance(exc, Unreachable):
+                    lost = exc
                 continue
             data = path.read_bytes()
             entries.append({"name": name, "size": len(data),
                             "sha256": hashlib.sha256(data).hexdigest()})
-    if args.cmos:
+    if args.cmos and not lost:
         if not args.cmos_timeout > 0:
             raise UsageError("--cmos-timeout must be a positive number of seconds")
         with progress_reporter("CMOS backup", True) as progress:
@@ -608,6 +615,8 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
     identity: dict[str, Any] = {"host": client.config.host, "port": client.config.robot_port,
                                 "file_port": client.config.file_port}
     try:
+        if lost is not None:
+            raise lost  # no point asking a controller that stopped answering
         system = await client.read_system_info(11)
         identity.update(model=system.model.text, software_version=system.software_version.text)
     except (P.ControllerError, Unreachable):
@@ -624,6 +633,8 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
     else:
         out.line(f"{len(entries)} file(s) saved in {folder}, {len(failed)} failed; "
                  f"manifest {folder / 'MANIFEST.json'}")
+    if lost is not None:
+        return EXIT_UNREACHABLE
     return EXIT_REFUSED if failed else EXIT_OK
 
 

@@ -289,6 +289,26 @@ def test_backup_with_the_cmos_batch_backup(sim, run, tmp_path: Path) -> None:
     assert len(data) == sim.running.sim.config.cmos_backup_size
 
 
+def test_backup_when_the_controller_goes_away_midway(sim, run, tmp_path: Path) -> None:
+    running = sim.running
+    original = running._sendto
+
+    def silence_after_first_file(port, answer, addr):
+        if sim.counters.files:  # one file saved: the file port goes quiet
+            running.faults.file_port_silent = True
+        original(port, answer, addr)
+
+    running._sendto = silence_after_first_file
+    folder = tmp_path / "backup"
+    code, _, err = run("backup", str(folder))
+    assert code == 3 and "no answer" in err
+    manifest = json.loads((folder / "MANIFEST.json").read_text("utf-8"))
+    saved = [f["name"] for f in manifest["files"]]
+    assert 1 <= len(saved) <= 2 and all((folder / n).exists() for n in saved)
+    reasons = [f["error"] for f in manifest["failed"]]
+    assert "not attempted" in reasons[-1] and len(saved) + len(reasons) == 10
+
+
 def test_backup_partial_failure_is_reported_per_file(sim, run, tmp_path: Path) -> None:
     folder = tmp_path / "backup"
     folder.mkdir()
