@@ -221,3 +221,14 @@ async def test_garbled_write_answer_is_outcome_unknown_not_refused() -> None:
         assert sim.state.d[10:13] == [5, 6, 7]
         assert [w for w in sim.counters.writes if w[0] == "D010"] == [("D010", 5)]
         assert client.stats.retries == 0
+
+
+async def test_a_silent_file_port_does_not_take_the_link_offline(tmp_path) -> None:
+    from hses_tui.client import TransferError
+
+    async with connected(Faults(file_port_silent=True), file_timeout=0.05) as (sim, client):
+        await client.read_status()
+        with pytest.raises((Unreachable, TransferError)):
+            await client.download("MASTER.JBI", tmp_path)
+        assert client.stats.timeouts >= 3  # counted...
+        assert client.link is LinkState.ONLINE  # ...but the robot port is what the link shows

@@ -4,6 +4,10 @@ Each block is answered (ACKed, or followed by the next data block) the moment it
 the datagram callback, instead of waking a coroutine per block: a transfer then costs one
 event-loop wake-up per block, not two, and the caller simply awaits the outcome.
 
+The file port counts in ``client.stats`` but does not move the link state (ONLINE / TIMING OUT
+/ OFFLINE): that describes the robot port the monitor polls; a silent file port alone must not
+make the status bar say the controller is offline.
+
 Recovery (§10 leaves it to the client): one timer watches for progress. When a block or ACK
 does not come within ``file_timeout``, a download repeats its last ACK and an upload its last data
 block, up to ``block_retries`` times; then the transfer fails with TransferError.
@@ -83,7 +87,7 @@ class _Transfer:
             return
         try:
             if not answer.ok:
-                self.client._link.answered(time.monotonic() - self.last_send)
+                self.client.stats.answered += 1
                 self.fail(ControllerError(answer.status, answer.added_status, self.label))
                 return
             self.on_answer(answer)
@@ -91,9 +95,8 @@ class _Transfer:
             self.fail(error)
 
     def progressed(self) -> None:
-        now = time.monotonic()
-        self.client._link.answered(now - self.last_send)
-        self.last_progress = now
+        self.client.stats.answered += 1
+        self.last_progress = time.monotonic()
         self.repeats = 0
 
     # -- the timer side -------------------------------------------------------------------------
@@ -109,7 +112,7 @@ class _Transfer:
         if idle < self.timeout:
             self._timer = self.loop.call_later(self.timeout - idle, self._check)
             return
-        self.client._link.timed_out()
+        self.client.stats.timeouts += 1
         try:
             repeat = self.stalled()
         except BaseException as error:

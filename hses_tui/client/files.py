@@ -13,7 +13,6 @@ import errno
 import logging
 import os
 import tempfile
-import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
@@ -261,13 +260,12 @@ async def delete(client: "HSESClient", name: str) -> None:
         except OSError as exc:
             raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
                               f"{exc.strerror or exc}. Nothing was sent.") from None
-        sent_at = time.perf_counter()
         while True:
             try:
                 answer = await exchange.receive(config.file_timeout)
             except TimeoutError:
                 timed_out = True
-                client._link.timed_out()
+                client.stats.timeouts += 1  # the file port does not move the link state
                 raise OutcomeUnknown(
                     f"{label}: no answer from {config.host}:{config.file_port} within "
                     f"{config.file_timeout:g} s. The file may or may not have been deleted; the "
@@ -275,7 +273,7 @@ async def delete(client: "HSESClient", name: str) -> None:
             if answer.service != _answer_service(service):
                 client.stats.discarded_foreign += 1
                 continue
-            client._link.answered(time.perf_counter() - sent_at)
+            client.stats.answered += 1
             if not answer.ok:
                 raise ControllerError(answer.status, answer.added_status, label)
             return
