@@ -109,6 +109,7 @@ class HsesApp(OperatorActions, App[int]):
         self._interval = float(settings.interval)
         self._paused = False
         self._busy = ""
+        self._theme_problem = ""
         if settings.theme:
             try:
                 self.theme = settings.theme
@@ -139,6 +140,8 @@ class HsesApp(OperatorActions, App[int]):
         self.bar.change(name=self.controller_name, interval_s=self._interval,
                         writes=self._perm("writes"), control=self._perm("control"))
         self.set_interval(1.0, self._tick)  # data age / stale: a timer, never I/O
+        if self._theme_problem:
+            self.log_event("app", f"{self._theme_problem}; using {self.theme}")
         if self.handle_signals:
             loop = asyncio.get_running_loop()
             for sig in (signal.SIGHUP, signal.SIGTERM):

@@ -6,14 +6,13 @@ resent: a lost answer is "outcome unknown"), an audit line, and the result in wo
 from __future__ import annotations
 
 import hashlib
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, Awaitable, Callable
 
 from rich.text import Text
 from textual import work
 
-from hses_tui.client import LocalFileError, NotPermitted, OutcomeUnknown, TransferError
-from hses_tui.protocol import Address, ControllerError, Cycle, HSESError, InvalidRequest, VarType, check_file_name
+from hses_tui.client import NotPermitted, OutcomeUnknown
+from hses_tui.protocol import Address, ControllerError, Cycle, HSESError, InvalidRequest, check_file_name
 
 from .screens.dialogs import Confirm, Prompt, TypedConfirm
 from .screens.editor import VariableEditor
@@ -348,10 +347,11 @@ class OperatorActions:
             confirmed = await self.push_screen_wait(Confirm(f"Upload {name}?", body, "Upload"))
         if not confirmed:
             return
-        digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
         panel.transfer_started(f"upload {name}", size)
         target = f"file {name}"
+        digest = "?"
         try:
+            digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
             stored = await client.upload(path, name, panel.transfer_progress)
         except (HSESError, OSError) as error:
             panel.transfer_finished(f"upload {name}: failed")

@@ -156,3 +156,20 @@ async def test_works_at_80x24_with_status_bar_visible(tmp_path):
             assert "ONLINE" in lines[0] and "READ-ONLY" in lines[0]
             assert "PLAY REMOTE" in lines[1]
             assert "1 Dashboard" in lines[2]
+
+
+async def test_io_last_page_with_an_odd_number_of_bytes_and_jump(tmp_path):
+    def prepare(sim):
+        sim.state.set_variable("IO", 7999, 0b1000_0001)
+
+    async with monitor(tmp_path, prepare=prepare) as mon:
+        await mon.show("io")
+        await mon.press("g")
+        await mon.type("#79997")  # a signal number: byte 7999, last of the auxiliary relays
+        await mon.press("enter")
+        await mon.until(lambda: "#79990-97" in mon.text())
+        line = next(l for l in mon.text().splitlines() if "#79990-97" in l)
+        assert "81" in line and line.count("●1") == 2
+        assert "7993-7999 of 7001-7999 read only" in mon.text()
+        table = mon.app.panel("io").query_one("#io-table")
+        await mon.until(lambda: table.cursor_row == 6)

@@ -9,14 +9,28 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.widgets import DataTable, Label, Select
+from textual.widgets import DataTable, Input, Label, Select
 
 from hses_tui.protocol import VarType, io_areas
 
+from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import sync_rows
 from .base import Panel
 
 PAGE = 16
+
+
+def parse_io(text: str) -> int | None:
+    """The I/O byte of ``#82015`` (a signal: byte = number / 10), ``IO2701`` or ``2701`` (a byte)."""
+    text = text.strip().upper()
+    try:
+        if text.startswith("#"):
+            return int(text[1:]) // 10
+        if text.startswith("IO"):
+            return int(text[2:])
+        return int(text)
+    except ValueError:
+        return None
 
 
 @dataclass
@@ -38,6 +52,7 @@ class IOScreen(Panel):
                 show=False),
         Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True),
         ("t", "toggle", "Toggle input"),
+        ("g", "jump", "Jump to"),
     ]
 
     def __init__(self, **kwargs: Any) -> None:
@@ -52,7 +67,9 @@ class IOScreen(Panel):
         with Horizontal(classes="bar"):
             yield Label("Area", classes="heading")
             yield Select([(a.name, a.name) for a in self.areas], value=self.area.name, allow_blank=False,
-                         id="area", compact=True)
+                         id="area", compact=True, classes="narrow")
+            yield SteadyInput(placeholder="jump: #82015 / 2701", id="io-jump", max_length=8, compact=True, classes="narrow",
+                              restrict=r"[0-9#IOio]*")
             yield Label("", id="io-range")
         table = DataTable(id="io-table", cursor_type="cell")
         table.add_column("Signals", key="signals", width=13)
@@ -83,8 +100,8 @@ class IOScreen(Panel):
 
     def _label(self) -> None:
         last = min(self.start + PAGE - 1, self.area.last)
-        text = f"bytes {self.start}-{last} of {self.area.first}-{self.area.last}"
-        text += "  (writable: network input)" if self.area.writable else "  (read only)"
+        text = f"{self.start}-{last} of {self.area.first}-{self.area.last}"
+        text += " writable" if self.area.writable else " read only"
         self.query_one("#io-range", Label).update(Text(text))
 
     def on_select_changed(self, event: Select.Changed) -> None:
@@ -94,6 +111,31 @@ class IOScreen(Panel):
                 self.start = area.first
                 self._label()
                 self.hses.poll_now()
+
+    def action_jump(self) -> None:
+        self.query_one("#io-jump", Input).focus()
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        if event.input.id != "io-jump":
+            return
+        byte = parse_io(event.value)
+        area = None if byte is None else next((a for a in self.areas if byte in a), None)
+        if area is None:
+            self.app.notify(f"{event.value!r} is no I/O signal or byte of this controller "
+                            "(signals: #00010, #27010; bytes: 1, 2701).", severity="warning", markup=False)
+            return
+        event.input.clear()
+        self.area = area
+        self.start = area.first + (byte - area.first) // PAGE * PAGE
+        select = self.query_one("#area", Select)
+        with select.prevent(Select.Changed):
+            select.value = area.name
+        self._cursor_to = byte - self.start
+        self._label()
+        self.focus_main()
+        self.hses.poll_now()
+
+    _cursor_to = 0
 
     def action_page(self, step: int) -> None:
         start = self.start + step * PAGE
@@ -106,8 +148,13 @@ class IOScreen(Panel):
     async def read(self, client: Any) -> IOPage:
         area, start = self.area, self.start
         count = min(PAGE, area.last - start + 1)
-        values = await client.read_range(VarType.IO, start, count)
-        return IOPage(area.name, start, list(values))
+        # Plural I/O reads go in byte pairs (PROTOCOL.md §6); padding an odd tail would cross the
+        # area's end (7999 + 1 is no I/O byte), so the last odd byte is read on its own.
+        even = count - count % 2
+        values = list(await client.read_range(VarType.IO, start, even)) if even else []
+        if count % 2:
+            values.append(await client.read_io(start + even))
+        return IOPage(area.name, start, values)
 
     def show(self, data: IOPage) -> None:
         if data.area != self.area.name or data.start != self.start:
@@ -122,7 +169,10 @@ class IOScreen(Panel):
                 on = bool(value >> bit & 1)
                 cells.append(Text("●1" if on else "○0", style="bold" if on else "dim"))
             rows.append((f"b{byte}", cells))
-        sync_rows(self.query_one("#io-table", DataTable), rows)
+        table = self.query_one("#io-table", DataTable)
+        if sync_rows(table, rows) and self._cursor_to:
+            table.move_cursor(row=self._cursor_to, column=max(table.cursor_column, 3), animate=False)
+            self._cursor_to = 0
 
     def selected_signal(self) -> tuple[int, int] | None:
         """(byte, bit) under the cursor, or None when the cursor is not on a signal."""
