@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import socket
+import statistics
 import struct
 import tempfile
 import time
@@ -81,43 +82,46 @@ async def atimed(coro) -> tuple[float, float]:
     return time.perf_counter() - t0, cpu_now() - cpu0
 
 
+def median_pair(samples: list[tuple[float, float]]) -> tuple[float, float]:
+    return statistics.median(w for w, _ in samples), statistics.median(c for _, c in samples)
+
+
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     jobs = 3 if smoke else 20 if quick else SMALL_JOBS
+    repeats = 1 if smoke else 2 if quick else 5
     big = big_file()
     small = {f"J{n:04d}.JBI": small_job(n) for n in range(jobs)}
     small_bytes = sum(map(len, small.values()))
-    results: dict[str, tuple[float, float]] = {}
+    samples: dict[str, list[tuple[float, float]]] = {}
     with SimProcess(config={"motion": False}, files=True) as sim, tempfile.TemporaryDirectory() as tmp:
         robot_port, file_port = sim.addresses[0]
         folder = Path(tmp)
         (folder / "UPBIG.BIN").write_bytes(big)
         for name, data in small.items():
             (folder / ("U" + name[1:])).write_bytes(data)
-
         loop = LockStep(file_port)
-        try:
-            loop.download("HOME.JBI")  # warm-up
 
-            def dl_big():
-                assert loop.download(BIG_FILE) == big
+        def base_dl_big():
+            assert loop.download(BIG_FILE) == big
 
-            def dl_small():
-                for name, data in small.items():
-                    assert loop.download(name) == data
+        def base_dl_small():
+            for name, data in small.items():
+                assert loop.download(name) == data
 
-            results["base download 1 MiB"] = timed(dl_big)
-            results["base download small"] = timed(dl_small)
-            results["base upload 1 MiB"] = timed(lambda: loop.upload("BASEBIG.BIN", big))
-            results["base upload small"] = timed(
-                lambda: [loop.upload("B" + name[1:], data) for name, data in small.items()])
-        finally:
-            loop.close()
+        def base_up_big():
+            # Like ours, the loop uploads what is on disk (read at the start of each upload).
+            loop.upload("BASEBIG.BIN", (folder / "UPBIG.BIN").read_bytes())
 
-        async def ours() -> None:
+        def base_up_small():
+            for name in small:
+                loop.upload("B" + name[1:], (folder / ("U" + name[1:])).read_bytes())
+
+        async def measure() -> None:
             client = HSESClient(ClientConfig(LOOPBACK, robot_port=robot_port, file_port=file_port),
                                 Permissions(writes=True))
             async with client:
-                await client.read_file("HOME.JBI")  # warm-up
+                loop.download("HOME.JBI")  # warm-up of both
+                await client.read_file("HOME.JBI")
 
                 async def dl_big():
                     assert await client.read_file(BIG_FILE) == big
@@ -130,17 +134,28 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
                     for name in small:
                         await client.upload(folder / ("U" + name[1:]))
 
-                results["ours download 1 MiB"] = await atimed(dl_big())
-                results["ours download small"] = await atimed(dl_small())
-                results["ours upload 1 MiB"] = await atimed(client.upload(folder / "UPBIG.BIN"))
-                results["ours upload small"] = await atimed(up_small())
+                cases = (("download 1 MiB", base_dl_big, dl_big),
+                         ("download small", base_dl_small, dl_small),
+                         ("upload 1 MiB", base_up_big, lambda: client.upload(folder / "UPBIG.BIN")),
+                         ("upload small", base_up_small, up_small))
+                # Baseline and ours alternate, each case several times: the median of each resists
+                # the other load of a shared machine.
+                for _ in range(repeats):
+                    for what, base, ours in cases:
+                        samples.setdefault("base " + what, []).append(timed(base))
+                        samples.setdefault("ours " + what, []).append(await atimed(ours()))
                 # What `hses-tui files get` / backup do: to disk, atomically (temp file, fsync, rename).
-                results["ours download 1 MiB to disk"] = await atimed(
-                    client.download(BIG_FILE, folder / "got.bin"))
-                assert (folder / "got.bin").read_bytes() == big
+                for n in range(repeats):
+                    samples.setdefault("ours download 1 MiB to disk", []).append(
+                        await atimed(client.download(BIG_FILE, folder / f"got{n}.bin")))
+                    assert (folder / f"got{n}.bin").read_bytes() == big
                 assert await client.read_file("UPBIG.BIN") == big  # the upload arrived whole
 
-        asyncio.run(ours())
+        try:
+            asyncio.run(measure())
+        finally:
+            loop.close()
+    results = {key: median_pair(value) for key, value in samples.items()}
     rows = []
     for what, size in (("download 1 MiB", len(big)), ("download small", small_bytes),
                        ("upload 1 MiB", len(big)), ("upload small", small_bytes)):
@@ -148,7 +163,8 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
         label = what.replace("small", f"{jobs} job files")
         rows.append(Row(NAME, f"{label}: MB/s", size / o_wall / 1e6, "MB/s", size / b_wall / 1e6,
                         "lock-step socket loop", ">= 0.8x", size / o_wall >= 0.8 * size / b_wall,
-                        {"bytes": size, "cpu_s": o_cpu, "baseline_cpu_s": b_cpu}))
+                        {"bytes": size, "cpu_s": o_cpu, "baseline_cpu_s": b_cpu, "seconds": o_wall,
+                         "baseline_seconds": b_wall, "repeats": repeats}))
     o_wall, _ = results["ours download 1 MiB to disk"]
     b_wall, _ = results["base download 1 MiB"]
     rows.append(Row(NAME, "download 1 MiB to disk (atomic): MB/s", len(big) / o_wall / 1e6, "MB/s",

@@ -54,7 +54,7 @@ async def measure(addresses: list[tuple[int, int]], seconds: float) -> dict:
         wall, cpu = time.perf_counter() - t0, cpu_now() - cpu0
         timeouts = sum(c.stats.timeouts for c in clients)
         return {"cpu_share_per_controller": cpu / wall / n, "rounds_per_s_per_controller": sum(counts) / wall / n,
-                "timeouts": timeouts}
+                "cpu_us_per_round": cpu / max(sum(counts), 1) * 1e6, "timeouts": timeouts}
     finally:
         for client in clients:
             await client.close()
@@ -77,5 +77,6 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
         rows.append(Row(NAME, f"N = {n}: CPU per controller", value, "% core", base, "N = 1",
                         "flat (<= 1.5x)", value <= 1.5 * base,
                         {"rounds_per_s_per_controller": r["rounds_per_s_per_controller"],
+                         "cpu_us_per_round": r["cpu_us_per_round"],
                          "timeouts": r["timeouts"], "simulator_cpu_share": r["sim_cpu_share"]}))
     return rows

@@ -44,6 +44,27 @@ def table(rows: list[Row]) -> str:
     return "\n".join(lines)
 
 
+def details(rows: list[Row]) -> str:
+    """The extra figures of each row (simulator CPU, request counts, ...), one line per row."""
+    lines = []
+    for r in rows:
+        if r.extra:
+            parts = ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in r.extra.items())
+            lines.append(f"- {r.bench} / {r.case}: {parts}")
+    return "\n".join(lines)
+
+
+def rows_from_json(path: str) -> tuple[dict, list[Row], dict]:
+    with open(path) as f:
+        report = json.load(f)
+    rows = []
+    for r in report["rows"]:
+        r = dict(r)
+        r.pop("ratio", None)
+        rows.append(Row(**r))
+    return report["machine"], rows, report.get("failures", {})
+
+
 def run(selected: list[str], quick: bool, smoke: bool = False) -> tuple[list[Row], dict[str, str]]:
     rows: list[Row] = []
     failures: dict[str, str] = {}
@@ -60,6 +81,12 @@ def run(selected: list[str], quick: bool, smoke: bool = False) -> tuple[list[Row
     return rows, failures
 
 
+def _header(info: dict, quick: bool, smoke: bool) -> str:
+    return (f"Machine: {info['nproc']} CPUs, {info['cpu_model']}, Python {info['python']}, "
+            f"Textual {info['textual']}, {info['platform']}; {info['date_utc']}"
+            f"{' (smoke mode)' if smoke else ' (quick mode)' if quick else ''}\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="a few seconds per benchmark")
@@ -67,7 +94,13 @@ def main(argv: list[str] | None = None) -> int:
                         help="the least that exercises each benchmark (for tests; figures mean nothing)")
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     parser.add_argument("--only", default="", help="comma-separated benchmark numbers, e.g. 1,4")
+    parser.add_argument("--show", metavar="JSON", help="print the table of an earlier --json run; run nothing")
     args = parser.parse_args(argv)
+    if args.show:
+        info, rows, failures = rows_from_json(args.show)
+        print(_header(info, False, False))
+        print(table(rows) + "\n\n" + details(rows))
+        return 1 if failures else 0
     selected = [k.strip() for k in args.only.split(",") if k.strip()] or list(BENCHMARKS)
     unknown = [k for k in selected if k not in BENCHMARKS]
     if unknown:
@@ -79,10 +112,8 @@ def main(argv: list[str] | None = None) -> int:
                    "failures": failures}, sys.stdout, indent=2)
         print()
     else:
-        print(f"Machine: {info['nproc']} CPUs, {info['cpu_model']}, Python {info['python']}, "
-              f"Textual {info['textual']}, {info['platform']}; {info['date_utc']}"
-              f"{' (smoke mode)' if args.smoke else ' (quick mode)' if args.quick else ''}\n")
-        print(table(rows))
+        print(_header(info, args.quick, args.smoke))
+        print(table(rows) + "\n\n" + details(rows))
         for name, problem in failures.items():
             print(f"\nFAILED {name}: {problem}")
     return 1 if failures else 0
