@@ -6,9 +6,11 @@ Textual app). Also the modules the scripting CLI imports: it must not import tex
 from __future__ import annotations
 
 import json
+import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 from .common import ROOT, Row, SimProcess
@@ -27,9 +29,28 @@ print(json.dumps({"rc": rc, "modules": len(mods), "textual": any(m == "textual" 
 """
 
 
-def wall(argv: list[str]) -> float:
+def bytecode_env(cache: str | None) -> dict[str, str | None]:
+    """Start-up with compiled bytecode (``cache``: a PYTHONPYCACHEPREFIX folder, filled once, as an
+    installed package has) or with hses_tui compiled from source on every start (None: an editable
+    checkout under PYTHONDONTWRITEBYTECODE=1; the standard library keeps its bytecode)."""
+    if cache is None:
+        return {"PYTHONDONTWRITEBYTECODE": "1", "PYTHONPYCACHEPREFIX": None}
+    return {"PYTHONDONTWRITEBYTECODE": None, "PYTHONPYCACHEPREFIX": cache}
+
+
+def _env(extra: dict[str, str | None]) -> dict[str, str]:
+    env = dict(os.environ)
+    for name, value in extra.items():
+        if value is None:
+            env.pop(name, None)
+        else:
+            env[name] = value
+    return env
+
+
+def wall(argv: list[str], extra: dict[str, str | None]) -> float:
     t0 = time.perf_counter()
-    done = subprocess.run(argv, cwd=ROOT, capture_output=True, timeout=60)
+    done = subprocess.run(argv, cwd=ROOT, capture_output=True, timeout=60, env=_env(extra))
     elapsed = time.perf_counter() - t0
     if done.returncode != 0:
         raise RuntimeError(f"{argv[2:]} failed: {done.stderr.decode(errors='replace')[-500:]}")
@@ -43,11 +64,13 @@ def median_of(repeats: int, fn) -> float:
 def modules(args: list[str]) -> dict:
     done = subprocess.run([sys.executable, "-c", "import json\n" + _COUNT_MODULES, *args], cwd=ROOT,
                           capture_output=True, timeout=60, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"{args}: {done.stderr[-500:]}")
     return json.loads(done.stderr.strip().splitlines()[-1])
 
 
-def to_first_data(args: list[str]) -> float:
-    with PtyApp(args) as app:
+def to_first_data(args: list[str], extra: dict[str, str | None]) -> float:
+    with PtyApp(args, env=extra) as app:
         if not app.pump(60.0, until=READY_TEXT):
             raise RuntimeError(f"{args}: no data on screen within 60 s")
         return time.perf_counter() - app.started
@@ -64,7 +87,7 @@ class _Minimal(PtyApp):
 
         master, slave = os.openpty()
         fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", self.rows, self.columns, 0, 0))
-        env = dict(os.environ, TERM="xterm-256color", COLORTERM="truecolor")
+        env = dict(_env(self.extra_env), TERM="xterm-256color", COLORTERM="truecolor")
         self.started = time.perf_counter()
         self.proc = subprocess.Popen([sys.executable, "-m", "bench.minimal_app"], cwd=ROOT, stdin=slave,
                                      stdout=slave, stderr=slave, env=env, start_new_session=True)
@@ -73,8 +96,8 @@ class _Minimal(PtyApp):
         return self
 
 
-def minimal_first_paint() -> float:
-    with _Minimal([]) as app:
+def minimal_first_paint(extra: dict[str, str | None]) -> float:
+    with _Minimal([], env=extra) as app:
         if not app.pump(60.0, until=READY_TEXT):
             raise RuntimeError("the minimal Textual app showed nothing within 60 s")
         return time.perf_counter() - app.started
@@ -83,23 +106,32 @@ def minimal_first_paint() -> float:
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     repeats = 1 if smoke else 2 if quick else 7
     py = sys.executable
-    with SimProcess(config={"motion": False}) as sim:
+    rows: list[Row] = []
+    with tempfile.TemporaryDirectory(prefix="hses-bench-pyc-") as cache, \
+            SimProcess(config={"motion": False}) as sim:
         robot_port, file_port = sim.addresses[0]
         target = ["--host", "127.0.0.1", "--port", str(robot_port), "--file-port", str(file_port)]
-        bare = median_of(repeats, lambda: wall([py, "-c", "pass"]))
-        status = median_of(repeats, lambda: wall([py, "-m", "hses_tui", "status", *target]))
-        status_json = median_of(repeats, lambda: wall([py, "-m", "hses_tui", "status", "--json", *target]))
         mods = modules(["status", *target])
         mods_json = modules(["status", "--json", *target])
-    bare_textual = median_of(repeats, minimal_first_paint)
-    demo = median_of(repeats, lambda: to_first_data(["--demo"]))
-    return [
-        Row(NAME, "hses-tui status (table) to output", status * 1000, "ms", bare * 1000, "python -c pass",
-            extra={"modules": mods["modules"], "textual_imported": mods["textual"], "rich_imported": mods["rich"]}),
-        Row(NAME, "hses-tui status --json to output", status_json * 1000, "ms", bare * 1000, "python -c pass",
-            "no textual import", not mods_json["textual"] and not mods["textual"],
-            {"modules": mods_json["modules"], "textual_imported": mods_json["textual"],
-             "rich_imported": mods_json["rich"]}),
-        Row(NAME, "hses-tui --demo to first data", demo * 1000, "ms", bare_textual * 1000,
-            "smallest Textual app to first paint"),
-    ]
+        for label, extra in (("", bytecode_env(cache)), (", hses_tui not compiled", bytecode_env(None))):
+            if extra["PYTHONPYCACHEPREFIX"] == cache:  # fill the cache once, as an install does
+                wall([py, "-m", "hses_tui", "status", *target], extra)
+                to_first_data(["--demo"], extra)
+                minimal_first_paint(extra)
+            bare = median_of(repeats, lambda: wall([py, "-c", "pass"], extra))
+            status = median_of(repeats, lambda: wall([py, "-m", "hses_tui", "status", *target], extra))
+            status_json = median_of(repeats, lambda: wall([py, "-m", "hses_tui", "status", "--json", *target], extra))
+            bare_textual = median_of(repeats, lambda: minimal_first_paint(extra))
+            demo = median_of(repeats, lambda: to_first_data(["--demo"], extra))
+            rows += [
+                Row(NAME, f"hses-tui status (table) to output{label}", status * 1000, "ms", bare * 1000,
+                    "python -c pass", extra={"modules": mods["modules"], "textual_imported": mods["textual"],
+                                             "rich_imported": mods["rich"]}),
+                Row(NAME, f"hses-tui status --json to output{label}", status_json * 1000, "ms", bare * 1000,
+                    "python -c pass", "no textual import", not mods_json["textual"] and not mods["textual"],
+                    {"modules": mods_json["modules"], "textual_imported": mods_json["textual"],
+                     "rich_imported": mods_json["rich"]}),
+                Row(NAME, f"hses-tui --demo to first data{label}", demo * 1000, "ms", bare_textual * 1000,
+                    "smallest Textual app to first paint"),
+            ]
+    return rows

@@ -32,8 +32,9 @@ class PtyApp:
     """
 
     def __init__(self, args: list[str], columns: int = 100, rows: int = 32,
-                 entry: tuple[str, ...] = ("-m", "hses_tui")) -> None:
+                 entry: tuple[str, ...] = ("-m", "hses_tui"), env: dict[str, str | None] | None = None) -> None:
         self.args = args
+        self.extra_env = env or {}
         self.entry = entry  # what follows the interpreter: the app, or a profiling wrapper
         self.columns, self.rows = columns, rows
         self.proc: subprocess.Popen | None = None
@@ -51,6 +52,10 @@ class PtyApp:
                    XDG_CONFIG_HOME=str(tmp / "config"), XDG_STATE_HOME=str(tmp / "state"),
                    XDG_DATA_HOME=str(tmp / "data"), COLUMNS=str(self.columns), LINES=str(self.rows))
         env.pop("TEXTUAL", None)
+        env.update({k: v for k, v in self.extra_env.items() if v is not None})
+        for name, value in self.extra_env.items():
+            if value is None:  # None removes a variable
+                env.pop(name, None)
         argv = [sys.executable, *self.entry, *self.args, "--log-dir", str(tmp / "log"),
                 "--download-dir", str(tmp)]
         self.started = time.perf_counter()
