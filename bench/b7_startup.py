@@ -113,7 +113,8 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
         target = ["--host", "127.0.0.1", "--port", str(robot_port), "--file-port", str(file_port)]
         mods = modules(["status", *target])
         mods_json = modules(["status", "--json", *target])
-        for label, extra in (("", bytecode_env(cache)), (", hses_tui not compiled", bytecode_env(None))):
+        variants = [("", bytecode_env(cache)), (", hses_tui not compiled", bytecode_env(None))]
+        for label, extra in variants[1:] if smoke else variants:  # smoke: no cache to fill
             if extra["PYTHONPYCACHEPREFIX"] == cache:  # fill the cache once, as an install does
                 wall([py, "-m", "hses_tui", "status", *target], extra)
                 to_first_data(["--demo"], extra)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 EXPECTED_ROWS = {"1 round trip": 5, "2 snapshot": 6, "3 bulk variables": 12, "4 file transfer": 5,
-                 "5 app cost": 2, "6 scale": 2, "7 start-up": 6}
+                 "5 app cost": 2, "6 scale": 2, "7 start-up": 3}
 
 
 def test_every_benchmark_runs_and_reports() -> None:
@@ -36,4 +36,4 @@ def test_every_benchmark_runs_and_reports() -> None:
     bulk = [r for r in report["rows"] if r["bench"] == "3 bulk variables" and r["unit"] == "datagrams"]
     assert bulk and all(r["met"] for r in bulk)
     startup = {r["case"]: r for r in report["rows"] if r["bench"] == "7 start-up"}
-    assert startup["hses-tui status --json to output"]["extra"]["textual_imported"] is False
+    assert all(r["extra"]["textual_imported"] is False for case, r in startup.items() if "status" in case)
