@@ -35,8 +35,14 @@ class ClientConfig:
 
     ``timeout`` is per robot-port request, ``file_timeout`` per file block. ``retries`` applies to
     reads only. ``max_in_flight`` > 1 lets reads overlap (bursts); 1 is safe for every controller.
-    ``variable_counts`` maps VarType to the controller's count when the variable-extension
-    option changes the standard ranges (PROTOCOL.md §7).
+    ``variable_counts`` maps VarType (or its name) to the controller's count when the
+    variable-extension option changes the standard ranges (PROTOCOL.md §7); ranges written
+    with ``write_range`` are checked against it (or the standard count) before sending.
+    ``block_retries``: repeats of a lost block / ACK in a file transfer before it fails.
+    ``offline_after``: consecutive timeouts that make the link OFFLINE.
+    ``id_reuse_age``: seconds an answered request id stays unused, so that a trailing
+    duplicate answer can never match a newer request (caps one client at 255 / age requests
+    per second; a real controller serves far fewer).
     """
 
     host: str
