@@ -64,6 +64,8 @@ class ClientConfig:
             raise ValueError("timeouts must be positive")
         if self.retries < 0 or self.block_retries < 0:
             raise ValueError("retries must be zero or more")
+        if self.id_reuse_age < 0 or self.offline_after < 1 or self.retry_delay < 0:
+            raise ValueError("id_reuse_age and retry_delay must be >= 0, offline_after >= 1")
         if not 1 <= self.max_in_flight <= 200:
             raise ValueError("max_in_flight must be between 1 and 200")
         for port in (self.robot_port, self.file_port):
