@@ -171,7 +171,8 @@ class IOScreen(Panel):
             rows.append((f"b{byte}", cells))
         table = self.query_one("#io-table", DataTable)
         if sync_rows(table, rows) and self._cursor_to:
-            table.move_cursor(row=self._cursor_to, column=max(table.cursor_column, 3), animate=False)
+            table.call_after_refresh(table.move_cursor, row=self._cursor_to,
+                                     column=max(table.cursor_column, 3), animate=False)
             self._cursor_to = 0
 
     def selected_signal(self) -> tuple[int, int] | None:

@@ -156,7 +156,8 @@ class Variables(Panel):
         table = self.query_one("#var-table", DataTable)
         reshaped = sync_rows(table, rows)
         if reshaped and self._cursor_to:
-            table.move_cursor(row=self._cursor_to, animate=False)
+            # After the rows are laid out (a cursor moved right after add_row is clamped to 0).
+            table.call_after_refresh(table.move_cursor, row=self._cursor_to, animate=False)
             self._cursor_to = 0
 
     def selected(self) -> Address | None:
