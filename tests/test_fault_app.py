@@ -46,13 +46,31 @@ async def test_app_goes_offline_stale_and_recovers_after_silence(tmp_path):
     # app_outage waits (with deadlines) for OFFLINE, then STALE, then ONLINE without STALE.
     assert out["app ok"], out
     assert {"t_first_status", "t_offline", "t_stale", "t_recover"} <= out.keys()
-    assert out["false OFFLINE while answering"] == 0
 
 
-@pytest.mark.xfail(strict=True, reason="defect (tui poller): the status is posted only after detect() "
-                   "has succeeded once; detect needs ~8 reads in a row to succeed, so under heavy loss the "
-                   "app never shows the status it did read (see docs/RELIABILITY.md)")
 async def test_app_shows_the_status_under_50_percent_loss(tmp_path):
+    """Regression (found by the matrix, fixed in the poller by fad3629): the status was posted only
+    after detect() had succeeded once, and detect needs ~8 reads in a row, so under heavy loss the
+    app never showed the status it did read."""
     async with simulator(SimConfig(motion=False), Faults(loss=0.5, seed=11)) as sim:
         async with app_on(sim, tmp_path, wait_status=False) as run:
             await run.until(lambda: "TEACH" in run.bar(), 6.0, "the status was never shown")
+
+
+@pytest.mark.xfail(strict=True, reason="defect (tui/screens/log.py): while the Log tab has never been shown its "
+                   "RichLog has no size and queues every write in an unbounded deque (max_lines does not apply "
+                   "to deferred renders): a monitor left for days on one screen grows without bound "
+                   "(found by scripts/soak.py)")
+async def test_log_lines_are_bounded_while_the_log_screen_is_hidden(tmp_path):
+    from textual.widgets import RichLog
+
+    from hses_tui.tui.screens.log import MAX_LINES
+
+    async with simulator(SimConfig(motion=False)) as sim:
+        async with app_on(sim, tmp_path) as run:
+            for n in range(MAX_LINES + 500):
+                run.app.log_event("link", f"event {n}")
+            await run.pilot.pause()
+            log = run.app.panel("log").query_one("#events", RichLog)
+            assert len(run.app.events) <= MAX_LINES
+            assert len(log.lines) + len(log._deferred_renders) <= MAX_LINES

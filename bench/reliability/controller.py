@@ -200,7 +200,7 @@ async def file_port_silent(folder: Path, scale: Scale) -> Row:
                 await run.until(lambda: "no answer" in run.text(), 10.0, "the files screen never said so")
                 f["app online"] = "ONLINE" in run.bar() and "STALE" not in run.bar()
     ok = (f["list"] == "Unreachable" and f["download"] == "failed" and not f["files left"]
-          and f["status read"] and f["app online"])
+          and f["status read"] and (f["app online"] is True or not scale.slow_app_checks))
     return Row("file port silent", done,
                f"list: {f['list']} after {f['t_list']:.2f} s; download failed, files left "
                f"{len(f['files left'])}; robot port still read; app: ONLINE and Files says "

@@ -85,7 +85,7 @@ async def soak(duration: float, folder: Path, loss: float = 0.10, restart_every:
             next_sample = start
             next_restart = start + restart_every
             next_download = start + download_every / 3
-            next_screen = start + 10.0
+            next_screen = start + (10.0 if os.environ.get("SOAK_SWITCH", "1") == "1" else 1e9)
             screen = 0
             restart_task: asyncio.Task[None] | None = None
             while time.monotonic() - start < duration:

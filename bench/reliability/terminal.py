@@ -193,7 +193,110 @@ async def sighup_during_download(folder: Path, scale: Scale) -> Row:
                f"download folder: {len(f['files left'])}; traceback on screen: {f['traceback on screen']}", ok, f)
 
 
-SCENARIOS = [concurrent_edit, resize_storm, sighup_during_download]
+# Control sequences a hostile (or broken) controller could put into its text fields: set the
+# terminal title (OSC 0 / 2), clear the screen, blink, and Rich markup.
+HOSTILE_ALARM = b"\x1b]0;PWNALARM\x07[bold]BOLD[/bold]\x1b[31mRED"
+HOSTILE_S = b"\x1b]2;PWNSVAR\x07\x1b[2J"
+HOSTILE_JOB = b"\x1b[5mPWNJOB\x1b]0;PWNJOB\x07"
+MARKERS = (b"\x1b]0;PWNALARM", b"\x1b]2;PWNSVAR", b"\x1b[5mPWNJOB", b"\x1b]0;PWNJOB")
+
+
+def _hostile_text(sim: Any) -> None:
+    sim.state.raise_alarm(4100, HOSTILE_ALARM, data=1)
+    sim.state.s[3] = HOSTILE_S
+    sim.state.job.job = HOSTILE_JOB
+
+
+async def _run_cli(sim: Any, *args: str) -> bytes:
+    _, port = sim.robot_address
+    _, file_port = sim.file_address
+    proc = await asyncio.create_subprocess_exec(
+        sys.executable, "-m", "hses_tui", "--host", "127.0.0.1", "--port", str(port), "--file-port", str(file_port),
+        *args, stdout=asyncio.subprocess.PIPE, stderr=asyncio.subprocess.STDOUT,
+        env=dict(os.environ, PYTHONPATH=str(REPO), COLUMNS="160", FORCE_COLOR="1"))
+    out, _ = await asyncio.wait_for(proc.communicate(), 60)
+    return out
+
+
+async def escape_sequences_cli(folder: Path, scale: Scale) -> Row:
+    done = "alarm name, job name and S003 hold ESC sequences (OSC title, clear screen, blink); CLI prints them"
+    f: dict[str, Any] = {}
+    async with simulator(SimConfig(motion=False)) as sim:
+        _hostile_text(sim)
+        out = b""
+        for args in (("alarms",), ("job",), ("read", "S003")):
+            out += await _run_cli(sim, *args)
+    f["raw sequences reaching the terminal"] = [m.decode("ascii", "replace") for m in MARKERS if m in out]
+    f["names printed"] = all(w in out for w in (b"PWNALARM", b"PWNJOB", b"PWNSVAR"))
+    ok = not f["raw sequences reaching the terminal"] and f["names printed"]
+    return Row("ESC sequences (CLI)", done,
+               f"controller's control sequences written raw to the terminal: "
+               f"{len(f['raw sequences reaching the terminal'])} of {len(MARKERS)}", ok, f)
+
+
+async def escape_sequences_app(folder: Path, scale: Scale) -> Row:
+    done = "same hostile texts; the real app under a pty shows Dashboard and Alarms; S003 under pilot"
+    f: dict[str, Any] = {}
+    async with simulator(SimConfig(motion=False)) as sim:
+        _hostile_text(sim)
+        host, port = sim.robot_address
+        _, file_port = sim.file_address
+        env = dict(os.environ, TERM="xterm-256color", COLUMNS="120", LINES="30", HOME=str(folder),
+                   XDG_CONFIG_HOME=str(folder / "config"), PYTHONPATH=str(REPO))
+        pid, fd = pty.fork()
+        if pid == 0:
+            os.chdir(folder)
+            os.execve(sys.executable, [sys.executable, "-m", "hses_tui", "--host", host, "--port", str(port),
+                                       "--file-port", str(file_port), "--interval", "0.2",
+                                       "--log-dir", str(folder / "log")], env)
+        out = bytearray()
+        loop = asyncio.get_running_loop()
+        loop.add_reader(fd, _read_pty, fd, out)
+        status = None
+        try:
+            await wait_until(lambda: sim.counters.executed.get((0x72, 0x01), 0) >= 2, 20.0, "the app never polled")
+            await wait_until(lambda: b"PWNJOB" in out, 10.0, "job name never drawn")
+            os.write(fd, b"2")
+            await wait_until(lambda: b"PWNALARM" in out, 10.0, "alarm name never drawn")
+            os.write(fd, b"q")
+
+            def reaped() -> bool:
+                nonlocal status
+                done_pid, st = os.waitpid(pid, os.WNOHANG)
+                if done_pid == pid:
+                    status = st
+                    return True
+                return False
+
+            await wait_until(reaped, 10.0, "the app did not quit")
+        finally:
+            loop.remove_reader(fd)
+            if status is None:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                    os.waitpid(pid, 0)
+                except OSError:
+                    pass
+            os.close(fd)
+        # The S-variable path, under pilot (typing into a pty races the app's focus changes).
+        async with app_on(sim, folder / "pilot") as run:
+            await run.show("variables")
+            await run.press("g")
+            await run.pilot.press(*"S003")
+            await run.press("enter")
+            await run.until(lambda: "PWNSVAR" in run.text(), 10.0, "S003 never shown")
+            shown = run.text()
+            f["S003 row drawn"] = True
+            f["S003 shown with visible symbols"] = "\u241b]2;PWNSVAR" in shown and "\x1b" not in shown
+    raw = bytes(out)
+    f["raw sequences reaching the terminal"] = [m.decode("ascii", "replace") for m in MARKERS if m in raw]
+    ok = not f["raw sequences reaching the terminal"] and f["S003 shown with visible symbols"]
+    return Row("ESC sequences (app)", done,
+               f"controller's control sequences written raw to the terminal: "
+               f"{len(f['raw sequences reaching the terminal'])} of {len(MARKERS)}", ok, f)
+
+
+SCENARIOS = [concurrent_edit, resize_storm, sighup_during_download, escape_sequences_cli, escape_sequences_app]
 
 
 async def terminal_rows(scale: Scale, folder: Path) -> list[Row]:

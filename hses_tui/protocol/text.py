@@ -13,6 +13,14 @@ from .errors import InvalidRequest
 
 DEFAULT_ENCODING = "cp932"  # Shift-JIS as Windows and the pendant use it (superset of shift_jis)
 
+# Control characters from the controller must never reach a terminal as such: an ESC sequence in
+# an alarm name could retitle, clear or reprogram the operator's terminal (found by the fault
+# matrix, docs/RELIABILITY.md). C0 controls show as their Unicode control pictures (ESC -> U+241B),
+# DEL as U+2421, C1 controls (U+0080-U+009F, reachable via latin-1 / utf-8) as U+FFFD.
+_VISIBLE = {c: 0x2400 + c for c in range(0x20)}
+_VISIBLE[0x7F] = 0x2421
+_VISIBLE.update({c: 0xFFFD for c in range(0x80, 0xA0)})
+
 
 def check_encoding(encoding: str) -> str:
     """Return the canonical codec name, or raise InvalidRequest for an unknown one."""
@@ -50,8 +58,14 @@ class Text:
 
     @property
     def text(self) -> str:
-        """The decoded text; bytes that do not decode become U+FFFD (see ``valid``)."""
+        """The exact decoding (control characters included); bytes that do not decode become U+FFFD.
+        For a terminal use ``str(text)`` / ``shown``."""
         return self.raw.decode(self.encoding, errors="replace")
+
+    @property
+    def shown(self) -> str:
+        """The decoded text, safe to print: control characters become visible symbols (ESC -> ␛)."""
+        return self.text.translate(_VISIBLE)
 
     @property
     def valid(self) -> bool:
@@ -71,7 +85,7 @@ class Text:
         return self.raw.ljust(width, b"\x00")
 
     def __str__(self) -> str:
-        return self.text
+        return self.shown
 
 
 def as_text(value: "str | Text", encoding: str) -> Text:
