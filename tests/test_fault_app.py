@@ -74,3 +74,18 @@ async def test_log_lines_are_bounded_while_the_log_screen_is_hidden(tmp_path):
             log = run.app.panel("log").query_one("#events", RichLog)
             assert len(run.app.events) <= MAX_LINES
             assert len(log.lines) + len(log._deferred_renders) <= MAX_LINES
+
+
+async def test_a_slow_poll_interval_paints_new_data_without_crashing(tmp_path):
+    """At 1 s per round every screen update arrives long after the previous paint. Textual 8.2.8's
+    ``set_timer(0.0, ...)`` raises ZeroDivisionError in Timer._run (``(now - start) / interval``),
+    so a paint scheduled with a zero delay would take the app down (seen in a work-in-progress
+    app.py during the fault matrix)."""
+    async with simulator(SimConfig(motion=False)) as sim:
+        async with app_on(sim, tmp_path, interval=1.0) as run:
+            await run.show("variables")
+            sim.state.b[3] = 201
+            await run.until(lambda: "201" in run.text(), 10.0, "B003 never painted")
+            sim.state.b[3] = 202
+            await run.until(lambda: "202" in run.text(), 10.0, "the second value never painted")
+            assert run.app.is_running
