@@ -184,14 +184,27 @@ class Channel(asyncio.DatagramProtocol):
         self._recent.pop(request_id, None)
         return exchange
 
+    def _fresh_for(self, request_id: int, now: float) -> float | None:
+        """Seconds until a free, unquarantined id may be reused; None if it is not such an id."""
+        if request_id in self._in_flight or request_id in self._quarantine:
+            return None
+        released = self._released_at.get(request_id)
+        return 0.0 if released is None else max(0.0, self.reuse_age - (now - released))
+
     def _allocate(self, probe: bool = False) -> tuple[int | None, float]:
         now = time.monotonic()
         candidate = self._next_id
-        if not probe and candidate not in self._in_flight and candidate not in self._quarantine:
-            released = self._released_at.get(candidate)
-            if released is None or now - released >= self.reuse_age:  # the usual case
-                self._next_id = candidate % LAST_ID + 1
-                return candidate, 0.0
+        wait = self._fresh_for(candidate, now)
+        if wait == 0.0 and not probe:  # the usual case
+            self._next_id = candidate % LAST_ID + 1
+            return candidate, 0.0
+        if wait:
+            # Ids go out in turn, so the next one is normally the one released longest ago: when
+            # it and its successor are both too fresh, so is every id. Wait for it rather than
+            # scan all 255 (that scan ran twice per request at the rate limit: bench/RESULTS.md).
+            following = self._fresh_for(candidate % LAST_ID + 1, now)
+            if following is None or following > 0.0:
+                return None, max(wait, 0.001)
         oldest: tuple[float, int] | None = None
         youngest_wait = self.reuse_age
         for _ in range(LAST_ID):
