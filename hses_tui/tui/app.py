@@ -10,6 +10,7 @@ import asyncio
 import functools
 import signal
 import sys
+import time
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
@@ -61,6 +62,10 @@ def _terminal_present() -> bool:
         return False
 
 
+#: Screen repaints per second at most (the poll rate may be higher).
+UI_RATE = 5.0
+
+
 def stale_after(interval: float) -> float:
     """Data older than this is shown as stale: three missed rounds, at least 2 s."""
     return max(3 * interval, 2.0)
@@ -109,6 +114,10 @@ class HsesApp(OperatorActions, App[int]):
         self._interval = float(settings.interval)
         self._paused = False
         self._busy = ""
+        self._pending: dict[str, Any] = {}
+        self._paint_timer: Any = None
+        self._next_paint = 0.0
+        self._rtt_ms: float | None = None
         self._theme_problem = ""
         if settings.theme:
             try:
@@ -221,6 +230,11 @@ class HsesApp(OperatorActions, App[int]):
         except Exception:  # during shutdown the DOM may be gone
             return "", None
 
+    @property
+    def busy(self) -> str:
+        """The operator action in progress (a write, a transfer...), or "" when there is none."""
+        return self._busy
+
     def poll_now(self) -> None:
         """Read again now (a page changed, a value was written)."""
         if self.poller is not None:
@@ -231,7 +245,10 @@ class HsesApp(OperatorActions, App[int]):
     @_while_shown
     def _status_updated(self, message: StatusUpdated) -> None:
         self.status = message.status
-        self.bar.change(status=message.status, rtt_ms=message.rtt_ms, problem="")
+        # A smoothed round trip: the bar shows a steady number, not the jitter of each read.
+        rtt = message.rtt_ms
+        self._rtt_ms = rtt if self._rtt_ms is None else self._rtt_ms + 0.25 * (rtt - self._rtt_ms)
+        self.bar.change(status=message.status, rtt_ms=round(self._rtt_ms), problem="")
         self._tick()
         self.panel("dashboard").on_status(message.status)
 
@@ -265,11 +282,27 @@ class HsesApp(OperatorActions, App[int]):
 
     @on(ScreenData)
     def _screen_data(self, message: ScreenData) -> None:
-        try:
-            panel = self.panel(message.screen_id)
-        except Exception:
-            return
-        panel.show(message.data)
+        # Paint at most UI_RATE times a second whatever the poll rate: the newest data wins
+        # (guides/textual.md §3.5: fewer repaints = less CPU and fewer bytes over SSH).
+        self._pending[message.screen_id] = message.data
+        if self._paint_timer is None:
+            delay = self._next_paint - time.monotonic()
+            if delay > 0.001:
+                self._paint_timer = self.set_timer(delay, self._paint_screen_data)
+            else:
+                self._paint_timer = True
+                self.call_later(self._paint_screen_data)
+
+    def _paint_screen_data(self) -> None:
+        self._paint_timer = None
+        self._next_paint = time.monotonic() + 1.0 / UI_RATE
+        pending, self._pending = self._pending, {}
+        for screen_id, data in pending.items():
+            try:
+                panel = self.panel(screen_id)
+            except NoMatches:
+                continue
+            panel.show(data)
 
     @on(LinkChanged)
     @_while_shown

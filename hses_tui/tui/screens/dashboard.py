@@ -14,7 +14,7 @@ from textual.widgets import DataTable, Static
 from hses_tui.client import NoAnswer
 from hses_tui.protocol import ControllerError
 
-from ..widgets.tables import InfoTable, sync_rows
+from ..widgets.tables import InfoTable, set_text, sync_rows
 from .base import Panel
 
 #: Status bits in the pendant's words, in PROTOCOL.md §5.3 order.
@@ -87,9 +87,9 @@ class Dashboard(Panel):
         yield Static(id="posture")
 
     def on_mount(self) -> None:
-        self.query_one("#bits", Static).update(self._bits_text(None))
-        self.query_one("#job", Static).update(Text("JOB   -"))
-        self.query_one("#posture", Static).update(Text(""))
+        set_text(self.query_one("#bits", Static), self._bits_text(None))
+        set_text(self.query_one("#job", Static), Text("JOB   -"))
+        set_text(self.query_one("#posture", Static), Text(""))
 
     async def read(self, client: Any) -> DashboardData:
         missing: list[str] = []
@@ -110,7 +110,7 @@ class Dashboard(Panel):
     def on_status(self, status: Any) -> None:
         if status != self._status:
             self._status = status
-            self.query_one("#bits", Static).update(self._bits_text(status))
+            set_text(self.query_one("#bits", Static), self._bits_text(status))
 
     def _bits_text(self, status: Any) -> Text:
         out = Text()
@@ -136,7 +136,7 @@ class Dashboard(Panel):
             job.append(f"\nSPEED {data.job.speed_override_percent:.2f} %")
         else:
             job.append("JOB   not available")
-        self.query_one("#job", Static).update(job)
+        set_text(self.query_one("#job", Static), job)
 
         rows = []
         count = max(len([n for n in pulse_names if n]), 6)
@@ -166,4 +166,4 @@ class Dashboard(Panel):
                            f"   Frame {c.frame.name}")
         if data.missing:
             posture.append(("\n" if posture else "") + "Not available: " + ", ".join(data.missing), style="dim")
-        self.query_one("#posture", Static).update(posture)
+        set_text(self.query_one("#posture", Static), posture)

@@ -11,7 +11,7 @@ from textual.containers import Horizontal
 from textual.widgets import DataTable, Input, Label, ProgressBar
 
 from ..widgets.steady_input import SteadyInput
-from ..widgets.tables import sync_rows
+from ..widgets.tables import set_text, sync_rows
 from .base import Panel
 
 DEFAULT_PATTERN = "*.JBI"
@@ -50,7 +50,7 @@ class Files(Panel):
             yield ProgressBar(id="transfer-bar", show_eta=False)
 
     def on_mount(self) -> None:
-        self.query_one("#transfer-label", Label).update(Text(f"Downloads go to {self.hses.download_dir}"))
+        set_text(self.query_one("#transfer-label", Label), Text(f"Downloads go to {self.hses.download_dir}"))
         self.query_one("#transfer-bar", ProgressBar).display = False
 
     def focus_main(self) -> None:
@@ -77,10 +77,10 @@ class Files(Panel):
         self.names = list(names)
         rows = [(f"f{i}:{n}", (Text(n),)) for i, n in enumerate(self.names)]
         sync_rows(self.query_one("#file-table", DataTable), rows)
-        self.query_one("#files-info", Label).update(Text(f"{len(self.names)} file(s) matching {pattern}"))
+        set_text(self.query_one("#files-info", Label), Text(f"{len(self.names)} file(s) matching {pattern}"))
 
     def show_problem(self, text: str) -> None:
-        self.query_one("#files-info", Label).update(Text(text))
+        set_text(self.query_one("#files-info", Label), Text(text))
 
     def selected(self) -> str | None:
         table = self.query_one("#file-table", DataTable)
@@ -109,11 +109,11 @@ class Files(Panel):
     # ----------------------------------------------------------------- progress
     def transfer_started(self, label: str, total: int | None) -> None:
         self.query_one("#transfer-bar", ProgressBar).display = True
-        self.query_one("#transfer-label", Label).update(Text(label))
+        set_text(self.query_one("#transfer-label", Label), Text(label))
         self.query_one("#transfer-bar", ProgressBar).update(total=total, progress=0)
 
     def transfer_progress(self, done: int, total: int | None) -> None:
         self.query_one("#transfer-bar", ProgressBar).update(total=total, progress=done)
 
     def transfer_finished(self, label: str) -> None:
-        self.query_one("#transfer-label", Label).update(Text(label))
+        set_text(self.query_one("#transfer-label", Label), Text(label))

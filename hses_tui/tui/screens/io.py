@@ -14,7 +14,7 @@ from textual.widgets import DataTable, Input, Label, Select
 from hses_tui.protocol import VarType, io_areas
 
 from ..widgets.steady_input import SteadyInput
-from ..widgets.tables import sync_rows
+from ..widgets.tables import set_text, sync_rows
 from .base import Panel
 
 PAGE = 16
@@ -102,7 +102,7 @@ class IOScreen(Panel):
         last = min(self.start + PAGE - 1, self.area.last)
         text = f"{self.start}-{last} of {self.area.first}-{self.area.last}"
         text += " writable" if self.area.writable else " read only"
-        self.query_one("#io-range", Label).update(Text(text))
+        set_text(self.query_one("#io-range", Label), Text(text))
 
     def on_select_changed(self, event: Select.Changed) -> None:
         for area in self.areas:

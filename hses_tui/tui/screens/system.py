@@ -13,7 +13,7 @@ from textual.widgets import DataTable, Label
 from hses_tui.client import NoAnswer
 from hses_tui.protocol import ControllerError
 
-from ..widgets.tables import InfoTable, sync_rows
+from ..widgets.tables import InfoTable, set_text, sync_rows
 from .base import Panel
 
 #: Hour meters (0x88 instances, PROTOCOL.md §5.20) in the maintenance staff's words.
@@ -131,4 +131,4 @@ class System(Panel):
             notes.append(f"Converter temperature (servo board 1): {celsius} °C")
         if data.missing:
             notes.append("Not available on this controller: " + ", ".join(dict.fromkeys(data.missing)))
-        self.query_one("#sys-missing", Label).update(Text("\n".join(notes)))
+        set_text(self.query_one("#sys-missing", Label), Text("\n".join(notes)))

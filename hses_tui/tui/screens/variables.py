@@ -15,7 +15,7 @@ from hses_tui.protocol import Address, ControllerError, InvalidRequest, VarType,
 
 from ..widgets.steady_input import SteadyInput
 from ..values import UNDEFINED_POSITION, Unavailable, show_value
-from ..widgets.tables import sync_rows
+from ..widgets.tables import set_text, sync_rows
 from .base import Panel
 
 PAGE = 16
@@ -85,7 +85,7 @@ class Variables(Panel):
 
     def _label(self) -> None:
         last = min(self.start + PAGE, self.count()) - 1
-        self.query_one("#var-range", Label).update(
+        set_text(self.query_one("#var-range", Label), 
             Text(f"{Address(self.var, self.start)}-{Address(self.var, last)} of {self.count()}"))
 
     def go(self, var: VarType, index: int) -> None:

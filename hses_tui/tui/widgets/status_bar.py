@@ -58,11 +58,17 @@ class StatusBar(Widget):
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__(id=id)
         self.state = BarState()
+        self._shown: Text | None = None
 
     def show(self, state: BarState) -> None:
         if state != self.state:
             self.state = state
-            self.refresh()
+            # Repaint only when what it shows changed (an RTT of 0.4 vs 0.6 ms is the same "0ms"):
+            # every repaint is bytes over the operator's SSH link.
+            text = self._compose_text()
+            if self._shown is None or text.plain != self._shown.plain or text.spans != self._shown.spans:
+                self._shown = text
+                self.refresh()
 
     def change(self, **changes: Any) -> None:
         self.show(replace(self.state, **changes))
@@ -72,7 +78,15 @@ class StatusBar(Widget):
         fallback = {"success": "green", "warning": "yellow", "error": "red", "accent": "cyan"}
         return {k: getattr(theme, k, None) or v for k, v in fallback.items()}
 
+    def on_resize(self) -> None:
+        self._shown = self._compose_text()
+
     def render(self) -> Text:
+        if self._shown is None:
+            self._shown = self._compose_text()
+        return self._shown
+
+    def _compose_text(self) -> Text:
         s = self.state
         c = self._colors()
         ok, warn, bad, accent = c["success"], c["warning"], c["error"], c["accent"]

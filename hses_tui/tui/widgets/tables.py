@@ -13,6 +13,14 @@ def cell(value: Any) -> Text:
     return value if isinstance(value, Text) else Text(str(value))
 
 
+def set_text(widget: Any, text: Text) -> None:
+    """Update a Static only when its text really changed (unchanged text costs a repaint)."""
+    last = getattr(widget, "_hses_text", None)
+    if last is None or last.plain != text.plain or last.spans != text.spans:
+        widget._hses_text = text
+        widget.update(text)
+
+
 def sync_rows(table: DataTable, rows: Sequence[tuple[str, Sequence[Any]]]) -> bool:
     """Make ``table`` show ``rows`` (key, cells) in order, touching only what changed.
 
