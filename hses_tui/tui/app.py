@@ -274,6 +274,7 @@ class HsesApp(OperatorActions, App[int]):
         for k, alarm in new.items():
             if k not in old:
                 self.log_event("alarm", f"raised {alarm.code:04d} {alarm.name} (sub {alarm.data}, {alarm.time})")
+                self.panel("alarms").activated()  # a new alarm is also a new history entry: re-read it
         for k, alarm in old.items():
             if k not in new:
                 self.log_event("alarm", f"cleared {alarm.code:04d} {alarm.name}")

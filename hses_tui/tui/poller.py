@@ -118,11 +118,13 @@ class Poller:
                     self.post(PollProblem(explain(error, "model detection")))
                 else:
                     self.post(ControllerDetected(self.info))
-            if status.alarm or status.error or self._had_alarms:
+            screen_id, read = self.visible()
+            # Active alarms are essentials while a bit says there are some (and one round after,
+            # to see them cleared), and always on the Alarms screen.
+            if status.alarm or status.error or self._had_alarms or screen_id == "alarms":
                 alarms = await self.client.read_active_alarms()
                 self._had_alarms = bool(status.alarm or status.error or alarms)
                 self.post(AlarmsUpdated(alarms))
-            screen_id, read = self.visible()
             if read is not None:
                 data = await read(self.client)
                 self.post(ScreenData(screen_id, data))

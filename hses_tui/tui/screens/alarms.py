@@ -50,10 +50,9 @@ def alarm_row(alarm: Any) -> tuple[Any, ...]:
 
 @dataclass
 class AlarmData:
-    """Active alarms every round; the history only when it was (re)read."""
+    """The history of one category, as (re)read."""
 
-    active: list[Any]
-    history: list[Any] | None
+    history: list[Any]
     category: Any
 
 
@@ -112,14 +111,16 @@ class Alarms(Panel):
     def activated(self) -> None:
         self._history_wanted = True
 
-    async def read(self, client: Any) -> AlarmData:
-        active = await client.read_active_alarms()
+    async def read(self, client: Any) -> AlarmData | None:
+        # The active alarms come with the essentials (poller); only the history is read here.
         history = None
         category = self.category
         if self._history_wanted:
             history = await client.read_alarm_history(category, HISTORY_ENTRIES)
             self._history_wanted = False
-        return AlarmData(list(active), None if history is None else list(history), category)
+        if history is None:
+            return None
+        return AlarmData(list(history), category)
 
     def show_active(self, alarms: list[Any]) -> None:
         rows = [(f"a{i}", alarm_row(a)) for i, a in enumerate(x for x in alarms if not x.empty)]
@@ -127,9 +128,8 @@ class Alarms(Panel):
             rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text("no active alarm", style="dim")))]
         sync_rows(self.query_one("#active", DataTable), rows)
 
-    def show(self, data: AlarmData) -> None:
-        self.show_active(data.active)
-        if data.history is not None and data.category == self.category:
+    def show(self, data: AlarmData | None) -> None:
+        if data is not None and data.category == self.category:
             entries = [(i, a) for i, a in enumerate(data.history, start=1) if not a.empty]
             rows = [(f"h{i}", (Text(str(i)), *alarm_row(a))) for i, a in entries]
             if not rows:
