@@ -16,6 +16,7 @@ from typing import Any, Awaitable, Callable
 from textual.message import Message
 
 from hses_tui.client import NoAnswer
+from hses_tui.protocol import read_alarm_detail
 
 from .clock import Clock
 from .messages import AlarmsUpdated, ControllerDetected, LinkChanged, PollProblem, ScreenData, StatusUpdated
@@ -122,7 +123,7 @@ class Poller:
             # Active alarms are essentials while a bit says there are some (and one round after,
             # to see them cleared), and always on the Alarms screen.
             if status.alarm or status.error or self._had_alarms or screen_id == "alarms":
-                alarms = await self.client.read_active_alarms()
+                alarms = await self._active_alarms()
                 self._had_alarms = bool(status.alarm or status.error or alarms)
                 self.post(AlarmsUpdated(alarms))
             if read is not None:
@@ -136,6 +137,18 @@ class Poller:
             self.post(PollProblem(explain(error, "reading the controller")))
         finally:
             self._set_link()
+
+    async def _active_alarms(self) -> list[Any]:
+        """Slots 1-4; with the sub-code strings of 0x30A (e.g. "[SV#1]") where the controller has it."""
+        if self.info is None or not self.info.supports("alarm_detail"):
+            return await self.client.read_active_alarms()
+        alarms = []
+        for slot in range(1, 5):
+            alarm = await self.client.execute(read_alarm_detail(slot, encoding=self.client.config.encoding))
+            if alarm.code == 0:
+                break
+            alarms.append(alarm)
+        return alarms
 
     def _set_link(self) -> None:
         state = str(getattr(self.client, "link", "OFFLINE"))

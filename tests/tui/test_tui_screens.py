@@ -41,8 +41,10 @@ async def test_alarms_screen_active_and_history_and_log(tmp_path):
         await mon.show("alarms")
         history_name = mon.sim.state.history[0][0].name.decode()
         await mon.until(lambda: history_name in mon.text(), message="history not shown")
-        mon.sim.state.raise_alarm(4460, "DIVIDE BY ZERO", data=3, history=False)
+        mon.sim.state.raise_alarm(4460, "DIVIDE BY ZERO", data=3, history=False, sub_info="[SV#1]")
         await mon.until(lambda: "DIVIDE BY ZERO" in mon.text())
+        line = next(l for l in mon.text().splitlines() if "DIVIDE BY ZERO" in l)
+        assert "4460" in line and "[SV#1]" in line  # the sub-code string of 0x30A
         assert "ALARM" in mon.text().splitlines()[1]
         assert any("raised 4460 DIVIDE BY ZERO" in e.text for e in mon.app.events)
         mon.sim.state.clear_alarms()
