@@ -169,8 +169,14 @@ class HsesApp(OperatorActions, App[int]):
             await self.client.open()
         except Exception as error:  # a bad host name, a port in use: say so and keep running
             from .words import explain
-            self.bar.change(problem=explain(error, "cannot open the connection"))
-            self.log_event("link", explain(error, "cannot open the connection"))
+
+            if isinstance(error, OSError):
+                text = (f"cannot open the connection to {self.settings.host or 'the simulator'}: "
+                        f"{error.strerror or error}. Check the address (--host) and restart.")
+            else:
+                text = explain(error, "cannot open the connection")
+            self.bar.change(problem=text)
+            self.log_event("link", text)
             return
         self.bar.change(address=self.address_label, writes=self._perm("writes"),
                         control=self._perm("control"))
