@@ -1,0 +1,34 @@
+"""``python -m bench.experiments.app_bytes``: the app as is beside proposal T1 (axes_lines), same
+harness as benchmark 5 (100x32 pty, 10 Hz, axes moving), ``--seconds`` each (default 5)."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..common import SimProcess
+from ..ptyapp import PtyApp
+
+VARIANTS = {"as is": ("-m", "hses_tui"), "T1 axes as Static lines": ("-m", "bench.experiments.axes_lines")}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench.experiments.app_bytes")
+    parser.add_argument("--seconds", type=float, default=5.0)
+    args = parser.parse_args()
+    with SimProcess(demo=True, config={"motion": True}) as sim:
+        robot, file = sim.addresses[0]
+        for name, entry in VARIANTS.items():
+            with PtyApp(["--host", "127.0.0.1", "--port", str(robot), "--file-port", str(file), "--interval", "0.1"],
+                        entry=entry) as app:
+                if not app.pump(30.0, until=b"SERVO ON"):
+                    raise RuntimeError(f"{name}: no data on screen")
+                app.pump(1.0)
+                cpu0, bytes0 = app.cpu_seconds(), app.bytes
+                app.pump(args.seconds)
+                print(f"{name:28s} {(app.bytes - bytes0) / args.seconds / 1000:6.1f} KB/s  "
+                      f"{(app.cpu_seconds() - cpu0) / args.seconds * 100:5.1f} % of a core")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
