@@ -4,8 +4,8 @@
     .venv/bin/python scripts/screenshots.py [--out screenshots] [--size 100x30]
 
 The simulator runs in-process (the --demo cell, motion frozen so that the pictures do not change
-from run to run) and the clock is fixed. A PNG next to each SVG is made with ``convert`` when a
-working one is installed (ImageMagick with an SVG delegate); otherwise only SVGs are written.
+from run to run) and the clock is fixed. A PNG next to each SVG is made with ``rsvg-convert`` (Debian: librsvg2-bin) or ImageMagick's
+``convert`` when one works here; otherwise only SVGs are written.
 """
 
 from __future__ import annotations
@@ -51,8 +51,10 @@ async def shoot(out: Path, size: tuple[int, int]) -> list[Path]:
     written: list[Path] = []
     async with app.run_test(size=size) as pilot:
         await until(pilot, lambda: app.status is not None and app.info is not None)
-        # An active alarm, so that the alarm screen and the status bar show one.
-        app.sim.state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=2, type=1, time="2024/05/14 09:12")
+        # Motion is frozen so that pictures repeat; advance simulated time by hand instead, so the
+        # job is a few lines in and the axes have moved (torque and following error non-zero).
+        for _ in range(75):
+            app.sim.tick(0.1)
 
         ready = {
             "dashboard": lambda: app.panel("dashboard").query_one("#axes").row_count >= 6,
@@ -64,6 +66,10 @@ async def shoot(out: Path, size: tuple[int, int]) -> list[Path]:
             "log": lambda: len(app.events) >= 3,
         }
         for number, (screen_id, is_ready) in enumerate(ready.items(), 1):
+            if screen_id == "alarms":
+                # An active alarm (it stops the job), so that the alarm screen and the status bar show one.
+                app.sim.state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=2, type=1,
+                                          time="2024/05/14 09:12")
             app.action_show(screen_id)
             await until(pilot, lambda: app.active_id == screen_id and is_ready())
             await settle(pilot, app)
@@ -85,16 +91,19 @@ async def shoot(out: Path, size: tuple[int, int]) -> list[Path]:
 
 
 def to_png(svg: Path) -> Path | None:
-    """PNG beside the SVG with ImageMagick's convert, if it works here; None otherwise."""
-    convert = shutil.which("convert")
-    if convert is None:
-        return None
+    """PNG beside the SVG with rsvg-convert (Debian's librsvg2-bin) or ImageMagick, if one works here."""
     png = svg.with_suffix(".png")
-    result = subprocess.run([convert, str(svg), str(png)], capture_output=True, text=True)
-    if result.returncode != 0 or not png.exists():
+    commands = []
+    if shutil.which("rsvg-convert"):
+        commands.append(["rsvg-convert", "--background-color", "#000000", str(svg), "-o", str(png)])
+    if shutil.which("convert"):
+        commands.append(["convert", str(svg), str(png)])
+    for command in commands:
+        result = subprocess.run(command, capture_output=True, text=True)
+        if result.returncode == 0 and png.exists() and png.stat().st_size:
+            return png
         png.unlink(missing_ok=True)
-        return None
-    return png
+    return None
 
 
 def main() -> int:
@@ -111,7 +120,7 @@ def main() -> int:
         pngs += png is not None
         print(f"wrote {svg.relative_to(ROOT) if svg.is_relative_to(ROOT) else svg}" + (f" and {png.name}" if png else ""))
     if not pngs:
-        print("no PNGs: no working ImageMagick convert with SVG support here (SVGs only)")
+        print("no PNGs: install rsvg-convert (apt-get install librsvg2-bin) to get them (SVGs only)")
     return 0
 
 
