@@ -9,7 +9,11 @@ import sys
 import time
 import traceback
 
-from .common import Row, machine
+if __package__ in (None, ""):  # run as a script: ``python bench/run.py``
+    sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent.parent))
+    __package__ = "bench"
+
+from .common import Row, machine  # noqa: E402
 
 BENCHMARKS = {
     "1": "bench.b1_roundtrip",
