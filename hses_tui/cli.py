@@ -62,12 +62,12 @@ def _connection_options(parser: argparse.ArgumentParser, default: Any) -> None:
                      help="allow reset, hold, servo, cycle, job select/start, pendant message", **d)
 
 
-def _json_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--json", action="store_true", help="machine-readable output")
+def _json_option(parser: argparse.ArgumentParser, default: Any = False) -> None:
+    parser.add_argument("--json", action="store_true", default=default, help="machine-readable output")
 
 
-def _yes_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("-y", "--yes", action="store_true",
+def _yes_option(parser: argparse.ArgumentParser, default: Any = False) -> None:
+    parser.add_argument("-y", "--yes", action="store_true", default=default,
                         help="do not ask for confirmation on a terminal (scripts never are asked)")
 
 
@@ -146,6 +146,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
                    help="seconds to wait for the controller to build the CMOS backup (600)")
     _json_option(p)
     p = command("control", "control commands (needs --allow-control)")
+    _json_option(p)  # before the action (control -y servo off) as well as after it
+    _yes_option(p)
     csub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
     csub.add_parser("reset", help="alarm reset")
     csub.add_parser("cancel", help="error cancel")
@@ -162,8 +164,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     q.add_argument("text")
     for q in csub.choices.values():
         _connection_options(q, S)
-        _json_option(q)
-        _yes_option(q)
+        _json_option(q, S)
+        _yes_option(q, S)
 
     p = sub.add_parser("sim", help="run the simulated controller standalone",
                        description="Run the simulated controller on UDP.")

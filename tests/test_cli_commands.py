@@ -348,6 +348,13 @@ def test_control_commands(sim, run) -> None:
     assert run("control", "--allow-control", "cancel")[0] == 0 and not st.error
 
 
+def test_control_options_may_come_before_the_action(sim, run) -> None:
+    sim.state.set_mode("PLAY", remote=True)
+    code, out, _ = run("control", "--allow-control", "-y", "--json", "servo", "on")
+    assert code == 0 and as_json(out) == {"done": "servo"} and sim.state.servo
+    assert sim.counters.controls == [("servo", True)]
+
+
 def test_control_refused_by_the_controller_says_why(sim, run) -> None:
     sim.state.set_mode("PLAY", remote=False)
     code, _, err = run("control", "--allow-control", "servo", "on")
