@@ -89,3 +89,20 @@ async def test_a_slow_poll_interval_paints_new_data_without_crashing(tmp_path):
             sim.state.b[3] = 202
             await run.until(lambda: "202" in run.text(), 10.0, "the second value never painted")
             assert run.app.is_running
+
+
+@pytest.mark.xfail(strict=True, reason="defect (tui, found by scripts/soak.py): every screen switch leaves ~20 "
+                   "detached FooterKey widgets alive (held through a closure cell), so memory grows with use; a "
+                   "bare TabbedContent + Footer app leaks ~1 per 40 switches (Textual 8.2.8), the monitor ~20 per switch")
+async def test_switching_screens_does_not_accumulate_footer_widgets(tmp_path):
+    import gc
+
+    from textual.widgets._footer import FooterKey
+
+    async with simulator(SimConfig(motion=False)) as sim:
+        async with app_on(sim, tmp_path, record=False) as run:
+            for n in range(1, 11):
+                await run.press(str(n % 7 + 1))
+            gc.collect()
+            detached = [k for k in gc.get_objects() if isinstance(k, FooterKey) and not k.is_attached]
+            assert len(detached) <= 20, f"{len(detached)} detached FooterKey widgets still alive after 10 switches"
