@@ -1,5 +1,9 @@
-"""``python -m bench.experiments.app_bytes``: the app as is beside proposal T1 (axes_lines), same
-harness as benchmark 5 (100x32 pty, 10 Hz, axes moving), ``--seconds`` each (default 5)."""
+"""``python -m bench.experiments.app_bytes``: the app's terminal bytes and CPU in short windows, same
+harness as benchmark 5 (100x32 pty, 10 Hz, axes moving), ``--seconds`` each (default 5).
+
+Proposal T1 (axes as one Static per line) was measured here against the app of the time; it is now
+the app itself (widgets/lines.py), so only the app as is is left to run. Add a variant (an entry
+module that patches the app at start-up) to measure the next proposal beside it."""
 
 from __future__ import annotations
 
@@ -8,7 +12,7 @@ import argparse
 from ..common import SimProcess
 from ..ptyapp import PtyApp
 
-VARIANTS = {"as is": ("-m", "hses_tui"), "T1 axes as Static lines": ("-m", "bench.experiments.axes_lines")}
+VARIANTS = {"as is": ("-m", "hses_tui")}
 
 
 def main() -> int:

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from textual.widgets import DataTable
-
 from hses_tui.config import Settings
 from hses_tui.tui.app import HsesApp
+from hses_tui.tui.widgets.lines import LineTable
 from tui_helpers import Monitor
 
 
@@ -19,8 +18,8 @@ async def test_demo_starts_an_in_process_simulator_with_moving_axes(tmp_path):
         assert host == "127.0.0.1" and app.client.config.robot_port not in (10040, 0)
         assert "in-process simulator" in mon.text().splitlines()[0]
         assert "PLAY REMOTE" in mon.text().splitlines()[1] and "RUNNING" in mon.text().splitlines()[1]
-        table = app.panel("dashboard").query_one("#axes", DataTable)
-        await mon.until(lambda: table.row_count >= 6)
-        first = str(table.get_row_at(0)[1])
-        await mon.until(lambda: str(table.get_row_at(0)[1]) != first, message="the axes do not move")
+        axes = app.panel("dashboard").query_one("#axes", LineTable)
+        await mon.until(lambda: axes.row_count >= 6)
+        first = axes.row(0)[1]
+        await mon.until(lambda: axes.row(0)[1] != first, message="the axes do not move")
     assert app.sim is not None  # the in-process simulator the monitor talked to

@@ -6,6 +6,7 @@ from textual.widgets import DataTable, TabbedContent
 
 from hses_tui.sim import SimConfig
 from hses_tui.tui.screens.help import Help
+from hses_tui.tui.widgets.lines import LineTable
 from tui_helpers import monitor
 
 
@@ -31,9 +32,14 @@ async def test_status_bar_and_dashboard_show_the_cell(tmp_path):
         assert "LINE  12   STEP 7" in text
         # Status bits by name, on/off shown by symbol, not only colour.
         assert "■ PLAY" in text and "□ TEACH" in text and "■ HOLD PENDANT" in text
-        table = mon.app.panel("dashboard").query_one("#axes", DataTable)
-        assert [str(table.get_row_at(i)[1]) for i in range(6)] == ["1111", "-2222", "3333", "4444", "5555", "6666"]
-        assert [str(table.get_row_at(i)[0]) for i in range(6)] == ["S", "L", "U", "R", "B", "T"]
+        axes = mon.app.panel("dashboard").query_one("#axes", LineTable)
+        assert [axes.row(i)[1] for i in range(6)] == ["1111", "-2222", "3333", "4444", "5555", "6666"]
+        assert [axes.row(i)[0] for i in range(6)] == ["S", "L", "U", "R", "B", "T"]
+        # On screen: the header, then one line per axis, numbers right-aligned in their columns.
+        lines = text.splitlines()
+        head = next(i for i, l in enumerate(lines) if "Axis" in l and "Pulse" in l and "Torque %" in l)
+        assert lines[head + 1].split()[:2] == ["S", "1111"] and lines[head + 2].split()[:2] == ["L", "-2222"]
+        assert lines[head + 1].index("1111") + 4 == lines[head + 2].index("-2222") + 5
 
 
 async def test_alarms_screen_active_and_history_and_log(tmp_path):

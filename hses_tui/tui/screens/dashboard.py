@@ -9,12 +9,13 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.widgets import DataTable, Static
+from textual.widgets import Static
 
 from hses_tui.client import NoAnswer
 from hses_tui.protocol import ControllerError
 
-from ..widgets.tables import InfoTable, set_text, sync_rows
+from ..widgets.lines import Column, LineTable
+from ..widgets.tables import set_text
 from .base import Panel
 
 #: Status bits in the pendant's words, in PROTOCOL.md §5.3 order.
@@ -26,6 +27,11 @@ STATUS_BITS = (
 )
 DEFAULT_PULSE_AXES = ("S", "L", "U", "R", "B", "T", "E", "W")
 DEFAULT_CART_AXES = ("X", "Y", "Z", "Rx", "Ry", "Rz", "Re", "")
+#: The axes lines: R1's pulse and cartesian positions side by side, then torque and position error.
+AXES_COLUMNS = (
+    Column("Axis", 4), Column("Pulse", 10, right=True), Column("", 3), Column("Cartesian", 11, right=True),
+    Column("Unit", 4), Column("Torque %", 8, right=True), Column("Pos err", 7, right=True),
+)
 
 
 @dataclass
@@ -75,15 +81,7 @@ class Dashboard(Panel):
         with Horizontal(id="dash-top"):
             yield Static(id="bits")
             yield Static(id="job")
-        table = InfoTable(id="axes")
-        table.add_column("Axis", key="axis", width=4)
-        table.add_column("Pulse", key="pulse", width=10)
-        table.add_column("", key="cname", width=3)
-        table.add_column("Cartesian", key="cart", width=11)
-        table.add_column("Unit", key="unit", width=4)
-        table.add_column("Torque %", key="torque", width=8)
-        table.add_column("Pos err", key="perr", width=7)
-        yield table
+        yield LineTable(AXES_COLUMNS, max_rows=len(DEFAULT_PULSE_AXES), id="axes")
         yield Static(id="posture")
 
     def on_mount(self) -> None:
@@ -148,16 +146,16 @@ class Dashboard(Panel):
             torque = data.torque.values[axis] if data.torque is not None else None
             perr = data.position_error.values[axis] if data.position_error is not None else None
             decimals = 3 if unit == "mm" else 4
-            rows.append((f"axis{axis}", (
+            rows.append((
                 pulse_names[axis] if axis < len(pulse_names) else "",
-                Text("-" if pulse is None else f"{pulse:d}", justify="right"),
+                "-" if pulse is None else f"{pulse:d}",
                 cart_names[axis] if axis < len(cart_names) else "",
-                Text("-" if cart is None else f"{cart:.{decimals}f}", justify="right"),
+                "-" if cart is None else f"{cart:.{decimals}f}",
                 unit,
-                Text("-" if torque is None else f"{torque:d}", justify="right"),
-                Text("-" if perr is None else f"{perr:d}", justify="right"),
-            )))
-        sync_rows(self.query_one("#axes", DataTable), rows)
+                "-" if torque is None else f"{torque:d}",
+                "-" if perr is None else f"{perr:d}",
+            ))
+        self.query_one("#axes", LineTable).show_rows(rows)
 
         posture = Text()
         if data.cartesian is not None:
