@@ -57,11 +57,10 @@ async def test_app_shows_the_status_under_50_percent_loss(tmp_path):
             await run.until(lambda: "TEACH" in run.bar(), 6.0, "the status was never shown")
 
 
-@pytest.mark.xfail(strict=True, reason="defect (tui/screens/log.py): while the Log tab has never been shown its "
-                   "RichLog has no size and queues every write in an unbounded deque (max_lines does not apply "
-                   "to deferred renders): a monitor left for days on one screen grows without bound "
-                   "(found by scripts/soak.py)")
 async def test_log_lines_are_bounded_while_the_log_screen_is_hidden(tmp_path):
+    """Regression (found by scripts/soak.py): while the Log tab had never been shown, its RichLog
+    had no size and queued every write in an unbounded deque (max_lines does not apply to
+    deferred renders): a monitor left on one screen for days grew without bound."""
     from textual.widgets import RichLog
 
     from hses_tui.tui.screens.log import MAX_LINES
@@ -73,6 +72,11 @@ async def test_log_lines_are_bounded_while_the_log_screen_is_hidden(tmp_path):
             await run.pilot.pause()
             log = run.app.panel("log").query_one("#events", RichLog)
             assert len(run.app.events) <= MAX_LINES
+            assert len(log.lines) + len(log._deferred_renders) <= MAX_LINES
+            # Opening the Log screen shows the most recent entries, the newest last.
+            await run.show("log")
+            last = f"event {MAX_LINES + 499}"
+            await run.until(lambda: last in run.text(), 10.0, "the newest entry is not shown")
             assert len(log.lines) + len(log._deferred_renders) <= MAX_LINES
 
 

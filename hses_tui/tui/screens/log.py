@@ -35,10 +35,25 @@ class EventLog(Panel):
     def focus_main(self) -> None:
         self.query_one("#events", RichLog).focus()
 
+    _filled = False
+
     def on_mount(self) -> None:
         self.query_one("#log-info", Label).update(Text(f"Audit trail of writes: {self.hses.audit.path}"))
 
+    def activated(self) -> None:
+        # A RichLog that has never been shown has no size and queues every write without limit
+        # (max_lines applies only once it is drawn): until the Log screen is first opened, the
+        # entries live only in app.events (capped), and are written here in one go.
+        if not self._filled:
+            self._filled = True
+            for entry in self.hses.events[-MAX_LINES:]:
+                self._write(entry)
+
     def add(self, entry: LogEntry) -> None:
+        if self._filled:
+            self._write(entry)
+
+    def _write(self, entry: LogEntry) -> None:
         theme = self.app.current_theme
         colour = {"alarm": theme.error, "write": theme.warning, "control": theme.warning,
                   "link": theme.accent}.get(entry.kind) or ""
