@@ -95,18 +95,23 @@ async def test_a_slow_poll_interval_paints_new_data_without_crashing(tmp_path):
             assert run.app.is_running
 
 
-@pytest.mark.xfail(strict=True, reason="defect (tui, found by scripts/soak.py): every screen switch leaves ~20 "
-                   "detached FooterKey widgets alive (held through a closure cell), so memory grows with use; a "
-                   "bare TabbedContent + Footer app leaks ~1 per 40 switches (Textual 8.2.8), the monitor ~20 per switch")
-async def test_switching_screens_does_not_accumulate_footer_widgets(tmp_path):
+async def test_switching_screens_does_not_accumulate_widgets(tmp_path):
+    """Found by scripts/soak.py: Textual's Footer left ~20 detached key widgets alive per screen switch
+    (a data-binding watcher on the Footer held them); the app's KeysBar has none. No widget may pile up."""
     import gc
 
-    from textual.widgets._footer import FooterKey
+    from textual.widget import Widget
+
+    def detached_widgets() -> int:
+        gc.collect()
+        return sum(1 for w in gc.get_objects() if isinstance(w, Widget) and not w.is_attached)
 
     async with simulator(SimConfig(motion=False)) as sim:
         async with app_on(sim, tmp_path, record=False) as run:
-            for n in range(1, 11):
+            for n in range(1, 15):  # every screen visited twice: everything lazy is built
                 await run.press(str(n % 7 + 1))
-            gc.collect()
-            detached = [k for k in gc.get_objects() if isinstance(k, FooterKey) and not k.is_attached]
-            assert len(detached) <= 20, f"{len(detached)} detached FooterKey widgets still alive after 10 switches"
+            before = detached_widgets()
+            for n in range(1, 29):
+                await run.press(str(n % 7 + 1))
+            after = detached_widgets()
+            assert after - before <= 5, f"{after - before} more detached widgets after 28 more screen switches"

@@ -19,7 +19,7 @@ from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.css.query import NoMatches
 from textual.screen import Screen
-from textual.widgets import Footer, TabbedContent, TabPane
+from textual.widgets import TabbedContent, TabPane
 
 from hses_tui.client import HSESClient
 
@@ -38,6 +38,7 @@ from .screens.log import EventLog, LogEntry
 from .screens.system import System
 from .screens.variables import Variables
 from .widgets.status_bar import StatusBar
+from .widgets.keys_bar import KeysBar
 
 def _while_shown(handler: Callable[..., None]) -> Callable[..., None]:
     """Poll results that arrive while the app is shutting down (widgets gone) are dropped."""
@@ -132,7 +133,7 @@ class HsesApp(OperatorActions, App[int]):
             for n, panel in enumerate(PANELS, 1):
                 with TabPane(f"{n} {panel.TITLE}", id=panel.SCREEN_ID):
                     yield panel(id=f"{panel.SCREEN_ID}-panel")
-        yield Footer(compact=True)
+        yield KeysBar(id="keys")
 
     def panel(self, screen_id: str) -> Panel:
         return self.query_one(f"#{screen_id}-panel", Panel)
