@@ -1,0 +1,369 @@
+"""The scripting subcommands, each on an open client (one coroutine per command)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from hses_tui import protocol as P
+from hses_tui.client import HSESClient, LocalFileError, TransferError, Unreachable
+from hses_tui.config import Settings
+
+from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, UsageError
+from .output import Output, error, format_value, progress_reporter
+
+
+def parse_addresses(texts: Sequence[str]) -> list[tuple[P.VarType, int, int]]:
+    out = []
+    for text in texts:
+        if "-" in text:
+            out.append(P.parse_range(text))
+        else:
+            address = P.parse_address(text)
+            out.append((address.var, address.index, 1))
+    return out
+
+
+def _label(var: P.VarType, index: int) -> str:
+    return str(P.Address(var, index))
+
+
+async def cmd_status(client: HSESClient, args, out: Output) -> int:
+    status = await client.read_status()
+    cycle = status.cycle.label if status.cycle else "?"
+    summary = {"mode": status.mode.value, "cycle": cycle, "command_remote": status.command_remote,
+               "running": status.running, "servo_on": status.servo_on, "hold": status.hold,
+               "hold_sources": list(status.hold_sources), "alarm": status.alarm,
+               "error": status.error, "bits": status.bits(), "data1": status.data1,
+               "data2": status.data2}
+    if out.as_json:
+        out.json(summary)
+    else:
+        out.table(f"Status of {client.address}", ["bit", "state"],
+                  [(name, "ON" if on else "off") for name, on in status.bits().items()])
+        holds = ", ".join(status.hold_sources) or "none"
+        out.line(f"{status.mode.value}  {cycle}  {'RUNNING' if status.running else 'stopped'}  "
+                 f"servo {'ON' if status.servo_on else 'OFF'}  hold: {holds}"
+                 f"{'  ALARM' if status.alarm else ''}{'  ERROR' if status.error else ''}")
+    return EXIT_OK
+
+
+def _alarm_row(alarm: P.Alarm) -> list[str]:
+    return [str(alarm.code), str(alarm.data), str(alarm.type), alarm.time.text, alarm.name.text]
+
+
+async def cmd_alarms(client: HSESClient, args, out: Output) -> int:
+    if not args.history:
+        alarms = await client.read_active_alarms()
+        if out.as_json:
+            out.json({"active": alarms})
+        elif alarms:
+            out.table("Active alarms", ["code", "sub code", "type", "time", "name"],
+                      [_alarm_row(a) for a in alarms])
+        else:
+            out.line("No active alarms.")
+        return EXIT_OK
+    if args.count < 1 or args.count > 100:
+        raise UsageError("--count is 1-100")
+    names = ["major", "minor", "user_system", "user", "offline"]
+    chosen = names if args.category == "all" else [args.category]
+    history: dict[str, list] = {}
+    for name in chosen:
+        category = P.AlarmCategory[name.upper()]
+        history[name] = await client.read_alarm_history(category, args.count)
+    if out.as_json:
+        out.json({"history": history})
+        return EXIT_OK
+    for name, alarms in history.items():
+        if alarms:
+            out.table(f"Alarm history: {name}", ["#", "code", "sub code", "type", "time", "name"],
+                      [[str(i)] + _alarm_row(a) for i, a in enumerate(alarms, 1)])
+        else:
+            out.line(f"Alarm history: {name}: empty")
+    return EXIT_OK
+
+
+async def cmd_job(client: HSESClient, args, out: Output) -> int:
+    job = await client.read_job(args.task)
+    if out.as_json:
+        out.json({"task": args.task, "name": job.name, "line": job.line, "step": job.step,
+                  "speed_override_percent": job.speed_override_percent})
+    else:
+        out.table(f"Executing job (task {args.task})", ["item", "value"],
+                  [("job", job.name.text), ("line", str(job.line)), ("step", str(job.step)),
+                   ("speed override", f"{job.speed_override_percent:.2f} %")])
+    return EXIT_OK
+
+
+async def cmd_position(client: HSESClient, args, out: Output) -> int:
+    group = args.group.upper()
+    pulse = await client.read_position(group)
+    names = (await client.read_axis_config(group)).names
+    cartesian = None
+    if group.startswith("R"):
+        cartesian = await client.read_position(group, cartesian=True)
+    if out.as_json:
+        out.json({"group": group, "axis_names": list(names), "pulse": pulse,
+                  "cartesian": cartesian})
+        return EXIT_OK
+    rows = []
+    cart_names = ("X", "Y", "Z", "Rx", "Ry", "Rz", "Re", "-")
+    pulses = pulse.values()
+    cart = cartesian.values() if cartesian else ()
+    for i in range(8):
+        name = names[i] if i < len(names) else ""
+        if not name and (i >= len(cart) or not cart[i]) and not pulses[i]:
+            continue
+        c = f"{cart_names[i]} {cart[i]:.3f} {cartesian.unit(i)}" if cartesian and i < 6 else ""
+        rows.append((name or str(i + 1), str(int(pulses[i])), c))
+    out.table(f"Position of {group}", ["axis", "pulse", "cartesian (base)"], rows)
+    if cartesian:
+        out.line(f"figure {int(cartesian.figure)} ({cartesian.figure.describe()}), tool "
+                 f"{cartesian.tool}, user frame {cartesian.user_frame}")
+    return EXIT_OK
+
+
+async def cmd_system(client: HSESClient, args, out: Output) -> int:
+    info = await client.detect()
+    hours: dict[str, Any] = {}
+    for instance, label in ((1, "control power on"), (10, "servo power on"), (110, "playback"),
+                            (210, "motion")):
+        try:
+            t = await client.read_management_time(instance)
+        except P.ControllerError:
+            continue
+        hours[label] = {"since": t.start.text, "elapsed": t.elapsed.text}
+    temperatures: dict[str, Any] = {}
+    robot = next((g for g in info.axes if g.startswith("R")), None)
+    if robot and info.supports("encoder_temperature"):
+        values = (await client.read_encoder_temperature(robot)).values
+        temperatures["encoder"] = list(values[:len(info.axes[robot])])
+    if info.supports("converter_temperature"):
+        temperatures["converter"] = [(await client.read_converter_temperature(1)).celsius]
+    if out.as_json:
+        out.json({"controller": info.as_dict(), "management_time": hours,
+                  "temperatures": temperatures})
+        return EXIT_OK
+    rows = [("model", info.model), ("software", info.software_version),
+            ("parameters", info.parameter_version), ("family (guess)", info.family),
+            ("S variables", f"{info.s_width} bytes"),
+            ("optional commands", ", ".join(sorted(info.optional)) or "none")]
+    rows += [(f"axes {g}", " ".join(a)) for g, a in info.axes.items()]
+    rows += [(f"{k}", f"{v['elapsed']} since {v['since']}") for k, v in hours.items()]
+    rows += [(f"{k} temperature", " ".join(f"{t} °C" for t in v))
+             for k, v in temperatures.items()]
+    out.table(f"System {client.address}", ["item", "value"], rows)
+    return EXIT_OK
+
+
+async def cmd_read(client: HSESClient, args, out: Output) -> int:
+    targets = parse_addresses(args.addresses)
+    if any(var is P.VarType.S for var, _, _ in targets):
+        await client.probe_s_width()
+    values: dict[str, Any] = {}
+    for var, start, count in targets:
+        if count == 1:
+            got = [await client.read_variable(var, start)]
+        else:
+            got = await client.read_range(var, start, count)
+        for i, value in enumerate(got):
+            values[_label(var, start + i)] = value
+    if out.as_json:
+        out.json(values)
+    else:
+        out.table(f"Values from {client.address}", ["address", "value"],
+                  [(name, _io_cell(v) if name.startswith("IO") else format_value(v))
+                   for name, v in values.items()])
+    return EXIT_OK
+
+
+def _io_cell(value: int) -> str:
+    """An I/O byte as its 8 signals, highest first (bit 0 = lowest signal number, §5.9)."""
+    return f"{value}  signals 8..1: {value:08b}"
+
+
+def _parse_assignments(texts: Sequence[str], client: HSESClient) -> list[tuple[P.VarType, int, Any]]:
+    parsed = []
+    for text in texts:
+        if "=" not in text:
+            raise UsageError(f"{text!r}: write ADDRESS=VALUE, e.g. B005=3")
+        name, _, raw = text.partition("=")
+        address = P.parse_address(name.strip())
+        if address.var.positional:
+            raise UsageError(f"{address}: position variables are edited in the app, axis by axis")
+        value = address.var.parse_value(raw, client.config.encoding, client.s_width)
+        parsed.append((address.var, address.index, value))
+    return parsed
+
+
+async def cmd_write(client: HSESClient, args, out: Output) -> int:
+    if any(P.parse_address(a.partition("=")[0].strip()).var is P.VarType.S
+           for a in args.assignments if "=" in a):
+        await client.probe_s_width()  # a read: the S width decides what fits
+    # Every value validated, and every request built, before anything is written.
+    parsed = _parse_assignments(args.assignments, client)
+    s_width, encoding = client.s_width, client.config.encoding
+    ops = [P.write_variable(var, index, value, s_width=s_width, encoding=encoding)
+           for var, index, value in parsed]
+    old = [await client.read_variable(var, index) for var, index, _ in parsed]
+    report = []
+    status = EXIT_OK
+    try:
+        for (var, index, value), op, before in zip(parsed, ops, old):
+            await client.execute(op)
+            after = await client.read_variable(var, index)
+            verified = after == var.normalize(value, s_width, encoding)
+            report.append({"address": _label(var, index), "old": before, "new": after,
+                           "verified": verified})
+            if not verified:
+                status = EXIT_REFUSED
+    except BaseException:
+        done = ", ".join(r["address"] for r in report) or "none"
+        error(f"stopped after a failure; already written and verified: {done}")
+        raise
+    if out.as_json:
+        out.json(report)
+    else:
+        out.table(f"Written to {client.address}", ["address", "old", "new", "verified"],
+                  [(r["address"], format_value(r["old"]), format_value(r["new"]),
+                    "yes" if r["verified"] else "NO: read-back differs") for r in report])
+    return status
+
+
+async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -> int:
+    action = args.files_command
+    if action == "ls":
+        listing = await client.list_files(args.pattern)
+        for name in listing.refused:
+            error(f"warning: refused a file name from the controller: {name}")
+        if out.as_json:
+            out.json({"files": list(listing), "refused": list(listing.refused)})
+        else:
+            for name in listing:
+                out.line(name)
+        return EXIT_OK
+    if action == "get":
+        dest = Path(args.dest) if args.dest else settings.download_dir
+        if args.dest and args.dest.endswith(("/", os.sep)) and not dest.is_dir():
+            raise LocalFileError(f"the folder {args.dest} does not exist; nothing was downloaded")
+        with progress_reporter(f"get {args.name}", True) as progress:
+            path = await client.download(args.name, dest, progress, overwrite=args.overwrite)
+        data = path.read_bytes()
+        result = {"name": args.name, "path": str(path), "size": len(data),
+                  "sha256": hashlib.sha256(data).hexdigest()}
+        out.json(result) if out.as_json else out.line(f"{args.name} -> {path} ({len(data)} bytes)")
+        return EXIT_OK
+    if action == "put":
+        source = Path(args.file)
+        with progress_reporter(f"put {source.name}", True) as progress:
+            name = await client.upload(source, args.name, progress)
+        out.json({"name": name, "source": str(source)}) if out.as_json else out.line(
+            f"{source} -> {name} on {client.config.host}")
+        return EXIT_OK
+    await client.delete(args.name)
+    out.json({"deleted": args.name}) if out.as_json else out.line(f"deleted {args.name}")
+    return EXIT_OK
+
+
+async def cmd_backup(client: HSESClient, args, out: Output) -> int:
+    folder = Path(args.dir)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise LocalFileError(f"cannot create {folder}: {exc.strerror or exc}") from None
+    listing = await client.list_files(args.pattern)
+    entries, failed = [], []
+    for name in listing.refused:
+        failed.append({"name": name, "error": "refused: not a safe file name"})
+        error(f"refused a file name from the controller: {name}")
+    with progress_reporter(f"backup {args.pattern}", True, unit="files") as progress:
+        lost: Unreachable | None = None
+        for number, name in enumerate(listing):
+            if progress:
+                progress(number, len(listing), f"backup {name}")
+            if lost is not None:  # the controller is gone: do not wait out every file
+                failed.append({"name": name, "error": "not attempted: the controller stopped "
+                               "answering"})
+                continue
+            try:
+                path = await client.download(name, folder, overwrite=args.overwrite)
+            except (P.ControllerError, TransferError, P.InvalidRequest, Unreachable) as exc:
+                failed.append({"name": name, "error": str(exc)})
+                error(f"{name}: {exc}")
+                if isinstance(exc, Unreachable):
+                    lost = exc
+                continue
+            data = path.read_bytes()
+            entries.append({"name": name, "size": len(data),
+                            "sha256": hashlib.sha256(data).hexdigest()})
+    if args.cmos and not lost:
+        if not args.cmos_timeout > 0:
+            raise UsageError("--cmos-timeout must be a positive number of seconds")
+        with progress_reporter("CMOS backup", True) as progress:
+            try:
+                path = await client.download_cmos_backup(folder, progress, args.overwrite,
+                                                         args.cmos_timeout)
+            except (P.ControllerError, TransferError, Unreachable) as exc:
+                failed.append({"name": "CMOSBK.BIN", "error": str(exc)})
+                error(f"CMOSBK.BIN: {exc}")
+            else:
+                data = path.read_bytes()
+                entries.append({"name": path.name, "size": len(data),
+                                "sha256": hashlib.sha256(data).hexdigest()})
+    identity: dict[str, Any] = {"host": client.config.host, "port": client.config.robot_port,
+                                "file_port": client.config.file_port}
+    try:
+        if lost is not None:
+            raise lost  # no point asking a controller that stopped answering
+        system = await client.read_system_info(11)
+        identity.update(model=system.model.text, software_version=system.software_version.text)
+    except (P.ControllerError, Unreachable):
+        pass  # the files are what matters; identity beyond the address is a bonus
+    manifest = {"controller": identity,
+                "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "pattern": args.pattern,
+                "files": entries, "failed": failed}
+    from hses_tui.client.files import write_atomically
+    write_atomically(folder / "MANIFEST.json",
+                     json.dumps(manifest, indent=2, ensure_ascii=False).encode("utf-8"),
+                     overwrite=True)
+    if out.as_json:
+        out.json(manifest)
+    else:
+        out.line(f"{len(entries)} file(s) saved in {folder}, {len(failed)} failed; "
+                 f"manifest {folder / 'MANIFEST.json'}")
+    if lost is not None:
+        return EXIT_UNREACHABLE
+    return EXIT_REFUSED if failed else EXIT_OK
+
+
+async def cmd_control(client: HSESClient, args, out: Output) -> int:
+    action = args.action
+    if action == "reset":
+        await client.alarm_reset()
+    elif action == "cancel":
+        await client.error_cancel()
+    elif action == "hold":
+        await client.set_hold(args.state == "on")
+    elif action == "servo":
+        await client.set_servo(args.state == "on")
+    elif action == "cycle":
+        await client.set_cycle(args.cycle)
+    elif action == "select":
+        await client.select_job(args.job, args.line)
+    elif action == "start":
+        await client.start_job()
+    else:
+        await client.show_message(args.text)
+    out.json({"done": action}) if out.as_json else out.line(f"{action}: done")
+    return EXIT_OK
+
+
+COMMANDS: dict[str, Callable] = {
+    "status": cmd_status, "alarms": cmd_alarms, "job": cmd_job, "position": cmd_position,
+    "system": cmd_system, "read": cmd_read, "write": cmd_write, "backup": cmd_backup,
+    "control": cmd_control,
+}

@@ -1,0 +1,9 @@
+"""Exit codes of ``hses-tui`` and the usage error (docs/CLI.md)."""
+
+EXIT_OK, EXIT_REFUSED, EXIT_USAGE, EXIT_UNREACHABLE = 0, 1, 2, 3
+EXIT_INTERNAL = 70  # EX_SOFTWARE: a bug, not the operator's or the controller's doing
+PROG = "hses-tui"
+
+
+class UsageError(Exception):
+    """A command-line mistake found after parsing (exit 2)."""

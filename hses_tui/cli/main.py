@@ -1,0 +1,204 @@
+"""Run ``hses-tui``: parse, check what needs no network, confirm changes, run the command or open the app."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import sys
+from typing import Sequence
+
+from hses_tui import protocol as P
+from hses_tui.client import (
+    HSESClient,
+    LocalFileError,
+    NotPermitted,
+    OutcomeUnknown,
+    TransferError,
+    Unreachable,
+)
+from hses_tui.config import ConfigError, Settings, describe, load_settings
+
+from .commands import COMMANDS, cmd_files, parse_addresses
+from .exits import (
+    EXIT_INTERNAL,
+    EXIT_OK,
+    EXIT_REFUSED,
+    EXIT_UNREACHABLE,
+    EXIT_USAGE,
+    UsageError,
+)
+from .output import Output, error
+from .parser import build_parser
+
+
+def _precheck(args, settings: Settings) -> None:
+    """Refusals that need no network: nothing is sent when one of these fails."""
+    if not settings.host:
+        raise UsageError("give the controller with --host H (or --profile NAME, or HSES_TUI_HOST)")
+    command = args.command
+    wants_writes = command == "write" or (command == "files" and args.files_command in ("put", "rm"))
+    if wants_writes and not settings.allow_writes:
+        raise NotPermitted(f"{command}: writes are refused without --allow-writes. Nothing was sent.")
+    if command == "control" and not settings.allow_control:
+        raise NotPermitted("control: control commands are refused without --allow-control. "
+                           "Nothing was sent.")
+    if command == "write":
+        for text in args.assignments:  # syntax and type checks before the network is touched
+            name, eq, raw = text.partition("=")
+            if not eq:
+                raise UsageError(f"{text!r}: write ADDRESS=VALUE, e.g. B005=3")
+            address = P.parse_address(name.strip())
+            if address.var.positional:
+                raise UsageError(f"{address}: position variables are edited in the app, axis by axis")
+            address.var.parse_value(raw, settings.encoding, 32)
+    if command == "read":
+        parse_addresses(args.addresses)
+    if wants_writes or command == "control":
+        _confirm(args, settings)
+
+
+def _what_changes(args) -> str:
+    if args.command == "write":
+        return "write " + ", ".join(args.assignments)
+    if args.command == "files":
+        return f"upload {args.file}" if args.files_command == "put" else f"delete {args.name}"
+    detail = {"hold": getattr(args, "state", ""), "servo": getattr(args, "state", ""),
+              "cycle": getattr(args, "cycle", ""), "select": getattr(args, "job", ""),
+              "message": repr(getattr(args, "text", ""))}.get(args.action, "")
+    return f"{args.action} {detail}".strip()
+
+
+def _confirm(args, settings: Settings) -> None:
+    """On a terminal, a change is confirmed first (team rule: a switch *and* a confirmation).
+    Scripts (stdin not a terminal) and ``--yes`` rely on the --allow-* switch alone."""
+    if getattr(args, "yes", False) or not sys.stdin.isatty():
+        return
+    where = f"{settings.name or settings.host} ({settings.host}:{settings.robot_port})"
+    sys.stderr.write(f"{_what_changes(args)} on {where}? [y/N] ")  # stdout stays for --json
+    sys.stderr.flush()
+    answer = sys.stdin.readline()
+    if answer.strip().lower() not in ("y", "yes"):
+        raise UsageError("not confirmed; nothing was sent")
+
+
+async def _run_command(args, settings: Settings, out: Output) -> int:
+    client = HSESClient(settings.client_config(), settings.permissions())
+    try:
+        await client.open()
+    except OSError as exc:
+        raise Unreachable(f"cannot reach {settings.host}: {exc.strerror or exc}") from None
+    try:
+        if args.command == "files":
+            return await cmd_files(client, args, out, settings)
+        return await COMMANDS[args.command](client, args, out)
+    finally:
+        await client.close()
+
+
+def _open_app(settings: Settings) -> int:
+    if not settings.host and not settings.demo:
+        raise UsageError("give the controller with --host H, --profile NAME, or try --demo")
+    try:
+        from hses_tui.tui import run_app
+    except ImportError as exc:
+        error(f"the terminal monitor is not available in this installation ({exc}). "
+              "The scripting commands work: see hses-tui --help.")
+        return EXIT_REFUSED
+    return int(run_app(settings) or 0)
+
+
+class _hangup_is_an_interrupt:
+    """SIGHUP / SIGTERM (terminal closed, kill) end a command like Ctrl-C does, so that cleanup
+    runs (a download's temporary file is removed) instead of the process vanishing mid-write."""
+
+    def __enter__(self) -> None:
+        import signal
+        self._saved = {}
+        if threading_is_main():
+            for name in ("SIGHUP", "SIGTERM"):
+                number = getattr(signal, name, None)
+                if number is not None:
+                    self._saved[number] = signal.signal(number, self._interrupt)
+
+    @staticmethod
+    def _interrupt(signum, frame) -> None:
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc: object) -> None:
+        import signal
+        for number, handler in self._saved.items():
+            signal.signal(number, handler)
+
+
+def threading_is_main() -> bool:
+    import threading
+    return threading.current_thread() is threading.main_thread()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``hses-tui`` and ``python -m hses_tui``; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        parser = build_parser(argv)
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return int(exc.code or 0) if isinstance(exc.code, int) else EXIT_USAGE
+    except ImportError as exc:
+        error(f"the simulator is not available in this installation ({exc})")
+        return EXIT_REFUSED
+    if args.command == "sim":
+        from hses_tui.sim import cli as sim_cli
+        try:
+            return int(sim_cli.run(args) or 0)
+        except KeyboardInterrupt:
+            return 130
+    out = Output(getattr(args, "json", False))
+    try:
+        settings = load_settings(args, os.environ)
+        if args.command is None:
+            if args.print_config:
+                print(describe(settings))
+                return EXIT_OK
+            return _open_app(settings)
+        _precheck(args, settings)
+        with _hangup_is_an_interrupt():
+            return asyncio.run(_run_command(args, settings, out))
+    except KeyboardInterrupt:
+        error("interrupted; nothing partial was left behind")
+        return 130
+    except BrokenPipeError:
+        # `hses-tui files ls | head`: the reader left. Silence the final flush as well.
+        try:
+            sys.stdout = open(os.devnull, "w")
+        except OSError:
+            pass
+        return EXIT_OK
+    except (ConfigError, UsageError, NotPermitted, LocalFileError) as exc:
+        error(str(exc))
+        return EXIT_USAGE
+    except P.InvalidRequest as exc:
+        error(f"invalid: {exc}. Nothing was sent.")
+        return EXIT_USAGE
+    except P.ControllerError as exc:
+        error(str(exc))
+        return EXIT_REFUSED
+    except OutcomeUnknown as exc:
+        error(f"OUTCOME UNKNOWN: {exc}")
+        return EXIT_UNREACHABLE
+    except (Unreachable, TransferError) as exc:
+        prefix = "OUTCOME UNKNOWN: " if getattr(exc, "outcome_unknown", False) else ""
+        error(f"{prefix}{exc}")
+        return EXIT_UNREACHABLE
+    except P.ProtocolError as exc:
+        error(f"the controller's answer could not be understood: {exc}")
+        return EXIT_UNREACHABLE
+    except Exception as exc:  # a bug: say so in one line; the traceback only when asked for
+        if os.environ.get("HSES_TUI_DEBUG"):
+            raise
+        error(f"internal error: {type(exc).__name__}: {exc}. Please report it; set "
+              "HSES_TUI_DEBUG=1 to see the traceback.")
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

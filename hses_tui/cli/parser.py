@@ -1,0 +1,161 @@
+"""The argument parser of ``hses-tui``: options before and after the subcommand."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any, Sequence
+
+from .exits import PROG
+
+
+def _connection_options(parser: argparse.ArgumentParser, default: Any) -> None:
+    """Options accepted before and after the subcommand (``default`` SUPPRESS on subparsers so a
+    missing option there does not hide one given before the subcommand)."""
+    d = {"default": default}
+    group = parser.add_argument_group("controller")
+    group.add_argument("--host", metavar="H", help="controller address (name or IP)", **d)
+    group.add_argument("--port", metavar="P", type=int, help="robot-control port (10040)", **d)
+    group.add_argument("--file-port", metavar="F", type=int, help="file-control port (10041)", **d)
+    group.add_argument("--profile", metavar="NAME", help="a [controllers.NAME] entry of the config file", **d)
+    group.add_argument("--config", metavar="FILE", help="config file (default: platform config folder)", **d)
+    group.add_argument("--timeout", metavar="S", type=float, help="seconds per request (0.5)", **d)
+    group.add_argument("--file-timeout", metavar="S", type=float,
+                       help="seconds per file block (2.0; a CMOS backup may need more)", **d)
+    group.add_argument("--retries", metavar="N", type=int, help="retries of a read (2); writes never", **d)
+    group.add_argument("--encoding", metavar="E", help="controller text encoding (cp932)", **d)
+    group.add_argument("--max-in-flight", metavar="N", type=int, help="requests in flight (1)", **d)
+    arm = parser.add_argument_group("safety (read-only unless armed)")
+    arm.add_argument("--allow-writes", action="store_true", help="allow variable, I/O and file writes", **d)
+    arm.add_argument("--allow-control", action="store_true",
+                     help="allow reset, hold, servo, cycle, job select/start, pendant message", **d)
+
+
+def _json_option(parser: argparse.ArgumentParser, default: Any = False) -> None:
+    parser.add_argument("--json", action="store_true", default=default, help="machine-readable output")
+
+
+def _yes_option(parser: argparse.ArgumentParser, default: Any = False) -> None:
+    parser.add_argument("-y", "--yes", action="store_true", default=default,
+                        help="do not ask for confirmation on a terminal (scripts never are asked)")
+
+
+def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=PROG, description="Terminal pendant monitor and scripting tool for Yaskawa Motoman "
+        "controllers over HSES (UDP 10040/10041). Without a subcommand it opens the monitor.")
+    _connection_options(parser, None)
+    app = parser.add_argument_group("monitor")
+    app.add_argument("--demo", action="store_true", help="run a simulated controller in-process")
+    app.add_argument("--interval", metavar="S", type=float, help="poll interval in seconds (0.5)")
+    app.add_argument("--theme", metavar="T", help="Textual theme (textual-dark)")
+    app.add_argument("--no-mouse", action="store_true", default=None, help="do not capture the mouse")
+    app.add_argument("--download-dir", metavar="DIR", help="default folder for downloads")
+    app.add_argument("--log-dir", metavar="DIR", help="folder of the audit log")
+    app.add_argument("--print-config", action="store_true", help="print each setting and its source")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    S = argparse.SUPPRESS
+
+    def command(name: str, help_text: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        _connection_options(p, S)
+        return p
+
+    p = command("status", "read the status bits (mode, cycle, running, servo, hold, alarm)")
+    _json_option(p)
+    p = command("alarms", "active alarms, or the alarm history")
+    p.add_argument("--history", action="store_true", help="show the alarm history")
+    p.add_argument("--category", choices=["major", "minor", "user_system", "user", "offline", "all"],
+                   default="all", help="history class (all)")
+    p.add_argument("--count", type=int, default=10, help="entries per history class (10)")
+    _json_option(p)
+    p = command("job", "the executing job: name, line, step, speed override")
+    p.add_argument("--task", type=int, default=0, help="task number (0 = master)")
+    _json_option(p)
+    p = command("position", "current position, pulses and cartesian (base frame)")
+    p.add_argument("--group", default="R1", help="control group (R1, B1, S1, ...)")
+    _json_option(p)
+    p = command("system", "model, software version, axes, hour meters, temperatures")
+    _json_option(p)
+    p = command("read", "read variables, registers, I/O bytes: B000 B010-B019 D005 S000 P001 M000 IO1001")
+    p.add_argument("addresses", nargs="+", metavar="ADDRESS")
+    _json_option(p)
+    p = command("write", "write variables/registers/network inputs (needs --allow-writes): B005=3 R002=1.5")
+    p.add_argument("assignments", nargs="+", metavar="ADDRESS=VALUE")
+    _json_option(p)
+    _yes_option(p)
+    p = command("files", "list, download, upload or delete controller files")
+    fsub = p.add_subparsers(dest="files_command", metavar="ACTION", required=True)
+    q = fsub.add_parser("ls", help="list files matching PATTERN (*.JBI)")
+    q.add_argument("pattern", nargs="?", default="*.JBI")
+    _json_option(q)
+    q = fsub.add_parser("get", help="download NAME into DEST (folder or file; default: download dir)")
+    q.add_argument("name")
+    q.add_argument("dest", nargs="?")
+    q.add_argument("--overwrite", action="store_true", help="replace an existing local file")
+    _json_option(q)
+    q = fsub.add_parser("put", help="upload FILE (needs --allow-writes)")
+    q.add_argument("file")
+    q.add_argument("--name", help="name on the controller (default: the file's name)")
+    _json_option(q)
+    _yes_option(q)
+    q = fsub.add_parser("rm", help="delete NAME on the controller (needs --allow-writes)")
+    q.add_argument("name")
+    _json_option(q)
+    _yes_option(q)
+    for q in fsub.choices.values():
+        _connection_options(q, S)
+    p = command("backup", "download every matching file into DIR with a MANIFEST.json")
+    p.add_argument("dir")
+    p.add_argument("--pattern", default="*.JBI", help="file pattern (*.JBI)")
+    p.add_argument("--overwrite", action="store_true", help="replace files already in DIR")
+    p.add_argument("--cmos", action="store_true",
+                   help="also save the batch CMOS backup CMOSBK.BIN (auto-backup device RAMDISK)")
+    p.add_argument("--cmos-timeout", metavar="S", type=float, default=600.0,
+                   help="seconds to wait for the controller to build the CMOS backup (600)")
+    _json_option(p)
+    p = command("control", "control commands (needs --allow-control)")
+    _json_option(p)  # before the action (control -y servo off) as well as after it
+    _yes_option(p)
+    csub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    csub.add_parser("reset", help="alarm reset")
+    csub.add_parser("cancel", help="error cancel")
+    for name in ("hold", "servo"):
+        q = csub.add_parser(name, help=f"{name} on or off")
+        q.add_argument("state", choices=["on", "off"])
+    q = csub.add_parser("cycle", help="STEP / 1 CYCLE / AUTO")
+    q.add_argument("cycle", choices=["step", "one", "auto"])
+    q = csub.add_parser("select", help="select JOB as the executing job")
+    q.add_argument("job")
+    q.add_argument("--line", type=int, default=0, help="start line (0)")
+    csub.add_parser("start", help="job START")
+    q = csub.add_parser("message", help="show TEXT on the pendant")
+    q.add_argument("text")
+    for q in csub.choices.values():
+        _connection_options(q, S)
+        _json_option(q, S)
+        _yes_option(q, S)
+
+    p = sub.add_parser("sim", help="run the simulated controller standalone",
+                       description="Run the simulated controller on UDP.")
+    if _first_positional(argv) == "sim":
+        from hses_tui.sim import (
+            cli as sim_cli,  # only when asked: keeps other commands light
+        )
+        sim_cli.add_arguments(p)
+    return parser
+
+
+def _first_positional(argv: Sequence[str]) -> str | None:
+    takes_value = {"--host", "--port", "--file-port", "--profile", "--config", "--timeout",
+                   "--file-timeout",
+                   "--retries", "--encoding", "--max-in-flight", "--interval", "--theme",
+                   "--download-dir", "--log-dir"}
+    skip = False
+    for arg in argv:
+        if skip:
+            skip = False
+        elif arg in takes_value:
+            skip = True
+        elif not arg.startswith("-"):
+            return arg
+    return None
