@@ -42,6 +42,27 @@ async def test_status_bar_and_dashboard_show_the_cell(tmp_path):
         assert lines[head + 1].index("1111") + 4 == lines[head + 2].index("-2222") + 5
 
 
+async def test_dashboard_steps_through_the_control_groups(tmp_path):
+    def prepare(sim):
+        sim.state.group("B1").set_pulse([150000])
+        sim.state.group("S1").set_pulse([90000, -45000])
+
+    config = SimConfig(motion=False, base_axes=1, station_axes=2)
+    async with monitor(tmp_path, config=config, prepare=prepare) as mon:
+        axes = mon.app.panel("dashboard").query_one("#axes", LineTable)
+        await mon.until(lambda: axes.row_count >= 6 and "R1" in mon.text())
+        assert mon.app.info.groups == ("R1", "B1", "S1")
+        await mon.pilot.press("g")
+        await mon.until(lambda: axes.row_count == 1 and axes.row(0)[1] == "150000", message="B1 never shown")
+        assert axes.row(0)[3] == "-"  # a base has no cartesian current position over HSES
+        assert "B1" in mon.text()
+        await mon.pilot.press("g")
+        await mon.until(lambda: axes.row_count == 2 and [axes.row(i)[1] for i in range(2)] == ["90000", "-45000"],
+                        message="S1 never shown")
+        await mon.pilot.press("g")
+        await mon.until(lambda: axes.row_count >= 6 and "R1" in mon.text(), message="back to R1 never shown")
+
+
 async def test_alarms_screen_active_and_history_and_log(tmp_path):
     async with monitor(tmp_path) as mon:
         await mon.show("alarms")

@@ -27,7 +27,7 @@ STATUS_BITS = (
 )
 DEFAULT_PULSE_AXES = ("S", "L", "U", "R", "B", "T", "E", "W")
 DEFAULT_CART_AXES = ("X", "Y", "Z", "Rx", "Ry", "Rz", "Re", "")
-#: The axes lines: R1's pulse and cartesian positions side by side, then torque and position error.
+#: The axes lines: the group's pulse and cartesian positions side by side, then torque and position error.
 AXES_COLUMNS = (
     Column("Axis", 4), Column("Pulse", 10, right=True), Column("", 3), Column("Cartesian", 11, right=True),
     Column("Unit", 4), Column("Torque %", 8, right=True), Column("Pos err", 7, right=True),
@@ -46,6 +46,7 @@ class DashboardData:
     pulse_names: tuple[str, ...] | None = None
     cart_names: tuple[str, ...] | None = None
     missing: tuple[str, ...] = ()
+    group: str = "R1"
 
 
 async def _maybe(what: str, missing: list[str], call) -> Any:
@@ -59,7 +60,8 @@ async def _maybe(what: str, missing: list[str], call) -> Any:
 
 
 class Dashboard(Panel):
-    """Status bits, job, R1 positions (pulse and cartesian side by side), torque and position error."""
+    """Status bits, job, the positions of one control group (R1 first; ``g`` steps through the groups the
+    controller has), pulse and cartesian side by side, torque and position error."""
 
     SCREEN_ID = "dashboard"
     TITLE = "Dashboard"
@@ -69,6 +71,7 @@ class Dashboard(Panel):
         Binding("y", "app.control('cycle')", "Cycle", show=False),
         Binding("j", "app.control('select')", "Select job", show=False),
         Binding("s", "app.control('start')", "Start job", show=False),
+        ("g", "next_group", "Group"),
     ]
 
     def __init__(self, **kwargs: Any) -> None:
@@ -89,19 +92,33 @@ class Dashboard(Panel):
         set_text(self.query_one("#job", Static), Text("JOB   -"))
         set_text(self.query_one("#posture", Static), Text(""))
 
+    def action_next_group(self) -> None:
+        """Show the next control group the controller reported (R1 -> B1 -> S1 -> R1)."""
+        info = getattr(self.app, "info", None)
+        groups = tuple(info.groups) if info is not None and info.groups else ("R1",)
+        following = groups[(groups.index(self.group) + 1) % len(groups)] if self.group in groups else groups[0]
+        if following != self.group:
+            self.group, self._names = following, None
+            self.app.poll_now()
+        self.app.notify(f"Dashboard shows {self.group}" + ("" if len(groups) > 1 else " (the only group)"),
+                        timeout=2)
+
     async def read(self, client: Any) -> DashboardData:
         missing: list[str] = []
-        data = DashboardData()
+        group = self.group
+        robot = group.startswith("R")  # only robots have a cartesian current position (§5.6)
+        data = DashboardData(group=group)
         if self._names is None:
-            config = await _maybe("axis configuration", missing, client.read_axis_config(self.group, False))
-            cart = await _maybe("axis configuration", missing, client.read_axis_config(self.group, True))
+            config = await _maybe("axis configuration", missing, client.read_axis_config(group, False))
+            cart = await _maybe("axis configuration", missing, client.read_axis_config(group, True)) if robot else None
             data.pulse_names = tuple(config.names) if config else DEFAULT_PULSE_AXES
-            data.cart_names = tuple(cart.names) if cart else DEFAULT_CART_AXES
+            data.cart_names = tuple(cart.names) if cart else (DEFAULT_CART_AXES if robot else ("",) * 8)
         data.job = await _maybe("job", missing, client.read_job())
-        data.pulse = await _maybe("pulse position", missing, client.read_position(self.group, False))
-        data.cartesian = await _maybe("cartesian position", missing, client.read_position(self.group, True))
-        data.torque = await _maybe("torque", missing, client.read_torque(self.group))
-        data.position_error = await _maybe("position error", missing, client.read_position_error(self.group))
+        data.pulse = await _maybe("pulse position", missing, client.read_position(group, False))
+        if robot:
+            data.cartesian = await _maybe("cartesian position", missing, client.read_position(group, True))
+        data.torque = await _maybe("torque", missing, client.read_torque(group))
+        data.position_error = await _maybe("position error", missing, client.read_position_error(group))
         data.missing = tuple(dict.fromkeys(missing))
         return data
 
@@ -123,6 +140,8 @@ class Dashboard(Panel):
         return out
 
     def show(self, data: DashboardData) -> None:
+        if data.group != self.group:
+            return  # read before the operator switched groups
         if data.pulse_names is not None:
             self._names = (data.pulse_names, data.cart_names or DEFAULT_CART_AXES)
         pulse_names, cart_names = self._names or (DEFAULT_PULSE_AXES, DEFAULT_CART_AXES)
@@ -137,7 +156,8 @@ class Dashboard(Panel):
         set_text(self.query_one("#job", Static), job)
 
         rows = []
-        count = max(len([n for n in pulse_names if n]), 6)
+        present = len([n for n in pulse_names if n])
+        count = max(present, 6) if self.group.startswith("R") else max(present, 1)
         for axis in range(count):
             pulse = data.pulse.axes[axis] if data.pulse is not None else None
             cart_values = data.cartesian.values() if data.cartesian is not None else None
@@ -158,6 +178,8 @@ class Dashboard(Panel):
         self.query_one("#axes", LineTable).show_rows(rows)
 
         posture = Text()
+        posture.append(f"Group {self.group}", style="bold")  # g steps through the groups
+        posture.append("   ")
         if data.cartesian is not None:
             c = data.cartesian
             posture.append(f"Figure {int(c.figure)}: {c.figure.describe()}   Tool {c.tool}   User {c.user_frame}"
