@@ -68,6 +68,18 @@ async def test_alarm_history_by_category() -> None:
         assert [a.code for a in await client.read_alarm_history(1000, count=2)] == [1003, 1002]
 
 
+async def test_alarm_history_with_sub_code_strings() -> None:
+    async with connected() as (sim, client):
+        sim.state.history[0].clear()
+        sim.state.add_history(sim.state.raise_alarm(1377, "SERVO POWER SUPPLY ERROR", data=2, sub_info="[SV#1]",
+                                                    sub_data="[SLURBT]", history=False), 0)
+        plain, = await client.read_alarm_history(P.AlarmCategory.MAJOR, count=3)
+        detailed, = await client.read_alarm_history(P.AlarmCategory.MAJOR, count=3, detail=True)
+        assert plain.sub_code_info is None
+        assert (detailed.code, detailed.sub_code_info.text, detailed.sub_code_data.text) == (1377, "[SV#1]", "[SLURBT]")
+        assert sim.counters.executed[(0x30B, 0x01)] >= 1
+
+
 async def test_job_axes_position_torque_error() -> None:
     async with connected(SimConfig(motion=False, base_axes=2)) as (sim, client):
         sim.state.job.job, sim.state.job.line, sim.state.job.step = b"WELD-A01", 12, 7

@@ -258,8 +258,11 @@ class HSESClient:
         return alarms
 
     async def read_alarm_history(self, category: "P.AlarmCategory | int" = 0,
-                                 count: int = 10) -> list[P.Alarm]:
-        """Up to ``count`` most recent entries of one history class; stops at the first empty one."""
+                                 count: int = 10, detail: bool = False) -> list[P.Alarm]:
+        """Up to ``count`` most recent entries of one history class; stops at the first empty one.
+
+        ``detail=True`` reads them with their sub-code strings (0x30B), for controllers that have it
+        (``ControllerInfo.supports("alarm_detail")``)."""
         try:
             category = P.AlarmCategory(category)
         except ValueError:
@@ -269,8 +272,8 @@ class HSESClient:
             raise P.InvalidRequest("an alarm history class holds 100 entries: count is 1-100")
         alarms: list[P.Alarm] = []
         for entry in range(1, count + 1):
-            alarm = await self.execute(P.read_alarm_history(category, entry,
-                                                            encoding=self.config.encoding))
+            build = P.read_alarm_history_detail if detail else P.read_alarm_history
+            alarm = await self.execute(build(category, entry, encoding=self.config.encoding))
             if alarm.code == 0:
                 break
             alarms.append(alarm)

@@ -64,10 +64,16 @@ async def test_dashboard_steps_through_the_control_groups(tmp_path):
 
 
 async def test_alarms_screen_active_and_history_and_log(tmp_path):
-    async with monitor(tmp_path) as mon:
+    def prepare(sim):
+        sim.state.add_history(sim.state.raise_alarm(1377, "ENCODER DISCONNECTED", data=2, sub_info="[PG#3]",
+                                                    history=False), 0)
+        sim.state.clear_alarms()
+
+    async with monitor(tmp_path, prepare=prepare) as mon:
         await mon.show("alarms")
-        history_name = mon.sim.state.history[0][0].name.decode()
-        await mon.until(lambda: history_name in mon.text(), message="history not shown")
+        await mon.until(lambda: "ENCODER DISCONNECTED" in mon.text(), message="history not shown")
+        line = next(l for l in mon.text().splitlines() if "ENCODER DISCONNECTED" in l)
+        assert "1377" in line and "[PG#3]" in line  # the history's sub-code string (0x30B)
         mon.sim.state.raise_alarm(4460, "DIVIDE BY ZERO", data=3, history=False, sub_info="[SV#1]")
         await mon.until(lambda: "DIVIDE BY ZERO" in mon.text())
         line = next(l for l in mon.text().splitlines() if "DIVIDE BY ZERO" in l)

@@ -1,4 +1,4 @@
-"""Screen 2, Alarms: the active alarms (0x70) and the history by category (0x71); reset / cancel."""
+"""Screen 2, Alarms: the active alarms (0x70/0x30A) and the history by category (0x71/0x30B); reset / cancel."""
 
 from __future__ import annotations
 
@@ -116,7 +116,9 @@ class Alarms(Panel):
         history = None
         category = self.category
         if self._history_wanted:
-            history = await client.read_alarm_history(category, HISTORY_ENTRIES)
+            info = getattr(self.app, "info", None)
+            detail = info is not None and info.supports("alarm_detail")  # sub-code strings (0x30B)
+            history = await client.read_alarm_history(category, HISTORY_ENTRIES, detail=detail)
             self._history_wanted = False
         if history is None:
             return None
