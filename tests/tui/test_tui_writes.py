@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+from textual.notifications import Notify
 from textual.widgets import DataTable, Input
 
 from hses_tui.sim import SimConfig
@@ -231,3 +232,32 @@ async def test_arming_writes_in_the_app_after_a_confirmation(tmp_path):
         # Disarm again: no confirmation needed to become safer.
         mon.app.arm("writes")
         await mon.until(lambda: "READ-ONLY" in mon.text().splitlines()[0])
+
+
+async def test_a_lost_write_answer_is_outcome_unknown_and_never_resent(tmp_path):
+    async with monitor(tmp_path, allow_writes=True, timeout=0.2, retries=1) as mon:
+        simulator = mon.sim.sim
+        answer = simulator.handle_robot
+
+        def lose_write_answers(datagram, addr=("127.0.0.1", 0)):
+            answers = answer(datagram, addr)  # the controller executes the write ...
+            if datagram[24:26] == b"\x7a\x00" and datagram[29] == 0x10:
+                return []  # ... and its answer is lost on the way back
+            return answers
+
+        simulator.handle_robot = lose_write_answers  # fault injection in the simulator, not the app
+        old = mon.sim.state.b[5]
+        new = (old + 9) % 256
+        await open_editor(mon, "B005")
+        await replace_text(mon, "#value", str(new))
+        await mon.press("enter")
+        await confirm(mon)
+        toasts = lambda: [m.notification for m in mon.messages if isinstance(m, Notify)]  # noqa: E731
+        await mon.until(lambda: any(t.title == "Outcome unknown" for t in toasts()),
+                        message="the lost answer was not reported as outcome unknown")
+        [toast] = [t for t in toasts() if t.title == "Outcome unknown"]
+        assert "B005" in toast.message and "outcome is unknown" in toast.message and "not repeated" in toast.message
+        assert mon.sim.state.b[5] == new  # it was applied ...
+        assert writes_sent(mon) == [("B005", new)]  # ... exactly once: the app did not resend it
+        [line] = audit_lines(mon)
+        assert line["target"] == "B005" and "unknown" in line["result"].lower()
