@@ -7,9 +7,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import html
 import inspect
-import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +15,7 @@ from typing import Any, AsyncIterator, Callable
 
 from hses_tui.client import ClientConfig, HSESClient, Permissions
 from hses_tui.sim import Faults, RunningSimulator, SimConfig, Simulator, serve
+from hses_tui.tui.screen_text import screen_text  # noqa: F401 (re-exported for tests)
 
 LOOPBACK = "127.0.0.1"
 
@@ -107,24 +106,6 @@ def settings_for(sim: RunningSimulator, folder: Path, **overrides: Any) -> Any:
                                   download_dir=folder / "downloads")
     values.update(overrides)
     return Settings(**values)
-
-
-_TEXT = re.compile(r'<text class="[^"]*" x="([\d.]+)" y="[\d.]+" textLength="[\d.]+" '
-                   r'clip-path="url\(#terminal-\d+-line-(\d+)\)">([^<]*)</text>')
-
-
-def screen_text(app: Any) -> str:
-    """What the terminal shows, as plain text lines (read back from the app's own screenshot)."""
-    svg = app.export_screenshot()
-    width, height = app.size
-    lines = [[" "] * width for _ in range(height)]
-    for x, line, content in _TEXT.findall(svg):
-        column = round(float(x) / 12.2)
-        row = int(line)
-        for offset, char in enumerate(html.unescape(content).replace("\xa0", " ")):
-            if 0 <= row < height and 0 <= column + offset < width:
-                lines[row][column + offset] = char
-    return "\n".join("".join(chars).rstrip() for chars in lines)
 
 
 @dataclass

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import html
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, AsyncIterator, Callable
@@ -17,6 +15,7 @@ from hses_tui.config import Settings
 from hses_tui.sim import Faults, RunningSimulator, SimConfig
 from hses_tui.tui.app import HsesApp
 from hses_tui.tui.clock import Clock
+from hses_tui.tui.screen_text import screen_text  # noqa: F401 (re-exported for tests)
 
 
 def settings_for(sim: RunningSimulator, tmp_path: Path, **overrides: Any) -> Settings:
@@ -94,19 +93,3 @@ async def monitor(tmp_path: Path, config: SimConfig | None = None, faults: Fault
             yield mon
 
 
-_TEXT = re.compile(r'<text class="[^"]*" x="([\d.]+)" y="[\d.]+" textLength="[\d.]+" '
-                   r'clip-path="url\(#terminal-\d+-line-(\d+)\)">([^<]*)</text>')
-
-
-def screen_text(app: HsesApp) -> str:
-    """What the terminal shows, as plain text lines (read back from the app's own screenshot)."""
-    svg = app.export_screenshot()
-    width, height = app.size
-    lines = [[" "] * width for _ in range(height)]
-    for x, line, content in _TEXT.findall(svg):
-        column = round(float(x) / 12.2)
-        row = int(line)
-        for offset, char in enumerate(html.unescape(content).replace("\xa0", " ")):
-            if 0 <= row < height and 0 <= column + offset < width:
-                lines[row][column + offset] = char
-    return "\n".join("".join(chars).rstrip() for chars in lines)
