@@ -71,7 +71,7 @@ async def test_upload_from_the_picker_puts_the_file_in_the_controller(tmp_path):
         await mon.press("enter")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         assert "NEWJOB.JBI" in mon.text()
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: mon.sim.state.files.get("NEWJOB.JBI") == job)
         await mon.until(lambda: "NEWJOB.JBI" in mon.app.panel("files").names)
         assert ("load", "NEWJOB.JBI") in mon.sim.counters.files

@@ -45,7 +45,7 @@ async def test_alarm_reset_clears_the_controller_alarm(tmp_path):
         await mon.until(lambda: "OUT OF RANGE (ABSO DATA)" in mon.text() and "ALARM" in bar(mon))
         await mon.press("r")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: not mon.sim.state.alarms)
         await mon.until(lambda: "no active alarm" in mon.text() and "ALARM" not in bar(mon))
         assert [c[0] for c in mon.sim.counters.controls] == ["reset"]
@@ -56,7 +56,7 @@ async def test_refused_control_shows_the_reason_and_what_to_check(tmp_path):
     async with monitor(tmp_path, allow_control=True) as mon:  # TEACH, command remote off
         await mon.press("o")  # servo power
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: any("refused by the controller" in n for n in mon.notes()))
         note = next(n for n in mon.notes() if "refused by the controller" in n)
         assert "remote" in note.lower() and "Check:" in note and "Traceback" not in note
@@ -69,7 +69,7 @@ async def test_hold_select_and_cycle_from_the_dashboard(tmp_path):
     async with monitor(tmp_path, config=config, allow_control=True) as mon:
         await mon.press("h")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: mon.sim.state.hold_command)
         await mon.until(lambda: "HOLD (command)" in bar(mon))
         await mon.press("y")
@@ -81,6 +81,6 @@ async def test_hold_select_and_cycle_from_the_dashboard(tmp_path):
         await mon.type("STEP")
         await mon.press("enter")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: mon.sim.state.cycle == "STEP")
         await mon.until(lambda: "STEP" in mon.text().splitlines()[1])

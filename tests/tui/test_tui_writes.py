@@ -35,7 +35,7 @@ async def replace_text(mon: Monitor, widget_id: str, text: str) -> None:
 async def confirm(mon: Monitor) -> None:
     await mon.until(lambda: isinstance(mon.app.screen, Confirm))
     assert "Cancel" == str(mon.app.focused.label)  # the safe choice has the focus
-    await mon.pilot.click("#ok")
+    await mon.click("#ok")
 
 
 def problem(mon: Monitor) -> str:
@@ -112,7 +112,7 @@ async def test_compare_on_confirm_notices_a_change_by_someone_else(tmp_path):
         await mon.press("enter")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         mon.sim.state.set_variable("D", 4, old + 1)  # a second client changes it meanwhile
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: any("changed on the controller meanwhile" in n for n in mon.notes()))
         assert mon.sim.state.d[4] == old + 1 and writes_sent(mon) == []
         [line] = audit_lines(mon)
@@ -136,7 +136,7 @@ async def test_edit_real_string_and_position(tmp_path):
         before = mon.sim.state.p[0]
         await open_editor(mon, "P000")
         await replace_text(mon, "#axis0", "12345")
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await confirm(mon)
         await mon.until(lambda: mon.sim.state.p[0] != before)
         assert mon.sim.state.p[0][5] == 12345 and mon.sim.state.p[0][6:] == before[6:]
@@ -147,11 +147,11 @@ async def test_position_field_validation(tmp_path):
     async with monitor(tmp_path, allow_writes=True) as mon:
         await open_editor(mon, "P001")  # a cartesian one: mm and degrees
         await replace_text(mon, "#tool", "99")
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: "tool: 99 is outside 0..63" in problem(mon))
         await replace_text(mon, "#tool", "0")
         await replace_text(mon, "#axis0", "12,5")
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: "axis 1: '12,5' is not a number" in problem(mon))
         await mon.press("escape")
         assert writes_sent(mon) == []
@@ -170,7 +170,7 @@ async def test_network_input_toggle_when_writes_allowed(tmp_path):
         await mon.press("t")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         assert "#27012: OFF -> ON" in mon.text()
-        await mon.pilot.click("#ok")
+        await mon.click("#ok")
         await mon.until(lambda: mon.sim.state.get_variable("IO", 2701) == 0b100)
         assert writes_sent(mon) == [("IO2701", 4)]
 

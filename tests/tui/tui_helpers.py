@@ -58,6 +58,19 @@ class Monitor:
     async def type(self, text: str) -> None:
         await self.pilot.press(*text)
 
+    async def click(self, selector: str) -> None:
+        """Click a widget of the current screen once it is laid out; fail if the click did not land
+        (a click before layout can hit the modal's backdrop instead, which cancels the dialog)."""
+        def placed() -> bool:
+            try:
+                return self.app.screen.query_one(selector).region.area > 0
+            except Exception:
+                return False
+
+        await self.until(placed, message=f"{selector} never laid out")
+        assert await self.pilot.click(selector), f"the click on {selector} did not land"
+        await self.pilot.pause()
+
     async def show(self, screen_id: str) -> None:
         """Go to a screen and wait until it has been filled by the poller at least once."""
         number = [p.SCREEN_ID for p in PANELS].index(screen_id) + 1
