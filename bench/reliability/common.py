@@ -199,3 +199,18 @@ def markdown_table(rows: list[Row]) -> str:
         cells = [r.fault, r.done, r.result, f"**{word}**" if word == "FAIL" else word]
         out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(out)
+
+
+async def run_scenarios(scenarios: list[Callable], scale: "Scale", folder: Path) -> list["Row"]:
+    """Run each scenario in a folder of its own; a scenario that breaks becomes a failed row."""
+    from hses_tui.protocol import HSESError
+
+    rows = []
+    for scenario in scenarios:
+        sub = folder / scenario.__name__
+        sub.mkdir(parents=True, exist_ok=True)
+        try:
+            rows.append(await scenario(sub, scale))
+        except (AssertionError, HSESError, OSError) as exc:
+            rows.append(Row(scenario.__name__.replace("_", " "), "", f"scenario failed: {exc}", False))
+    return rows

@@ -11,10 +11,10 @@ from pathlib import Path
 from typing import Any
 
 from hses_tui.client import NoAnswer, TransferError, Unreachable
-from hses_tui.protocol import ControllerError, HSESError
+from hses_tui.protocol import ControllerError
 from hses_tui.sim import Faults, SimConfig
 
-from .common import Row, Scale, app_on, client_for, simulator, wait_until
+from .common import Row, Scale, app_on, client_for, run_scenarios, simulator
 
 BIG = "BIG.JBI"
 
@@ -272,12 +272,4 @@ SCENARIOS = [restart_mid_poll, restart_mid_download, restart_mid_upload, error_e
 
 
 async def controller_rows(scale: Scale, folder: Path) -> list[Row]:
-    rows = []
-    for scenario in SCENARIOS:
-        sub = folder / scenario.__name__
-        sub.mkdir(parents=True, exist_ok=True)
-        try:
-            rows.append(await scenario(sub, scale))
-        except (AssertionError, HSESError, OSError) as exc:
-            rows.append(Row(scenario.__name__.replace("_", " "), "", f"scenario failed: {exc}", False))
-    return rows
+    return await run_scenarios(SCENARIOS, scale, folder)

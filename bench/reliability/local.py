@@ -20,10 +20,9 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from hses_tui.client import LocalFileError
-from hses_tui.protocol import HSESError
 from hses_tui.sim import SimConfig
 
-from .common import Row, Scale, app_on, client_for, simulator
+from .common import Row, Scale, app_on, client_for, run_scenarios, simulator
 from .controller import BIG, big_job, files_in
 
 REPO = Path(__file__).resolve().parents[2]
@@ -189,12 +188,4 @@ SCENARIOS = [read_only_folder, full_disk, existing_file, vanishing_source]
 
 
 async def local_rows(scale: Scale, folder: Path) -> list[Row]:
-    rows = []
-    for scenario in SCENARIOS:
-        sub = folder / scenario.__name__
-        sub.mkdir(parents=True, exist_ok=True)
-        try:
-            rows.append(await scenario(sub, scale))
-        except (AssertionError, HSESError, OSError) as exc:
-            rows.append(Row(scenario.__name__.replace("_", " "), "", f"scenario failed: {exc}", False))
-    return rows
+    return await run_scenarios(SCENARIOS, scale, folder)

@@ -19,10 +19,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from hses_tui.protocol import HSESError
 from hses_tui.sim import Faults, SimConfig
 
-from .common import Row, Scale, app_on, client_for, simulator, wait_until
+from .common import Row, Scale, app_on, client_for, run_scenarios, simulator, wait_until
 from .controller import big_job, files_in
 
 REPO = Path(__file__).resolve().parents[2]
@@ -300,12 +299,4 @@ SCENARIOS = [concurrent_edit, resize_storm, sighup_during_download, escape_seque
 
 
 async def terminal_rows(scale: Scale, folder: Path) -> list[Row]:
-    rows = []
-    for scenario in SCENARIOS:
-        sub = folder / scenario.__name__
-        sub.mkdir(parents=True, exist_ok=True)
-        try:
-            rows.append(await scenario(sub, scale))
-        except (AssertionError, HSESError, OSError) as exc:
-            rows.append(Row(scenario.__name__.replace("_", " "), "", f"scenario failed: {exc}", False))
-    return rows
+    return await run_scenarios(SCENARIOS, scale, folder)
