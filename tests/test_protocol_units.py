@@ -265,3 +265,25 @@ def test_labels_name_the_target() -> None:
     assert re.search("servo ON", p.set_servo(True).label)
     assert p.set_servo(True).kind is p.Kind.CONTROL and p.write_variable(V.B, 5, 3).kind is p.Kind.WRITE
     assert p.read_status().retryable and not p.alarm_reset().retryable
+
+
+@given(st.integers(0, 255), st.sampled_from([
+    p.read_status(), p.read_job(), p.read_position("R1", True), p.read_alarm(1),
+    p.read_variable(V.D, 7), p.write_variable(V.B, 3, 200), p.read_plural(V.B, 0, 474)]))
+def test_a_datagram_from_the_template_is_the_packet_built_anew(request_id, op) -> None:
+    assert op.datagram(request_id) == op.request(request_id).encode()
+    assert op.datagram(request_id) == op.request(request_id).encode()  # the cached path too
+
+
+def test_a_bad_request_id_is_refused_by_the_template_path_as_by_the_packet() -> None:
+    op = p.read_status()
+    for bad in (-1, 256, 1.0):
+        with pytest.raises((ValueError, TypeError)):
+            op.datagram(bad)
+
+
+@given(st.integers(0, 255), st.integers(0, 0x7FFF_FFFF), st.binary(max_size=479), st.booleans())
+def test_upload_blocks_packed_directly_match_the_request_layout(request_id, block, chunk, last) -> None:
+    built = p.RequestPacket(p.Division.FILE, request_id, 0, 0, 0, p.Service.FILE_LOAD, chunk, ack=1,
+                            block=block | p.LAST_BLOCK if last else block).encode()
+    assert p.file_data(p.Service.FILE_LOAD, request_id, block, chunk, last) == built

@@ -81,6 +81,11 @@ def file_ack(service: Service, request_id: int, block: int) -> bytes:
 def file_data(service: Service, request_id: int, block: int, chunk: bytes, last: bool) -> bytes:
     """A client data block of a load (upload): ACK 1, block n (bit 31 on the last)."""
     number = block | LAST_BLOCK if last else block
+    if (type(request_id) is int and 0 <= request_id <= 0xFF and 0 <= service <= 0xFF
+            and 0 <= number <= 0xFFFF_FFFF and type(chunk) is bytes and len(chunk) <= MAX_DATA):
+        # One per block of every upload: packed directly, as file_ack (same bytes).
+        return _ACK.pack(IDENTIFIER, HEADER_SIZE, len(chunk), RESERVE_1, Division.FILE, 1, request_id, number,
+                         RESERVE_2, 0, 0, 0, service, 0) + chunk
     return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, chunk, ack=1, block=number).encode()
 
 

@@ -11,6 +11,7 @@ from .errors import ControllerError, ProtocolError
 from .framing import MAX_DATA, AnswerPacket, Division, RequestPacket
 
 T = TypeVar("T")
+_REQUEST_ID_OFFSET = 11
 
 
 class Kind(Enum):
@@ -49,6 +50,23 @@ class Operation(Generic[T]):
                                            "data": self.payload, "ack": 0, "block": 0})
         return RequestPacket(Division.ROBOT, request_id, self.command, self.instance, self.attribute,
                              self.service, self.payload)
+
+    def datagram(self, request_id: int) -> bytes:
+        """``self.request(request_id).encode()``, from bytes built once per operation.
+
+        The request id is the one byte that differs between two sends of the same operation
+        (offset 11, PROTOCOL.md §1.1), and the dashboard sends the same few operations ten times
+        a second: patching that byte costs a fifth of building the packet again.
+        """
+        template = self.__dict__.get("_template")
+        if template is None:
+            template = self.request(0).encode()
+            object.__setattr__(self, "_template", template)  # a cache, not a field: frozen stays true
+        if type(request_id) is not int or not 0 <= request_id <= 0xFF:
+            raise ValueError(f"request id {request_id!r} is not an integer 0-255")
+        patched = bytearray(template)
+        patched[_REQUEST_ID_OFFSET] = request_id
+        return bytes(patched)
 
     def result(self, answer: AnswerPacket) -> T:
         """The value the answer carries; ControllerError for an error answer, ProtocolError for a bad one."""
