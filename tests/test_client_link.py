@@ -31,7 +31,7 @@ async def connected(faults: Faults | None = None, *, writes=False, control=False
 
 
 def local_address(client: HSESClient) -> tuple[str, int]:
-    return client._robot.transport.get_extra_info("sockname")[:2]
+    return client._robot.sockname[:2]
 
 
 async def test_read_retries_are_counted_and_exhaust_to_unreachable() -> None:

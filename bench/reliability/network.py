@@ -169,8 +169,8 @@ class Spoofer:
 
     async def between(self) -> None:
         channel = self.client._robot
-        assert channel is not None and channel.transport is not None
-        target = channel.transport.get_extra_info("sockname")[:2]
+        assert channel is not None and not channel.closed
+        target = channel.sockname[:2]
         if self.from_sim:
             transport = self.sim.robot.transport  # the controller's own socket and address
         else:

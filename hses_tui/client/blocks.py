@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, Callable
 from hses_tui.protocol import LAST_BLOCK, AnswerPacket, ControllerError, Service, file_ack
 
 from .errors import TransferError
+from .waiter import Waiter
 
 if TYPE_CHECKING:
     from .client import HSESClient
@@ -46,7 +47,8 @@ class _Transfer:
         self.label = label
         self.progress = progress
         self.loop = asyncio.get_running_loop()
-        self.outcome: asyncio.Future[Any] = self.loop.create_future()
+        # Resolved from the socket callback, which then resumes the caller at once (waiter.py).
+        self.outcome = Waiter(self.loop)
         self.timeout = client.config.file_timeout
         self.block_retries = client.config.block_retries
         self.repeats = 0
@@ -74,7 +76,7 @@ class _Transfer:
     # -- outcome --------------------------------------------------------------------------------
     def finish(self, result: Any) -> None:
         if not self.outcome.done():
-            self.outcome.set_result(result)
+            self.outcome.set_result(result, now=True)
 
     def fail(self, error: BaseException) -> None:
         if not self.outcome.done():
@@ -171,14 +173,15 @@ class Download(_Transfer):
         if number > self.expected:
             self.client.stats.discarded_malformed += 1  # out of sequence: never leave a gap
             return
+        # The ACK first: the controller waits for it (lock-step), our bookkeeping need not.
+        self.last_ack = file_ack(self.service, self.exchange.request_id, answer.block)
+        self.send(self.last_ack)
         self.progressed()
         if self.timeout != self.block_timeout:  # the first block came: back to the block pace
             self.timeout = self.block_timeout
             self._reschedule()
         self.chunks.append(answer.data)
         self.done_bytes += len(answer.data)
-        self.last_ack = file_ack(self.service, self.exchange.request_id, answer.block)
-        self.send(self.last_ack)
         if answer.last:
             if self.progress:
                 self.progress(self.done_bytes, self.done_bytes)
@@ -216,15 +219,16 @@ class Upload(_Transfer):
         if answer.block != self.packets[self.index][0]:
             self.client.stats.discarded_duplicate += 1  # the ACK of an earlier block, repeated
             return
+        index = self.index + 1
+        if index < len(self.packets):
+            self.send(self.packets[index][1])  # the next block first: the controller waits for it
         self.progressed()
         self.done_bytes += self.sizes[self.index]
         if self.index and self.progress:
             self.progress(self.done_bytes, self.total)
-        self.index += 1
-        if self.index == len(self.packets):
+        self.index = index
+        if index == len(self.packets):
             self.finish(None)
-            return
-        self.send(self.packets[self.index][1])
 
     def stalled(self) -> bytes | None:
         if self.repeats >= self.block_retries:

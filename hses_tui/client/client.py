@@ -20,6 +20,7 @@ from hses_tui.protocol.text import check_encoding
 
 from . import detect as _detect
 from . import files as _files
+from .gate import Gate
 from .errors import NotPermitted, OutcomeUnknown, Unreachable
 from .link import Link, LinkState, LinkStats
 from .transport import Channel, open_channel
@@ -107,7 +108,7 @@ class HSESClient:
         self._s_width: int | None = None
         self._robot: Channel | None = None
         self._file: Channel | None = None
-        self._slots = asyncio.Semaphore(config.max_in_flight)
+        self._slots = Gate(config.max_in_flight)
         self._file_lock = asyncio.Lock()
 
     # -- lifecycle ------------------------------------------------------------------------------
@@ -179,13 +180,18 @@ class HSESClient:
         OutcomeUnknown (a write or control command got no answer, or one that could not be
         understood; it was sent once and not resent).
         """
-        self.check_permitted(op.kind, op.label)
+        kind = op.kind
+        if kind is not Kind.READ:
+            self.check_permitted(kind, op.label)
         channel = self._robot
         if channel is None:
             raise RuntimeError("the client is not open (use 'async with client' or open())")
-        attempts = 1 + self.config.retries if op.kind is Kind.READ else 1
+        attempts = 1 + self.config.retries if kind is Kind.READ else 1
         timeout = self.config.timeout
-        async with self._slots:
+        slots = self._slots
+        if not slots.take_now():
+            await slots.take()
+        try:
             for attempt in range(attempts):
                 if attempt:
                     self.stats.retries += 1
@@ -193,7 +199,7 @@ class HSESClient:
                 exchange = (channel.try_open_exchange(op.service)
                             or await channel.open_exchange(op.service))
                 try:
-                    datagram = op.request(exchange.request_id).encode()
+                    datagram = op.datagram(exchange.request_id)
                     sent_at = time.perf_counter()
                     try:
                         exchange.send(datagram)
@@ -218,7 +224,7 @@ class HSESClient:
                     # Right id and service, unreadable content (a corrupted datagram). For a
                     # read it is one failed attempt; for a write it is no confirmation at all.
                     self.stats.discarded_malformed += 1
-                    if op.kind is not Kind.READ:
+                    if kind is not Kind.READ:
                         raise OutcomeUnknown(
                             f"{op.label}: the answer from {self.address} could not be understood "
                             f"({garbled}). The command may or may not have been executed; it was "
@@ -227,6 +233,8 @@ class HSESClient:
                     if attempt == attempts - 1:
                         raise
                     continue
+        finally:
+            slots.give()
         if op.kind is Kind.READ:
             raise Unreachable(
                 f"{op.label}: no answer from {self.address} after {attempts} attempt(s) of "

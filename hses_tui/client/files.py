@@ -64,7 +64,7 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
     for attempt in range(attempts):
         if attempt:
             client.stats.retries += 1
-        exchange = await channel.open_exchange(service)
+        exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
         timed_out = False
         try:
             transfer = Download(client, exchange, service, label, progress, first_timeout)
@@ -222,7 +222,7 @@ async def upload(client: "HSESClient", local_path: Path, name: str | None,
     service = Service.FILE_LOAD
     label = f"upload {name}"
     name_bytes = _name_bytes(client, name)
-    exchange = await channel.open_exchange(service)
+    exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
     timed_out = False
     try:
         # Every packet is built before the first is sent: a bad name fails with nothing sent.

@@ -20,6 +20,7 @@ from typing import Callable
 from hses_tui.protocol import AnswerPacket, Division, ProtocolError, decode_answer
 
 from .link import LinkStats
+from .waiter import Waiter
 
 __all__ = ["Channel", "Exchange", "open_channel", "resolve"]
 
@@ -34,6 +35,9 @@ QUARANTINE_MAX = 127
 RECENT_IDS = 64
 INBOX_LIMIT = 64
 REUSE_AGE_S = 0.1
+_RECV_SIZE = 65535  # the largest UDP payload: a longer datagram would be cut, not refused
+# A timer may fire a hair before its time; a deadline this close counts as reached.
+_TIMER_SLACK_S = 0.001
 
 
 class Exchange:
@@ -50,23 +54,27 @@ class Exchange:
         # from the socket callback); None: answers queue up for receive().
         self.handler: Callable[[AnswerPacket], None] | None = None
         self.on_abort: Callable[[BaseException], None] | None = None  # the handler's way out
-        self._inbox: collections.deque[AnswerPacket] = collections.deque()
-        self._waiter: asyncio.Future[AnswerPacket] | None = None
+        self._inbox: collections.deque[AnswerPacket] | None = None  # made when first needed
+        self._waiter: Waiter | None = None
         self._closed = False
 
     def send(self, datagram: bytes) -> None:
         """Send one datagram of this exchange (request, ACK or data block)."""
         self.channel.send(datagram)
 
-    def _deliver(self, answer: AnswerPacket) -> None:
+    def _deliver(self, answer: AnswerPacket, now: bool = False) -> None:
         if self.handler is not None:
             self.handler(answer)
             return
         waiter = self._waiter
         if waiter is not None and not waiter.done():
-            waiter.set_result(answer)
-        elif len(self._inbox) < INBOX_LIMIT:
-            self._inbox.append(answer)
+            waiter.set_result(answer, now)
+            return
+        inbox = self._inbox
+        if inbox is None:
+            inbox = self._inbox = collections.deque()
+        if len(inbox) < INBOX_LIMIT:
+            inbox.append(answer)
         else:
             self.channel.stats.discarded_duplicate += 1
 
@@ -74,15 +82,13 @@ class Exchange:
         """The next answer for this id; ``TimeoutError`` if none arrives within ``timeout``."""
         if self._inbox:
             return self._inbox.popleft()
-        loop = self.channel.loop
-        waiter = loop.create_future()
+        channel = self.channel
+        waiter = Waiter(channel.loop, channel.loop.time() + timeout)
         self._waiter = waiter
-        # call_later is much cheaper than asyncio.wait_for (no extra task per request).
-        handle = loop.call_later(timeout, _expire, waiter)
+        channel._watch(waiter.deadline)
         try:
             return await waiter
         finally:
-            handle.cancel()
             self._waiter = None
 
     def close(self, *, timed_out: bool = False) -> None:
@@ -98,43 +104,65 @@ class Exchange:
         self.close(timed_out=exc_type is not None and issubclass(exc_type, TimeoutError))
 
 
-def _expire(waiter: asyncio.Future) -> None:
-    if not waiter.done():
-        waiter.set_exception(TimeoutError())
+class Channel:
+    """The socket for one controller port, shared by every exchange on it.
 
+    A non-blocking socket read from the event loop's reader callback, not an asyncio datagram
+    transport: the callback reads, matches and resumes the waiting task in one pass of the loop
+    (waiter.py), and one timer per channel enforces every exchange's deadline, instead of a timer
+    per request (both show in benchmark 1).
+    """
 
-class Channel(asyncio.DatagramProtocol):
-    """The socket for one controller port, shared by every exchange on it."""
-
-    def __init__(self, remote: tuple[str, int], division: int, stats: LinkStats,
-                 reuse_age: float = REUSE_AGE_S) -> None:
+    def __init__(self, sock: socket.socket, remote: tuple[str, int], division: int,
+                 stats: LinkStats, reuse_age: float = REUSE_AGE_S) -> None:
+        self.sock = sock
         self.remote = remote
         self.reuse_age = reuse_age
         self._released_at: dict[int, float] = {}
         self.division = division
         self.stats = stats
         self.loop = asyncio.get_running_loop()
-        self.transport: asyncio.DatagramTransport | None = None
         self._in_flight: dict[int, Exchange] = {}
         self._quarantine: dict[int, float] = {}
-        self._recent: collections.OrderedDict[int, None] = collections.OrderedDict()
+        self._recent: dict[int, None] = {}  # insertion-ordered: the oldest is first
         self._next_id = FIRST_ID
+        self._timer: asyncio.TimerHandle | None = None
+        self._timer_at: float | None = None
         self.closed = False
         self.on_send: Callable[[bytes], None] | None = None
+        self._fd = sock.fileno()
+        self.loop.add_reader(self._fd, self._on_readable)
 
-    # -- asyncio.DatagramProtocol ---------------------------------------------------------------
-    def connection_made(self, transport: asyncio.BaseTransport) -> None:
-        self.transport = transport  # type: ignore[assignment]
+    @property
+    def sockname(self) -> tuple:
+        """The local address this channel sends from."""
+        return self.sock.getsockname()
 
-    def connection_lost(self, exc: Exception | None) -> None:
-        self.closed = True
-
-    def error_received(self, exc: Exception) -> None:
-        # ICMP errors on an unconnected socket carry no request id; the waiting exchange will
-        # simply time out, which is the honest outcome.
-        pass
+    # -- the socket side ------------------------------------------------------------------------
+    def _on_readable(self) -> None:
+        # Read as many datagrams as exchanges were waiting (a burst's answers in one pass), at
+        # least one; a stray datagram beyond that waits for the next pass.
+        budget = len(self._in_flight)
+        recvfrom = self.sock.recvfrom
+        while True:
+            try:
+                data, addr = recvfrom(_RECV_SIZE)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:
+                # An ICMP error on a connected path, or the socket going away: no request id, so
+                # the waiting exchange simply times out, which is the honest outcome.
+                return
+            self._dispatch(data, addr, True)
+            budget -= 1
+            if budget <= 0 or self.closed:
+                return
 
     def datagram_received(self, data: bytes, addr: tuple) -> None:
+        """Take one datagram as if it came from the socket (answers resume tasks via the loop)."""
+        self._dispatch(data, addr, False)
+
+    def _dispatch(self, data: bytes, addr: tuple, now: bool) -> None:
         stats = self.stats
         if (addr[0], addr[1]) != self.remote:
             stats.discarded_foreign += 1
@@ -152,13 +180,37 @@ class Channel(asyncio.DatagramProtocol):
             if exchange.service is not None and answer.service != exchange.service:
                 stats.discarded_foreign += 1  # right id, wrong command: not our answer
                 return
-            exchange._deliver(answer)
+            exchange._deliver(answer, now)
         elif answer.request_id in self._quarantine:
             stats.discarded_late += 1
         elif answer.request_id in self._recent:
             stats.discarded_duplicate += 1
         else:
             stats.discarded_foreign += 1
+
+    # -- deadlines ------------------------------------------------------------------------------
+    def _watch(self, deadline: float) -> None:
+        """Make sure the timer fires by ``deadline`` (usually it already does: no new timer)."""
+        if self._timer_at is None or deadline < self._timer_at:
+            if self._timer is not None:
+                self._timer.cancel()
+            self._timer = self.loop.call_at(deadline, self._on_timer)
+            self._timer_at = deadline
+
+    def _on_timer(self) -> None:
+        self._timer = self._timer_at = None
+        now = self.loop.time() + _TIMER_SLACK_S
+        earliest: float | None = None
+        for exchange in list(self._in_flight.values()):
+            waiter = exchange._waiter
+            if waiter is None or waiter.done():
+                continue
+            if waiter.deadline <= now:
+                waiter.set_exception(TimeoutError())
+            elif earliest is None or waiter.deadline < earliest:
+                earliest = waiter.deadline
+        if earliest is not None and not self.closed:
+            self._watch(earliest)
 
     # -- exchanges ------------------------------------------------------------------------------
     async def open_exchange(self, service: int | None = None) -> Exchange:
@@ -176,9 +228,15 @@ class Channel(asyncio.DatagramProtocol):
 
     def try_open_exchange(self, service: int | None = None) -> Exchange | None:
         """``open_exchange`` without waiting: None when every free id is too fresh."""
-        request_id, _ = self._allocate()
-        if request_id is None:
-            return None
+        request_id = self._next_id
+        released = self._released_at.get(request_id)
+        if (request_id in self._in_flight or request_id in self._quarantine
+                or released is not None and time.monotonic() - released < self.reuse_age):
+            request_id, _ = self._allocate()  # the next id in turn is busy: look further
+            if request_id is None:
+                return None
+        else:
+            self._next_id = request_id % LAST_ID + 1  # the usual case
         exchange = Exchange(self, request_id, None if service is None else service | 0x80)
         self._in_flight[request_id] = exchange
         self._recent.pop(request_id, None)
@@ -234,31 +292,41 @@ class Channel(asyncio.DatagramProtocol):
         return oldest[1], 0.0
 
     def _release(self, exchange: Exchange, timed_out: bool) -> None:
-        if self._in_flight.get(exchange.request_id) is exchange:
-            del self._in_flight[exchange.request_id]
-        self._released_at[exchange.request_id] = time.monotonic()
+        request_id = exchange.request_id
+        if self._in_flight.get(request_id) is exchange:
+            del self._in_flight[request_id]
+        now = self._released_at[request_id] = time.monotonic()
         if timed_out:
-            self._quarantine.pop(exchange.request_id, None)
-            self._quarantine[exchange.request_id] = time.monotonic()
+            self._quarantine.pop(request_id, None)
+            self._quarantine[request_id] = now
             while len(self._quarantine) > QUARANTINE_MAX:
                 del self._quarantine[next(iter(self._quarantine))]
         else:
-            self._recent[exchange.request_id] = None
-            if len(self._recent) > RECENT_IDS:
-                self._recent.popitem(last=False)
+            recent = self._recent
+            recent.pop(request_id, None)
+            recent[request_id] = None
+            if len(recent) > RECENT_IDS:
+                del recent[next(iter(recent))]
 
     def send(self, datagram: bytes) -> None:
-        if self.transport is None or self.closed:
+        """Send one datagram now. OSError (BlockingIOError when the send buffer is full) means
+        it was not sent; nothing is queued to go out later."""
+        if self.closed:
             raise ConnectionError("the client is closed")
-        self.transport.sendto(datagram, self.remote)
+        self.sock.sendto(datagram, self.remote)
         self.stats.sent += 1
         if self.on_send is not None:
             self.on_send(datagram)
 
     def close(self) -> None:
+        if self.closed:
+            return
         self.closed = True
-        if self.transport is not None:
-            self.transport.close()
+        if self._timer is not None:
+            self._timer.cancel()
+            self._timer = self._timer_at = None
+        self.loop.remove_reader(self._fd)
+        self.sock.close()
         for exchange in list(self._in_flight.values()):
             error = ConnectionError("the client was closed")
             waiter = exchange._waiter
@@ -289,8 +357,11 @@ async def open_channel(host: str, port: int, division: Division | int,
         local = ("::1" if loopback else "::", 0)
     else:
         local = ("127.0.0.1" if loopback else "0.0.0.0", 0)
-    loop = asyncio.get_running_loop()
-    _, channel = await loop.create_datagram_endpoint(
-        lambda: Channel((ip, port), int(division), stats, reuse_age), local_addr=local,
-        family=family)
-    return channel
+    sock = socket.socket(family, socket.SOCK_DGRAM)
+    try:
+        sock.setblocking(False)
+        sock.bind(local)
+        return Channel(sock, (ip, port), int(division), stats, reuse_age)
+    except BaseException:
+        sock.close()
+        raise
