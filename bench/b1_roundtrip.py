@@ -8,18 +8,19 @@ from __future__ import annotations
 
 import asyncio
 import socket
+import statistics
 import time
 
 from hses_tui.client import ClientConfig, HSESClient
 from hses_tui.protocol import read_status
 
 from .codec import codec_costs
-from .common import LOOPBACK, Deadline, Row, SimProcess, cpu_now
+from .common import LOOPBACK, Deadline, Row, SimProcess, cpu_now, user_now
 
 NAME = "1 round trip"
 
 
-def blocking_loop(port: int, count: int, seconds: float) -> tuple[int, float, float]:
+def blocking_loop(port: int, count: int, seconds: float) -> tuple[int, float, float, float]:
     """The baseline: sendto / recvfrom on a blocking socket, request id patched, answer id checked."""
     template = bytearray(read_status().request(1).encode())
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -29,7 +30,7 @@ def blocking_loop(port: int, count: int, seconds: float) -> tuple[int, float, fl
         target = (LOOPBACK, port)
         deadline = Deadline(seconds)
         done = 0
-        cpu0, t0 = cpu_now(), time.perf_counter()
+        cpu0, user0, t0 = cpu_now(), user_now(), time.perf_counter()
         for n in range(count):
             rid = n % 255 + 1
             template[11] = rid
@@ -40,13 +41,13 @@ def blocking_loop(port: int, count: int, seconds: float) -> tuple[int, float, fl
             done += 1
             if n % 256 == 0 and not deadline:
                 break
-        return done, time.perf_counter() - t0, cpu_now() - cpu0
+        return done, time.perf_counter() - t0, cpu_now() - cpu0, user_now() - user0
     finally:
         sock.close()
 
 
 async def client_loop(port: int, file_port: int, count: int, seconds: float,
-                      **config: object) -> tuple[int, float, float]:
+                      **config: object) -> tuple[int, float, float, float]:
     """Ours: ``await client.read_status()`` one after the other (max_in_flight=1)."""
     client = HSESClient(ClientConfig(LOOPBACK, robot_port=port, file_port=file_port, timeout=1.0, **config))
     async with client:
@@ -54,46 +55,67 @@ async def client_loop(port: int, file_port: int, count: int, seconds: float,
             await client.read_status()
         deadline = Deadline(seconds)
         done = 0
-        cpu0, t0 = cpu_now(), time.perf_counter()
+        cpu0, user0, t0 = cpu_now(), user_now(), time.perf_counter()
         for n in range(count):
             status = await client.read_status()
             done += 1
             if n % 256 == 0 and not deadline:
                 break
-        elapsed, cpu = time.perf_counter() - t0, cpu_now() - cpu0
+        elapsed, cpu, user = time.perf_counter() - t0, cpu_now() - cpu0, user_now() - user0
         assert status.data1 is not None
-        return done, elapsed, cpu
+        return done, elapsed, cpu, user
 
 
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
-    count = 200 if smoke else 2_000 if quick else 20_000
+    count = 200 if smoke else 1_000 if quick else 4_000
+    rounds = 1 if smoke else 3 if quick else 7
     seconds = 2.0 if quick or smoke else 10.0
+    # The four loops take turns, ``rounds`` times, and each figure is the median of its rounds:
+    # on a shared machine a burst of other load then hits one round of each, not one loop.
+    runs: dict[str, list[tuple[int, float, float, float]]] = {"base": [], "ours": [], "free": [], "floor": []}
+    sim_cpu = {"base": 0.0, "ours": 0.0}
     with SimProcess(config={"motion": False}) as sim:
         port, file_port = sim.addresses[0]
         blocking_loop(port, 200, 5.0)  # warm-up of the simulator
-        sim_cpu0 = sim.cpu_seconds()
-        b_done, b_wall, b_cpu = blocking_loop(port, count, seconds)
-        sim_cpu1 = sim.cpu_seconds()
-        o_done, o_wall, o_cpu = asyncio.run(client_loop(port, file_port, count, seconds))
-        sim_cpu2 = sim.cpu_seconds()
-        # id_reuse_age keeps an answered id unused for 0.1 s (a late duplicate answer cannot be
-        # taken for a newer request): at most 255 requests per 0.1 s on one port. Without it:
-        f_done, f_wall, f_cpu = asyncio.run(client_loop(port, file_port, count, seconds, id_reuse_age=0.0))
-        a_done, a_wall, a_cpu = asyncio.run(asyncio_loop(port, count, seconds))
-    b_us, o_us = b_cpu / b_done * 1e6, o_cpu / o_done * 1e6
-    f_us, a_us = f_cpu / f_done * 1e6, a_cpu / a_done * 1e6
+        for _ in range(rounds):
+            before = sim.cpu_seconds()
+            runs["base"].append(blocking_loop(port, count, seconds))
+            middle = sim.cpu_seconds()
+            runs["ours"].append(asyncio.run(client_loop(port, file_port, count, seconds)))
+            sim_cpu["base"] += middle - before
+            sim_cpu["ours"] += sim.cpu_seconds() - middle
+            # id_reuse_age keeps an answered id unused for 0.1 s (a late duplicate answer cannot
+            # be taken for a newer request): at most 255 requests per 0.1 s on one port. Without it:
+            runs["free"].append(asyncio.run(client_loop(port, file_port, count, seconds, id_reuse_age=0.0)))
+            runs["floor"].append(asyncio.run(asyncio_loop(port, count, seconds)))
+
+    def us(name: str) -> float:
+        return statistics.median(cpu / done * 1e6 for done, _, cpu, _ in runs[name])
+
+    def user_us(name: str) -> float:  # the interpreter's share; the rest is the kernel's
+        return statistics.median(user / done * 1e6 for done, _, _, user in runs[name])
+
+    def rate(name: str) -> float:
+        return statistics.median(done / wall for done, wall, _, _ in runs[name])
+
+    def total(name: str) -> int:
+        return sum(done for done, _, _, _ in runs[name])
+
+    b_us, o_us, f_us, a_us = us("base"), us("ours"), us("free"), us("floor")
     codec = codec_costs(2_000 if quick or smoke else 20_000)
     return [
         Row(NAME, "client CPU per request", o_us, "us", b_us, "blocking socket loop", "<= 1.5x",
-            o_us <= 1.5 * b_us, {"requests": o_done, "baseline_requests": b_done}),
-        Row(NAME, "requests per second", o_done / o_wall, "req/s", b_done / b_wall, "blocking socket loop",
-            extra={"sim_cpu_us_per_request": (sim_cpu2 - sim_cpu1) / o_done * 1e6,
-                   "sim_cpu_us_per_request_baseline": (sim_cpu1 - sim_cpu0) / b_done * 1e6}),
+            o_us <= 1.5 * b_us, {"requests": total("ours"), "baseline_requests": total("base"),
+                                 "rounds": rounds, "user_us": user_us("ours"),
+                                 "baseline_user_us": user_us("base"), "floor_user_us": user_us("floor")}),
+        Row(NAME, "requests per second", rate("ours"), "req/s", rate("base"), "blocking socket loop",
+            extra={"sim_cpu_us_per_request": sim_cpu["ours"] / total("ours") * 1e6,
+                   "sim_cpu_us_per_request_baseline": sim_cpu["base"] / total("base") * 1e6}),
         Row(NAME, "client CPU per request, id_reuse_age=0", f_us, "us", b_us, "blocking socket loop",
-            extra={"requests_per_s": f_done / f_wall}),
+            extra={"requests_per_s": rate("free")}),
         Row(NAME, "asyncio floor: CPU per request", a_us, "us", b_us, "blocking socket loop",
             extra={"what": "a bare asyncio DatagramProtocol loop, no ids, no decoding",
-                   "requests_per_s": a_done / a_wall}),
+                   "requests_per_s": rate("floor")}),
         Row(NAME, "codec CPU per status read (build, encode, decode)", codec["status_us"], "us",
             codec["bare_struct_us"], "bare struct pack/unpack",
             extra={"position_read_us": codec["position_us"], "file_block_us": codec["file_block_us"]}),
@@ -121,7 +143,7 @@ class _Minimal:
         pass
 
 
-async def asyncio_loop(port: int, count: int, seconds: float) -> tuple[int, float, float]:
+async def asyncio_loop(port: int, count: int, seconds: float) -> tuple[int, float, float, float]:
     """A second reference: the least an asyncio UDP request loop can do (no ids kept, no decoding)."""
     loop = asyncio.get_running_loop()
     transport, proto = await loop.create_datagram_endpoint(_Minimal, local_addr=(LOOPBACK, 0))
@@ -130,7 +152,7 @@ async def asyncio_loop(port: int, count: int, seconds: float) -> tuple[int, floa
     try:
         deadline = Deadline(seconds)
         done = 0
-        cpu0, t0 = cpu_now(), time.perf_counter()
+        cpu0, user0, t0 = cpu_now(), user_now(), time.perf_counter()
         for n in range(count):
             rid = n % 255 + 1
             template[11] = rid
@@ -142,6 +164,6 @@ async def asyncio_loop(port: int, count: int, seconds: float) -> tuple[int, floa
             done += 1
             if n % 256 == 0 and not deadline:
                 break
-        return done, time.perf_counter() - t0, cpu_now() - cpu0
+        return done, time.perf_counter() - t0, cpu_now() - cpu0, user_now() - user0
     finally:
         transport.close()

@@ -6,6 +6,7 @@ import json
 import os
 import platform
 import re
+import resource
 import selectors
 import subprocess
 import sys
@@ -137,6 +138,11 @@ def proc_cpu_seconds(pid: int) -> float:
 def cpu_now() -> float:
     """CPU seconds (user + system, all threads) of this process."""
     return time.process_time()
+
+
+def user_now() -> float:
+    """User-mode CPU seconds of this process: the interpreter's share, without the kernel's."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_utime
 
 
 def machine() -> dict[str, Any]:
