@@ -1,8 +1,9 @@
 """Lock-step block transfers on the file port (PROTOCOL.md §9.3), driven from the socket callback.
 
 Each block is answered (ACKed, or followed by the next data block) the moment it arrives, inside
-the datagram callback, instead of waking a coroutine per block: a transfer then costs one
-event-loop wake-up per block, not two, and the caller simply awaits the outcome.
+the datagram callback, before any bookkeeping, instead of waking a coroutine per block: a
+transfer costs one event-loop pass per block, and the caller, awaiting the outcome, is resumed
+in the pass that brings the last one (waiter.py).
 
 The file port counts in ``client.stats`` but does not move the link state (ONLINE / TIMING OUT
 / OFFLINE): that describes the robot port the monitor polls; a silent file port alone must not
@@ -54,6 +55,7 @@ class _Transfer:
         self.repeats = 0
         self.last_send = self.last_progress = time.monotonic()
         self._timer: asyncio.TimerHandle | None = None
+        self._send = exchange.channel.send  # once per block: skip the Exchange hop
         exchange.handler = self._on_answer
         exchange.on_abort = self.fail
 
@@ -70,7 +72,7 @@ class _Transfer:
             self.exchange.on_abort = None
 
     def send(self, datagram: bytes) -> None:
-        self.exchange.send(datagram)
+        self._send(datagram)
         self.last_send = time.monotonic()
 
     # -- outcome --------------------------------------------------------------------------------
@@ -88,7 +90,7 @@ class _Transfer:
             self.client.stats.discarded_duplicate += 1
             return
         try:
-            if not answer.ok:
+            if answer.status:  # not answer.ok
                 self.client.stats.answered += 1
                 self.fail(ControllerError(answer.status, answer.added_status, self.label))
                 return

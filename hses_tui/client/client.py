@@ -481,9 +481,11 @@ class HSESClient:
     async def upload(self, local_path: "str | Path", name: str | None = None,
                      progress: Progress | None = None) -> str:
         """Load a local file into the controller (a write). Returns the name it was stored as."""
-        self.check_permitted(Kind.WRITE, f"upload {name or Path(local_path).name}")
+        path = local_path if isinstance(local_path, Path) else Path(local_path)
+        if not self.permissions.writes:
+            self.check_permitted(Kind.WRITE, f"upload {name or path.name}")
         async with self._file_lock:
-            return await _files.upload(self, Path(local_path), name, progress)
+            return await _files.upload(self, path, name, progress)
 
     async def delete(self, name: str) -> None:
         """Delete a controller file (a write: sent once, OutcomeUnknown on timeout)."""

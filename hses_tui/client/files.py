@@ -214,7 +214,8 @@ async def upload(client: "HSESClient", local_path: Path, name: str | None,
                  progress: Progress | None) -> str:
     name = check_file_name(name if name is not None else local_path.name)
     try:
-        data = local_path.read_bytes()  # whole file first: a source vanishing later cannot matter
+        with open(local_path, "rb") as source:  # whole file first: a source vanishing later cannot matter
+            data = source.read()
     except OSError as exc:
         raise _local_error(exc, f"cannot read {local_path}") from None
     channel = client._file_channel()
