@@ -88,7 +88,7 @@ def median_pair(samples: list[tuple[float, float]]) -> tuple[float, float]:
 
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     jobs = 3 if smoke else 20 if quick else SMALL_JOBS
-    repeats = 1 if smoke else 2 if quick else 5
+    repeats = 1 if smoke else 2 if quick else 9
     big = big_file()
     small = {f"J{n:04d}.JBI": small_job(n) for n in range(jobs)}
     small_bytes = sum(map(len, small.values()))
