@@ -1,5 +1,9 @@
 """Benchmark 1, round trip: our client's read_status() against a minimal blocking-socket loop.
 
+Two more references show what asyncio itself costs: a bare DatagramProtocol loop (two passes of
+the event loop per answer: one to read it, one to resume the task), and the least any asyncio
+loop can do (one pass: the reader callback resumes the task, as our client's does).
+
 Both send the same 0x72 datagram, one at a time, to the same simulator (a separate process), so
 the CPU measured here is the client's alone. Goal: client CPU per request within 1.5x of the loop.
 """
@@ -12,6 +16,7 @@ import statistics
 import time
 
 from hses_tui.client import ClientConfig, HSESClient
+from hses_tui.client.waiter import Waiter
 from hses_tui.protocol import read_status
 
 from .codec import codec_costs
@@ -72,7 +77,8 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     seconds = 2.0 if quick or smoke else 10.0
     # The four loops take turns, ``rounds`` times, and each figure is the median of its rounds:
     # on a shared machine a burst of other load then hits one round of each, not one loop.
-    runs: dict[str, list[tuple[int, float, float, float]]] = {"base": [], "ours": [], "free": [], "floor": []}
+    runs: dict[str, list[tuple[int, float, float, float]]] = {
+        "base": [], "ours": [], "free": [], "floor": [], "one_pass": []}
     sim_cpu = {"base": 0.0, "ours": 0.0}
     with SimProcess(config={"motion": False}) as sim:
         port, file_port = sim.addresses[0]
@@ -88,6 +94,7 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
             # be taken for a newer request): at most 255 requests per 0.1 s on one port. Without it:
             runs["free"].append(asyncio.run(client_loop(port, file_port, count, seconds, id_reuse_age=0.0)))
             runs["floor"].append(asyncio.run(asyncio_loop(port, count, seconds)))
+            runs["one_pass"].append(asyncio.run(one_pass_loop(port, count, seconds)))
 
     def us(name: str) -> float:
         return statistics.median(cpu / done * 1e6 for done, _, cpu, _ in runs[name])
@@ -116,6 +123,10 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
         Row(NAME, "asyncio floor: CPU per request", a_us, "us", b_us, "blocking socket loop",
             extra={"what": "a bare asyncio DatagramProtocol loop, no ids, no decoding",
                    "requests_per_s": rate("floor")}),
+        Row(NAME, "asyncio floor, one pass per answer: CPU per request", us("one_pass"), "us", b_us,
+            "blocking socket loop",
+            extra={"what": "a raw socket whose reader callback resumes the task (Waiter), no ids, no decoding",
+                   "requests_per_s": rate("one_pass")}),
         Row(NAME, "codec CPU per status read (build, encode, decode)", codec["status_us"], "us",
             codec["bare_struct_us"], "bare struct pack/unpack",
             extra={"position_read_us": codec["position_us"], "file_block_us": codec["file_block_us"]}),
@@ -167,3 +178,46 @@ async def asyncio_loop(port: int, count: int, seconds: float) -> tuple[int, floa
         return done, time.perf_counter() - t0, cpu_now() - cpu0, user_now() - user0
     finally:
         transport.close()
+
+
+async def one_pass_loop(port: int, count: int, seconds: float) -> tuple[int, float, float, float]:
+    """The least an asyncio request loop can do: a raw non-blocking socket, its reader callback
+    resuming the waiting task in the same pass (hses_tui.client.waiter.Waiter), no ids kept, no
+    decoding, no timeout. What our client adds to a round trip is the distance from this."""
+    loop = asyncio.get_running_loop()
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.bind((LOOPBACK, 0))
+    sock.setblocking(False)
+    slot: list[Waiter | None] = [None]
+
+    def readable() -> None:
+        try:
+            data = sock.recv(512)
+        except OSError:
+            return
+        waiter, slot[0] = slot[0], None
+        if waiter is not None:
+            waiter.set_result(data, now=True)
+
+    loop.add_reader(sock.fileno(), readable)
+    template = bytearray(read_status().request(1).encode())
+    target = (LOOPBACK, port)
+    try:
+        deadline = Deadline(seconds)
+        done = 0
+        cpu0, user0, t0 = cpu_now(), user_now(), time.perf_counter()
+        for n in range(count):
+            rid = n % 255 + 1
+            template[11] = rid
+            waiter = slot[0] = Waiter(loop)
+            sock.sendto(template, target)
+            answer = await waiter
+            if answer[11] != rid:
+                raise RuntimeError("one-pass baseline: unexpected answer")
+            done += 1
+            if n % 256 == 0 and not deadline:
+                break
+        return done, time.perf_counter() - t0, cpu_now() - cpu0, user_now() - user0
+    finally:
+        loop.remove_reader(sock.fileno())
+        sock.close()
