@@ -155,7 +155,10 @@ class _Minimal:
 
 
 async def asyncio_loop(port: int, count: int, seconds: float) -> tuple[int, float, float, float]:
-    """A second reference: the least an asyncio UDP request loop can do (no ids kept, no decoding)."""
+    """A second reference: a bare asyncio DatagramProtocol loop (no ids kept, no decoding).
+
+    The reference loops repeat one skeleton on purpose: a shared helper would put its own call
+    into every request they measure."""
     loop = asyncio.get_running_loop()
     transport, proto = await loop.create_datagram_endpoint(_Minimal, local_addr=(LOOPBACK, 0))
     template = bytearray(read_status().request(1).encode())
