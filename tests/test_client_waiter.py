@@ -8,11 +8,12 @@ import contextvars
 
 import pytest
 
-from hses_tui.client import ClientConfig, HSESClient
+from hses_tui.client import ClientConfig, HSESClient, Permissions
 from hses_tui.client.gate import Gate
 from hses_tui.client.link import LinkStats
 from hses_tui.client.transport import open_channel
 from hses_tui.client.waiter import Waiter
+from hses_tui.protocol import VarType
 from hses_tui.sim import Faults
 
 from sim_helpers import LOOPBACK, running_sim, wait_until
@@ -142,3 +143,26 @@ async def test_gate_serves_in_order_and_a_cancelled_waiter_passes_its_slot_on() 
     assert gate.take_now() and not gate.take_now()  # exactly one slot, none lost or made up
     with pytest.raises(asyncio.CancelledError):
         await first
+
+
+async def test_a_loop_without_reader_callbacks_gets_a_datagram_transport(monkeypatch) -> None:
+    """Windows' proactor loop has no add_reader: reads, writes and transfers work all the same."""
+    loop = asyncio.get_running_loop()
+    async with running_sim() as sim:
+        sim.sim.state.files.put("HOME.JBI", b"/JOB\r\n//NAME HOME\r\nNOP\r\nEND\r\n")
+
+        def no_reader_callbacks(*args, **kwargs):
+            raise NotImplementedError  # what ProactorEventLoop.add_reader does
+
+        monkeypatch.setattr(loop, "add_reader", no_reader_callbacks)
+        _, port = sim.robot_address
+        _, file_port = sim.file_address
+        client = HSESClient(ClientConfig(LOOPBACK, robot_port=port, file_port=file_port),
+                            Permissions(writes=True))
+        async with client:
+            assert isinstance(client._robot._detach.__self__, asyncio.BaseTransport)
+            await client.write_variable("B", 7, 42)
+            assert await client.read_variable("B", 7) == 42
+            assert sim.sim.state.get_variable(VarType.B, 7) == 42
+            assert await client.read_file("HOME.JBI") == b"/JOB\r\n//NAME HOME\r\nNOP\r\nEND\r\n"
+        assert client.stats.discarded == 0

@@ -110,7 +110,8 @@ class Channel:
     A non-blocking socket read from the event loop's reader callback, not an asyncio datagram
     transport: the callback reads, matches and resumes the waiting task in one pass of the loop
     (waiter.py), and one timer per channel enforces every exchange's deadline, instead of a timer
-    per request (both show in benchmark 1).
+    per request (both show in benchmark 1). A loop without reader callbacks (Windows' proactor)
+    gets a datagram transport on the same socket instead (``_attach``).
     """
 
     def __init__(self, sock: socket.socket, remote: tuple[str, int], division: int,
@@ -130,8 +131,8 @@ class Channel:
         self._timer_at: float | None = None
         self.closed = False
         self.on_send: Callable[[bytes], None] | None = None
-        self._fd = sock.fileno()
-        self.loop.add_reader(self._fd, self._on_readable)
+        self._sendto = sock.sendto
+        self._detach: Callable[[], None] = sock.close
 
     @property
     def sockname(self) -> tuple:
@@ -313,7 +314,7 @@ class Channel:
         it was not sent; nothing is queued to go out later."""
         if self.closed:
             raise ConnectionError("the client is closed")
-        self.sock.sendto(datagram, self.remote)
+        self._sendto(datagram, self.remote)
         self.stats.sent += 1
         if self.on_send is not None:
             self.on_send(datagram)
@@ -325,8 +326,7 @@ class Channel:
         if self._timer is not None:
             self._timer.cancel()
             self._timer = self._timer_at = None
-        self.loop.remove_reader(self._fd)
-        self.sock.close()
+        self._detach()
         for exchange in list(self._in_flight.values()):
             error = ConnectionError("the client was closed")
             waiter = exchange._waiter
@@ -361,7 +361,46 @@ async def open_channel(host: str, port: int, division: Division | int,
     try:
         sock.setblocking(False)
         sock.bind(local)
-        return Channel(sock, (ip, port), int(division), stats, reuse_age)
+        channel = Channel(sock, (ip, port), int(division), stats, reuse_age)
+        await _attach(channel)
+        return channel
     except BaseException:
         sock.close()
         raise
+
+
+async def _attach(channel: Channel) -> None:
+    """Hook the channel's socket to the running loop: its reader callback, where the loop has one
+    (every selector loop), else an asyncio datagram transport on the same socket (Windows'
+    proactor loop has no ``add_reader``). Answers reach ``_dispatch`` the same way in both."""
+    loop, sock = channel.loop, channel.sock
+    fd = sock.fileno()
+    try:
+        loop.add_reader(fd, channel._on_readable)
+    except NotImplementedError:
+        transport, _ = await loop.create_datagram_endpoint(lambda: _Forwarder(channel), sock=sock)
+        channel._sendto = transport.sendto
+        channel._detach = transport.close
+        return
+
+    def detach() -> None:
+        loop.remove_reader(fd)
+        sock.close()
+
+    channel._detach = detach
+
+
+class _Forwarder(asyncio.DatagramProtocol):
+    """The datagram transport's side of a channel, where the loop has no reader callbacks."""
+
+    def __init__(self, channel: Channel) -> None:
+        self.channel = channel
+
+    def datagram_received(self, data: bytes, addr: tuple) -> None:
+        self.channel._dispatch(data, addr, True)  # called by the loop, never inside a task
+
+    def error_received(self, exc: Exception) -> None:
+        pass  # as in _on_readable: no request id, the exchange times out
+
+    def connection_lost(self, exc: Exception | None) -> None:
+        self.channel.closed = True
