@@ -6,6 +6,9 @@ loop can do (one pass: the reader callback resumes the task, as our client's doe
 
 Both send the same 0x72 datagram, one at a time, to the same simulator (a separate process), so
 the CPU measured here is the client's alone. Goal: client CPU per request within 1.5x of the loop.
+The pairs are like for like: the client at full speed (id_reuse_age=0) beside the loop at full
+speed, and the client as configured by default (at most 255 requests per 0.1 s, idle between
+bursts) beside the loop paced the same way. Idle gaps alone change what a request costs.
 """
 
 from __future__ import annotations
@@ -23,10 +26,17 @@ from .codec import codec_costs
 from .common import LOOPBACK, Deadline, Row, SimProcess, cpu_now, user_now
 
 NAME = "1 round trip"
+PACE_S = 0.1  # the client's default id_reuse_age: 255 ids per 0.1 s
 
 
-def blocking_loop(port: int, count: int, seconds: float) -> tuple[int, float, float, float]:
-    """The baseline: sendto / recvfrom on a blocking socket, request id patched, answer id checked."""
+def blocking_loop(port: int, count: int, seconds: float,
+                  paced: bool = False) -> tuple[int, float, float, float]:
+    """The baseline: sendto / recvfrom on a blocking socket, request id patched, answer id checked.
+
+    ``paced``: at most 255 requests per 0.1 s, idle in between, the pattern our client's
+    ``id_reuse_age`` gives it at full speed. Idle gaps change the CPU a request costs (here about
+    half: the two processes then tend to share a core), so a paced client is compared with a
+    paced loop, and a client at full speed with a loop at full speed."""
     template = bytearray(read_status().request(1).encode())
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
@@ -36,8 +46,12 @@ def blocking_loop(port: int, count: int, seconds: float) -> tuple[int, float, fl
         deadline = Deadline(seconds)
         done = 0
         cpu0, user0, t0 = cpu_now(), user_now(), time.perf_counter()
+        burst_start = time.monotonic()
         for n in range(count):
             rid = n % 255 + 1
+            if paced and rid == 1 and n:
+                time.sleep(max(0.0, PACE_S - (time.monotonic() - burst_start)))
+                burst_start = time.monotonic()
             template[11] = rid
             sock.sendto(template, target)
             answer = sock.recv(512)
@@ -78,7 +92,7 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     # The four loops take turns, ``rounds`` times, and each figure is the median of its rounds:
     # on a shared machine a burst of other load then hits one round of each, not one loop.
     runs: dict[str, list[tuple[int, float, float, float]]] = {
-        "base": [], "ours": [], "free": [], "floor": [], "one_pass": []}
+        "base": [], "paced": [], "ours": [], "free": [], "floor": [], "one_pass": []}
     sim_cpu = {"base": 0.0, "ours": 0.0}
     with SimProcess(config={"motion": False}) as sim:
         port, file_port = sim.addresses[0]
@@ -87,12 +101,14 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
             before = sim.cpu_seconds()
             runs["base"].append(blocking_loop(port, count, seconds))
             middle = sim.cpu_seconds()
-            runs["ours"].append(asyncio.run(client_loop(port, file_port, count, seconds)))
+            # At full speed, as the loop: id_reuse_age=0. By default an answered id stays unused
+            # for 0.1 s (a late duplicate answer cannot be taken for a newer request), which
+            # caps one port at 255 requests per 0.1 s: that pair is measured next.
+            runs["free"].append(asyncio.run(client_loop(port, file_port, count, seconds, id_reuse_age=0.0)))
             sim_cpu["base"] += middle - before
             sim_cpu["ours"] += sim.cpu_seconds() - middle
-            # id_reuse_age keeps an answered id unused for 0.1 s (a late duplicate answer cannot
-            # be taken for a newer request): at most 255 requests per 0.1 s on one port. Without it:
-            runs["free"].append(asyncio.run(client_loop(port, file_port, count, seconds, id_reuse_age=0.0)))
+            runs["paced"].append(blocking_loop(port, count, seconds, paced=True))
+            runs["ours"].append(asyncio.run(client_loop(port, file_port, count, seconds)))
             runs["floor"].append(asyncio.run(asyncio_loop(port, count, seconds)))
             runs["one_pass"].append(asyncio.run(one_pass_loop(port, count, seconds)))
 
@@ -108,18 +124,21 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     def total(name: str) -> int:
         return sum(done for done, _, _, _ in runs[name])
 
-    b_us, o_us, f_us, a_us = us("base"), us("ours"), us("free"), us("floor")
+    b_us, p_us, o_us, f_us = us("base"), us("paced"), us("ours"), us("free")
+    a_us = us("floor")
     codec = codec_costs(2_000 if quick or smoke else 20_000)
     return [
-        Row(NAME, "client CPU per request", o_us, "us", b_us, "blocking socket loop", "<= 1.5x",
-            o_us <= 1.5 * b_us, {"requests": total("ours"), "baseline_requests": total("base"),
-                                 "rounds": rounds, "user_us": user_us("ours"),
-                                 "baseline_user_us": user_us("base"), "floor_user_us": user_us("floor")}),
-        Row(NAME, "requests per second", rate("ours"), "req/s", rate("base"), "blocking socket loop",
-            extra={"sim_cpu_us_per_request": sim_cpu["ours"] / total("ours") * 1e6,
+        Row(NAME, "client CPU per request", f_us, "us", b_us, "blocking socket loop", "<= 1.5x",
+            f_us <= 1.5 * b_us, {"requests": total("free"), "baseline_requests": total("base"),
+                                 "rounds": rounds, "both": "full speed (client id_reuse_age=0)",
+                                 "user_us": user_us("free"), "baseline_user_us": user_us("base"),
+                                 "floor_user_us": user_us("floor")}),
+        Row(NAME, "requests per second", rate("free"), "req/s", rate("base"), "blocking socket loop",
+            extra={"sim_cpu_us_per_request": sim_cpu["ours"] / total("free") * 1e6,
                    "sim_cpu_us_per_request_baseline": sim_cpu["base"] / total("base") * 1e6}),
-        Row(NAME, "client CPU per request, id_reuse_age=0", f_us, "us", b_us, "blocking socket loop",
-            extra={"requests_per_s": rate("free")}),
+        Row(NAME, "client CPU per request, default id_reuse_age (<= 2550 req/s)", o_us, "us", p_us,
+            "blocking loop paced the same", extra={"requests_per_s": rate("ours"),
+                                                   "paced_loop_requests_per_s": rate("paced")}),
         Row(NAME, "asyncio floor: CPU per request", a_us, "us", b_us, "blocking socket loop",
             extra={"what": "a bare asyncio DatagramProtocol loop, no ids, no decoding",
                    "requests_per_s": rate("floor")}),
