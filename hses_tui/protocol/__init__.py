@@ -27,6 +27,7 @@ from .control import (
 from .data import plan_plural_reads, read_plural, read_variable, write_plural, write_variable
 from .errors import ControllerError, HSESError, InvalidRequest, ProtocolError
 from .files import (
+    MAX_NAME,
     build_file_list,
     check_file_name,
     check_pattern,

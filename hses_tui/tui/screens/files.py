@@ -10,6 +10,8 @@ from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.widgets import DataTable, Input, Label, ProgressBar
 
+from hses_tui.protocol import MAX_NAME
+
 from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import set_text, sync_rows
 from .base import Panel
@@ -43,7 +45,10 @@ class Files(Panel):
             yield SteadyInput(value=DEFAULT_PATTERN, id="pattern", max_length=32, compact=True)
             yield Label("", id="files-info")
         table = DataTable(id="file-table", cursor_type="row")
-        table.add_column("Name", key="name")
+        # As wide as the longest name a controller may have: an auto-width column starts at the
+        # header's 4 cells, and Textual 8.2.8 can keep the first row rendered at that width
+        # ("MAST" for MASTER.JBI) after the column grows.
+        table.add_column("Name", key="name", width=MAX_NAME)
         yield table
         with Horizontal(id="transfer", classes="bar"):
             yield Label("", id="transfer-label")
