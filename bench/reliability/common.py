@@ -110,20 +110,25 @@ def settings_for(sim: RunningSimulator, folder: Path, **overrides: Any) -> Any:
 
 @dataclass
 class AppRun:
-    """The real app under pilot on a running simulator, and every message it handled."""
+    """The real app under pilot on a running simulator, and every message it handled.
+
+    The fault matrix drives the app with it, and so do the app's tests (tests/tui/tui_helpers.py).
+    ``patience``: how long ``until`` waits unless told otherwise."""
 
     app: Any
     pilot: Any
     sim: RunningSimulator
-    messages: list[Any]
+    messages: list[Any] = field(default_factory=list)
+    patience: float = 5.0
 
-    async def until(self, predicate: Callable[[], Any], timeout: float = 5.0, message: str = "") -> Any:
+    async def until(self, predicate: Callable[[], Any], timeout: float | None = None, message: str = "") -> Any:
+        """Wait (with a deadline) until ``predicate()`` holds, letting the app work meanwhile."""
         async def check() -> Any:
             await self.pilot.pause()
             return predicate()
 
         try:
-            return await wait_until(check, timeout, message)
+            return await wait_until(check, self.patience if timeout is None else timeout, message)
         except Deadline as exc:
             raise Deadline(f"{exc}; the screen shows:\n{self.text()}") from None
 
@@ -135,6 +140,7 @@ class AppRun:
         return "\n".join(self.text().splitlines()[:2])
 
     def notes(self) -> list[str]:
+        """The text of every notification (toast) so far."""
         from textual.notifications import Notify
 
         return [str(m.notification.message) for m in self.messages if isinstance(m, Notify)]
@@ -143,12 +149,36 @@ class AppRun:
         await self.pilot.press(*keys)
         await self.pilot.pause()
 
+    async def type(self, text: str) -> None:
+        await self.pilot.press(*text)
+
+    async def click(self, selector: str) -> None:
+        """Click a widget of the current screen once it is laid out; fail if the click did not land
+        (a click before layout can hit the modal's backdrop instead, which cancels the dialog)."""
+        def placed() -> bool:
+            try:
+                return self.app.screen.query_one(selector).region.area > 0
+            except Exception:
+                return False
+
+        await self.until(placed, message=f"{selector} never laid out")
+        assert await self.pilot.click(selector), f"the click on {selector} did not land"
+        await self.pilot.pause()
+
     async def show(self, screen_id: str) -> None:
+        """Go to a screen and wait until it is the active one."""
         from hses_tui.tui.app import PANELS
 
         number = [p.SCREEN_ID for p in PANELS].index(screen_id) + 1
         await self.press(str(number))
         await self.until(lambda: self.app.active_id == screen_id, message=f"screen {screen_id} not shown")
+
+    async def jump(self, screen_id: str, address: str) -> None:
+        """Go to ``address`` on a paged screen (Variables, I/O) as an operator does: g, type, enter."""
+        await self.show(screen_id)
+        await self.press("g")
+        await self.type(address)
+        await self.press("enter")
 
 
 @contextlib.asynccontextmanager

@@ -254,10 +254,7 @@ async def invalid_text(folder: Path, scale: Scale) -> Row:
         async with app_on(sim, folder) as run:
             await run.show("alarms")
             await run.until(lambda: "1377" in run.text(), 10.0, "alarm not shown")
-            await run.show("variables")
-            await run.press("g")
-            await run.pilot.press(*"S006")
-            await run.press("enter")
+            await run.jump("variables", "S006")
             await run.until(lambda: "S006" in run.text() and "S007" in run.text(), 10.0, "S page not shown")
             f["app alive"] = run.app.is_running
     ok = (f["alarm name valid"] and not any(f["alarm name valid"]) and not f["S006"][1]

@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import os
 import pty
 import random
@@ -17,7 +18,7 @@ import signal
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, AsyncIterator
 
 from hses_tui.sim import Faults, SimConfig
 
@@ -28,10 +29,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 async def _open_editor(run: Any, address: str) -> None:
-    await run.show("variables")
-    await run.press("g")
-    await run.pilot.press(*address)
-    await run.press("enter")
+    await run.jump("variables", address)
     await run.until(lambda: run.app.panel("variables").selected() is not None
                     and str(run.app.panel("variables").selected()) == address, 10.0, f"{address} not selected")
     await run.press("e")
@@ -124,6 +122,59 @@ def _read_pty(fd: int, sink: bytearray) -> None:
     sink.extend(data)
 
 
+class _PtyRun:
+    """The real monitor in a child process under a pty, as an operator starts it."""
+
+    def __init__(self, pid: int, fd: int) -> None:
+        self.pid, self.fd = pid, fd
+        self.out = bytearray()  # everything it wrote to the terminal
+        self.status: int | None = None
+
+    def _reaped(self) -> bool:
+        done_pid, status = os.waitpid(self.pid, os.WNOHANG)
+        if done_pid == self.pid:
+            self.status = status
+            return True
+        return False
+
+    async def exited(self, message: str) -> None:
+        await wait_until(self._reaped, 10.0, message)
+
+    @property
+    def exit_code(self) -> int | None:
+        return os.waitstatus_to_exitcode(self.status) if self.status is not None else None
+
+
+@contextlib.asynccontextmanager
+async def _app_under_pty(sim: Any, folder: Path, columns: int, *args: str) -> AsyncIterator[_PtyRun]:
+    """``python -m hses_tui`` against ``sim`` on a pty; killed on the way out if still running."""
+    host, port = sim.robot_address
+    _, file_port = sim.file_address
+    env = dict(os.environ, TERM="xterm-256color", COLUMNS=str(columns), LINES="30", HOME=str(folder),
+               XDG_CONFIG_HOME=str(folder / "config"), PYTHONPATH=str(REPO))
+    env.pop("TEXTUAL", None)
+    pid, fd = pty.fork()
+    if pid == 0:  # the child: the real monitor, as an operator starts it
+        os.chdir(folder)
+        os.execve(sys.executable, [sys.executable, "-m", "hses_tui", "--host", host, "--port", str(port),
+                                   "--file-port", str(file_port), "--interval", "0.2", *args,
+                                   "--log-dir", str(folder / "log")], env)
+    run = _PtyRun(pid, fd)
+    loop = asyncio.get_running_loop()
+    loop.add_reader(fd, _read_pty, fd, run.out)
+    try:
+        yield run
+    finally:
+        loop.remove_reader(fd)
+        if run.status is None:
+            try:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+            except OSError:
+                pass
+        os.close(fd)
+
+
 async def sighup_during_download(folder: Path, scale: Scale) -> Row:
     done = "real app in a subprocess under a pty, downloading a 24 kB job slowly; SIGHUP mid-transfer"
     f: dict[str, Any] = {}
@@ -132,56 +183,24 @@ async def sighup_during_download(folder: Path, scale: Scale) -> Row:
     # 16-byte blocks and 5 ms per request: the download takes several seconds.
     async with simulator(SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0)) as sim:
         sim.state.files.put("MASTER.JBI", big_job())
-        host, port = sim.robot_address
-        _, file_port = sim.file_address
-        env = dict(os.environ, TERM="xterm-256color", COLUMNS="100", LINES="30", HOME=str(folder),
-                   XDG_CONFIG_HOME=str(folder / "config"), PYTHONPATH=str(REPO))
-        env.pop("TEXTUAL", None)
-        pid, fd = pty.fork()
-        if pid == 0:  # the child: the real monitor, as an operator starts it
-            os.chdir(folder)
-            os.execve(sys.executable, [sys.executable, "-m", "hses_tui", "--host", host, "--port", str(port),
-                                       "--file-port", str(file_port), "--interval", "0.2",
-                                       "--download-dir", str(downloads), "--log-dir", str(folder / "log")], env)
-        out = bytearray()
-        loop = asyncio.get_running_loop()
-        loop.add_reader(fd, _read_pty, fd, out)
-        status: int | None = None
-        try:
+        async with _app_under_pty(sim, folder, 100, "--download-dir", str(downloads)) as app:
             # The monitor is up when the simulator has answered its status reads.
             await wait_until(lambda: sim.counters.executed.get((0x72, 0x01), 0) >= 2, 20.0, "the app never polled")
-            os.write(fd, b"5")  # Files screen: it lists *.JBI by itself
+            os.write(app.fd, b"5")  # Files screen: it lists *.JBI by itself
             await wait_until(lambda: ("save", "MASTER.JBI") in sim.counters.files or any(
-                True for _ in sim.sim.files.sessions) or b"MASTER.JBI" in out, 10.0, "no file list")
-            await wait_until(lambda: b"MASTER.JBI" in out, 10.0, "file list not drawn")
-            os.write(fd, b"d")  # download the selected (first) file: MASTER.JBI
+                True for _ in sim.sim.files.sessions) or b"MASTER.JBI" in app.out, 10.0, "no file list")
+            await wait_until(lambda: b"MASTER.JBI" in app.out, 10.0, "file list not drawn")
+            os.write(app.fd, b"d")  # download the selected (first) file: MASTER.JBI
             await wait_until(lambda: any(True for _ in sim.sim.files.sessions), 10.0, "download never started")
             blocks_before = sim.counters.received
             await wait_until(lambda: sim.counters.received > blocks_before + 20, 10.0, "download not progressing")
             f["in transfer when hung up"] = bool(sim.sim.files.sessions)
             t0 = time.monotonic()
-            os.kill(pid, signal.SIGHUP)
-
-            def reaped() -> bool:
-                nonlocal status
-                done_pid, st = os.waitpid(pid, os.WNOHANG)
-                if done_pid == pid:
-                    status = st
-                    return True
-                return False
-
-            await wait_until(reaped, 10.0, "the app did not exit after SIGHUP")
+            os.kill(app.pid, signal.SIGHUP)
+            await app.exited("the app did not exit after SIGHUP")
             f["t_exit"] = time.monotonic() - t0
-        finally:
-            loop.remove_reader(fd)
-            if status is None:
-                try:
-                    os.kill(pid, signal.SIGKILL)
-                    os.waitpid(pid, 0)
-                except OSError:
-                    pass
-            os.close(fd)
-        f["exit"] = os.waitstatus_to_exitcode(status) if status is not None else None
+        out = app.out
+        f["exit"] = app.exit_code
         f["files left"] = files_in(downloads)
         f["saves completed"] = [x for x in sim.counters.files if x[0] == "save"]
         f["traceback on screen"] = b"Traceback" in out
@@ -238,51 +257,17 @@ async def escape_sequences_app(folder: Path, scale: Scale) -> Row:
     f: dict[str, Any] = {}
     async with simulator(SimConfig(motion=False)) as sim:
         _hostile_text(sim)
-        host, port = sim.robot_address
-        _, file_port = sim.file_address
-        env = dict(os.environ, TERM="xterm-256color", COLUMNS="120", LINES="30", HOME=str(folder),
-                   XDG_CONFIG_HOME=str(folder / "config"), PYTHONPATH=str(REPO))
-        pid, fd = pty.fork()
-        if pid == 0:
-            os.chdir(folder)
-            os.execve(sys.executable, [sys.executable, "-m", "hses_tui", "--host", host, "--port", str(port),
-                                       "--file-port", str(file_port), "--interval", "0.2",
-                                       "--log-dir", str(folder / "log")], env)
-        out = bytearray()
-        loop = asyncio.get_running_loop()
-        loop.add_reader(fd, _read_pty, fd, out)
-        status = None
-        try:
+        async with _app_under_pty(sim, folder, 120) as app:
             await wait_until(lambda: sim.counters.executed.get((0x72, 0x01), 0) >= 2, 20.0, "the app never polled")
-            await wait_until(lambda: b"PWNJOB" in out, 10.0, "job name never drawn")
-            os.write(fd, b"2")
-            await wait_until(lambda: b"PWNALARM" in out, 10.0, "alarm name never drawn")
-            os.write(fd, b"q")
-
-            def reaped() -> bool:
-                nonlocal status
-                done_pid, st = os.waitpid(pid, os.WNOHANG)
-                if done_pid == pid:
-                    status = st
-                    return True
-                return False
-
-            await wait_until(reaped, 10.0, "the app did not quit")
-        finally:
-            loop.remove_reader(fd)
-            if status is None:
-                try:
-                    os.kill(pid, signal.SIGKILL)
-                    os.waitpid(pid, 0)
-                except OSError:
-                    pass
-            os.close(fd)
+            await wait_until(lambda: b"PWNJOB" in app.out, 10.0, "job name never drawn")
+            os.write(app.fd, b"2")
+            await wait_until(lambda: b"PWNALARM" in app.out, 10.0, "alarm name never drawn")
+            os.write(app.fd, b"q")
+            await app.exited("the app did not quit")
+        out = app.out
         # The S-variable path, under pilot (typing into a pty races the app's focus changes).
         async with app_on(sim, folder / "pilot") as run:
-            await run.show("variables")
-            await run.press("g")
-            await run.pilot.press(*"S003")
-            await run.press("enter")
+            await run.jump("variables", "S003")
             await run.until(lambda: "PWNSVAR" in run.text(), 10.0, "S003 never shown")
             shown = run.text()
             f["S003 row drawn"] = True

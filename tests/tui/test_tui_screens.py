@@ -108,9 +108,7 @@ async def test_variables_screen_pages_types_and_jump(tmp_path):
         await mon.until(lambda: f"B003     {b3}" in mon.text())
         await mon.press("pagedown")
         await mon.until(lambda: "B016" in mon.text())
-        await mon.press("g")
-        await mon.type("D012")
-        await mon.press("enter")
+        await mon.jump("variables", "D012")
         d12 = mon.sim.state.d[12]
         await mon.until(lambda: f"D012     {d12}" in mon.text())
         table = mon.app.panel("variables").query_one("#var-table", DataTable)
@@ -119,14 +117,9 @@ async def test_variables_screen_pages_types_and_jump(tmp_path):
 
 async def test_variables_screen_shows_positions_and_strings(tmp_path):
     async with monitor(tmp_path) as mon:
-        await mon.show("variables")
-        await mon.press("g")
-        await mon.type("S000")
-        await mon.press("enter")
+        await mon.jump("variables", "S000")
         await mon.until(lambda: "WELD CELL 1" in mon.text())
-        await mon.press("g")
-        await mon.type("P001")
-        await mon.press("enter")
+        await mon.jump("variables", "P001")
         await mon.until(lambda: "P001     ROBOT" in mon.text())
 
 
@@ -198,10 +191,7 @@ async def test_io_last_page_with_an_odd_number_of_bytes_and_jump(tmp_path):
         sim.state.set_variable("IO", 7999, 0b1000_0001)
 
     async with monitor(tmp_path, prepare=prepare) as mon:
-        await mon.show("io")
-        await mon.press("g")
-        await mon.type("#79997")  # a signal number: byte 7999, last of the auxiliary relays
-        await mon.press("enter")
+        await mon.jump("io", "#79997")  # a signal number: byte 7999, last of the auxiliary relays
         await mon.until(lambda: "#79990-97" in mon.text())
         line = next(l for l in mon.text().splitlines() if "#79990-97" in l)
         assert "81" in line and line.count("●1") == 2

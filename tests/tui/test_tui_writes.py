@@ -15,10 +15,7 @@ from tui_helpers import Monitor, monitor
 
 
 async def open_editor(mon: Monitor, address: str) -> VariableEditor:
-    await mon.show("variables")
-    await mon.press("g")
-    await mon.type(address)
-    await mon.press("enter")
+    await mon.jump("variables", address)
     table = mon.app.panel("variables").query_one("#var-table", DataTable)
     await mon.until(lambda: table.row_count and str(table.get_row_at(table.cursor_row)[0]) == address)
     await mon.press("e")
