@@ -23,8 +23,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from bench.reliability.common import Scale, format_table, markdown_table, verdict_word  # noqa: E402
-from bench.reliability.matrix import GROUPS, run_matrix  # noqa: E402
+from reliability.common import Scale, format_table, markdown_table, verdict_word  # noqa: E402
+from reliability.matrix import GROUPS, run_matrix  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

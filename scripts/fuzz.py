@@ -23,7 +23,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from bench.reliability.fuzzing import Report, fuzz_parallel, seed_requests  # noqa: E402
+from reliability.fuzzing import Report, fuzz_parallel, seed_requests  # noqa: E402
 
 
 def run_atheris(runs: int) -> Report:
@@ -39,7 +39,7 @@ def run_atheris(runs: int) -> Report:
         for i, datagram in enumerate(seed_requests()):
             (corpus / f"seed{i:03d}").write_bytes(datagram)
         started = time.monotonic()
-        proc = subprocess.run([sys.executable, "-m", "bench.reliability.atheris_target", f"-runs={runs}",
+        proc = subprocess.run([sys.executable, "-m", "reliability.atheris_target", f"-runs={runs}",
                                "-max_len=600", "-timeout=2", "-rss_limit_mb=1024", str(corpus)],
                               cwd=work, env=dict(os.environ, PYTHONPATH=str(REPO)), capture_output=True,
                               text=True, timeout=3600)

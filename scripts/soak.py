@@ -24,7 +24,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from bench.reliability.soak import Sample, soak  # noqa: E402
+from reliability.soak import Sample, soak  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -12,8 +12,8 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from bench.reliability import network, terminal  # noqa: E402
-from bench.reliability.common import Scale, app_on, simulator, wait_until  # noqa: E402
+from reliability import network, terminal  # noqa: E402
+from reliability.common import Scale, app_on, simulator, wait_until  # noqa: E402
 from hses_tui.sim import Faults, SimConfig  # noqa: E402
 
 SCALE = Scale.quick()

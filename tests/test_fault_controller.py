@@ -13,8 +13,8 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from bench.reliability import controller, local  # noqa: E402
-from bench.reliability.common import Scale  # noqa: E402
+from reliability import controller, local  # noqa: E402
+from reliability.common import Scale  # noqa: E402
 
 SCALE = Scale.quick()
 

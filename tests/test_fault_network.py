@@ -14,8 +14,8 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from bench.reliability import network  # noqa: E402
-from bench.reliability.common import Scale, client_for, simulator  # noqa: E402
+from reliability import network  # noqa: E402
+from reliability.common import Scale, client_for, simulator  # noqa: E402
 from hses_tui.client import OutcomeUnknown  # noqa: E402
 from hses_tui.protocol import AnswerPacket, Division, ProtocolError, decode_answer  # noqa: E402
 from hses_tui.sim import Faults, SimConfig  # noqa: E402

@@ -13,8 +13,8 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from bench.reliability import terminal  # noqa: E402
-from bench.reliability.common import Scale  # noqa: E402
+from reliability import terminal  # noqa: E402
+from reliability.common import Scale  # noqa: E402
 from hses_tui.protocol import Text  # noqa: E402
 
 

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from bench.reliability.fuzzing import Generator, Report, check_codec, read_operations, seed_answers, seed_requests  # noqa: E402
+from reliability.fuzzing import Generator, Report, check_codec, read_operations, seed_answers, seed_requests  # noqa: E402
 from hses_tui.protocol import (AnswerPacket, ControllerError, Division, ProtocolError, decode_answer,  # noqa: E402
                                decode_request, parse_file_list)
 
@@ -81,7 +81,7 @@ def test_any_single_bit_flip_of_a_valid_answer_is_typed(answer, position, bit):
 
 
 def test_seeded_random_run_has_no_untyped_exception():
-    from bench.reliability.fuzzing import fuzz
+    from reliability.fuzzing import fuzz
 
     report = fuzz("codec", 20_000, seed=3)
     assert report.inputs == 20_000 and report.typed_errors > 0

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from bench.reliability.fuzzing import (COMMANDS, SERVICES, Report, _Fallback, check_answers, fuzz,  # noqa: E402
+from reliability.fuzzing import (COMMANDS, SERVICES, Report, _Fallback, check_answers, fuzz,  # noqa: E402
                                        seed_requests)
 from hses_tui.protocol import Division, RequestPacket, decode_answer  # noqa: E402
 from hses_tui.sim import SimConfig, Simulator  # noqa: E402

@@ -9,8 +9,8 @@ from typing import Any, AsyncIterator, Callable
 
 from sim_helpers import running_sim
 
-from bench.reliability.common import AppRun
-from bench.reliability.common import settings_for as _settings_for
+from reliability.common import AppRun
+from reliability.common import settings_for as _settings_for
 from hses_tui.config import Settings
 from hses_tui.sim import Faults, RunningSimulator, SimConfig
 from hses_tui.tui.app import HsesApp
@@ -25,7 +25,7 @@ def settings_for(sim: RunningSimulator, tmp_path: Path, **overrides: Any) -> Set
 
 @dataclass
 class Monitor(AppRun):
-    """The app under pilot: the fault matrix's driver (bench/reliability/common.py), more patient."""
+    """The app under pilot: the fault matrix's driver (reliability/common.py), more patient."""
 
     patience: float = 15.0
 

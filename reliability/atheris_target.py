@@ -1,6 +1,6 @@
 """Coverage-guided fuzzing with atheris (libFuzzer) of the same targets as fuzzing.py.
 
-    .venv/bin/python -m bench.reliability.atheris_target -runs=1000000 -max_len=600
+    .venv/bin/python -m reliability.atheris_target -runs=1000000 -max_len=600
 
 Only if ``pip install atheris`` worked into the venv (never a project dependency). A failure
 raises, which libFuzzer reports with the crashing input saved as crash-<sha1>.
@@ -17,7 +17,7 @@ with atheris.instrument_imports(include=["hses_tui"]):
     from hses_tui.protocol import Division
     from hses_tui.sim import SimConfig, Simulator
 
-    from bench.reliability.fuzzing import Report, _Fallback, check_answers, check_codec
+    from reliability.fuzzing import Report, _Fallback, check_answers, check_codec
 
 import logging
 

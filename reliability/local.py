@@ -25,7 +25,7 @@ from hses_tui.sim import SimConfig
 from .common import Row, Scale, app_on, client_for, run_scenarios, simulator
 from .controller import BIG, big_job, files_in
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 
 
 @contextlib.contextmanager

@@ -25,7 +25,7 @@ from hses_tui.sim import Faults, SimConfig
 from .common import Row, Scale, app_on, client_for, run_scenarios, simulator, wait_until
 from .controller import big_job, files_in
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[1]
 
 
 async def _open_editor(run: Any, address: str) -> None:
