@@ -76,13 +76,15 @@ async def test_data_part_corruption_is_a_protocol_limit_and_is_reported_as_such(
 def test_an_answer_with_an_undefined_status_is_garbled_not_a_refusal(status, size):
     """Regression (found by the matrix): a write answer whose status byte got a bit flipped was
     reported as "refused" although the controller had applied it. §3.1 defines only 0x00, 0x08,
-    0x09, 0x28 and 0x1F, and a normal answer carries no added status: anything else is garbage."""
+    0x09, 0x28 and 0x1F, and a normal answer carries no added status: anything else is never a
+    refusal (issue 9: an undefined status byte is an answer whose outcome is unknown)."""
+    from hses_tui.protocol import write_variable, VarType
     good = AnswerPacket(Division.ROBOT, 5, 0x90).encode()
     bad = bytearray(good)
     bad[25] = status
     bad[26] = size
     with pytest.raises(ProtocolError):
-        decode_answer(bytes(bad))
+        write_variable(VarType.D, 70, 1).result(decode_answer(bytes(bad)))
 
 
 async def test_write_whose_answer_status_is_flipped_is_outcome_unknown_and_applied_once():

@@ -8,7 +8,7 @@ from typing import Callable, Generic, TypeVar
 
 from ._fast import trusted
 from .errors import ControllerError, ProtocolError
-from .framing import MAX_DATA, AnswerPacket, Division, RequestPacket
+from .framing import ANSWER_STATUSES, MAX_DATA, AnswerPacket, Division, RequestPacket
 
 T = TypeVar("T")
 _REQUEST_ID_OFFSET = 11
@@ -77,6 +77,10 @@ class Operation(Generic[T]):
                 f"answer service 0x{answer.service:02X} does not match request service 0x{self.service:02X}"
             )
         if answer.status != 0:
+            if answer.status not in ANSWER_STATUSES:  # an answer, but neither done nor refused
+                outcome = "" if self.kind is Kind.READ else ": outcome unknown"
+                raise ProtocolError(f"{self.label}: answered with unknown status 0x{answer.status:02X}"
+                                    f"{outcome} (PROTOCOL.md §3.1 does not define it)")
             raise ControllerError(answer.status, answer.added_status, self.label)
         try:
             return self.decode(answer.data)
