@@ -10,6 +10,10 @@ The file is TOML at ``platformdirs.user_config_path("hses-tui")/config.toml`` (o
     host = "192.168.10.31"
     port = 10040              # robot port ("robot_port" also accepted)
     file_port = 10041
+    watch = ["D000", "B005", "IO1001"]   # what `hses-tui export` reads besides the essentials
+
+    [fleet.line1]             # a list of profiles (`hses-tui export --fleet line1`)
+    controllers = ["cell3", "cell4"]
 
 Arming writes or control is deliberately a command-line decision only (``--allow-writes``,
 ``--allow-control``): a file or an environment variable must never arm a robot silently.
@@ -21,11 +25,13 @@ from __future__ import annotations
 import codecs
 import os
 import tomllib
+import types
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-__all__ = ["Settings", "ConfigError", "load_settings", "config_path", "describe", "ENV_PREFIX"]
+__all__ = ["Settings", "ConfigError", "load_settings", "load_fleet", "config_path", "describe",
+           "ENV_PREFIX"]
 
 ENV_PREFIX = "HSES_TUI_"
 APP_NAME = "hses-tui"
@@ -63,6 +69,7 @@ class Settings:
     max_in_flight: int = 1
     download_dir: Path = field(default_factory=Path.cwd)
     log_dir: Path = field(default_factory=_default_log_dir)
+    watch: tuple[str, ...] = ()
     sources: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -165,13 +172,22 @@ def _path(value: Any) -> Path:
     return Path(value).expanduser()
 
 
+def _watch(value: Any) -> tuple[str, ...]:
+    """Addresses as a TOML list, or text separated by commas/spaces (environment); checked by
+    the exporter, which knows which ones it can read."""
+    items = value.replace(",", " ").split() if isinstance(value, str) else value
+    if not isinstance(items, (list, tuple)) or not all(isinstance(i, str) for i in items):
+        raise ValueError('expected a list of addresses such as ["D000", "B005-B009", "IO1001"]')
+    return tuple(i.strip().upper() for i in items if i.strip())
+
+
 PARSERS: dict[str, Callable[[Any], Any]] = {
     "name": _text, "host": _text, "robot_port": _port, "file_port": _port,
     "interval": _interval, "timeout": _positive_float, "file_timeout": _positive_float,
     "retries": _retries,
     "encoding": _encoding, "theme": _text, "allow_writes": _bool, "allow_control": _bool,
     "no_mouse": _bool, "demo": _bool, "max_in_flight": _in_flight, "download_dir": _path,
-    "log_dir": _path,
+    "log_dir": _path, "watch": _watch,
 }
 # Settings only the command line may give (see module docstring).
 FLAG_ONLY = {"allow_writes", "allow_control", "demo"}
@@ -183,7 +199,7 @@ ARG_NAMES = {"host": "host", "port": "robot_port", "file_port": "file_port",
              "encoding": "encoding", "theme": "theme", "allow_writes": "allow_writes",
              "allow_control": "allow_control", "no_mouse": "no_mouse", "demo": "demo",
              "max_in_flight": "max_in_flight", "download_dir": "download_dir",
-             "log_dir": "log_dir", "name": "name"}
+             "log_dir": "log_dir", "name": "name", "watch": "watch"}
 
 
 def env_name(setting: str) -> str:
@@ -253,7 +269,8 @@ def load_settings(args: Any = None, environ: Mapping[str, str] = os.environ) -> 
         raise ConfigError(f"{path}: 'controllers' must be tables like [controllers.cell3]")
     checked = {name: _file_table(table, f"[controllers.{name}]", path)
                for name, table in controllers.items()}  # a bad entry is reported even if unused
-    defaults = {k: v for k, v in document.items() if k not in ("controllers", "profile", "defaults")}
+    defaults = {k: v for k, v in document.items()
+                if k not in ("controllers", "profile", "defaults", "fleet")}
     if isinstance(document.get("defaults"), dict):
         apply(_file_table(document["defaults"], "[defaults]", path), f"file {path}")
     apply(_file_table(defaults, "top level", path), f"file {path}")
@@ -316,3 +333,52 @@ def describe(settings: Settings) -> str:
     vwidth = max(len(value) for _, value, _ in rows)
     return "\n".join(f"{name:<{width}} = {value:<{vwidth}}  ({source})"
                      for name, value, source in rows)
+
+
+# Environment values that name one controller: they cannot apply to every member of a fleet.
+_ONE_CONTROLLER_ENV = {ENV_PREFIX + n for n in ("HOST", "PORT", "FILE_PORT", "PROFILE")}
+
+
+def load_fleet(name: str, args: Any = None, environ: Mapping[str, str] = os.environ) -> list[Settings]:
+    """The Settings of each profile of ``[fleet.NAME] controllers = [...]``, in the file's order.
+
+    Each member is loaded as with ``--profile MEMBER`` (the file's defaults, then the profile, then
+    the environment and the command line), except that an option naming one controller (--host,
+    --port, --file-port, HSES_TUI_HOST...) is refused rather than applied to all of them."""
+    explicit_path = getattr(args, "config", None)
+    path = Path(explicit_path).expanduser() if explicit_path else config_path(environ)
+    document = _read_file(path, explicit=True)
+    fleets = document.get("fleet", {})
+    if not isinstance(fleets, dict) or not all(isinstance(v, dict) for v in fleets.values()):
+        raise ConfigError(f'{path}: \'fleet\' must be tables like [fleet.line1] with '
+                          'controllers = ["cell3", "cell4"]')
+    if name not in fleets:
+        known = ", ".join(sorted(fleets)) or "none defined"
+        raise ConfigError(f"unknown fleet {name!r}; fleets in {path}: {known}")
+    table = fleets[name]
+    members = table.get("controllers")
+    unknown = set(table) - {"controllers"}
+    if unknown or not isinstance(members, list) or not members or not all(
+            isinstance(m, str) and m for m in members):
+        raise ConfigError(f'{path}: [fleet.{name}] holds one key, controllers = ["cell3", ...] '
+                          "(profile names of [controllers.NAME] tables)")
+    if len(set(members)) != len(members):
+        raise ConfigError(f"{path}: [fleet.{name}] names a controller twice")
+    profiles = document.get("controllers", {})
+    missing = [m for m in members if not isinstance(profiles, dict) or m not in profiles]
+    if missing:
+        raise ConfigError(f"{path}: [fleet.{name}] names {', '.join(missing)}, not defined as "
+                          "[controllers.NAME] tables")
+    for dest in ("host", "port", "file_port", "profile"):
+        if getattr(args, dest, None):
+            raise ConfigError(f"--{dest.replace('_', '-')} names one controller; it cannot be "
+                              f"combined with --fleet {name}")
+    env = {k: v for k, v in environ.items() if k not in _ONE_CONTROLLER_ENV}
+    if explicit_path is None:
+        env[ENV_PREFIX + "CONFIG"] = str(path)
+    out = []
+    for member in members:
+        member_args = types.SimpleNamespace(**{**(vars(args) if args is not None else {}),
+                                               "profile": member, "host": None})
+        out.append(load_settings(member_args, env))
+    return out
