@@ -59,3 +59,45 @@ async def test_a_read_answered_with_an_unknown_status_is_a_protocol_error_naming
             assert not isinstance(caught.value, (Unreachable, P.ControllerError))
             assert "unknown status 0x42" in str(caught.value)
             assert client.stats.timeouts == 0
+
+
+# -- answer sizes: 0x88 of 28 bytes or more, one-element temperatures, short position / torque ---
+
+@pytest.mark.parametrize("size", [28, 32, 40])
+async def test_management_time_accepts_28_bytes_or_more(size):
+    async with running_sim(SimConfig(motion=False, management_time_size=size)) as sim:
+        async with client_of(sim) as client:
+            got = await client.read_management_time(1)
+    assert got.start.raw == sim.state.management[1].start.rstrip(b"\x00")
+
+
+async def test_single_temperature_reads_accept_a_one_element_answer():
+    config = SimConfig(motion=False, temperature_single_element=True)
+    async with running_sim(config) as sim:
+        sim.state.group("R1").encoder_temperature[:6] = [31, 32, 33, 34, 35, 36]
+        sim.state.converter_temperature[0] = 44
+        async with client_of(sim) as client:
+            encoder = await client.execute(P.read_encoder_temperature("R1", single=True))
+            converter = await client.execute(P.read_converter_temperature(1, single=True))
+            whole = await client.read_encoder_temperature("R1")  # 0x01 still answers the record
+    assert (encoder.received, encoder.axis(0), encoder.axis(1)) == (1, 31, None)
+    assert converter.celsius == 44
+    assert whole.values[:6] == (31, 32, 33, 34, 35, 36) and whole.received == 8
+
+
+@pytest.mark.parametrize("position_size,torque_size", [(44, 24), (48, 28)])
+async def test_short_position_and_torque_answers_are_shown_for_the_axes_they_carry(position_size, torque_size):
+    config = SimConfig(motion=False, position_answer_size=position_size, torque_answer_size=torque_size)
+    async with running_sim(config) as sim:
+        r1 = sim.state.group("R1")
+        r1.set_pulse([100, -200, 300, -400, 500, -600])
+        r1.torque[:6] = [11, -12, 13, -14, 15, -16]
+        async with client_of(sim) as client:
+            pulse = await client.read_position("R1")
+            cartesian = await client.read_position("R1", cartesian=True)
+            torque = await client.read_torque("R1")
+    assert pulse.axes[:6] == (100, -200, 300, -400, 500, -600)
+    assert pulse.received == (position_size - 20) // 4 and pulse.axis(7) is None
+    assert cartesian.axes[:6] == tuple(r1.cartesian[:6])
+    assert torque.values[:6] == (11, -12, 13, -14, 15, -16)
+    assert torque.received == torque_size // 4 and torque.axis(7) is None

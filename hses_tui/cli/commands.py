@@ -119,7 +119,10 @@ async def cmd_position(client: HSESClient, args, out: Output) -> int:
         if not name and (i >= len(cart) or not cart[i]) and not pulses[i]:
             continue
         c = f"{cart_names[i]} {cart[i]:.3f} {cartesian.unit(i)}" if cartesian and i < 6 else ""
-        rows.append((name or str(i + 1), str(int(pulses[i])), c))
+        if cartesian and i < 6 and cartesian.axis(i) is None:
+            c = f"{cart_names[i]} not sent"  # a short answer (§4.2): unknown, not 0
+        p = "not sent" if pulse.axis(i) is None else str(int(pulses[i]))
+        rows.append((name or str(i + 1), p, c))
     out.table(f"Position of {group}", ["axis", "pulse", "cartesian (base)"], rows)
     if cartesian:
         out.line(f"figure {int(cartesian.figure)} ({cartesian.figure.describe()}), tool "

@@ -22,10 +22,16 @@ def jsonable(value: Any) -> Any:
     if isinstance(value, Enum):
         return value.name
     if isinstance(value, P.Position):
-        return {"frame": value.frame.name, "figure": int(value.figure), "tool": value.tool,
-                "user_frame": value.user_frame, "extended_figure": value.extended_figure,
-                "axes": list(value.axes), "values": list(value.values()),
-                "units": [value.unit(i) for i in range(len(value.axes))]}
+        # "type": the raw data-type number beside the frame name (18/19 are disputed, §4.2);
+        # axes a short answer did not carry are null, not 0 (§4.2).
+        sent = value.received
+        return {"frame": value.frame.name, "type": int(value.frame), "figure": int(value.figure),
+                "tool": value.tool, "user_frame": value.user_frame,
+                "extended_figure": value.extended_figure,
+                "axes": _known(list(value.axes), sent), "values": _known(list(value.values()), sent),
+                "units": [value.unit(i) for i in range(len(value.axes))], "received_axes": sent}
+    if isinstance(value, P.AxisValues):
+        return {"values": _known(list(value.values), value.received), "received_axes": value.received}
     if isinstance(value, P.BasePosition):
         return {"frame": value.frame.name if isinstance(value.frame, Enum) else value.frame,
                 "axes": list(value.axes), "values": list(value.values())}
@@ -40,6 +46,10 @@ def jsonable(value: Any) -> Any:
     return value
 
 
+def _known(values: list, received: int) -> list:
+    return [v if i < received else None for i, v in enumerate(values)]
+
+
 def format_value(value: Any) -> str:
     """One human-readable cell; controller text is shown literally (the caller never marks it up)."""
     if isinstance(value, P.Text):
@@ -47,12 +57,13 @@ def format_value(value: Any) -> str:
     if isinstance(value, float):
         return f"{value:.6g}"
     if isinstance(value, P.Position):
-        values = list(value.values())
+        values = list(value.values())[:max(value.received, 6)]
         while len(values) > 6 and not values[-1]:  # axes 7/8 are absent on most robots
             values.pop()
-        body = " ".join(f"{v:.3f}{value.unit(i)}" if value.frame.cartesian else f"{int(v)}"
+        body = " ".join("not sent" if value.axis(i) is None
+                        else f"{v:.3f}{value.unit(i)}" if value.frame.cartesian else f"{int(v)}"
                         for i, v in enumerate(values))
-        return f"{value.frame.name} tool {value.tool} user {value.user_frame}: {body}"
+        return f"{value.frame_label} tool {value.tool} user {value.user_frame}: {body}"
     if isinstance(value, P.BasePosition):
         return f"{getattr(value.frame, 'name', value.frame)}: " + " ".join(str(a) for a in value.axes)
     return str(value)

@@ -192,7 +192,8 @@ def read_encoder_temperature(group: "str | ControlGroup" = "R1", single: bool = 
     """0x0411 (YRC1000 family): encoder temperature per axis, °C. Both services are accepted (§2)."""
     g = ControlGroup.parse(group)
     service = Service.GET_SINGLE if single else Service.GET_ALL
-    return _read(0x0411, g.pulse_instance, f"read {g} encoder temperature", AxisValues.decode, 1, service)
+    decode = AxisValues.decode_single if single else AxisValues.decode  # one element or all (§5.25)
+    return _read(0x0411, g.pulse_instance, f"read {g} encoder temperature", decode, 1, service)
 
 
 def read_regen_power() -> Operation[RegenPower]:
@@ -205,5 +206,5 @@ def read_converter_temperature(board: int = 1, single: bool = False) -> Operatio
     if not 1 <= board <= 8:
         raise InvalidRequest("servo boards are 1-8")
     service = Service.GET_SINGLE if single else Service.GET_ALL
-    return _read(0x0413, board, f"read converter temperature (board {board})", ConverterTemperature.decode, 1,
-                 service)
+    decode = ConverterTemperature.decode_single if single else ConverterTemperature.decode
+    return _read(0x0413, board, f"read converter temperature (board {board})", decode, 1, service)

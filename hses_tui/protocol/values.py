@@ -301,22 +301,43 @@ class AxisConfig:
 
 @dataclass(frozen=True)
 class AxisValues:
-    """Eight signed per-axis values in axis order: torque (%), position error (pulse), temperatures (°C)."""
+    """Eight signed per-axis values in axis order: torque (%), position error (pulse), temperatures (°C).
+
+    ``received``: how many axes the answer carried (24/28-byte answers, §5.8; one element for a
+    0x0411 single read); the others read 0 in ``values`` but are not known: ``axis(i)`` is None.
+    """
 
     values: tuple[int, ...]
+    received: int = field(default=8, compare=False)
 
     SIZE = 32
 
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "AxisValues":
-        # The dissector and fs100 tolerate 24/28-byte answers (§5.8); missing axes read as 0.
+        # The dissector and fs100 tolerate 24/28-byte answers (§5.8).
         data = _need(data, 32, "axis values", at_least=24)
+        return cls._words(data)
+
+    @classmethod
+    def decode_single(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "AxisValues":
+        """A 0x0E read of 0x0411: one element (4 bytes), or the whole record some controllers send."""
+        data = _need(data, 32, "axis values (single)", at_least=4)
+        if 4 < len(data) < 24:
+            raise ProtocolError(f"axis values (single): expected 4 or 24-32 bytes of data, got {len(data)}")
+        return cls._words(data)
+
+    @classmethod
+    def _words(cls, data: bytes) -> "AxisValues":
         if len(data) % 4:
             raise ProtocolError(f"axis values: {len(data)} bytes is not a whole number of int32")
         if len(data) == 32:
             return trusted(cls, {"values": _EIGHT.unpack(data)})
         values = struct.unpack(f"<{len(data) // 4}i", data)
-        return cls(values + (0,) * (8 - len(values)))
+        return trusted(cls, {"values": values + (0,) * (8 - len(values)), "received": len(values)})
+
+    def axis(self, index: int) -> int | None:
+        """Axis ``index`` (0-based), or None when the answer did not carry it."""
+        return self.values[index] if index < self.received else None
 
     def encode(self) -> bytes:
         values = tuple(self.values) + (0,) * (8 - len(self.values))
@@ -375,6 +396,8 @@ class Position:
     tool: int = 0
     user_frame: int = 0
     extended_figure: int = 0
+    #: Axes the answer carried (44-52-byte answers, §4.2); ``axis(i)`` is None beyond them.
+    received: int = field(default=8, compare=False)
 
     SIZE = 52
 
@@ -400,8 +423,21 @@ class Position:
         if len(axes) < 8:
             axes += (0,) * (8 - len(axes))
         # What __post_init__ would normalise is already normal: Frame, Figure, 8 ints.
-        return trusted(cls, {"frame": frame, "axes": axes, "figure": Figure(words[1] & 0xFFFFFFFF),
-                             "tool": words[2], "user_frame": words[3], "extended_figure": words[4]})
+        fields_ = {"frame": frame, "axes": axes, "figure": Figure(words[1] & 0xFFFFFFFF),
+                   "tool": words[2], "user_frame": words[3], "extended_figure": words[4]}
+        if len(words) < 13:
+            fields_["received"] = len(words) - 5
+        return trusted(cls, fields_)
+
+    def axis(self, index: int) -> int | None:
+        """Raw axis ``index`` (0-based), or None when the answer did not carry it."""
+        return self.axes[index] if index < self.received else None
+
+    @property
+    def frame_label(self) -> str:
+        """The frame with its raw data-type number: "TOOL (type 18)". Sources disagree on 18/19
+        (§4.2: Yaskawa's dissector has 18 = user, 19 = tool), so the number is always shown."""
+        return f"{self.frame.name} (type {int(self.frame)})"
 
     def encode(self) -> bytes:
         return struct.pack("<13i", int(self.frame), int(self.figure), self.tool, self.user_frame,
@@ -470,7 +506,8 @@ class ManagementTime:
 
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "ManagementTime":
-        data = _need(data, 28, "management time")
+        # 28 bytes or more (§5.20: moto-hses' mock sends 32; every open client reads the first 28).
+        data = _need(data, 479, "management time", at_least=28)
         return cls(Text.from_field(data[:16], encoding), Text.from_field(data[16:28], encoding))
 
     def encode(self) -> bytes:
@@ -547,6 +584,16 @@ class ConverterTemperature:
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "ConverterTemperature":
         words = struct.unpack("<6i", _need(data, 24, "converter temperature"))
         return cls(words[0], words[1:])
+
+    @classmethod
+    def decode_single(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "ConverterTemperature":
+        """A 0x0E read of 0x0413: one element (the temperature, 4 bytes) or the whole 24-byte record."""
+        data = bytes(data)
+        if len(data) == 4:
+            return cls(struct.unpack("<i", data)[0])
+        if len(data) != 24:
+            raise ProtocolError(f"converter temperature (single): expected 4 or 24 bytes of data, got {len(data)}")
+        return cls.decode(data)
 
     def encode(self) -> bytes:
         reserved = tuple(self.reserved) + (0,) * (5 - len(self.reserved))

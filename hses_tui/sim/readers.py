@@ -114,7 +114,8 @@ def position_record(g: Group, cartesian: bool) -> bytes:
 def read_position(sim: "Simulator", req: "RequestPacket") -> bytes:
     g = _group(sim, req.instance)
     assert g is not None
-    return pick(position_record(g, req.instance > 100), req.service, req.attribute, (4,) * 13)
+    answer = pick(position_record(g, req.instance > 100), req.service, req.attribute, (4,) * 13)
+    return answer[:sim.config.position_answer_size]  # 44/48: no axes 7/8 (§4.2)
 
 
 def _axis_values(values: list[int], req: "RequestPacket") -> bytes:
@@ -126,11 +127,20 @@ def read_position_error(sim: "Simulator", req: "RequestPacket") -> bytes:
 
 
 def read_torque(sim: "Simulator", req: "RequestPacket") -> bytes:
-    return _axis_values(_group(sim, req.instance).torque, req)  # type: ignore[union-attr]
+    answer = _axis_values(_group(sim, req.instance).torque, req)  # type: ignore[union-attr]
+    return answer[:sim.config.torque_answer_size]  # 24/28 bytes: the dissector and fs100 accept them (§5.8)
+
+
+def _one_element(sim: "Simulator", req: "RequestPacket", record: bytes) -> bytes:
+    """0x0411/0x0413 with 0x0E: the whole record, or its first element (temperature_single_element)."""
+    if req.service == GET_SINGLE and sim.config.temperature_single_element:
+        return record[:4]
+    return record
 
 
 def read_encoder_temperature(sim: "Simulator", req: "RequestPacket") -> bytes:
-    return int32s(_group(sim, req.instance).encoder_temperature[:8])  # type: ignore[union-attr]
+    record = int32s(_group(sim, req.instance).encoder_temperature[:8])  # type: ignore[union-attr]
+    return _one_element(sim, req, record)
 
 
 def read_regen_power(sim: "Simulator", req: "RequestPacket") -> bytes:
@@ -146,7 +156,7 @@ def _board_ok(sim: "Simulator", instance: int) -> bool:
 
 
 def read_converter_temperature(sim: "Simulator", req: "RequestPacket") -> bytes:
-    return int32s([sim.state.converter_temperature[req.instance - 1], 0, 0, 0, 0, 0])
+    return _one_element(sim, req, int32s([sim.state.converter_temperature[req.instance - 1], 0, 0, 0, 0, 0]))
 
 
 # -- management time and system info (§5.20, §5.21) -----------------------------------------------------
@@ -157,7 +167,10 @@ def _management_ok(sim: "Simulator", instance: int) -> bool:
 
 def read_management_time(sim: "Simulator", req: "RequestPacket") -> bytes:
     mt = sim.state.management[req.instance]
-    return pick(fit(mt.start, 16) + fit(mt.elapsed(), 12), req.service, req.attribute, (16, 12))
+    record = pick(fit(mt.start, 16) + fit(mt.elapsed(), 12), req.service, req.attribute, (16, 12))
+    if req.service == GET_ALL:
+        record = record.ljust(sim.config.management_time_size, b"\x00")  # §5.20: 28 or more
+    return record
 
 
 def _system_ok(sim: "Simulator", instance: int) -> bool:

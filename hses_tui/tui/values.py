@@ -42,7 +42,7 @@ def show_value(value: Any) -> str:
         extra = f" tool {value.tool}"
         if value.frame.cartesian:
             extra += f" user {value.user_frame} fig {int(value.figure)}"
-        return f"{value.frame.name} {axes}{extra}"
+        return f"{value.frame_label} {axes}{extra}"  # with the raw type number (18/19 disputed, §4.2)
     if isinstance(value, BasePosition):
         scale = 3 if value.frame.cartesian else 0
         return f"{value.frame.name} " + " ".join(f"{v:.{scale}f}" for v in value.values())

@@ -120,7 +120,7 @@ async def test_variables_screen_shows_positions_and_strings(tmp_path):
         await mon.jump("variables", "S000")
         await mon.until(lambda: "WELD CELL 1" in mon.text())
         await mon.jump("variables", "P001")
-        await mon.until(lambda: "P001     ROBOT" in mon.text())
+        await mon.until(lambda: "P001     ROBOT (type 17)" in mon.text())
 
 
 async def test_files_screen_lists_the_controller_files(tmp_path):

@@ -48,8 +48,11 @@ def test_errors_in_words_say_what_to_check():
 
 def test_values_are_shown_in_the_operators_units():
     cartesian = Position(Frame.BASE, (800000, -1500, 500000, 1800000, 0, -45000))
-    assert show_value(cartesian).startswith("BASE 800.000 -1.500 500.000 180.0000 0.0000 -4.5000")
-    assert show_value(Position(Frame.PULSE, (1, -2, 3))).startswith("PULSE 1 -2 3 0")
+    assert show_value(cartesian).startswith("BASE (type 16) 800.000 -1.500 500.000 180.0000 0.0000 -4.5000")
+    assert show_value(Position(Frame.PULSE, (1, -2, 3))).startswith("PULSE (type 0) 1 -2 3 0")
+    # 18/19 are disputed (PROTOCOL.md §4.2): the raw type number is shown beside the frame name
+    assert show_value(Position(Frame.TOOL, (1, 2, 3))).startswith("TOOL (type 18) ")
+    assert show_value(Position(Frame.USER, (1, 2, 3))).startswith("USER (type 19) ")
     assert show_value(1.5) == "1.5" and show_value(None) == "-"
     assert show_value(Unavailable("undefined position variable", undefined=True)) == "(undefined)"
     assert same_value(Unavailable("x", undefined=True), Unavailable("y", undefined=True))

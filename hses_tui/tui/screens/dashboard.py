@@ -159,12 +159,14 @@ class Dashboard(Panel):
         present = len([n for n in pulse_names if n])
         count = max(present, 6) if self.group.startswith("R") else max(present, 1)
         for axis in range(count):
-            pulse = data.pulse.axes[axis] if data.pulse is not None else None
+            # axis(): None for an axis a short answer did not carry (§4.2, §5.8): "-", not 0.
+            pulse = data.pulse.axis(axis) if data.pulse is not None else None
             cart_values = data.cartesian.values() if data.cartesian is not None else None
-            cart = cart_values[axis] if cart_values is not None else None
+            cart = (cart_values[axis] if cart_values is not None and data.cartesian.axis(axis) is not None
+                    else None)
             unit = data.cartesian.unit(axis) if data.cartesian is not None else ""
-            torque = data.torque.values[axis] if data.torque is not None else None
-            perr = data.position_error.values[axis] if data.position_error is not None else None
+            torque = data.torque.axis(axis) if data.torque is not None else None
+            perr = data.position_error.axis(axis) if data.position_error is not None else None
             decimals = 3 if unit == "mm" else 4
             rows.append((
                 pulse_names[axis] if axis < len(pulse_names) else "",

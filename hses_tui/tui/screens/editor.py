@@ -66,8 +66,8 @@ class VariableEditor(ModalScreen["Any | None"]):
                     else ([Frame.PULSE, Frame.BASE] if var is VarType.BP else [Frame.PULSE])
                 with Horizontal(classes="bar"):
                     yield Label("Frame")
-                    yield Select([(f.name, f) for f in frames], value=self.old.frame, allow_blank=False,
-                                 id="frame", compact=True)
+                    yield Select([(f"{f.name} (type {int(f)})", f) for f in frames],  # raw number: §4.2
+                                 value=self.old.frame, allow_blank=False, id="frame", compact=True)
                 if var is VarType.P:
                     with Grid(classes="fields", id="p-extra"):
                         for key, label, value in (("tool", "Tool", self.old.tool),
