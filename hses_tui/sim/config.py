@@ -33,6 +33,13 @@ class SimConfig:
     - ``pseudo_input_writable``: pseudo inputs writable like network inputs (False, default).
     - ``p_element_access``: P variables (0x7F) also accept 0x0E / 0x10 per element (True).
     - ``undefined_position_error``: reading an untaught P/BP/EX: 0xB001 (None = read zeros).
+    - ``position_answer_size``: bytes of a 0x75 get-all answer, 52 (default), 48 or 44 (axes 7/8
+      left out, as the dissector and the C# library allow, §4.2); ``torque_answer_size``: bytes
+      of a 0x77 get-all answer, 32 (default), 28 or 24 (§5.8).
+    - ``temperature_single_element``: 0x0411 / 0x0413 read with 0x0E answer one element (4
+      bytes) instead of the whole record (False, default; §5.25, §5.27 [?]).
+    - ``management_time_size``: bytes of a 0x88 get-all answer: 28 (default, the manual) or more
+      (moto-hses' mock sends 32, §5.20); the bytes after the 28 are NUL.
     - ``duplicates``: ``"execute"`` (default: every datagram is executed, as a stateless controller
       does) or ``"replay"`` (a repeated (address, request id, bytes) of a write/control request gets
       the cached answer without executing again).
@@ -84,6 +91,10 @@ class SimConfig:
     pseudo_input_writable: bool = False
     p_element_access: bool = True
     undefined_position_error: int | None = 0xB001
+    position_answer_size: int = 52
+    torque_answer_size: int = 32
+    temperature_single_element: bool = False
+    management_time_size: int = 28
     duplicates: str = "execute"
     bad_identifier: str = "drop"
     writes_need_remote: bool = False
@@ -113,6 +124,10 @@ class SimConfig:
             raise ValueError(f"robots must be 1..{MODELS[self.model].max_robots} for {self.model}")
         if not 0 <= self.base_axes <= 3 or not 0 <= self.station_axes <= 6:
             raise ValueError("base_axes must be 0-3 and station_axes 0-6")
+        if self.position_answer_size not in (44, 48, 52) or self.torque_answer_size not in (24, 28, 32):
+            raise ValueError("position_answer_size is 44, 48 or 52; torque_answer_size 24, 28 or 32")
+        if not 28 <= self.management_time_size <= 479:
+            raise ValueError("management_time_size is 28-479 bytes")
         if not 1 <= self.file_block_size <= 479:
             raise ValueError("file_block_size must be 1-479 (one datagram's data part)")
         for name, allowed in (("error_style", ("added", "cip")), ("service_error", ("status", "added")),
