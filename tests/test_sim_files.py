@@ -64,7 +64,8 @@ def sim() -> Simulator:
 def test_list_patterns(sim: Simulator) -> None:
     jobs = parse_file_list(fetch(sim, LIST, b"*.JBI"))
     assert "MASTER.JBI" in jobs and "WELD-A01.JBI" in jobs and all(n.endswith(".JBI") for n in jobs)
-    assert parse_file_list(fetch(sim, LIST, b"*.dat")) == ["VAR.DAT", "IONAME.DAT"]  # case-insensitive
+    assert parse_file_list(fetch(sim, LIST, b"*.dat")) == ["VAR.DAT", "IONAME.DAT", "EXIONAME.DAT",
+                                                        "VARNAME.DAT"]  # case-insensitive
     assert set(parse_file_list(fetch(sim, LIST, b"*"))) == set(sim.state.files.names())
     assert parse_file_list(fetch(sim, LIST, b"tool.cnd")) == ["TOOL.CND"]
     assert parse_file_list(fetch(sim, LIST, b"")) == jobs  # the manual: no pattern lists the jobs

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import random
 
+from .names import seed_name_files
 from .state import (AUTO, MAJOR, MINOR, OFFLINE, PLAY, USER, USER_SYSTEM, ControllerState, ManagementTime)
 
 CRLF = "\r\n"
@@ -52,9 +53,7 @@ def seed_files(state: ControllerState, rng: random.Random) -> None:
         ["//B", "///NUMBER 100", *[f"{i},{v}" for i, v in enumerate(state.b[:10])],
          "//I", "///NUMBER 100", *[f"{i},{v}" for i, v in enumerate(state.i[:10])],
          "//D", "///NUMBER 100", *[f"{i},{v}" for i, v in enumerate(state.d[:10])]]))
-    files.put("IONAME.DAT", _text_file(
-        ["//IONAME", "///IN", "00010,WORK PRESENT", "00011,CLAMP CLOSED", "00012,DOOR CLOSED",
-         "///OUT", "10010,CLAMP", "10011,TORCH CLEAN", "10012,CYCLE DONE"]))
+    seed_name_files(state)  # IONAME.DAT, EXIONAME.DAT, VARNAME.DAT (FILES.md)
     files.put("TOOL.CND", _text_file(
         ["//TOOL 0", "///NAME TORCH", "0.000,0.000,412.500,0.0000,0.0000,0.0000",
          "///W 2.500", "///XG 0.000,0.000,120.000", "//TOOL 1", "///NAME GRIPPER",
