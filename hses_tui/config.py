@@ -69,6 +69,7 @@ class Settings:
     max_in_flight: int = 1
     download_dir: Path = field(default_factory=Path.cwd)
     log_dir: Path = field(default_factory=_default_log_dir)
+    names_file: Path | None = None  # names where the controller has none: a file or folder (FILES.md format)
     watch: tuple[str, ...] = ()
     sources: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
 
@@ -166,6 +167,12 @@ def _bool(value: Any) -> bool:
     raise ValueError("expected true or false")
 
 
+def _names_file(value: Any) -> Path | None:
+    if not isinstance(value, (str, Path)):
+        raise ValueError("expected the path of an IONAME.DAT/VARNAME.DAT-format file or of a folder holding them")
+    return Path(value).expanduser() if str(value).strip() else None
+
+
 def _path(value: Any) -> Path:
     if not isinstance(value, (str, Path)) or not str(value):
         raise ValueError("expected a folder path")
@@ -187,7 +194,7 @@ PARSERS: dict[str, Callable[[Any], Any]] = {
     "retries": _retries,
     "encoding": _encoding, "theme": _text, "allow_writes": _bool, "allow_control": _bool,
     "no_mouse": _bool, "demo": _bool, "max_in_flight": _in_flight, "download_dir": _path,
-    "log_dir": _path, "watch": _watch,
+    "log_dir": _path, "watch": _watch, "names_file": _names_file,
 }
 # Settings only the command line may give (see module docstring).
 FLAG_ONLY = {"allow_writes", "allow_control", "demo"}
