@@ -152,6 +152,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(sim_cli.run(args) or 0)
         except KeyboardInterrupt:
             return 130
+    if args.command == "export":
+        from .export import run as run_export
+        return run_export(args, os.environ)
     out = Output(getattr(args, "json", False))
     try:
         settings = load_settings(args, os.environ)

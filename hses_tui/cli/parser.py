@@ -135,6 +135,9 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
         _json_option(q, S)
         _yes_option(q, S)
 
+    from .export import add_command as export_command
+    export_command(sub)  # export (cli/export.py)
+
     p = sub.add_parser("sim", help="run the simulated controller standalone",
                        description="Run the simulated controller on UDP.")
     if _first_positional(argv) == "sim":
