@@ -1,0 +1,162 @@
+"""Reading a recording, also one that was cut off (SIGKILL, power cut, full disk, a copy in progress).
+
+Each gzip member is decoded as far as its bytes go; a member without its end (the writer was
+killed) still yields every line before the last sync flush. A damaged byte ends the reading
+there: what came before is kept and ``damaged`` says so. An incomplete last line is dropped.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import zlib
+from bisect import bisect_right
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterator
+
+from .writer import FORMAT
+
+
+class NotARecording(Exception):
+    """The file is not a recording (or unreadable from its first byte)."""
+
+
+def decompress_tolerant(data: bytes) -> tuple[bytes, str]:
+    """(the decoded bytes, "" or why the rest could not be read)."""
+    out: list[bytes] = []
+    while data:
+        inflater = zlib.decompressobj(31)
+        try:
+            out.append(inflater.decompress(data))
+        except zlib.error as exc:
+            return b"".join(out), f"damaged after {sum(map(len, out))} decoded bytes ({exc})"
+        if not inflater.eof:
+            return b"".join(out), "cut off (the recording did not end cleanly)"
+        data = inflater.unused_data
+    return b"".join(out), ""
+
+
+def iter_records(path: "str | os.PathLike[str]") -> tuple[list[dict[str, Any]], str]:
+    """Every complete record of FILE, and "" or a note on how the file ends."""
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise NotARecording(f"cannot read {path}: {exc.strerror or exc}") from None
+    if data[:2] != b"\x1f\x8b":
+        raise NotARecording(f"{path} is not a hses-tui recording (not gzip)")
+    text, note = decompress_tolerant(data)
+    records: list[dict[str, Any]] = []
+    lines = text.split(b"\n")
+    if lines and lines[-1]:  # the last line has no end: written halfway
+        note = note or "cut off in the middle of a line"
+    for line in lines[:-1]:
+        try:
+            record = json.loads(line)
+        except ValueError:
+            note = f"damaged line after record {len(records)}; the rest was not read"
+            break
+        if isinstance(record, dict):
+            records.append(record)
+    if not records or records[0].get("format") != FORMAT:
+        raise NotARecording(f"{path} is not a hses-tui recording (no header)")
+    return records, note
+
+
+@dataclass
+class Round:
+    """One recorded round: its time, what changed (``None`` = not known), a snapshot or not."""
+
+    t: float
+    changes: dict[str, Any]
+    snapshot: bool = False
+
+
+@dataclass
+class Recording:
+    """A recording in memory: the header, the rounds in time order, and how the file ended."""
+
+    path: Path
+    header: dict[str, Any]
+    rounds: list[Round] = field(default_factory=list)
+    end: dict[str, Any] | None = None
+    note: str = ""
+
+    @classmethod
+    def open(cls, path: "str | os.PathLike[str]") -> "Recording":
+        records, note = iter_records(path)
+        recording = cls(Path(path), records[0], note=note)
+        for record in records[1:]:
+            if "format" in record:  # a second header: a file appended to; keep reading its rounds
+                continue
+            if "end" in record:
+                recording.end = record
+                continue
+            t = record.pop("t", None)
+            if not isinstance(t, (int, float)):
+                continue
+            snapshot = bool(record.pop("snap", False))
+            if recording.rounds and t < recording.rounds[-1].t:
+                continue  # the wall clock stepped back: keep the order of the file
+            recording.rounds.append(Round(float(t), record, snapshot))
+        if recording.end is None and not recording.note:
+            recording.note = "no end record (cut off, or still being written)"
+        recording._times = [r.t for r in recording.rounds]
+        recording._snaps = [i for i, r in enumerate(recording.rounds) if r.snapshot]
+        return recording
+
+    # ------------------------------------------------------------------ time
+    @property
+    def start(self) -> float | None:
+        return self.rounds[0].t if self.rounds else None
+
+    @property
+    def stop(self) -> float | None:
+        return self.rounds[-1].t if self.rounds else None
+
+    def index_at(self, t: float) -> int:
+        """The round in effect at time ``t`` (the last one at or before it; 0 before the start)."""
+        return max(0, bisect_right(self._times, t) - 1)
+
+    def __len__(self) -> int:
+        return len(self.rounds)
+
+    # ------------------------------------------------------------------ state
+    def state_at(self, index: int) -> dict[str, Any]:
+        """Every field as it was after round ``index``: the last snapshot before it plus the
+        changes since. A field never recorded is absent."""
+        if not self.rounds:
+            return {}
+        index = min(max(index, 0), len(self.rounds) - 1)
+        k = bisect_right(self._snaps, index) - 1
+        first = self._snaps[k] if k >= 0 else 0
+        state: dict[str, Any] = {}
+        for r in self.rounds[first:index + 1]:
+            apply(state, r.changes)
+        return state
+
+    def states(self, first: int = 0, last: int | None = None) -> Iterator[tuple[Round, dict[str, Any]]]:
+        """(round, state after it) for rounds ``first``..``last`` in order, cheaply."""
+        if not self.rounds:
+            return
+        last = len(self.rounds) - 1 if last is None else min(last, len(self.rounds) - 1)
+        state = self.state_at(first)
+        yield self.rounds[first], state
+        for r in self.rounds[first + 1:last + 1]:
+            if r.snapshot:
+                state = {}
+            state = dict(state)
+            apply(state, r.changes)
+            yield r, state
+
+
+def apply(state: dict[str, Any], changes: dict[str, Any]) -> None:
+    """Apply one round's changes; watched values change one by one (``values`` is a delta too)."""
+    for key, value in changes.items():
+        if key == "values" and isinstance(value, dict) and isinstance(state.get("values"), dict):
+            state["values"] = {**state["values"], **value}
+        else:
+            state[key] = value
+
+
+__all__ = ["NotARecording", "Recording", "Round", "apply", "decompress_tolerant", "iter_records"]
