@@ -18,6 +18,7 @@ from hses_tui.client import (
 )
 from hses_tui.config import ConfigError, Settings, describe, load_settings
 
+from . import record as record_cli
 from .commands import COMMANDS, cmd_files, parse_addresses
 from .exits import (
     EXIT_INTERNAL,
@@ -53,6 +54,8 @@ def _precheck(args, settings: Settings) -> None:
             address.var.parse_value(raw, settings.encoding, 32)
     if command == "read":
         parse_addresses(args.addresses)
+    if command in ("record", "watch"):
+        record_cli.check(args)
     if wants_writes or command == "control":
         _confirm(args, settings)
 
@@ -90,6 +93,8 @@ async def _run_command(args, settings: Settings, out: Output) -> int:
     try:
         if args.command == "files":
             return await cmd_files(client, args, out, settings)
+        if args.command in ("record", "watch"):
+            return await record_cli.run(client, args, settings)
         return await COMMANDS[args.command](client, args, out)
     finally:
         await client.close()
@@ -140,7 +145,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
         parser = build_parser(argv)
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        if extra and getattr(args, "command", None) == "replay":
+            args.fields += extra  # replay FILE --csv --from T job line: fields after the options
+        elif extra:
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
         return int(exc.code or 0) if isinstance(exc.code, int) else EXIT_USAGE
     except ImportError as exc:
@@ -163,6 +172,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(describe(settings))
                 return EXIT_OK
             return _open_app(settings)
+        if args.command == "replay":
+            return record_cli.cmd_replay(args)  # a file: no controller, nothing sent
         _precheck(args, settings)
         with _hangup_is_an_interrupt():
             return asyncio.run(_run_command(args, settings, out))

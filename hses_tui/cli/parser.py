@@ -52,6 +52,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     app.add_argument("--download-dir", metavar="DIR", help="default folder for downloads")
     app.add_argument("--log-dir", metavar="DIR", help="folder of the audit log")
     app.add_argument("--print-config", action="store_true", help="print each setting and its source")
+    app.add_argument("--record", metavar="FILE", help="record every poll round into FILE")
+    app.add_argument("--replay", metavar="FILE", help="open a recording instead of a controller")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     S = argparse.SUPPRESS
 
@@ -135,6 +137,9 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
         _json_option(q, S)
         _yes_option(q, S)
 
+    from .record import add_commands as record_commands
+    record_commands(command)  # record, watch, replay (cli/record.py)
+
     from .export import add_command as export_command
     export_command(sub)  # export (cli/export.py)
 
@@ -152,7 +157,7 @@ def _first_positional(argv: Sequence[str]) -> str | None:
     takes_value = {"--host", "--port", "--file-port", "--profile", "--config", "--timeout",
                    "--file-timeout",
                    "--retries", "--encoding", "--max-in-flight", "--interval", "--theme",
-                   "--download-dir", "--log-dir"}
+                   "--download-dir", "--log-dir", "--record", "--replay"}
     skip = False
     for arg in argv:
         if skip:
