@@ -1,7 +1,7 @@
 """The one long-lived poll loop of a session (no Textual: the TUI, an exporter or a fleet run it).
 
 Each round reads the essentials (status; the model once; the active alarms while the ALARM/ERROR
-bit is set, one round after, and always while someone registered "alarms"), then every read a
+bit is set, one round after, and always while "alarm history" is registered), then every read a
 consumer registered (the visible screen's, a watch list...), strictly one after the other: a slow
 or silent controller makes a round longer, it never piles up requests (guides/textual.md §3.3).
 Every result goes to ``deliver`` as a plain frozen update (updates.py), each read's failure too,
@@ -21,10 +21,13 @@ from .clock import Clock
 from .updates import AlarmsRead, Detected, PanelRead, Problem, ReadFailed, StatusRead, Update
 from .words import explain, reason_of
 
-__all__ = ["INTERVALS", "Poller", "Read"]
+__all__ = ["ALARM_HISTORY", "INTERVALS", "Poller", "Read"]
 
 #: Steps of the +/- keys, in seconds.
 INTERVALS = (0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0)
+
+#: While a read is registered under this name, the active alarms are read every round.
+ALARM_HISTORY = "alarm history"
 
 #: A registered read: gets the client, returns the panel's data (raises for a failure).
 Read = Callable[[Any], Awaitable[Any]]
@@ -116,6 +119,9 @@ class Poller:
 
     async def _essentials(self) -> bool:
         client = self.client
+        stats = getattr(client, "stats", None)
+        retries = getattr(stats, "retries", 0)
+        started = self.clock.monotonic()
         try:
             status = await client.read_status()
         except HSESError as error:
@@ -123,8 +129,12 @@ class Poller:
             return False
         now = self.clock.monotonic()
         self.last_ok = now
-        stats = getattr(client, "stats", None)
-        self.deliver(StatusRead(status, getattr(stats, "rtt_last_ms", None), now))
+        # The round trip of the last single attempt (issue 10 item 3): the read's own duration when
+        # it took one attempt (the session's clock: fixed in tests), else the client's last figure.
+        rtt_ms = (now - started) * 1000.0
+        if getattr(stats, "retries", 0) != retries:
+            rtt_ms = getattr(stats, "rtt_last_ms", None)
+        self.deliver(StatusRead(status, rtt_ms, now))
         if self.info is None and not self._detect_failed:
             try:
                 self.info = await client.detect()
@@ -137,7 +147,7 @@ class Poller:
                 self.deliver(Detected(self.info))
         # Active alarms are essentials while a bit says there are some (and one round after, to
         # see them cleared), and always while the alarms panel is read.
-        if status.alarm or status.error or self._had_alarms or "alarms" in self.reads:
+        if status.alarm or status.error or self._had_alarms or ALARM_HISTORY in self.reads:
             try:
                 alarms = await self._active_alarms()
             except HSESError as error:

@@ -1,7 +1,9 @@
-"""HsesApp: the pendant monitor. Layout, the poll loop's wiring, the status bar, navigation, palette.
+"""HsesApp: the pendant monitor, a thin shell over one ``ControllerSession`` (hses_tui/session/).
 
-The operator's write / control / file workflows live in ``operator.py`` (a mixin), the screens in
-``screens/``. The app reaches the core only through the client's public API.
+The session owns the client, the poll loop, the latest data with its ages, the link state, the
+audit trail and the operator's actions; the app lays out the screens, navigates, offers the
+palette and turns the session's updates into coalescing messages. The dialogs around the
+operator's actions live in ``operator.py``, the screens in ``screens/`` (typed against shell.py).
 """
 
 from __future__ import annotations
@@ -22,19 +24,20 @@ from textual.screen import Screen
 from textual.widgets import TabbedContent, TabPane
 
 from hses_tui.client import HSESClient
+from hses_tui.session import (ALARM_HISTORY, INTERVALS, AlarmsRead, Clock, ControllerSession, Detected, Event, LinkChanged as
+                              LinkUpdate, PanelRead, Problem, ReadFailed, StatusRead, Update, stale_after)
 
-from .audit import AuditTrail
-from .clock import Clock
-from .messages import AlarmsUpdated, ControllerDetected, LinkChanged, PollProblem, ScreenData, StatusUpdated
-from .operator import OperatorActions
-from .poller import INTERVALS, Poller
+from .messages import (AlarmsUpdated, ControllerDetected, LinkChanged, PanelFailed, PollProblem, ScreenData,
+                       StatusUpdated)
+from .operator import OperatorFlows
+from .values import same_value, show_value
 from .screens.alarms import Alarms
 from .screens.base import Panel
 from .screens.dashboard import Dashboard
 from .screens.files import Files
 from .screens.help import Help
 from .screens.io import IOScreen
-from .screens.log import EventLog, LogEntry
+from .screens.log import EventLog
 from .screens.system import System
 from .screens.variables import Variables
 from .widgets.status_bar import StatusBar
@@ -67,12 +70,12 @@ def _terminal_present() -> bool:
 UI_RATE = 5.0
 
 
-def stale_after(interval: float) -> float:
-    """Data older than this is shown as stale: three missed rounds, at least 2 s."""
-    return max(3 * interval, 2.0)
+#: The session's name for what a screen reads (the active alarms are the session's "alarms").
+READ_KEYS = {"alarms": ALARM_HISTORY}
+SCREEN_OF = {v: k for k, v in READ_KEYS.items()}
 
 
-class HsesApp(OperatorActions, App[int]):
+class HsesApp(OperatorFlows, App[int]):
     """The pendant monitor for one controller.
 
     ``client``: an open-able ``HSESClient`` to use (tests); None = build one from ``settings``
@@ -97,7 +100,7 @@ class HsesApp(OperatorActions, App[int]):
         super().__init__()
         self.settings = settings
         self.clock = clock or Clock()
-        self.client: HSESClient | None = client
+        self._given_client: HSESClient | None = client
         self._own_client = client is None
         self.sim_config = sim_config
         self.sim: Any = None
@@ -105,16 +108,12 @@ class HsesApp(OperatorActions, App[int]):
         self.handle_signals = handle_signals
         self.animation_level = "none"  # SSH friendly: nothing animates
         self.controller_name = settings.name or settings.host or ("demo" if settings.demo else "")
-        self.audit = AuditTrail(Path(settings.log_dir), self.controller_name, self.clock)
-        self.events: list[LogEntry] = []
+        self.session = ControllerSession(self.controller_name, clock=self.clock, interval=float(settings.interval),
+                                         log_dir=Path(settings.log_dir))
+        self.session.actions.same, self.session.actions.show = same_value, show_value
+        self.session.subscribe(self._session_update)
         self.download_dir = Path(settings.download_dir)
-        self.poller: Poller | None = None
-        self.status: Any = None
-        self.info: Any = None
-        self.alarms: list[Any] = []
-        self._interval = float(settings.interval)
-        self._paused = False
-        self._busy = ""
+        self._read_key = ""  # the session's name of the visible screen's read
         self._pending: dict[str, Any] = {}
         self._paint_timer: Any = None
         self._next_paint = 0.0
@@ -162,12 +161,55 @@ class HsesApp(OperatorActions, App[int]):
         self.call_after_refresh(self._focus_panel, self.active_id)
         self._start()
 
+    # ------------------------------------------------------------------ the session, as screens see it
+    @property
+    def client(self) -> HSESClient | None:
+        return self.session.client or self._given_client
+
+    @property
+    def poller(self) -> Any:
+        return self.session.poller
+
+    @property
+    def status(self) -> Any:
+        return self.session.status
+
+    @property
+    def info(self) -> Any:
+        return self.session.info
+
+    @property
+    def alarms(self) -> list[Any]:
+        return self.session.alarms
+
+    @property
+    def events(self) -> list[Event]:
+        return self.session.events
+
+    @property
+    def audit(self) -> Any:
+        return self.session.audit
+
+    @property
+    def _busy(self) -> str:
+        """Something in progress (any kind of work), or ""."""
+        return self.session.slots.any
+
+    @property
+    def _interval(self) -> float:
+        return self.session.interval
+
+    @property
+    def _paused(self) -> bool:
+        return self.session.paused
+
     @work(group="connect", exit_on_error=False)
     async def _start(self) -> None:
+        client = self._given_client
         try:
-            if self.client is None:
-                self.client = await self._make_client()
-            await self.client.open()
+            if client is None:
+                client = self._given_client = await self._make_client()
+            await client.open()
         except Exception as error:  # a bad host name, a port in use: say so and keep running
             from .words import explain
 
@@ -179,10 +221,11 @@ class HsesApp(OperatorActions, App[int]):
             self.bar.change(problem=text)
             self.log_event("link", text)
             return
+        self.session.address = self.address_label
+        self.session.connect(client)
         self.bar.change(address=self.address_label, writes=self._perm("writes"),
                         control=self._perm("control"))
-        self.poller = Poller(self.client, self.post_message, self.clock, self._interval, self._visible)
-        self.poller.pause(self._paused)
+        self._register_visible()
         self._poll_loop()
 
     async def _make_client(self) -> HSESClient:
@@ -198,8 +241,7 @@ class HsesApp(OperatorActions, App[int]):
 
     @work(exclusive=True, group="poller", exit_on_error=False)
     async def _poll_loop(self) -> None:
-        assert self.poller is not None
-        await self.poller.run()
+        await self.session.run()
 
     async def on_unmount(self) -> None:
         self.workers.cancel_group(self, "poller")
@@ -230,12 +272,19 @@ class HsesApp(OperatorActions, App[int]):
             return bool(getattr(self.client.permissions, kind))
         return bool(self.settings.allow_writes if kind == "writes" else self.settings.allow_control)
 
-    def _visible(self) -> tuple[str, Any]:
+    def _register_visible(self) -> None:
+        """The session reads what the visible screen shows (and stops reading what it left)."""
         try:
             screen_id = self.active_id
-            return screen_id, self.panel(screen_id).reader()
+            read = self.panel(screen_id).reader()
         except Exception:  # during shutdown the DOM may be gone
-            return "", None
+            return
+        key = READ_KEYS.get(screen_id, screen_id)
+        if self._read_key and self._read_key != key:
+            self.session.unregister(self._read_key)
+        self._read_key = key if read is not None else ""
+        if read is not None:
+            self.session.register(key, read)
 
     @property
     def busy(self) -> str:
@@ -244,49 +293,64 @@ class HsesApp(OperatorActions, App[int]):
 
     def poll_now(self) -> None:
         """Read again now (a page changed, a value was written)."""
-        if self.poller is not None:
-            self.poller.wake()
+        self.session.poll_now()
 
-    # ------------------------------------------------------------------ poll results
+    # ------------------------------------------------------------------ session updates -> messages
+    def _session_update(self, update: Update) -> None:
+        """Called by the session (in the poll task or a handler): coalescing messages for the UI,
+        so a UI that falls behind shows the newest data, not a queue of old data."""
+        if isinstance(update, StatusRead):
+            self.post_message(StatusUpdated(update.status, update.rtt_ms))
+        elif isinstance(update, PanelRead):
+            self.post_message(ScreenData(SCREEN_OF.get(update.panel, update.panel), update.data))
+        elif isinstance(update, AlarmsRead):
+            self.post_message(AlarmsUpdated(list(update.alarms)))
+        elif isinstance(update, ReadFailed):
+            self.post_message(PanelFailed(SCREEN_OF.get(update.panel, update.panel), update.reason))
+        elif isinstance(update, LinkUpdate):
+            self.post_message(LinkChanged(update.state))
+        elif isinstance(update, Detected):
+            self.post_message(ControllerDetected(update.info))
+        elif isinstance(update, Problem):
+            self.post_message(PollProblem(update.text))
+        elif isinstance(update, Event):
+            try:
+                self.panel("log").add(update)
+            except Exception:  # before compose / after unmount
+                pass
+
     @on(StatusUpdated)
     @_while_shown
     def _status_updated(self, message: StatusUpdated) -> None:
-        self.status = message.status
         # A smoothed round trip: the bar shows a steady number, not the jitter of each read.
         rtt = message.rtt_ms
-        self._rtt_ms = rtt if self._rtt_ms is None else self._rtt_ms + 0.25 * (rtt - self._rtt_ms)
-        self.bar.change(status=message.status, rtt_ms=round(self._rtt_ms), problem="")
+        if rtt is not None:
+            self._rtt_ms = rtt if self._rtt_ms is None else self._rtt_ms + 0.25 * (rtt - self._rtt_ms)
+        self.bar.change(status=message.status,
+                        rtt_ms=round(self._rtt_ms) if self._rtt_ms is not None else None, problem="")
         self._tick()
         self.panel("dashboard").on_status(message.status)
 
     @on(ControllerDetected)
     @_while_shown
     def _detected(self, message: ControllerDetected) -> None:
-        self.info = info = message.info
+        info = message.info
         self.bar.change(model=getattr(info, "family", "") if getattr(info, "family", "?") != "?" else "",
                         version=str(getattr(info, "software_version", "")))
-        self.log_event("link", f"controller: {getattr(info, 'model', '?')} {getattr(info, 'software_version', '')}"
-                               f", S variables {getattr(info, 's_width', 16)} bytes")
         for panel in self.query(Panel):
             panel.on_detected(info)
 
     @on(AlarmsUpdated)
     @_while_shown
     def _alarms_updated(self, message: AlarmsUpdated) -> None:
-        def key(a: Any) -> tuple:
-            return (a.code, a.data, str(a.time))
-
-        old = {key(a): a for a in self.alarms}
-        new = {key(a): a for a in message.alarms if not a.empty}
-        for k, alarm in new.items():
-            if k not in old:
-                self.log_event("alarm", f"raised {alarm.code:04d} {alarm.name} (sub {alarm.data}, {alarm.time})")
-                self.panel("alarms").activated()  # a new alarm is also a new history entry: re-read it
-        for k, alarm in old.items():
-            if k not in new:
-                self.log_event("alarm", f"cleared {alarm.code:04d} {alarm.name}")
-        self.alarms = list(new.values())
+        if self.session.new_alarms:
+            self.panel("alarms").activated()  # a new alarm is also a new history entry: re-read it
         self.panel("alarms").show_active(self.alarms)
+
+    @on(PanelFailed)
+    @_while_shown
+    def _panel_failed(self, message: PanelFailed) -> None:
+        self._tick()
 
     @on(ScreenData)
     def _screen_data(self, message: ScreenData) -> None:
@@ -317,9 +381,6 @@ class HsesApp(OperatorActions, App[int]):
     def _link_changed(self, message: LinkChanged) -> None:
         self.bar.change(link=message.state)
         self._tick()
-        what = {"ONLINE": "controller answers", "TIMING OUT": "answers are late or missing",
-                "OFFLINE": "no answer"}.get(message.state, "")
-        self.log_event("link", f"{message.state}: {what} ({self.address_label})")
 
     @on(PollProblem)
     @_while_shown
@@ -331,9 +392,8 @@ class HsesApp(OperatorActions, App[int]):
         if self.handle_signals and not _terminal_present():
             self._terminal_gone()  # the terminal went away without a SIGHUP: do not spin
             return
-        poller = self.poller
-        last_ok = poller.last_ok if poller is not None else None
-        age = None if last_ok is None else max(0.0, self.clock.monotonic() - last_ok)
+        self.session.refresh_link()
+        age = self.session.age("status")
         link = self.bar.state.link
         stale = age is None or age > stale_after(self._interval) or link == "OFFLINE"
         self.bar.change(age_s=age, stale=stale, paused=self._paused, interval_s=self._interval)
@@ -352,6 +412,7 @@ class HsesApp(OperatorActions, App[int]):
             return
         panel.activated()
         self.call_after_refresh(self._focus_panel, screen_id)
+        self._register_visible()
         self.poll_now()
 
     def _focus_panel(self, screen_id: str) -> None:
@@ -360,17 +421,11 @@ class HsesApp(OperatorActions, App[int]):
             self.panel(screen_id).focus_main()
 
     def action_pause(self) -> None:
-        self._paused = not self._paused
-        if self.poller is not None:
-            self.poller.pause(self._paused)
-        self.log_event("app", "polling paused" if self._paused else "polling resumed")
+        self.session.pause(not self.session.paused)
         self._tick()
 
     def set_poll_interval(self, seconds: float) -> None:
-        if self.poller is not None:
-            self._interval = self.poller.set_interval(seconds)
-        else:
-            self._interval = seconds
+        self.session.set_interval(seconds)
         self._tick()
 
     def action_faster(self) -> None:
@@ -392,14 +447,8 @@ class HsesApp(OperatorActions, App[int]):
 
     # ------------------------------------------------------------------ log
     def log_event(self, kind: str, text: str) -> None:
-        """Add a line to the Log screen (time from the app's clock)."""
-        entry = LogEntry(self.clock.now().strftime("%H:%M:%S"), kind, text)
-        self.events.append(entry)
-        del self.events[:-2000]
-        try:
-            self.panel("log").add(entry)
-        except Exception:  # before compose / after unmount
-            pass
+        """Add a line to the session's log, shown on the Log screen (time from the app's clock)."""
+        self.session.log(kind, text)
 
     # ------------------------------------------------------------------ command palette
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:

@@ -1,4 +1,4 @@
-"""Typed messages from the poll loop to the screens.
+"""Typed messages from the session (its poll loop) to the screens.
 
 Frequent updates implement ``can_replace`` so that a UI which falls behind shows only the latest
 snapshot instead of working through a queue of old ones (coalescing, as Toolong does).
@@ -72,3 +72,15 @@ class PollProblem(Message):
 
     def can_replace(self, message: Message) -> bool:
         return isinstance(message, PollProblem)
+
+
+class PanelFailed(Message):
+    """A panel's read failed (its old values stay, shown as stale with ``reason``)."""
+
+    def __init__(self, screen_id: str, reason: str) -> None:
+        super().__init__()
+        self.screen_id = screen_id
+        self.reason = reason
+
+    def can_replace(self, message: Message) -> bool:
+        return isinstance(message, PanelFailed) and message.screen_id == self.screen_id

@@ -1,74 +1,62 @@
-"""What the operator changes: variable and network-input writes, control commands, file transfers,
-arming. Every path: permission first (read-only by default), a confirmation, one attempt (never
-resent: a lost answer is "outcome unknown"), an audit line, and the result in words.
+"""The dialogs around what the operator changes: variable and network-input writes, control
+commands, file transfers, arming. The app asks (a confirmation, a typed name); the session does
+it (hses_tui/session/actions.py: permission first, one attempt, never resent, an audit line, the
+result in words). One slot per kind of work: a transfer does not block a control command.
 """
 
 from __future__ import annotations
 
-import hashlib
 from typing import TYPE_CHECKING, Any, Awaitable, Callable
 
 from rich.text import Text
 from textual import work
 
-from hses_tui.client import NotPermitted, OutcomeUnknown
-from hses_tui.protocol import Address, ControllerError, Cycle, HSESError, InvalidRequest, check_file_name
+from hses_tui.protocol import Address, Cycle, HSESError, InvalidRequest, check_file_name
+from hses_tui.session import Outcome
 
 from .screens.dialogs import Confirm, Prompt, TypedConfirm
 from .screens.editor import VariableEditor
 from .screens.variables import read_one
 from .screens.picker import FilePicker
-from .values import same_value, show_value
+from .values import show_value
 from .words import explain
 
 if TYPE_CHECKING:
     from .app import HsesApp
 
-
-def _result_of(error: BaseException) -> str:
-    if isinstance(error, OutcomeUnknown) or getattr(error, "outcome_unknown", False):
-        return "outcome unknown (no answer; not resent)"
-    if isinstance(error, ControllerError):
-        return f"refused: {error.meaning} ({error.code_text})"
-    if isinstance(error, NotPermitted):
-        return "not permitted (not armed); nothing sent"
-    if isinstance(error, InvalidRequest):
-        return f"invalid: {error}; nothing sent"
-    return f"failed: {error}"
+#: Which slot each control command holds (they all use the robot port; files use "file").
+CONTROL_TITLES = {"reset": "alarm reset", "cancel": "error cancel", "hold": "HOLD", "servo": "servo power",
+                  "cycle": "cycle", "select": "job select", "start": "job START", "message": "pendant message"}
 
 
-class OperatorActions:
-    """Mixed into HsesApp: the workflows that change something."""
+class OperatorFlows:
+    """Mixed into HsesApp: the dialogs before the session's actions, and what is said after."""
 
     # ------------------------------------------------------------------ helpers
     def _refuse(self: "HsesApp", kind: str, what: str) -> bool:
         """True (and say why) when ``kind`` ("writes" / "control") is not armed: nothing is sent."""
-        if self._perm(kind):
+        text = self.session.actions.refusal(kind, what)
+        if not text:
             return False
-        flag = "--allow-writes" if kind == "writes" else "--allow-control"
-        self.notify(f"{what}: refused, the app is read-only for {kind}. Start with {flag} or arm {kind} "
-                    "from the command palette (ctrl+p). Nothing was sent.",
-                    title="Not armed", severity="warning", markup=False, timeout=8)
-        self.log_event("app", f"{what}: refused locally ({kind} not armed), nothing sent")
+        self.notify(text, title="Not armed", severity="warning", markup=False, timeout=8)
         return True
 
-    def _claim(self: "HsesApp", what: str) -> bool:
-        if self._busy:
-            self.notify(f"Wait: {self._busy} is still in progress.", severity="warning", markup=False)
-            return False
-        self._busy = what
-        return True
+    def _claim(self: "HsesApp", kind: str, what: str) -> bool:
+        """Take the slot of ``kind`` ("control", "write", "file"); say who holds it if taken."""
+        if self.session.slots.take(kind, what):
+            return True
+        self.notify(f"Wait: {self.session.slots.held(kind)} is still in progress.", severity="warning",
+                    markup=False)
+        return False
 
-    def _fail(self: "HsesApp", error: BaseException, what: str) -> None:
-        self.notify(explain(error, what), title="Not done" if not isinstance(error, OutcomeUnknown)
-                    else "Outcome unknown", severity="error", markup=False, timeout=10)
-
-    def _audit(self: "HsesApp", target: str, old: Any, new: Any, result: str, kind: str = "write") -> None:
-        self.audit.record(target, old, new, result)
-        self.log_event(kind, f"{target}: {show_value(old) if old is not None else '-'} -> "
-                             f"{show_value(new) if new is not None else '-'}: {result}")
-        if self.audit.problem:
-            self.notify(self.audit.problem, severity="warning", markup=False)
+    def _said(self: "HsesApp", outcome: Outcome) -> None:
+        """Tell the operator how an action ended (and whether the audit file could be written)."""
+        timeout = 10 if outcome.severity != "information" else 5
+        self.notify(outcome.text, title=outcome.title, severity=outcome.severity,  # type: ignore[arg-type]
+                    markup=False, timeout=timeout)
+        audit = self.session.audit
+        if audit is not None and audit.problem:
+            self.notify(audit.problem, severity="warning", markup=False)
 
     # ------------------------------------------------------------------ arming
     @work(group="operator", exit_on_error=False)
@@ -77,8 +65,7 @@ class OperatorActions:
         if self.client is None:
             return
         if self._perm(kind):
-            setattr(self.client.permissions, kind, False)
-            self.log_event("app", f"{kind} disarmed: read-only again for {kind}")
+            self.session.actions.arm(kind, False)
         else:
             what = ("variable, network-input and file writes" if kind == "writes"
                     else "alarm reset, hold, servo, cycle, job select and start, pendant message")
@@ -86,13 +73,12 @@ class OperatorActions:
                         "Each one still asks for confirmation and is sent once.")
             if not await self.push_screen_wait(Confirm(f"Arm {kind}?", body, f"Arm {kind}")):
                 return
-            setattr(self.client.permissions, kind, True)
-            self.log_event("app", f"{kind} armed for this session")
+            self.session.actions.arm(kind, True)
         self.bar.change(writes=self._perm("writes"), control=self._perm("control"))
 
     # ------------------------------------------------------------------ variables
     def edit_variable(self: "HsesApp", address: Address, old: Any) -> None:
-        if self._refuse("writes", f"write {address}") or not self._claim(f"editing {address}"):
+        if self._refuse("writes", f"write {address}") or not self._claim("write", f"editing {address}"):
             return
         self._edit_variable(address, old)
 
@@ -101,7 +87,7 @@ class OperatorActions:
         try:
             await self._edit_flow(address, old)
         finally:
-            self._busy = ""
+            self.session.slots.give("write")
 
     async def _edit_flow(self: "HsesApp", address: Address, old: Any) -> None:
         client = self.client
@@ -124,48 +110,15 @@ class OperatorActions:
     async def write_checked(self: "HsesApp", target: str, old: Any, new: Any,
                             read: Callable[[], Awaitable[Any]], write: Callable[[], Awaitable[Any]],
                             expected: Any) -> bool:
-        """Compare on confirm (re-read: if it changed meanwhile, do not write), write once, read back."""
-        try:
-            current = await read()
-        except HSESError as error:
-            self._fail(error, f"re-reading {target} before the write")
-            self._audit(target, old, new, "not written: " + _result_of(error) + " (re-read failed)")
-            return False
-        if not same_value(current, old):
-            self.notify(f"{target} changed on the controller meanwhile ({show_value(old)} -> "
-                        f"{show_value(current)}). Nothing was written; look at the new value and edit again.",
-                        title="Changed meanwhile", severity="warning", markup=False, timeout=10)
-            self._audit(target, old, new, f"not written: changed meanwhile to {show_value(current)}")
-            self.poll_now()
-            return False
-        try:
-            await write()
-        except HSESError as error:
-            self._fail(error, f"write {target}")
-            self._audit(target, old, new, _result_of(error))
-            return False
-        try:
-            back = await read()
-        except HSESError as error:
-            self.notify(f"{target} written, but reading it back failed: {explain(error)}",
-                        severity="warning", markup=False, timeout=10)
-            self._audit(target, old, new, "written; read-back failed")
-            return True
-        if same_value(back, expected):
-            self.notify(f"{target}: {show_value(old)} -> {show_value(back)} (read back)", title="Written",
-                        markup=False)
-            self._audit(target, old, new, "ok (read back)")
-        else:
-            self.notify(f"{target} written, but it reads back as {show_value(back)}, not {show_value(expected)}.",
-                        title="Read-back differs", severity="warning", markup=False, timeout=10)
-            self._audit(target, old, new, f"written; read back {show_value(back)}")
-        self.poll_now()
-        return True
+        """Compare on confirm, write once, read back (the session's), and say how it went."""
+        outcome = await self.session.actions.write_checked(target, old, new, read, write, expected)
+        self._said(outcome)
+        return outcome.done
 
     # ------------------------------------------------------------------ network inputs
     def toggle_signal(self: "HsesApp", byte: int, bit: int, old: int) -> None:
         signal = f"#{byte * 10 + bit:05d}"
-        if self._refuse("writes", f"toggle {signal}") or not self._claim(f"toggling {signal}"):
+        if self._refuse("writes", f"toggle {signal}") or not self._claim("write", f"toggling {signal}"):
             return
         self._toggle_signal(byte, bit, old)
 
@@ -184,14 +137,12 @@ class OperatorActions:
             await self.write_checked(f"IO{byte} ({signal})", old, new, lambda: client.read_io(byte),
                                      lambda: client.write_io(byte, new), new)
         finally:
-            self._busy = ""
+            self.session.slots.give("write")
 
     # ------------------------------------------------------------------ control commands
     def action_control(self: "HsesApp", name: str) -> None:
-        titles = {"reset": "alarm reset", "cancel": "error cancel", "hold": "HOLD", "servo": "servo power",
-                  "cycle": "cycle", "select": "job select", "start": "job START", "message": "pendant message"}
-        what = titles.get(name, name)
-        if self._refuse("control", what) or not self._claim(what):
+        what = CONTROL_TITLES.get(name, name)
+        if self._refuse("control", what) or not self._claim("control", what):
             return
         self._control(name, what)
 
@@ -200,7 +151,7 @@ class OperatorActions:
         try:
             await self._control_flow(name, what)
         finally:
-            self._busy = ""
+            self.session.slots.give("control")
 
     async def _control_flow(self: "HsesApp", name: str, what: str) -> None:
         client = self.client
@@ -252,17 +203,9 @@ class OperatorActions:
         confirm_text = Text(f"{body}\n\non {self.controller_name} ({self.address_label})")
         if not await self.push_screen_wait(Confirm(f"{what}?", confirm_text, "Send")):
             return
-        try:
-            await call()
-        except HSESError as error:
-            self._fail(error, what)
-            self._audit(what, old, new, _result_of(error), kind="control")
-            return
-        self.notify(f"{what}: done", markup=False)
-        self._audit(what, old, new, "ok", kind="control")
-        self.poll_now()
+        self._said(await self.session.actions.control(what, call, old, new))
 
-    # ------------------------------------------------------------------ files
+    # ------------------------------------------------------------------ files (the file port)
     @work(group="files", exclusive=True, exit_on_error=False)
     async def list_files(self: "HsesApp", pattern: str) -> None:
         panel = self.panel("files")
@@ -282,17 +225,19 @@ class OperatorActions:
             self.log_event("file", f"unsafe file names refused: {', '.join(refused)}")
 
     def download_file(self: "HsesApp", name: str) -> None:
-        if self._claim(f"download {name}"):
+        if self._claim("file", f"download {name}"):
             self._download(name)
 
-    @work(group="operator", exit_on_error=False)
+    @work(group="transfer", exit_on_error=False)
     async def _download(self: "HsesApp", name: str) -> None:
         panel = self.panel("files")
-        client = self.client
         try:
-            assert client is not None
             folder = self.download_dir
-            target = folder / check_file_name(name)
+            try:
+                target = folder / check_file_name(name)
+            except InvalidRequest as error:
+                self._said(Outcome.failed(error, f"download {name}"))
+                return
             overwrite = False
             if target.exists():
                 body = Text(f"{target} exists already. Replace it with {name} from the controller?")
@@ -300,33 +245,26 @@ class OperatorActions:
                     return
                 overwrite = True
             panel.transfer_started(f"download {name}", None)
-            path = await client.download(name, folder, panel.transfer_progress, overwrite=overwrite)
-        except (HSESError, OSError, ValueError) as error:
-            panel.transfer_finished(f"download {name}: failed")
-            self._fail(error, f"download {name}")
-            self.log_event("file", explain(error, f"download {name}"))
-            return
+            outcome = await self.session.actions.download(name, folder, panel.transfer_progress, overwrite)
+            panel.transfer_finished(f"downloaded {name} -> {outcome.value}" if outcome.done
+                                    else f"download {name}: failed")
+            self._said(outcome)
         finally:
-            self._busy = ""
-        panel.transfer_finished(f"downloaded {name} -> {path}")
-        self.notify(f"{name} saved as {path}", title="Downloaded", markup=False)
-        self.log_event("file", f"downloaded {name} -> {path}")
+            self.session.slots.give("file")
 
     def upload_file(self: "HsesApp") -> None:
-        if self._refuse("writes", "upload") or not self._claim("upload"):
+        if self._refuse("writes", "upload") or not self._claim("file", "upload"):
             return
         self._upload()
 
-    @work(group="operator", exit_on_error=False)
+    @work(group="transfer", exit_on_error=False)
     async def _upload(self: "HsesApp") -> None:
         try:
             await self._upload_flow()
         finally:
-            self._busy = ""
+            self.session.slots.give("file")
 
     async def _upload_flow(self: "HsesApp") -> None:
-        client = self.client
-        assert client is not None
         panel = self.panel("files")
         path = await self.push_screen_wait(FilePicker(self.download_dir))
         if path is None:
@@ -335,7 +273,7 @@ class OperatorActions:
             name = check_file_name(path.name)
             size = path.stat().st_size
         except (InvalidRequest, OSError) as error:
-            self._fail(error, f"upload {path.name}")
+            self._said(Outcome.failed(error, f"upload {path.name}"))
             return
         exists = any(n.upper() == name.upper() for n in panel.names)
         body = Text(f"Load {path} ({size} bytes) into the controller as {name}.")
@@ -348,45 +286,30 @@ class OperatorActions:
         if not confirmed:
             return
         panel.transfer_started(f"upload {name}", size)
-        target = f"file {name}"
-        digest = "?"
-        try:
-            digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
-            stored = await client.upload(path, name, panel.transfer_progress)
-        except (HSESError, OSError) as error:
-            panel.transfer_finished(f"upload {name}: failed")
-            self._fail(error, f"upload {name}")
-            self._audit(target, "existed" if exists else None, f"{size} bytes sha256 {digest}", _result_of(error))
-            return
-        panel.transfer_finished(f"uploaded {path.name} -> {stored}")
-        self.notify(f"{path.name} loaded as {stored}", title="Uploaded", markup=False)
-        self._audit(target, "existed" if exists else None, f"{size} bytes sha256 {digest}", "ok")
-        self.list_files(panel.pattern)
+        outcome = await self.session.actions.upload(path, name, panel.transfer_progress, exists)
+        panel.transfer_finished(f"uploaded {path.name} -> {outcome.value}" if outcome.done
+                                else f"upload {name}: failed")
+        self._said(outcome)
+        if outcome.done:
+            self.list_files(panel.pattern)
 
     def delete_file(self: "HsesApp", name: str) -> None:
-        if self._refuse("writes", f"delete {name}") or not self._claim(f"delete {name}"):
+        if self._refuse("writes", f"delete {name}") or not self._claim("file", f"delete {name}"):
             return
         self._delete(name)
 
     @work(group="operator", exit_on_error=False)
     async def _delete(self: "HsesApp", name: str) -> None:
         try:
-            client = self.client
-            assert client is not None
             body = Text(f"Delete {name} from {self.controller_name}? This cannot be undone.")
             if not await self.push_screen_wait(TypedConfirm(f"Delete {name}?", body, name, "Delete")):
                 return
-            try:
-                await client.delete(name)
-            except HSESError as error:
-                self._fail(error, f"delete {name}")
-                self._audit(f"file {name}", "existed", "deleted", _result_of(error))
-                return
-            self.notify(f"{name} deleted", markup=False)
-            self._audit(f"file {name}", "existed", "deleted", "ok")
-            self.list_files(self.panel("files").pattern)
+            outcome = await self.session.actions.delete(name)
+            self._said(outcome)
+            if outcome.done:
+                self.list_files(self.panel("files").pattern)
         finally:
-            self._busy = ""
+            self.session.slots.give("file")
 
 
 # ---------------------------------------------------------------------- input checks (in place)

@@ -25,7 +25,7 @@ def test_frequent_messages_coalesce_with_their_own_kind_only():
 
 
 async def test_interval_steps_stay_within_bounds():
-    poller = Poller(client=None, post=lambda m: None, clock=FixedClock(), interval=0.5)
+    poller = Poller(client=None, deliver=lambda update: None, clock=FixedClock(), interval=0.5)
     assert poller.faster() == 0.2 and poller.faster() == 0.1 and poller.faster() == INTERVALS[0]
     for _ in range(10):
         poller.slower()

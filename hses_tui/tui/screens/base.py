@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 from textual.containers import Vertical
 
-if TYPE_CHECKING:
-    from ..app import HsesApp
+from ..shell import Shell
 
 
 class Panel(Vertical):
@@ -21,7 +20,8 @@ class Panel(Vertical):
     can_focus = True
 
     @property
-    def hses(self) -> "HsesApp":
+    def hses(self) -> Shell:
+        """The app, as far as a screen may use it (tui/shell.py), without importing app.py."""
         return self.app  # type: ignore[return-value]
 
     def reader(self):  # -> ScreenRead | None
