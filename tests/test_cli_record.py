@@ -1,0 +1,155 @@
+"""``hses-tui watch``, ``record`` and ``replay --csv`` as a user runs them: real processes against
+the simulator over loopback, the output read line by line as it comes."""
+
+from __future__ import annotations
+
+import asyncio
+import csv
+import io
+import os
+import sys
+
+import pytest
+from sim_helpers import running_sim, wait_until
+
+from hses_tui.cli import main
+from hses_tui.record import Recording
+from hses_tui.sim import Faults, SimConfig
+
+
+@pytest.fixture(autouse=True)
+def no_user_config(tmp_path_factory, monkeypatch) -> None:
+    empty = tmp_path_factory.mktemp("config") / "config.toml"
+    empty.write_text("", encoding="utf-8")
+    monkeypatch.setenv("HSES_TUI_CONFIG", str(empty))
+    for name in list(os.environ):
+        if name.startswith("HSES_TUI_") and name != "HSES_TUI_CONFIG":
+            monkeypatch.delenv(name)
+
+
+class Lines:
+    """A running ``hses-tui`` process whose stdout is read a line at a time."""
+
+    def __init__(self, process: asyncio.subprocess.Process) -> None:
+        self.process = process
+        self.lines: list[str] = []
+
+    @classmethod
+    async def start(cls, *argv: str) -> "Lines":
+        process = await asyncio.create_subprocess_exec(
+            sys.executable, "-m", "hses_tui", *argv, stdout=asyncio.subprocess.PIPE,
+            stderr=asyncio.subprocess.PIPE, env=dict(os.environ))
+        return cls(process)
+
+    async def next(self, timeout: float = 30.0) -> str:
+        line = await asyncio.wait_for(self.process.stdout.readline(), timeout)
+        if not line:
+            err = (await self.process.stderr.read()).decode()
+            raise AssertionError(f"the output ended; stderr: {err}")
+        self.lines.append(line.decode().rstrip("\n"))
+        return self.lines[-1]
+
+    async def finish(self, timeout: float = 60.0) -> tuple[int, str, str]:
+        out, err = await asyncio.wait_for(self.process.communicate(), timeout)
+        self.lines += out.decode().splitlines()
+        return self.process.returncode, out.decode(), err.decode()
+
+
+def sim_args(sim, *extra: str) -> list[str]:
+    return ["--host", "127.0.0.1", "--port", str(sim.robot_address[1]), "--timeout", "0.2",
+            "--retries", "1", *extra]
+
+
+async def test_watch_csv_shows_a_write_made_in_the_middle(tmp_path) -> None:
+    async with running_sim(SimConfig(motion=False)) as sim:
+        st = sim.state
+        st.d[10], st.b[0] = 7, 3
+        st.set_variable("IO", 1001, 0)
+        watch = await Lines.start("watch", *sim_args(sim), "B000", "D010", "IO1001", "--csv",
+                                  "--interval", "0.05", "--count", "30")
+        assert await watch.next() == "time,B000,D010,IO1001,note"
+        for _ in range(3):
+            assert (await watch.next()).endswith(",3,7,0,")
+        st.d[10] = -123456  # the known write, straight into the controller's state
+        while not (await watch.next()).endswith(",3,-123456,0,"):
+            pass
+        code, _, err = await watch.finish()
+    assert code == 0, err
+    rows = list(csv.reader(io.StringIO("\n".join(watch.lines))))
+    assert len(rows) == 31 and rows[0] == ["time", "B000", "D010", "IO1001", "note"]
+    d010 = [row[2] for row in rows[1:]]
+    first_new = d010.index("-123456")
+    assert first_new >= 3 and set(d010[:first_new]) == {"7"} and set(d010[first_new:]) == {"-123456"}
+    times = [row[0] for row in rows[1:]]
+    assert times == sorted(times) and len(set(times)) == 30  # one timestamped line per round
+
+
+async def test_watch_changes_prints_only_changes_and_marks_a_lost_answer(tmp_path) -> None:
+    faults = Faults()
+    async with running_sim(SimConfig(motion=False), faults=faults) as sim:
+        sim.state.d[10] = 1
+        watch = await Lines.start("watch", *sim_args(sim), "D010", "--changes", "--jsonl",
+                                  "--interval", "0.05", "--count", "4")
+        first = await watch.next()
+        assert '"values": {"D010": 1}' in first
+        faults.robot_port_silent = True  # the controller stops answering
+        gap = await watch.next()
+        assert '"gap": "no answer"' in gap and "D010" not in gap
+        faults.robot_port_silent = False
+        again = await watch.next()  # the same value as before the gap: printed again, read fresh
+        assert '"values": {"D010": 1}' in again
+        sim.state.d[10] = 2
+        assert '"values": {"D010": 2}' in await watch.next()
+        code, _, err = await watch.finish()
+    assert code == 3 and "without an answer" in err  # a gap happened: exit as for a timeout
+
+
+def test_watch_refuses_what_is_not_an_address_before_sending(capsys) -> None:
+    assert main(["watch", "--host", "127.0.0.1", "--port", "9", "NOT_A_NAME"]) == 2
+    assert "is not a variable address" in capsys.readouterr().err
+    assert main(["watch", "--host", "127.0.0.1", "D010", "--count", "0"]) == 2
+
+
+async def test_record_then_replay_csv_between_two_times(tmp_path) -> None:
+    path = tmp_path / "cell.hsesrec"
+    async with running_sim(SimConfig(motion=False)) as sim:
+        st = sim.state
+        st.tasks[0].job, st.tasks[0].line = b"WELD", 1
+        rec = await Lines.start("record", *sim_args(sim), str(path), "--interval", "0.05",
+                                "--duration", "60", "--watch", "D010")
+
+        def has(line: int) -> bool:
+            try:
+                return any((r.changes.get("job") or {}).get("line") == line
+                           for r in Recording.open(path).rounds)
+            except Exception:
+                return False
+
+        for line in (2, 3):
+            await wait_until(lambda: has(line - 1), timeout=60)
+            st.tasks[0].line = line
+        await wait_until(lambda: has(3), timeout=60)
+        rec.process.terminate()  # SIGTERM ends a recording like ctrl-c: the end is written
+        code, _, err = await rec.finish()
+    assert code == 130, err
+    recording = Recording.open(path)
+    assert recording.end and recording.end["end"] == "interrupted" and recording.note == ""
+    t2 = next(r.t for r in recording.rounds if (r.changes.get("job") or {}).get("line") == 2)
+    t3 = next(r.t for r in recording.rounds if (r.changes.get("job") or {}).get("line") == 3)
+    from hses_tui.record.export import clock_text
+    out = io.StringIO()
+    import contextlib
+    with contextlib.redirect_stdout(out):
+        assert main(["replay", str(path), "--csv", "--from", clock_text(t2)[11:], "--to",
+                     clock_text(t3 - 0.001)[11:], "job", "D010"]) == 0
+    rows = list(csv.reader(io.StringIO(out.getvalue())))
+    assert rows[0] == ["time", "job", "line", "job_step", "speed", "D010", "note"]
+    assert rows[1][1:3] == ["WELD", "2"] and {r[2] for r in rows[1:]} == {"2"}
+
+
+def test_replay_refuses_what_is_not_a_recording(tmp_path, capsys) -> None:
+    bogus = tmp_path / "x.hsesrec"
+    bogus.write_text("hello")
+    assert main(["replay", str(bogus), "--csv"]) == 2
+    assert "not a hses-tui recording" in capsys.readouterr().err
+    assert main(["replay", str(tmp_path / "missing"), "--csv"]) == 2
