@@ -102,8 +102,18 @@ class Exporter:
         except BaseException:
             await self.close()
             raise
-        self._tasks = [asyncio.create_task(p.run(), name=f"poll {p.snapshot.name}")
-                       for p in self.polls]
+        # Spread the first rounds over one interval: N controllers polled in phase would send
+        # N requests at the same instant every round (bursts that a busy loop answers late).
+        n = len(self.polls)
+        self._tasks = [asyncio.create_task(self._poll(p, p.session.interval * i / n),
+                                           name=f"poll {p.snapshot.name}")
+                       for i, p in enumerate(self.polls)]
+
+    @staticmethod
+    async def _poll(poll: ExportedController, delay: float) -> None:
+        if delay:
+            await asyncio.sleep(delay)  # pacing of the first round, not synchronisation
+        await poll.run()
 
     async def close(self) -> None:
         for task in self._tasks:
