@@ -70,6 +70,7 @@ def no_user_config(tmp_path_factory, monkeypatch) -> None:
     empty = tmp_path_factory.mktemp("config") / "config.toml"
     empty.write_text("", encoding="utf-8")
     monkeypatch.setenv("HSES_TUI_CONFIG", str(empty))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))  # names cache
     for name in list(os.environ):
         if name.startswith("HSES_TUI_") and name != "HSES_TUI_CONFIG":
             monkeypatch.delenv(name)
@@ -435,7 +436,7 @@ def test_download_onto_a_full_disk(sim, run, tmp_path: Path) -> None:
 def test_as_a_subprocess(sim) -> None:
     env = {k: v for k, v in os.environ.items() if not k.startswith("HSES_TUI_")}
     env["HSES_TUI_CONFIG"] = os.devnull
-    result = subprocess.run([sys.executable, "-m", "hses_tui", "read", "B000", "D005", "--json",
+    result = subprocess.run([sys.executable, "-m", "hses_tui", "read", "B000", "D005", "--json", "--no-names",
                              *sim.args()], capture_output=True, text=True, timeout=60, env=env)
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout) == {"B000": sim.state.b[0], "D005": sim.state.d[5]}

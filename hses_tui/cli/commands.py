@@ -17,17 +17,6 @@ from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, UsageError
 from .output import Output, error, format_value, progress_reporter
 
 
-def parse_addresses(texts: Sequence[str]) -> list[tuple[P.VarType, int, int]]:
-    out = []
-    for text in texts:
-        if "-" in text:
-            out.append(P.parse_range(text))
-        else:
-            address = P.parse_address(text)
-            out.append((address.var, address.index, 1))
-    return out
-
-
 def _label(var: P.VarType, index: int) -> str:
     return str(P.Address(var, index))
 
@@ -161,32 +150,6 @@ async def cmd_system(client: HSESClient, args, out: Output) -> int:
              for k, v in temperatures.items()]
     out.table(f"System {client.address}", ["item", "value"], rows)
     return EXIT_OK
-
-
-async def cmd_read(client: HSESClient, args, out: Output) -> int:
-    targets = parse_addresses(args.addresses)
-    if any(var is P.VarType.S for var, _, _ in targets):
-        await client.probe_s_width()
-    values: dict[str, Any] = {}
-    for var, start, count in targets:
-        if count == 1:
-            got = [await client.read_variable(var, start)]
-        else:
-            got = await client.read_range(var, start, count)
-        for i, value in enumerate(got):
-            values[_label(var, start + i)] = value
-    if out.as_json:
-        out.json(values)
-    else:
-        out.table(f"Values from {client.address}", ["address", "value"],
-                  [(name, _io_cell(v) if name.startswith("IO") else format_value(v))
-                   for name, v in values.items()])
-    return EXIT_OK
-
-
-def _io_cell(value: int) -> str:
-    """An I/O byte as its 8 signals, highest first (bit 0 = lowest signal number, §5.9)."""
-    return f"{value}  signals 8..1: {value:08b}"
 
 
 def _parse_assignments(texts: Sequence[str], client: HSESClient) -> list[tuple[P.VarType, int, Any]]:
@@ -367,6 +330,6 @@ async def cmd_control(client: HSESClient, args, out: Output) -> int:
 
 COMMANDS: dict[str, Callable] = {
     "status": cmd_status, "alarms": cmd_alarms, "job": cmd_job, "position": cmd_position,
-    "system": cmd_system, "read": cmd_read, "write": cmd_write, "backup": cmd_backup,
+    "system": cmd_system, "write": cmd_write, "backup": cmd_backup,
     "control": cmd_control,
 }

@@ -19,7 +19,8 @@ from hses_tui.client import (
 from hses_tui.config import ConfigError, Settings, describe, load_settings
 
 from . import record as record_cli
-from .commands import COMMANDS, cmd_files, parse_addresses
+from . import names as names_cli
+from .commands import COMMANDS, cmd_files
 from .exits import (
     EXIT_INTERNAL,
     EXIT_OK,
@@ -53,7 +54,7 @@ def _precheck(args, settings: Settings) -> None:
                 raise UsageError(f"{address}: position variables are edited in the app, axis by axis")
             address.var.parse_value(raw, settings.encoding, 32)
     if command == "read":
-        parse_addresses(args.addresses)
+        names_cli.check_read(args.addresses)
     if command in ("record", "watch"):
         record_cli.check(args)
     if wants_writes or command == "control":
@@ -95,6 +96,8 @@ async def _run_command(args, settings: Settings, out: Output) -> int:
             return await cmd_files(client, args, out, settings)
         if args.command in ("record", "watch"):
             return await record_cli.run(client, args, settings)
+        if names_cli.handles(args):
+            return await names_cli.run(client, args, out, settings)
         return await COMMANDS[args.command](client, args, out)
     finally:
         await client.close()

@@ -69,6 +69,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     p.add_argument("--category", choices=["major", "minor", "user_system", "user", "offline", "all"],
                    default="all", help="history class (all)")
     p.add_argument("--count", type=int, default=10, help="entries per history class (10)")
+    p.add_argument("--csv", action="store_true",
+                   help="with --history: every class merged, newest first, as CSV on stdout")
     _json_option(p)
     p = command("job", "the executing job: name, line, step, speed override")
     p.add_argument("--task", type=int, default=0, help="task number (0 = master)")
@@ -78,8 +80,13 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     _json_option(p)
     p = command("system", "model, software version, axes, hour meters, temperatures")
     _json_option(p)
-    p = command("read", "read variables, registers, I/O bytes: B000 B010-B019 D005 S000 P001 M000 IO1001")
-    p.add_argument("addresses", nargs="+", metavar="ADDRESS")
+    p = command("read", "read variables, registers, I/O bytes, signals or names: B000 B010-B019 D005 S000 "
+                "P001 M000 IO1001 #20010 PART_COUNT")
+    p.add_argument("addresses", nargs="+", metavar="ADDRESS|NAME")
+    p.add_argument("--no-names", action="store_true",
+                   help="do not read the controller's name files (no names, no file transfers)")
+    from .names import add_commands as names_commands
+    names_commands(command)  # names (cli/names.py)
     _json_option(p)
     p = command("write", "write variables/registers/network inputs (needs --allow-writes): B005=3 R002=1.5")
     p.add_argument("assignments", nargs="+", metavar="ADDRESS=VALUE")

@@ -41,11 +41,12 @@ class FileOutcome:
     changed: bool = False
     sha256: str | None = None
     warnings: list[str] = field(default_factory=list)
+    confirmed: bool = False  # the controller answered for this file: downloaded, or not on its list
 
     def as_dict(self) -> dict:
         return {"file": self.file, "source": self.source, "detail": self.detail,
                 "names": self.count, "changed": self.changed, "sha256": self.sha256,
-                "warnings": list(self.warnings)}
+                "confirmed": self.confirmed, "warnings": list(self.warnings)}
 
 
 @dataclass
@@ -56,7 +57,7 @@ class NamesReport:
     @property
     def fresh(self) -> bool:
         """Every file came from the controller just now (or the controller has none of it)."""
-        return all(f.source == "controller" or f.detail == "not on the controller" for f in self.files)
+        return all(f.confirmed for f in self.files)
 
     @property
     def changed(self) -> bool:
@@ -140,6 +141,7 @@ async def load_names(client: "HSESClient", cache: ControllerFiles | None = None,
             names, outcome = _from_cache(file, cache, local, encoding, why)
         elif file not in listed:
             names, outcome = _from_local(file, local, encoding, "not on the controller")
+            outcome.confirmed = True
         else:
             names, outcome = await _download(client, file, cache, local, encoding)
         parts.append(names)
@@ -156,7 +158,7 @@ async def _download(client: "HSESClient", file: str, cache: ControllerFiles | No
     names, warnings = parse_names(file, data, encoding)
     digest = hashlib.sha256(data).hexdigest()
     outcome = FileOutcome(file, "controller", "downloaded", len(names), sha256=digest,
-                          warnings=warnings)
+                          warnings=warnings, confirmed=True)
     if cache is not None:
         old = cache.get(file)
         outcome.changed = old is not None and old.sha256 != digest

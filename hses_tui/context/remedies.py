@@ -18,8 +18,8 @@ class Remedy:
 
 
 REMEDIES: dict[int, Remedy] = {
-    1377: Remedy("Encoder disconnection: check the encoder cable and connectors of the axis or "
-                 "servo board shown in the sub-code, then reset the alarm.",
+    1377: Remedy("Check the encoder cable and connectors of the axis or servo board shown in the "
+                 "sub-code (an encoder disconnection), then reset the alarm.",
                  "users.md §3 Alarms (latona rows: 1377 encoder disconnection)"),
     1220: Remedy("LAN communication parameter error: check the controller's network settings "
                  "(IP address, subnet mask, gateway) in maintenance mode; ETHERNET must be USED.",
