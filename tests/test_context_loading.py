@@ -11,7 +11,7 @@ import pytest
 from sim_helpers import running_sim
 
 from hses_tui.client import ClientConfig, HSESClient
-from hses_tui.context import ControllerFiles, Signal, cached_names, load_names
+from hses_tui.context import ControllerFiles, Signal, cached_job, cached_names, load_job, load_names
 from hses_tui.protocol import Address, VarType
 from hses_tui.sim import MODELS, SimConfig
 
@@ -126,3 +126,20 @@ def test_a_damaged_cache_is_not_trusted(tmp_path: Path) -> None:
     (tmp_path / "cell" / "VARNAME.DAT").write_bytes(b"///B\r\n0  0,0,EDITED\r\n")
     assert cache.get("VARNAME.DAT") is None
     assert cached_names(cache).files[2].source == "none"
+
+
+async def test_the_executing_job_around_its_line(tmp_path: Path) -> None:
+    async with connected(SimConfig(motion=False, demo=True)) as (sim, client):
+        cache = cache_of(tmp_path, client)
+        info = await client.read_job()
+        assert cached_job(cache, info.name.text) is None
+        job, outcome = await load_job(client, cache, info.name.text)  # MASTER: calls HOME, WELD-A01..
+        assert outcome.source == "controller" and job.warnings == [] and job.name == "MASTER"
+        assert job.line(0).text == "NOP" and job.line(info.line).text == "CALL JOB:HOME"
+        assert job.calls == ["HOME", *(f"WELD-A{n:02d}" for n in range(1, 6))]
+        assert cached_job(cache, "master").lines == job.lines
+        sim.faults.file_port_silent = True
+        again, outcome = await load_job(client, cache, "MASTER.JBI")
+        assert outcome.source == "cache" and again.lines == job.lines
+        missing, outcome = await load_job(client, cache, "NEVER")
+        assert missing is None and outcome.source == "none"

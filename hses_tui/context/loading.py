@@ -21,6 +21,7 @@ from hses_tui.protocol import HSESError
 
 from .cache import ControllerFiles
 from .ionames import parse_ioname
+from .jobs import JobListing, parse_job
 from .names import Names
 from .varnames import parse_varname
 
@@ -159,15 +160,53 @@ async def _download(client: "HSESClient", file: str, cache: ControllerFiles | No
     digest = hashlib.sha256(data).hexdigest()
     outcome = FileOutcome(file, "controller", "downloaded", len(names), sha256=digest,
                           warnings=warnings, confirmed=True)
-    if cache is not None:
-        old = cache.get(file)
-        outcome.changed = old is not None and old.sha256 != digest
-        if old is None or old.sha256 != digest:
-            try:
-                cache.put(file, data)
-            except (OSError, HSESError) as exc:
-                outcome.warnings.append(f"not cached: {exc}")
+    _store(cache, file, data, outcome)
     return names, outcome
+
+
+def _job_file(job: str) -> str:
+    return job if job.upper().endswith(".JBI") else f"{job}.JBI"
+
+
+def cached_job(cache: ControllerFiles | None, job: str, encoding: str = "cp932") -> JobListing | None:
+    """The cached listing of a job (no network), or None: for a screen until ``load_job`` ends."""
+    cached = cache.get(_job_file(job)) if cache else None
+    return parse_job(cached.data, encoding) if cached else None
+
+
+async def load_job(client: "HSESClient", cache: ControllerFiles | None,
+                   job: str) -> tuple[JobListing | None, FileOutcome]:
+    """A job's listing (a download: a read), cached by name; when the download fails, the cached
+    copy marked as such (its ``///DATE`` is in the listing), else None."""
+    file, encoding = _job_file(job), client.config.encoding
+    try:
+        data = await client.read_file(file)
+    except HSESError as exc:
+        cached = cache.get(file) if cache else None
+        if cached is None:
+            return None, FileOutcome(file, "none", f"the download failed: {exc}")
+        listing = parse_job(cached.data, encoding)
+        return listing, FileOutcome(file, "cache", f"copy of {cached.fetched_text}; the download "
+                                    f"failed: {exc}", len(listing.lines), sha256=cached.sha256,
+                                    warnings=listing.warnings)
+    listing = parse_job(data, encoding)
+    outcome = FileOutcome(file, "controller", "downloaded", len(listing.lines),
+                          sha256=hashlib.sha256(data).hexdigest(), warnings=listing.warnings,
+                          confirmed=True)
+    _store(cache, file, data, outcome)
+    return listing, outcome
+
+
+def _store(cache: ControllerFiles | None, file: str, data: bytes, outcome: FileOutcome) -> None:
+    if cache is None:
+        return
+    old = cache.get(file)
+    outcome.changed = old is not None and old.sha256 != outcome.sha256
+    if old is None or outcome.changed:
+        try:
+            cache.put(file, data)
+        except (OSError, HSESError) as exc:
+            outcome.warnings.append(f"not cached: {exc}")
 
 
 def _source(outcomes: list[FileOutcome]) -> str:
