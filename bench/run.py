@@ -23,6 +23,7 @@ BENCHMARKS = {
     "5": "bench.b5_app",
     "6": "bench.b6_scale",
     "7": "bench.b7_startup",
+    "9": "bench.b9_record",
     "8": "bench.b8_exporter",
 }
 
