@@ -101,3 +101,57 @@ async def test_short_position_and_torque_answers_are_shown_for_the_axes_they_car
     assert cartesian.axes[:6] == tuple(r1.cartesian[:6])
     assert torque.values[:6] == (11, -12, 13, -14, 15, -16)
     assert torque.received == torque_size // 4 and torque.axis(7) is None
+
+
+# -- I/O ranges at an area's end (PROTOCOL.md §8) ---------------------------------------------------
+
+@pytest.mark.parametrize("model,first,last", [
+    ("yrc1000", 2954, 2956),  # the end of network input
+    ("yrc1000", 510, 512),  # the end of general input
+    ("yrc1000", 7997, 7999),  # the end of the auxiliary relays
+    ("fs100", 2001, 2127),  # a whole area of odd length
+    ("dx100", 8218, 8220),  # the end of pseudo input
+])
+async def test_an_odd_io_range_at_an_areas_end_reads_every_byte(model, first, last):
+    async with running_sim(SimConfig(motion=False, model=model)) as sim:
+        for byte in range(first, last + 1):
+            sim.state.io[byte] = byte % 251
+        async with client_of(sim) as client:
+            values = await client.read_range(P.VarType.IO, first, last - first + 1)
+    assert values == [byte % 251 for byte in range(first, last + 1)]
+
+
+# -- the FS100 I/O table (PROTOCOL.md §8, corrected) -------------------------------------------------
+
+def test_the_codec_and_the_simulator_share_each_models_io_table():
+    from hses_tui.sim.models import MODELS
+    for key, profile in MODELS.items():
+        codec = [(a.name, a.first, a.last, a.writable) for a in P.io_areas(key)]
+        sim = [(a.name, a.first, a.last, a.writable) for a in profile.io_areas]
+        assert codec == sim, key
+    network = next(a for a in P.io_areas("fs100") if a.writable)
+    pseudo = next(a for a in P.io_areas("fs100") if a.name == "pseudo input")
+    assert (network.first, network.last, pseudo.first, pseudo.last) == (2501, 2628, 8201, 8220)
+    assert P.io_area_of(8201, "fs100").name == "pseudo input"
+    assert P.io_area_of(8201, "yrc1000").name == "control status"
+    assert not P.io_table_known("dx200") and P.io_table_known("fs100") and P.io_table_known("yrc1000")
+
+
+def test_the_remote_select_hint_names_each_models_number():
+    assert P.remote_select_signal("fs100") == P.remote_select_signal("dx100") == "#82015"
+    assert P.remote_select_signal("yrc1000") == P.remote_select_signal("yrc1000micro") == "#87015"
+    hint = P.codes.HINTS[0x2100]
+    assert "#82015 on DX100/FS100" in hint and "#87015 on YRC1000" in hint
+    assert P.codes.HINTS[0xE2B2].count("#8") == 2
+
+
+async def test_an_fs100_takes_network_input_writes_at_2501_and_reads_its_last_bytes():
+    async with running_sim(SimConfig(motion=False, model="fs100")) as sim:
+        sim.state.io[2627], sim.state.io[2628] = 7, 9
+        async with client_of(sim, writes=True) as client:
+            await client.write_io(2501, 0x21)  # #25011, as an FS100 user does (§8)
+            tail = await client.read_range(P.VarType.IO, 2626, 3)
+            with pytest.raises(P.ControllerError):
+                await client.write_io(2701, 1)  # no I/O byte of an FS100
+    assert ("IO2501", 0x21) in sim.counters.writes
+    assert tail == [sim.state.io.get(2626, 0), 7, 9]

@@ -322,7 +322,14 @@ class HSESClient:
         var = _vartype(var)
         s_width, encoding, limit = self.s_width, self.config.encoding, self._limit(var)
         got: dict[int, Any] = {}
-        for first, n in P.plan_plural_reads(var, start, count, limit, s_width=s_width):
+        plan = P.plan_plural_reads(var, start, count, limit, s_width=s_width)
+        if var is VarType.IO and count % 2 and count > 1:
+            # Widening an odd I/O count by a neighbour can run past the end of an I/O area, which
+            # a controller refuses (A001, PROTOCOL.md §8), and the areas differ per model: the
+            # even part goes in plural reads, the odd last byte alone (single reads always work).
+            plan = P.plan_plural_reads(var, start, count - 1, limit, s_width=s_width)
+            plan.append((start + count - 1, 1))
+        for first, n in plan:
             if n == 1:
                 got[first] = await self.execute(P.read_variable(
                     var, first, s_width=s_width, encoding=encoding, limit=limit))

@@ -94,6 +94,7 @@ from .values import (
     Status,
     SystemInfo,
 )
-from .variables import IO_AREAS, Address, IOArea, VarType, io_area_of, io_areas, io_signals, parse_address, parse_range
+from .variables import (IO_AREAS, Address, IOArea, VarType, io_area_of, io_areas, io_signals, io_table_known,
+                        parse_address, parse_range, remote_select_signal)
 
 __all__ = [name for name in dir() if not name.startswith("_")]

@@ -162,6 +162,9 @@ ADDED_STATUS_TEXT: dict[int, str] = {
     0xFFFE: 'remote mode detected; communication disconnected',
 }
 
+# CMD REMOTE SEL is bit 5 of the first pseudo-input byte, whose number depends on the model's
+# I/O table (§8; variables.remote_select_signal, tests/test_fidelity.py keeps the two in step).
+REMOTE_SEL = "CMD REMOTE SEL (#82015 on DX100/FS100, #87015 on YRC1000/YRC1000micro/DX200 [?])"
 _HOLD = "release the hold (pendant HOLD, playback panel, external hold signal or a command hold) and retry."
 #: What to check when the cause is known (PROTOCOL.md §3.2, guides/users.md P1/P2).
 HINTS: dict[int, str] = {
@@ -174,7 +177,7 @@ HINTS: dict[int, str] = {
     0x2070: "servo power is OFF; turn servo ON.",
     0x2080: "wrong mode: switch the pendant key to PLAY (or TEACH for editing) as the command needs.",
     0x2090: "the file is being used by another function; try again when it is done.",
-    0x2100: ("command remote is not set: put the pendant key in REMOTE and turn on #82015 CMD REMOTE SEL "
+    0x2100: (f"command remote is not set: put the pendant key in REMOTE and turn on {REMOTE_SEL} "
              "(see README, controller set-up)."),
     0x2110: "this data cannot be written over HSES (only network inputs, registers M000-M559 and variables).",
     0x3010: "turn servo power ON.",
@@ -192,7 +195,7 @@ HINTS: dict[int, str] = {
     0xE28C: "the controller refuses to overwrite the file: delete it first, or allow overwrite (RS029=1, RS214=1).",
     0xE29C: "the file does not exist on the controller, or it is empty.",
     0xE2A7: "no file on the controller matches.",
-    0xE2B2: "file transfers need command remote: pendant key in REMOTE and #82015 CMD REMOTE SEL on.",
+    0xE2B2: f"file transfers need command remote: pendant key in REMOTE and {REMOTE_SEL} on.",
     0xE2B3: "the file does not exist on the controller.",
     0xD8F1: "the controller is busy with another command; try again.",
     0xD8FA: "the controller is busy with another command; try again.",

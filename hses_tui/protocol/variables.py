@@ -243,7 +243,8 @@ def _areas(rows: list[tuple[str, int, int, bool]]) -> tuple[IOArea, ...]:
     return tuple(IOArea(*row) for row in rows)
 
 
-#: I/O byte ranges per controller family (§8). FS100/DX200 follow the YRC1000 column (moto-hses transcription).
+#: I/O byte ranges per controller family (§8, corrected 2026-12-14). FS100 has its own column
+#: (network input 2501-2628, pseudo input 8201-8220: two FS100 field reports agree).
 IO_AREAS: dict[str, tuple[IOArea, ...]] = {
     "yrc1000": _areas([
         ("general input", 1, 512, False), ("general output", 1001, 1512, False),
@@ -252,6 +253,14 @@ IO_AREAS: dict[str, tuple[IOArea, ...]] = {
         ("specific input", 4001, 4256, False), ("specific output", 5001, 5512, False),
         ("interface panel input", 6001, 6064, False), ("auxiliary relay", 7001, 7999, False),
         ("control status", 8001, 8512, False), ("pseudo input", 8701, 8720, False),
+    ]),
+    "fs100": _areas([
+        ("general input", 1, 128, False), ("general output", 1001, 1128, False),
+        ("external input", 2001, 2127, False), ("network input", 2501, 2628, True),
+        ("external output", 3001, 3128, False), ("network output", 3501, 3628, False),
+        ("specific input", 4001, 4160, False), ("specific output", 5001, 5200, False),
+        ("interface panel input", 6001, 6064, False), ("auxiliary relay", 7001, 7999, False),
+        ("control status", 8001, 8064, False), ("pseudo input", 8201, 8220, False),
     ]),
     "dx100": _areas([
         ("general input", 1, 256, False), ("general output", 1001, 1256, False),
@@ -262,11 +271,27 @@ IO_AREAS: dict[str, tuple[IOArea, ...]] = {
         ("control status", 8001, 8064, False), ("pseudo input", 8201, 8220, False),
     ]),
 }
-IO_AREAS["yrc1000micro"] = IO_AREAS["dx200"] = IO_AREAS["fs100"] = IO_AREAS["yrc1000"]
+# DX200: no table is available verbatim; the YRC1000 column is assumed (underautomation puts its
+# network and pseudo inputs there) and marked unknown [?].
+IO_AREAS["yrc1000micro"] = IO_AREAS["dx200"] = IO_AREAS["yrc1000"]
+#: Models whose I/O table is a guess: show it as such (§8).
+IO_TABLE_UNKNOWN = frozenset({"dx200"})
 
 
 def io_areas(model: str = "yrc1000") -> tuple[IOArea, ...]:
     return IO_AREAS.get(model.lower(), IO_AREAS["yrc1000"])
+
+
+def io_table_known(model: str) -> bool:
+    """False for a model whose I/O table is assumed (DX200) or not known at all."""
+    return model.lower() in IO_AREAS and model.lower() not in IO_TABLE_UNKNOWN
+
+
+def remote_select_signal(model: str = "yrc1000") -> str:
+    """The pendant number of CMD REMOTE SEL, bit 5 of the first pseudo-input byte (§8):
+    #82015 on DX100/FS100, #87015 on YRC1000-class tables (byte 8201 is control status there)."""
+    pseudo = next(area for area in io_areas(model) if area.name == "pseudo input")
+    return f"#{pseudo.first * 10 + 5:05d}"
 
 
 def io_area_of(byte: int, model: str = "yrc1000") -> IOArea | None:

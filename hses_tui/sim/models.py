@@ -26,8 +26,7 @@ def _table(*rows: tuple[str, int, int]) -> tuple[IOArea, ...]:
     return tuple(areas)
 
 
-# §8, YRC1000 column (moto-hses, hardware-checked on the micro). FS100 uses it too per the
-# moto-hses manual transcription [?].
+# §8, YRC1000 column (moto-hses, hardware-checked on the micro).
 YRC1000_IO = _table(
     ("general input", 1, 512), ("general output", 1001, 1512), ("external input", 2001, 2128),
     ("network input", 2701, 2956), ("external output", 3001, 3128), ("network output", 3701, 3956),
@@ -38,6 +37,14 @@ YRC1000_IO = _table(
 DX100_IO = _table(
     ("general input", 1, 256), ("general output", 1001, 1256), ("external input", 2001, 2256),
     ("network input", 2501, 2756), ("external output", 3001, 3256), ("network output", 3501, 3756),
+    ("specific input", 4001, 4160), ("specific output", 5001, 5200), ("interface panel input", 6001, 6064),
+    ("auxiliary relay", 7001, 7999), ("control status", 8001, 8064), ("pseudo input", 8201, 8220),
+)
+# §8, FS100 column (corrected 2026-12-14): network input 2501-2628 and pseudo input 8201-8220,
+# as two FS100 field reports have it (#25011 written, #82015 CMD REMOTE SEL).
+FS100_IO = _table(
+    ("general input", 1, 128), ("general output", 1001, 1128), ("external input", 2001, 2127),
+    ("network input", 2501, 2628), ("external output", 3001, 3128), ("network output", 3501, 3628),
     ("specific input", 4001, 4160), ("specific output", 5001, 5200), ("interface panel input", 6001, 6064),
     ("auxiliary relay", 7001, 7999), ("control status", 8001, 8064), ("pseudo input", 8201, 8220),
 )
@@ -88,5 +95,5 @@ MODELS: dict[str, ModelProfile] = {
         8, 8, 24, 16, False, False, False, False, 2, DX100_IO),
     "fs100": ModelProfile(
         "fs100", "FS100", "FS1.14.00A (JP/US) -00", "YR-MH5F-A00", "08.10",
-        2, 2, 3, 6, False, False, False, False, 1, YRC1000_IO),
+        2, 2, 3, 6, False, False, False, False, 1, FS100_IO),
 }

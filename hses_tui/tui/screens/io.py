@@ -11,7 +11,7 @@ from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.widgets import DataTable, Input, Label, Select
 
-from hses_tui.protocol import VarType, io_areas
+from hses_tui.protocol import VarType, io_areas, io_table_known, remote_select_signal
 
 from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import set_text, sync_rows
@@ -68,8 +68,8 @@ class IOScreen(Panel):
             yield Label("Area", classes="heading")
             yield Select([(a.name, a.name) for a in self.areas], value=self.area.name, allow_blank=False,
                          id="area", compact=True, classes="narrow")
-            yield SteadyInput(placeholder="jump: #82015 / 2701", id="io-jump", max_length=8, compact=True, classes="narrow",
-                              restrict=r"[0-9#IOio]*")
+            yield SteadyInput(placeholder=self._example(), id="io-jump", max_length=8, compact=True,
+                              classes="narrow", restrict=r"[0-9#IOio]*")
             yield Label("", id="io-range")
         table = DataTable(id="io-table", cursor_type="cell")
         table.add_column("Signals", key="signals", width=13)
@@ -81,13 +81,22 @@ class IOScreen(Panel):
 
     def on_mount(self) -> None:
         self._label()
+        info = getattr(self.app, "info", None)  # detected before this screen was first shown
+        if info is not None:
+            self.on_detected(info)
 
     def focus_main(self) -> None:
         self.query_one("#io-table", DataTable).focus()
 
+    def _example(self) -> str:
+        """A signal and a byte of this model's table (§8: #82015 is byte 8201 on DX100/FS100 only)."""
+        network = next(a for a in self.areas if a.writable)
+        return f"jump: {remote_select_signal(self.model)} / {network.first}"
+
     def on_detected(self, info: Any) -> None:
         family = str(getattr(info, "family", "") or "")
-        model = family.lower() if family and family != "?" else "yrc1000"
+        model = family.lower() or "yrc1000"  # "?": the YRC1000 table, marked assumed
+        self.model = model
         areas = io_areas(model)
         if areas != self.areas:
             self.areas = areas
@@ -96,12 +105,15 @@ class IOScreen(Panel):
             select = self.query_one("#area", Select)
             select.set_options([(a.name, a.name) for a in areas])
             select.value = self.area.name
-            self._label()
+        self.query_one("#io-jump", Input).placeholder = self._example()
+        self._label()
 
     def _label(self) -> None:
         last = min(self.start + PAGE - 1, self.area.last)
         text = f"{self.start}-{last} of {self.area.first}-{self.area.last}"
         text += " writable" if self.area.writable else " read only"
+        if not io_table_known(self.model):
+            text += " table assumed"  # DX200: no verbatim I/O table (PROTOCOL.md §8)
         set_text(self.query_one("#io-range", Label), Text(text))
 
     def on_select_changed(self, event: Select.Changed) -> None:
@@ -121,8 +133,10 @@ class IOScreen(Panel):
         byte = parse_io(event.value)
         area = None if byte is None else next((a for a in self.areas if byte in a), None)
         if area is None:
+            network = next(a for a in self.areas if a.writable)
             self.app.notify(f"{event.value!r} is no I/O signal or byte of this controller "
-                            "(signals: #00010, #27010; bytes: 1, 2701).", severity="warning", markup=False)
+                            f"(signals: #00010, #{network.first * 10:05d}; bytes: 1, {network.first}).",
+                            severity="warning", markup=False)
             return
         event.input.clear()
         self.area = area
@@ -148,12 +162,7 @@ class IOScreen(Panel):
     async def read(self, client: Any) -> IOPage:
         area, start = self.area, self.start
         count = min(PAGE, area.last - start + 1)
-        # Plural I/O reads go in byte pairs (PROTOCOL.md §6); padding an odd tail would cross the
-        # area's end (7999 + 1 is no I/O byte), so the last odd byte is read on its own.
-        even = count - count % 2
-        values = list(await client.read_range(VarType.IO, start, even)) if even else []
-        if count % 2:
-            values.append(await client.read_io(start + even))
+        values = list(await client.read_range(VarType.IO, start, count))  # odd tails: see read_range
         return IOPage(area.name, start, values)
 
     def show(self, data: IOPage) -> None:

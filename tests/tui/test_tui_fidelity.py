@@ -1,0 +1,42 @@
+"""Issue 9 item 3 in the app: the I/O table follows the controller's model (PROTOCOL.md §8), the
+odd last bytes of an area are read through the client's one path, refused file operations say why."""
+
+from __future__ import annotations
+
+from textual.widgets import Input
+
+from hses_tui.sim import SimConfig
+
+from tui_helpers import monitor
+
+
+async def test_fs100_io_screen_uses_the_fs100_table_and_its_remote_select_number(tmp_path):
+    def prepare(sim):
+        sim.state.set_variable("IO", 8201, 0b0010_0000)  # #82015 CMD REMOTE SEL on an FS100
+        sim.state.set_variable("IO", 2628, 0x5A)  # the last network input of an FS100
+
+    async with monitor(tmp_path, SimConfig(motion=False, model="fs100"), prepare=prepare) as mon:
+        await mon.show("io")
+        jump = mon.app.panel("io").query_one("#io-jump", Input)
+        await mon.until(lambda: jump.placeholder == "jump: #82015 / 2501")
+        await mon.jump("io", "#82015")
+        await mon.until(lambda: "#82010-17" in mon.text() and "8201-8216 of 8201-8220" in mon.text())
+        line = next(l for l in mon.text().splitlines() if "#82010-17" in l)
+        assert "20" in line and line.count("●1") == 1
+        await mon.jump("io", "2628")
+        await mon.until(lambda: "2613-2628 of 2501-2628 writable" in mon.text())
+        line = next(l for l in mon.text().splitlines() if "#26280-87" in l)
+        assert "5A" in line
+
+
+async def test_yrc1000_io_example_names_its_own_remote_select_number(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("io")
+        jump = mon.app.panel("io").query_one("#io-jump", Input)
+        await mon.until(lambda: jump.placeholder == "jump: #87015 / 2701")
+
+
+async def test_dx200_io_table_is_shown_as_assumed(tmp_path):
+    async with monitor(tmp_path, SimConfig(motion=False, model="dx200")) as mon:
+        await mon.show("io")
+        await mon.until(lambda: "1-16 of 1-512 read only table assumed" in mon.text())
