@@ -66,7 +66,8 @@ def measure(n: int, seconds: float) -> dict:
     with SimProcess(count=n, demo=True, config={"motion": True}) as sims, \
             tempfile.TemporaryDirectory() as folder:
         config = _config(Path(folder), sims.addresses)
-        env = dict(os.environ, HSES_TUI_CONFIG=str(config))
+        env = dict(os.environ, HSES_TUI_CONFIG=str(config),
+                   XDG_CACHE_HOME=str(Path(folder) / "cache"))  # the name files' cache
         exporter = subprocess.Popen(
             [sys.executable, "-m", "hses_tui", "export", "--fleet", "bench", "--listen",
              f"{LOOPBACK}:0", "--interval", str(INTERVAL)],

@@ -27,6 +27,13 @@ from sim_helpers import LOOPBACK, running_sim, wait_until
 FAST = dict(timeout=0.2, retries=0)  # a silent controller is seen in one round
 
 
+def exporter_of(targets, interval, tmp_path: Path | None = None) -> Exporter:
+    """An exporter on a free loopback port; with ``tmp_path`` it also loads the name files
+    (cached there), without it the labels carry no names."""
+    return Exporter(targets, interval, (LOOPBACK, 0), names=tmp_path is not None,
+                    cache_root=tmp_path)
+
+
 def target(name: str, sim, watch=(), **config) -> Target:
     return Target(name, ClientConfig(LOOPBACK, sim.robot_address[1], sim.file_address[1],
                                      **{**FAST, **config}), parse_watch(watch))
@@ -80,7 +87,7 @@ ALWAYS = {"hses_up", "hses_data_age_seconds", "hses_link_state", "hses_link_chan
           "hses_controller_info"}
 
 
-async def test_two_controllers_values_from_the_simulators_state() -> None:
+async def test_two_controllers_values_from_the_simulators_state(tmp_path: Path) -> None:
     async with running_sim() as a, running_sim(SimConfig(motion=False, model="dx200")) as b:
         a.sim.state.set_variable("D", 5, 123456)
         a.sim.state.set_variable("B", 1, 77)
@@ -90,16 +97,24 @@ async def test_two_controllers_values_from_the_simulators_state() -> None:
         b.sim.state.job.job, b.sim.state.job.line = b"WELD-B07", 12
         b.sim.state.job.speed_override = 5000
         b.sim.state.group("R1").set_pulse([100, -200, 300, 0, 0, 0, 0, 0])
-        async with Exporter([target("cell-a", a, ["D005", "B000-B001", "IO0001"]),
-                             target("cell-b", b)], 0.1, (LOOPBACK, 0)) as exporter:
+        async with exporter_of([target("cell-a", a, ["D000", "D005", "B000-B001", "IO0001"]),
+                                target("cell-b", b)], 0.1, tmp_path) as exporter:
+            # The names arrive once the name files are downloaded (file port, a read).
             text = await scraped_until(exporter.url, lambda t: value(
-                t, "hses_variable", controller="cell-a", address="D005") is not None
-                and value(t, "hses_job_line", controller="cell-b") is not None)
+                t, "hses_variable", controller="cell-a", address="D000", name="PARTS_MADE")
+                is not None and value(t, "hses_job_line", controller="cell-b") is not None)
     assert value(text, "hses_up", controller="cell-a") == 1
     assert value(text, "hses_up", controller="cell-b") == 1
     assert value(text, "hses_variable", controller="cell-a", address="D005") == 123456
     assert value(text, "hses_variable", controller="cell-a", address="B001") == 77
     assert value(text, "hses_io", controller="cell-a", address="IO0001") == 0b1010_0101
+    assert value(text, "hses_io_signal", controller="cell-a", signal="#00010",
+                 name="WORK PRESENT") == 1
+    assert value(text, "hses_io_signal", controller="cell-a", signal="#00011",
+                 name="CLAMP CLOSED") == 0
+    assert value(text, "hses_io_signal", controller="cell-a", signal="#00017") == 1
+    assert value(text, "hses_variable", controller="cell-a", address="B001", name="ｶｳﾝﾀ") == 77
+    assert value(text, "hses_variable", controller="cell-a", address="D005", name="") == 123456
     assert value(text, "hses_job_info", controller="cell-b", job="WELD-B07") == 1
     assert value(text, "hses_job_line", controller="cell-b") == 12
     assert value(text, "hses_speed_override_ratio", controller="cell-b") == 0.5
@@ -115,7 +130,7 @@ async def test_two_controllers_values_from_the_simulators_state() -> None:
 
 async def test_alarm_appears_with_its_code_and_a_visible_name() -> None:
     async with running_sim() as sim:
-        async with Exporter([target("c", sim)], 0.1, (LOOPBACK, 0)) as exporter:
+        async with exporter_of([target("c", sim)], 0.1) as exporter:
             await scraped_until(exporter.url, lambda t: value(t, "hses_up", controller="c") == 1)
             sim.sim.state.raise_alarm(4107, "OUT\x1b[31m OF RANGE", data=3)
             text = await scraped_until(exporter.url, lambda t: value(
@@ -133,8 +148,8 @@ async def test_a_silent_controller_is_down_and_shows_no_old_values() -> None:
     async with running_sim() as quiet, running_sim() as other:
         quiet.sim.state.set_variable("D", 0, 41)
         other.sim.state.set_variable("D", 0, 42)
-        async with Exporter([target("quiet", quiet, ["D000"]), target("other", other, ["D000"])],
-                            0.1, (LOOPBACK, 0)) as exporter:
+        async with exporter_of([target("quiet", quiet, ["D000"]),
+                                target("other", other, ["D000"])], 0.1) as exporter:
             text = await scraped_until(exporter.url, lambda t: value(
                 t, "hses_variable", controller="quiet", address="D000") == 41)
             assert {"hses_status", "hses_job_info", "hses_axis_torque_ratio"} <= series(text, "quiet")
@@ -159,7 +174,7 @@ async def test_a_refused_read_leaves_only_that_reading_out() -> None:
     # D090 does not exist on a controller with 20 D variables: the watch read is refused, the
     # rest of the controller's data stays current.
     async with running_sim(SimConfig(motion=False, d_count=20)) as sim:
-        async with Exporter([target("c", sim, ["D090"])], 0.1, (LOOPBACK, 0)) as exporter:
+        async with exporter_of([target("c", sim, ["D090"])], 0.1) as exporter:
             text = await scraped_until(exporter.url, lambda t: value(
                 t, "hses_job_line", controller="c") is not None and value(
                 t, "hses_poll_rounds_total", controller="c") >= 3)
@@ -170,7 +185,7 @@ async def test_a_refused_read_leaves_only_that_reading_out() -> None:
 
 async def test_cycle_start_is_seen_when_running_rises() -> None:
     async with running_sim() as sim:
-        async with Exporter([target("c", sim)], 0.1, (LOOPBACK, 0)) as exporter:
+        async with exporter_of([target("c", sim)], 0.1) as exporter:
             text = await scraped_until(exporter.url, lambda t: value(
                 t, "hses_poll_rounds_total", controller="c") >= 2)
             assert value(text, "hses_cycle_start_timestamp_seconds", controller="c") is None
@@ -184,16 +199,17 @@ async def test_cycle_start_is_seen_when_running_rises() -> None:
     assert abs(time.time() - started) < 600  # a Unix time of this run, not a monotonic stamp
 
 
-async def test_read_only_by_construction() -> None:
-    # Alarms, a watch list, a moving robot: every kind of read the exporter does, for many
-    # rounds. The simulator saw no write, no control command, no file operation.
+async def test_read_only_by_construction(tmp_path: Path) -> None:
+    # Alarms, a watch list, a moving robot, the name files: every kind of read the exporter does,
+    # for many rounds. The simulator saw no write, no control command, no file loaded or deleted.
     async with running_sim(SimConfig.demo_preset()) as sim:
         sim.sim.state.raise_alarm(4107, "OUT OF RANGE")
-        async with Exporter([target("c", sim, ["D000-D003", "B000", "M010", "IO0001"])], 0.05,
-                            (LOOPBACK, 0)) as exporter:
+        async with exporter_of([target("c", sim, ["D000-D003", "B000", "M010", "IO0001"])], 0.05,
+                               tmp_path) as exporter:
             await scraped_until(exporter.url, lambda t: value(
                 t, "hses_poll_rounds_total", controller="c") >= 20
-                and value(t, "hses_alarms_active", controller="c") == 1)
+                and value(t, "hses_alarms_active", controller="c") == 1
+                and value(t, "hses_variable", controller="c", name="PARTS_MADE") is not None)
             client = exporter.polls[0].client
             assert not client.permissions.writes and not client.permissions.control
             with pytest.raises(NotPermitted):
@@ -201,7 +217,9 @@ async def test_read_only_by_construction() -> None:
             with pytest.raises(NotPermitted):
                 await client.set_hold(True)
     counters = sim.sim.counters
-    assert counters.writes == [] and counters.controls == [] and counters.files == []
+    assert counters.writes == [] and counters.controls == []
+    # "save" is the controller sending a file (a download); nothing was loaded or deleted.
+    assert {op for op, _ in counters.files} == {"save"}
     changes = (SET_ALL, SET_SINGLE, WRITE_PLURAL)
     assert not [k for k in counters.executed if k[1] in changes]
     assert not [k for k in counters.refused if k[1] in changes]
@@ -249,7 +267,8 @@ def test_usage_errors_say_what_to_do(argv, words, capsys) -> None:
 def test_the_command_serves_and_stops_on_sigterm(tmp_path: Path) -> None:
     # The real command in its own process, against a simulator process; SIGTERM ends it cleanly.
     (tmp_path / "empty.toml").write_text("")
-    env = dict(os.environ, HSES_TUI_CONFIG=str(tmp_path / "empty.toml"))
+    env = dict(os.environ, HSES_TUI_CONFIG=str(tmp_path / "empty.toml"),
+               XDG_CACHE_HOME=str(tmp_path / "cache"))  # the name files' cache
     sim = subprocess.Popen([sys.executable, "-m", "hses_tui", "sim", "--port", "0", "--file-port",
                             "0", "--demo"], stdout=subprocess.PIPE, text=True, env=env)
     exporter = None

@@ -69,7 +69,7 @@ async def test_prometheus_scrapes_two_simulated_controllers(tmp_path: Path) -> N
         targets = [Target(name, ClientConfig(LOOPBACK, sim.robot_address[1], sim.file_address[1],
                                              timeout=0.2, retries=0), parse_watch(["D007"]))
                    for name, sim in (("cell-a", a), ("cell-b", b))]
-        async with Exporter(targets, 0.2, (LOOPBACK, 0)) as exporter:
+        async with Exporter(targets, 0.2, (LOOPBACK, 0), cache_root=tmp_path / "cache") as exporter:
             host, port = exporter.address
             prometheus, api = start_prometheus(tmp_path, f"{host}:{port}")
             try:

@@ -43,6 +43,9 @@ def add_command(sub: Any) -> None:
     p.add_argument("--watch", metavar="ADDRESS", action="append", default=S,
                    help="a variable or I/O byte to export (D000, B005-B009, M010, IO1001); "
                    "repeatable; replaces the config file's 'watch' list")
+    p.add_argument("--no-names", action="store_true", default=S,
+                   help="do not download the controllers' name files (IONAME.DAT, VARNAME.DAT...) "
+                   "for the name labels")
     link = p.add_argument_group("connection")
     link.add_argument("--port", metavar="P", type=int, default=S, help="robot-control port (10040)")
     link.add_argument("--file-port", metavar="F", type=int, default=S,
@@ -127,7 +130,8 @@ def _targets(args: Any, environ: Mapping[str, str]) -> list[Any]:
             watch = parse_watch(s.watch)
         except Exception as exc:
             raise UsageError(f"{s.name}: {exc}") from None
-        targets.append(Target(s.name or s.host, s.client_config(), watch, s.interval))
+        targets.append(Target(s.name or s.host, s.client_config(), watch, s.interval,
+                              s.names_file))
     names = [t.name for t in targets]
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
@@ -135,11 +139,11 @@ def _targets(args: Any, environ: Mapping[str, str]) -> list[Any]:
     return targets
 
 
-async def _serve(targets: list[Any], listen: tuple[str, int]) -> int:
+async def _serve(targets: list[Any], listen: tuple[str, int], names: bool) -> int:
     from hses_tui.client import Unreachable
     from hses_tui.export import Exporter
 
-    exporter = Exporter(targets, listen=listen)
+    exporter = Exporter(targets, listen=listen, names=names)
     try:
         await exporter.start()
     except Unreachable as exc:
@@ -185,7 +189,7 @@ def run(args: Any, environ: Mapping[str, str]) -> int:
         error(str(exc))
         return EXIT_USAGE
     try:
-        return asyncio.run(_serve(targets, listen))
+        return asyncio.run(_serve(targets, listen, not getattr(args, "no_names", False)))
     except KeyboardInterrupt:
         return EXIT_OK
     finally:

@@ -23,6 +23,8 @@ from prometheus_client.core import (
 )
 from prometheus_client.registry import Collector
 
+from hses_tui.protocol.text import Text
+
 from .snapshot import READINGS, ControllerSnapshot
 
 LINK_STATES = ("ONLINE", "TIMING OUT", "OFFLINE")
@@ -36,10 +38,11 @@ STATS = (("sent", "requests_sent", "Requests sent to the controller (both ports)
 
 
 def _text(value: object) -> str:
-    """Controller text as a label value: its visible form (control characters made visible,
-    PROTOCOL.md §4.1), so no raw controller bytes reach whoever prints the label."""
-    shown = getattr(value, "shown", None)
-    return shown if isinstance(shown, str) else str(value)
+    """Controller text (a protocol Text, or a name from its name files) as a label value: its
+    visible form (PROTOCOL.md §4.1), so no control character reaches whoever prints the label."""
+    if not isinstance(value, Text):
+        value = Text(str(value).encode("utf-8", "surrogatepass"), "utf-8")
+    return value.shown
 
 
 class HsesCollector(Collector):
@@ -93,7 +96,9 @@ class HsesCollector(Collector):
         variable = GaugeMetricFamily("hses_variable", "Watched variables and registers (config "
                                      "'watch')", labels=C + ("address", "name"))
         io = GaugeMetricFamily("hses_io", "Watched I/O bytes (config 'watch'; bit 0 = lowest "
-                               "signal)", labels=C + ("address", "name"))
+                               "signal)", labels=C + ("address",))
+        signal = GaugeMetricFamily("hses_io_signal", "Each signal of a watched I/O byte (0/1), "
+                                   "with its name from IONAME.DAT", labels=C + ("signal", "name"))
         for s in snaps:
             c, stale_after = s.name, s.stale_after
             fresh = {name: not s.reading(name).stale(now, stale_after) for name in READINGS}
@@ -109,7 +114,7 @@ class HsesCollector(Collector):
             for key, family in stats.items():
                 family.add_metric([c], float(s.stats.get(key) or 0))
             if s.model:
-                info.add_metric([c, s.address, s.model, s.software], {})
+                info.add_metric([c, s.address, _text(s.model), _text(s.software)], {})
             if not fresh["status"]:
                 continue  # not answering: nothing old is shown as current (module docstring)
             if s.stats.get("rtt_last_ms") is not None:
@@ -140,6 +145,10 @@ class HsesCollector(Collector):
                             family.add_metric([c, g.group, axis], value * scale)
             if fresh["watch"]:
                 for w in s.reading("watch").value:
-                    (io if w.kind == "io" else variable).add_metric([c, w.address, w.name], w.value)
+                    if w.kind == "io":
+                        io.add_metric([c, w.address], w.value)
+                    else:
+                        family = signal if w.kind == "signal" else variable
+                        family.add_metric([c, w.address, _text(w.name)], w.value)
         yield from (up, age, link, changes, rounds, *stats.values(), info, rtt, bits, job, line,
-                    step, speed, cycle, n_alarms, alarm, position, torque, variable, io)
+                    step, speed, cycle, n_alarms, alarm, position, torque, variable, io, signal)

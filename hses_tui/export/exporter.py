@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
 
 from hses_tui.client import ClientConfig, HSESClient, Permissions, Unreachable
 from hses_tui.session import Clock
@@ -37,7 +38,7 @@ class Target:
     config: ClientConfig
     watch: tuple[WatchItem, ...] = ()
     interval: float | None = None  # seconds between poll rounds; None: the exporter's
-    names: Mapping[str, str] = field(default_factory=dict)  # address -> name (name files)
+    names_file: Path | None = None  # names where the controller has no name files
 
 
 class Exporter:
@@ -45,7 +46,8 @@ class Exporter:
 
     def __init__(self, targets: Sequence[Target], interval: float = 1.0,
                  listen: tuple[str, int] = DEFAULT_LISTEN,
-                 clock: Clock | None = None) -> None:
+                 clock: Clock | None = None, names: bool = True,
+                 cache_root: Path | None = None) -> None:
         names = [t.name for t in targets]
         if not targets:
             raise ValueError("nothing to export: give at least one controller")
@@ -56,6 +58,8 @@ class Exporter:
         self.interval = interval
         self.listen = listen
         self.clock = clock or Clock()
+        self.names = names  # False: no name files are downloaded (labels without names)
+        self.cache_root = cache_root  # the name files' cache (None: the user cache folder)
         self.polls: list[ExportedController] = []
         self.collector = HsesCollector(self.snapshots, self.clock.monotonic)
         self._tasks: list[asyncio.Task] = []
@@ -91,9 +95,10 @@ class Exporter:
                 except OSError as exc:
                     raise Unreachable(f"cannot reach {target.name} ({target.config.host}): "
                                       f"{exc.strerror or exc}") from None
-                self.polls.append(ExportedController(target.name, client,
-                                                     target.interval or self.interval,
-                                                     target.watch, target.names, self.clock))
+                self.polls.append(ExportedController(
+                    target.name, client, target.interval or self.interval, target.watch,
+                    self.clock, names=self.names, names_file=target.names_file,
+                    cache_root=self.cache_root))
             registry = CollectorRegistry(auto_describe=False)
             registry.register(self.collector)
             ProcessCollector(registry=registry)  # the exporter's own CPU and memory

@@ -1,17 +1,23 @@
 """One exported controller: a ControllerSession (hses_tui.session) polling it, the exporter's
-reads registered on it, and an immutable snapshot refreshed after every update it takes in.
+reads registered on it, the controller's names (hses_tui.context: its name files, else the cache,
+else the config's names_file), and an immutable snapshot refreshed after every update.
 
 The session's poller reads the essentials each round (status; the model once; the active alarms
 while the ALARM/ERROR bit is set); the exporter adds the executing job, each control group's
 position and torque, and the watch list, in that order. Silence ends a round; a refusal marks
 that one reading failed. Only reads are registered: the exporter never builds a write or
-control operation, and its clients have writes and control off (exporter.py).
+control operation, and its clients have writes and control off (exporter.py). The name files
+are downloaded (a read on the file port) when the controller first answers, then every
+NAMES_REFRESH seconds: a changed file is seen without a restart.
 """
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import time
-from typing import Any, Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any, Callable, Sequence
 
 from hses_tui.session import Clock, ControllerSession, LinkChanged, PanelRead, StatusRead
 
@@ -20,19 +26,25 @@ from .watch import WatchItem, read_watch
 
 #: Axis names when model detection failed: one six-axis robot (PROTOCOL.md §5.5's default).
 DEFAULT_GROUPS = {"R1": ("S", "L", "U", "R", "B", "T")}
+NAMES_REFRESH = 600.0  # seconds; name files change when someone edits them on the pendant
 
 
 class ExportedController:
     """``snapshot`` is always the latest complete picture of one controller."""
 
     def __init__(self, name: str, client: Any, interval: float,
-                 watch: Sequence[WatchItem] = (), names: Mapping[str, str] | None = None,
-                 clock: Clock | None = None, wall: Callable[[], float] = time.time) -> None:
+                 watch: Sequence[WatchItem] = (), clock: Clock | None = None,
+                 wall: Callable[[], float] = time.time, names: bool = True,
+                 names_file: Path | None = None, cache_root: Path | None = None) -> None:
         self.client = client
         self.wall = wall
         self.session = ControllerSession(name, client, clock, interval=interval)
         self._watch = tuple(watch)
-        self._names = dict(names or {})
+        self.names: Any = None  # hses_tui.context.Names once known
+        self._load_names = names
+        self._names_file = names_file
+        self._cache_root = cache_root
+        self._answered = asyncio.Event()
         self._link_changes = 0
         self._cycle_started: float | None = None
         self._running: bool | None = None  # RUNNING as last read; None before the first status
@@ -42,16 +54,38 @@ class ExportedController:
         self.session.register("positions", lambda c: self._axes(c, torque=False))
         self.session.register("torque", lambda c: self._axes(c, torque=True))
         if self._watch:
-            self.session.register("watch", lambda c: read_watch(c, self._watch, self._names))
+            self.session.register("watch", lambda c: read_watch(c, self._watch, self.names))
         self.session.subscribe(self._took)
 
     async def run(self) -> None:
         """Poll until cancelled; never raises for a controller or network problem."""
-        await self.session.run()
+        names = asyncio.create_task(self._keep_names()) if self._load_names else None
+        try:
+            await self.session.run()
+        finally:
+            if names is not None:
+                names.cancel()
+                with contextlib.suppress(asyncio.CancelledError):
+                    await names
 
-    def set_names(self, names: Mapping[str, str]) -> None:
-        """Address -> name for the watch list's ``name`` label (the controller's name files)."""
-        self._names = dict(names)
+    async def _keep_names(self) -> None:
+        from hses_tui.context import ControllerFiles, cached_names, load_names
+
+        config = self.client.config
+        cache = ControllerFiles.of(config.host, config.robot_port, self._cache_root)
+        try:
+            self.names = cached_names(cache, self._names_file, config.encoding).names
+        except Exception:  # names are labels: the numbers are exported without them
+            pass
+        while True:
+            await self._answered.wait()  # no downloads towards a controller that is not there
+            try:
+                self.names = (await load_names(self.client, cache, self._names_file)).names
+            except asyncio.CancelledError:
+                raise
+            except Exception:
+                pass  # load_names reports its problems; anything else: keep the names we have
+            await asyncio.sleep(NAMES_REFRESH)  # pacing of the refresh, not synchronisation
 
     # ------------------------------------------------------------------ reads
     def _groups(self, client: Any) -> dict[str, tuple[str, ...]]:
@@ -75,6 +109,7 @@ class ExportedController:
         if isinstance(update, LinkChanged):
             self._link_changes += 1
         elif isinstance(update, StatusRead):
+            self._answered.set()
             if update.status.running and self._running is False:
                 self._cycle_started = self.wall()  # RUNNING rose (not merely found on at start)
             self._running = update.status.running

@@ -1,13 +1,15 @@
 """The exporter's watch list: variables, registers and I/O bytes named in the config's ``watch``.
 
-Only numbers become samples: B, I, D, R variables, M registers and IO bytes. S (text) and
-positions (P, BP, EX) are refused when the exporter starts, with what to do instead.
+Only numbers become samples: B, I, D, R variables, M registers and IO bytes (and each byte's 8
+signals, #20010..#20017: PromQL has no bit operators). S (text) and positions (P, BP, EX) are
+refused when the exporter starts, with what to do instead. Names come from the controller's name
+files (hses_tui.context) where they exist.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import Any, Sequence
 
 from hses_tui import protocol as P
 from hses_tui.protocol import VarType
@@ -43,19 +45,27 @@ def parse_watch(texts: Sequence[str]) -> tuple[WatchItem, ...]:
     return tuple(items)
 
 
-def addresses(items: Sequence[WatchItem]) -> list[str]:
-    return [str(P.Address(i.var, i.start + n)) for i in items for n in range(i.count)]
+def _signal_names(names: Any, byte: int) -> tuple[str, ...]:
+    try:
+        found = names.byte_names(byte) if names is not None else ()
+    except P.InvalidRequest:  # a byte without signal numbers (IO0000)
+        found = ()
+    return tuple((found[bit] if bit < len(found) else None) or "" for bit in range(8))
 
 
-async def read_watch(client, items: Sequence[WatchItem],
-                     names: Mapping[str, str] | None = None) -> tuple[Watched, ...]:
-    """Every watched value, with its name from ``names`` (address -> name) where it has one."""
-    names = names or {}
+async def read_watch(client: Any, items: Sequence[WatchItem], names: Any = None) -> tuple[Watched, ...]:
+    """Every watched value; ``names`` (a hses_tui.context.Names, or None) gives their names."""
     out = []
     for item in items:
         values = await client.read_range(item.var, item.start, item.count)
-        kind = "io" if item.var is VarType.IO else "variable"
         for n, value in enumerate(values):
-            address = str(P.Address(item.var, item.start + n))
-            out.append(Watched(address, kind, names.get(address, ""), float(value)))
+            address = P.Address(item.var, item.start + n)
+            if item.var is not VarType.IO:
+                name = names.name_of(address) if names is not None else None
+                out.append(Watched(str(address), "variable", name or "", float(value)))
+                continue
+            out.append(Watched(str(address), "io", "", float(value)))
+            byte = address.index
+            for bit, name in enumerate(_signal_names(names, byte)):
+                out.append(Watched(f"#{byte * 10 + bit:05d}", "signal", name, float(value >> bit & 1)))
     return tuple(out)
