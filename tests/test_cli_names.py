@@ -133,3 +133,25 @@ def test_alarm_history_csv_is_merged_newest_first(sim, run) -> None:
     assert code == 0 and {r[4] for r in list(csv.reader(io.StringIO(out)))[1:]} == {"user (user)"}
     code, _, err = run("alarms", "--csv")
     assert code == 2 and "--history" in err
+
+
+def test_control_characters_in_names_never_reach_the_terminal(sim, run) -> None:
+    sim.state.files.put("VARNAME.DAT", b"///B\r\n10  0,0,\x1b[2JWIPE\x07\r\n")
+    code, out, _ = run("names")
+    assert code == 0 and "\x1b" not in out and "\x07" not in out and "WIPE" in out
+    code, out, _ = run("read", "B010")
+    assert code == 0 and "\x1b" not in out and "WIPE" in out
+    code, out, _ = run("read", "B010", "--json")
+    assert json.loads(out)["names"]["B010"] == "\x1b[2JWIPE\x07" and "\x1b" not in out
+
+
+def test_read_by_name_loads_neither_textual_nor_rich_with_json() -> None:
+    from test_import_hygiene import loaded_ui_modules
+    body = ("import socket\n"
+            "s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(('127.0.0.1', 0))\n"
+            "port = str(s.getsockname()[1])\n"
+            "from hses_tui.cli import main\n"
+            "code = main(['read', '--host', '127.0.0.1', '--port', port, '--file-port', port,"
+            " '--timeout', '0.05', '--file-timeout', '0.05', '--retries', '0', '--json', 'PART_COUNT'])\n"
+            "assert code == 2, code")  # no names from a silent controller: the name is unknown
+    assert loaded_ui_modules(body) == []
