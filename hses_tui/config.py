@@ -30,6 +30,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
+from hses_tui.protocol.text import shown
+
 __all__ = ["Settings", "ConfigError", "load_settings", "load_fleet", "config_path", "describe",
            "ENV_PREFIX"]
 
@@ -334,8 +336,10 @@ def describe(settings: Settings) -> str:
         if f.name == "sources":
             continue
         value = getattr(settings, f.name)
-        rows.append((f.name, str(value) if value != "" else '""',
-                     settings.sources.get(f.name, "default")))
+        # A value or a file name may hold an ESC sequence (an edited config, HSES_TUI_NAME=...):
+        # printed as visible symbols, never acting on the terminal (protocol/text.py).
+        rows.append((f.name, shown(value) if value != "" else '""',
+                     shown(settings.sources.get(f.name, "default"))))
     width = max(len(name) for name, _, _ in rows)
     vwidth = max(len(value) for _, value, _ in rows)
     return "\n".join(f"{name:<{width}} = {value:<{vwidth}}  ({source})"

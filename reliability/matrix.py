@@ -1,4 +1,4 @@
-"""The whole fault matrix: network, controller, local, concurrency and terminal rows."""
+"""The whole fault matrix: network, controller, local, concurrency, terminal and screen rows."""
 
 from __future__ import annotations
 
@@ -9,9 +9,10 @@ from .common import Row, Scale
 from .controller import controller_rows
 from .local import local_rows
 from .network import NETWORK_FAULTS, network_rows
+from .screen import screen_rows
 from .terminal import terminal_rows
 
-GROUPS = ("network", "controller", "local", "terminal")
+GROUPS = ("network", "controller", "local", "terminal", "screen")
 
 
 async def run_matrix(scale: Scale, groups: tuple[str, ...] = GROUPS, app_timing: bool = True,
@@ -26,7 +27,8 @@ async def run_matrix(scale: Scale, groups: tuple[str, ...] = GROUPS, app_timing:
                 rows += await network_rows(scale, folder / "net" if app_timing else None, [name])
                 if progress:
                     progress(rows[-1])
-        for group, runner in (("controller", controller_rows), ("local", local_rows), ("terminal", terminal_rows)):
+        for group, runner in (("controller", controller_rows), ("local", local_rows), ("terminal", terminal_rows),
+                              ("screen", screen_rows)):
             if group in groups:
                 sub = folder / group
                 sub.mkdir()

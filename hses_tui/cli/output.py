@@ -74,8 +74,9 @@ _CONTROL = {c: f"\\x{c:02x}" for c in [*range(0x20), *range(0x7F, 0xA0)]}
 
 def literal(text: str) -> str:
     """Controller text made harmless for a terminal: control characters (ESC sequences, bells,
-    C1 codes) become visible ``\\xNN`` escapes instead of acting on the screen."""
-    return text.translate(_CONTROL)
+    C1 codes) become visible ``\\xNN`` escapes instead of acting on the screen; bidi, zero-width
+    and separator characters become visible too (``protocol.shown``)."""
+    return P.shown(text.translate(_CONTROL))
 
 
 class Output:

@@ -74,7 +74,7 @@ from .monitoring import (
     read_torque,
 )
 from .operation import Kind, Operation
-from .text import DEFAULT_ENCODING, Text
+from .text import DEFAULT_ENCODING, Shown, Text, shown
 from .values import (
     Alarm,
     AlarmCategory,

@@ -12,7 +12,7 @@ import struct
 from .errors import InvalidRequest
 from .framing import (HEADER_SIZE, IDENTIFIER, LAST_BLOCK, MAX_DATA, RESERVE_1, RESERVE_2, AnswerPacket, Division,
                       RequestPacket, Service)
-from .text import DEFAULT_ENCODING, check_encoding
+from .text import DEFAULT_ENCODING, check_encoding, unsafe_character
 
 FILE_SERVICES = (Service.FILE_DELETE, Service.FILE_LOAD, Service.FILE_SAVE, Service.FILE_LIST)
 MAX_NAME = 36  # a 32-character job name plus ".JBI" (§4.1, §9.5)
@@ -21,21 +21,33 @@ BLOCK_MASK = 0x7FFF_FFFF
 _ACK = struct.Struct("<4sHHBBBBI8sHHBBH")  # a whole request header (framing.py), no data
 _BAD_NAME = re.compile(r"[\x00-\x1f\x7f/\\:*?\"<>|\ufffd]")
 _BAD_PATTERN = re.compile(r"[\x00-\x1f\x7f/\\:\"<>|\ufffd]")
+# Characters that look like a folder separator or a dot but are not: "..\u2215x" or "JOB\u2024JBI"
+# would read as a path or an extension to the operator while being something else to the controller.
+_LOOK_ALIKES = re.compile("[\u2024\u2025\u2026\ufe52\uff0e\u2215\u2044\u2216\u29f5\u29f8\u29f9"
+                          "\ufe68\uff0f\uff3c]")
+
+
+def _refused_character(name: str, bad: "re.Pattern[str]") -> str | None:
+    """The first character a file name or pattern cannot have: a path or wildcard character, a
+    control, bidi, zero-width or separator character (text.py), or a separator look-alike."""
+    found = bad.search(name) or _LOOK_ALIKES.search(name)
+    return found.group() if found else unsafe_character(name)
 
 
 def check_file_name(name: str) -> str:
     """Refuse a file name that could escape a folder or confuse a terminal, whoever it came from.
 
-    Used for names we send and for names the controller lists: no path separators, no "..", no NUL or
-    control characters, no wildcard, at most 36 characters.
+    Used for names we send and for names the controller lists: no path separators or look-alikes of
+    them, no "..", no NUL, control (C0, C1), bidi, zero-width or separator characters, no wildcard,
+    at most 36 characters.
     """
     if not isinstance(name, str) or not name:
         raise InvalidRequest("a file name must not be empty")
     if len(name) > MAX_NAME:
         raise InvalidRequest(f"file name of {len(name)} characters is longer than {MAX_NAME}")
-    bad = _BAD_NAME.search(name)
+    bad = _refused_character(name, _BAD_NAME)
     if bad:
-        raise InvalidRequest(f"file name {name!r} contains {bad.group()!r}, which a file name cannot have")
+        raise InvalidRequest(f"file name {name!r} contains {bad!r}, which a file name cannot have")
     if name in (".", "..") or ".." in name or name != name.strip() or name.endswith("."):
         raise InvalidRequest(f"file name {name!r} is not a plain file name")
     return name
@@ -47,7 +59,7 @@ def check_pattern(pattern: str) -> str:
         raise InvalidRequest("give a pattern such as *.JBI (some controllers refuse an empty one)")
     if len(pattern) > MAX_NAME:
         raise InvalidRequest("pattern is too long")
-    bad = _BAD_PATTERN.search(pattern)
+    bad = _refused_character(pattern, _BAD_PATTERN)
     if bad or ".." in pattern:
         raise InvalidRequest(f"pattern {pattern!r} is not a plain file pattern")
     return pattern

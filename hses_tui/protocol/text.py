@@ -7,19 +7,58 @@ We never re-encode what the controller sent: the raw bytes travel with the decod
 from __future__ import annotations
 
 import codecs
+import re
 from dataclasses import dataclass
 
 from .errors import InvalidRequest
 
 DEFAULT_ENCODING = "cp932"  # Shift-JIS as Windows and the pendant use it (superset of shift_jis)
 
-# Control characters from the controller must never reach a terminal as such: an ESC sequence in
-# an alarm name could retitle, clear or reprogram the operator's terminal (found by the fault
-# matrix, docs/RELIABILITY.md). C0 controls show as their Unicode control pictures (ESC -> U+241B),
-# DEL as U+2421, C1 controls (U+0080-U+009F, reachable via latin-1 / utf-8) as U+FFFD.
-_VISIBLE = {c: 0x2400 + c for c in range(0x20)}
-_VISIBLE[0x7F] = 0x2421
-_VISIBLE.update({c: 0xFFFD for c in range(0x80, 0xA0)})
+# Controller text must never act on a terminal: an ESC sequence in an alarm name could retitle, clear
+# or reset the operator's terminal, a bidi override could make "MASTER" read as another name, a line
+# separator could forge a second line (found by the fault matrix, docs/RELIABILITY.md). Every such
+# character is shown as a visible symbol: C0 controls as their Unicode control pictures (ESC -> U+241B),
+# DEL as U+2421, anything else as an escape that names it (C1 CSI -> \x9b, RLO -> \u202e). The set is
+# Unicode's Cc, Cf (bidi controls and isolates, zero-width characters, BOM), Zl, Zp and Cs (lone
+# surrogates); tests/test_screen_text_safety.py checks it against unicodedata.
+_UNSAFE = re.compile(
+    "[\x00-\x1f\x7f-\x9f\xad\u0600-\u0605\u061c\u06dd\u070f\u0890\u0891\u08e2\u180e"
+    "\u200b-\u200f\u2028-\u202e\u2060-\u2064\u2066-\u206f\ud800-\udfff\ufeff\ufff9-\ufffb"
+    "\U000110bd\U000110cd\U00013430-\U0001343f\U0001bca0-\U0001bca3\U0001d173-\U0001d17a"
+    "\U000e0001\U000e0020-\U000e007f]")
+
+
+def _visible(match: "re.Match[str]") -> str:
+    c = ord(match.group())
+    if c < 0x20:
+        return chr(0x2400 + c)
+    if c == 0x7F:
+        return "\u2421"
+    return f"\\x{c:02x}" if c <= 0xFF else f"\\u{c:04x}" if c <= 0xFFFF else f"\\U{c:08x}"
+
+
+class Shown(str):
+    """Text that is safe on a terminal: no character in it can act (move, clear, retitle, reorder).
+
+    The one form in which controller text reaches the screen; only ``shown()`` makes one. The exact
+    text stays in ``Text.text`` / ``Text.raw`` for --json and the audit log."""
+
+    __slots__ = ()
+
+
+def shown(value: object) -> Shown:
+    """``value`` as display text: a ``Text`` by its decoding, anything else by ``str()``, every
+    control, format and separator character replaced by a visible symbol (idempotent)."""
+    if isinstance(value, Shown):
+        return value
+    text = value.text if isinstance(value, Text) else "" if value is None else str(value)
+    return Shown(_UNSAFE.sub(_visible, text) if _UNSAFE.search(text) else text)
+
+
+def unsafe_character(text: str) -> str | None:
+    """The first character of ``text`` that ``shown()`` would replace, or None."""
+    found = _UNSAFE.search(text)
+    return found.group() if found else None
 
 
 def check_encoding(encoding: str) -> str:
@@ -63,9 +102,9 @@ class Text:
         return self.raw.decode(self.encoding, errors="replace")
 
     @property
-    def shown(self) -> str:
+    def shown(self) -> Shown:
         """The decoded text, safe to print: control characters become visible symbols (ESC -> ␛)."""
-        return self.text.translate(_VISIBLE)
+        return shown(self)
 
     @property
     def valid(self) -> bool:
@@ -84,8 +123,8 @@ class Text:
             )
         return self.raw.ljust(width, b"\x00")
 
-    def __str__(self) -> str:
-        return self.shown
+    def __str__(self) -> Shown:
+        return shown(self)
 
 
 def as_text(value: "str | Text", encoding: str) -> Text:

@@ -61,7 +61,8 @@ class SimConfig:
       /SPDRV/CMOSBK.BIN batch backup).
     - Hostile data (reliability tests): ``hostile_names`` seeds files named ``../x``, ``/etc/passwd``,
       with NUL, control characters, 300 characters, ``[bold]``; ``invalid_text`` puts invalid
-      Shift-JIS bytes into alarm names and S variables.
+      Shift-JIS bytes into alarm names and S variables; ``hostile_text`` puts ESC, OSC, C0, C1,
+      bidi, zero-width and separator characters into every text field it serves (sim/hostile.py).
     """
 
     model: str = "yrc1000"
@@ -114,6 +115,7 @@ class SimConfig:
 
     hostile_names: bool = False
     invalid_text: bool = False
+    hostile_text: bool = False
 
     def __post_init__(self) -> None:
         from .models import MODELS

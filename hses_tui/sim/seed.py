@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import random
 
+from .hostile import seed_hostile_text
 from .names import seed_name_files
 from .state import (AUTO, MAJOR, MINOR, OFFLINE, PLAY, USER, USER_SYSTEM, ControllerState, ManagementTime)
 
@@ -143,6 +144,8 @@ def seed_state(state: ControllerState) -> None:
     state.job.job = b"MASTER"
     for t in state.tasks[1:3]:
         t.job = b""
+    if cfg.hostile_text:
+        seed_hostile_text(state)
     if cfg.demo:
         state.set_mode(PLAY, remote=True)
         state.cycle = AUTO

@@ -91,6 +91,8 @@ class Group:
     torque: list[int] = field(default_factory=lambda: [0] * 8)
     encoder_temperature: list[int] = field(default_factory=lambda: [0] * 8)
     home: list[int] = field(default_factory=lambda: [0] * 8)
+    #: Names served by 0x74 instead of the standard ones (the hostile-text mode, sim/hostile.py).
+    names_served: tuple[list[bytes], list[bytes]] | None = None
 
     @property
     def name(self) -> str:
@@ -102,6 +104,8 @@ class Group:
 
     @property
     def axis_names(self) -> list[bytes]:
+        if self.names_served is not None:
+            return self.names_served[0]
         if self.kind == "R":
             names = list(ROBOT_AXES[: self.axis_count])
         else:
@@ -110,6 +114,8 @@ class Group:
 
     @property
     def cartesian_names(self) -> list[bytes]:
+        if self.names_served is not None:
+            return self.names_served[1]
         names = list(CARTESIAN_AXES) if self.kind == "R" else [b"X", b"Y", b"Z"][: self.axis_count]
         return names + [b""] * (8 - len(names))
 

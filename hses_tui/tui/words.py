@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from rich.text import Text
 
+from hses_tui.protocol import shown
 # The words are the session's (no Rich there), so the exporter and the TUI say the same thing.
 from hses_tui.session.words import explain, reason_of, sentence
 
@@ -12,5 +13,6 @@ __all__ = ["literal", "sentence", "explain", "reason_of"]
 
 def literal(value: object) -> Text:
     """Controller text (alarm, job, file names, S variables) as a literal ``Text``: markup in it
-    such as ``[bold]`` is shown as typed and can never change or break the screen."""
-    return Text(str(value) if value is not None else "")
+    such as ``[bold]`` is shown as typed, control characters as visible symbols (protocol/text.py):
+    it can never change or break the screen."""
+    return Text(shown(value))

@@ -9,6 +9,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import ModalScreen
+from ..widgets.safe_text import safe
 from ..widgets.steady_input import SteadyInput
 from textual.widgets import Button, Input, Label, Static
 
@@ -21,7 +22,7 @@ class Confirm(ModalScreen[bool]):
     def __init__(self, title: str, body: Text | str, confirm: str = "Confirm") -> None:
         super().__init__()
         self.title_text = title
-        self.body = body if isinstance(body, Text) else Text(body)
+        self.body = safe(body)  # may quote controller text
         self.confirm_label = confirm
 
     def compose(self) -> ComposeResult:
@@ -50,7 +51,7 @@ class TypedConfirm(ModalScreen[bool]):
     def __init__(self, title: str, body: Text | str, word: str, confirm: str = "Confirm") -> None:
         super().__init__()
         self.title_text = title
-        self.body = body if isinstance(body, Text) else Text(body)
+        self.body = safe(body)  # may quote controller text
         self.word = word
         self.confirm_label = confirm
 

@@ -7,6 +7,7 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.widgets import Label, RichLog
 
+from ..widgets.safe_text import safe
 from .base import Panel
 
 MAX_LINES = 2000
@@ -60,4 +61,4 @@ class EventLog(Panel):
         line = Text(f"{entry.time} ", style="dim")
         line.append(f"{entry.kind.upper():<7} ", style=f"bold {colour}".strip())
         line.append(entry.text)  # literal: may quote controller text
-        self.query_one("#events", RichLog).write(line)
+        self.query_one("#events", RichLog).write(safe(line))

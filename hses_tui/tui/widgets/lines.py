@@ -14,6 +14,8 @@ from textual.app import ComposeResult
 from textual.containers import Vertical
 from textual.widgets import Static
 
+from hses_tui.protocol import shown
+
 
 class Column:
     """One column: heading, width in cells, and whether values are right-aligned (numbers)."""
@@ -63,10 +65,11 @@ class LineTable(Vertical):
         return cells
 
     def show_rows(self, rows: Sequence[Sequence[Any]]) -> None:
-        """Show ``rows`` (cells as str or Text; only their plain text is used, never markup)."""
+        """Show ``rows`` (cells as str or Text; only their plain text is used, never markup, with
+        control characters as visible symbols)."""
         rows = list(rows)[: self._max_rows]
         for index, line in enumerate(self._lines):
-            cells = tuple(str(c) for c in rows[index]) if index < len(rows) else None
+            cells = tuple(shown(c) for c in rows[index]) if index < len(rows) else None
             if cells == self._cells[index]:
                 continue
             shape_changes = (cells is None) != (self._cells[index] is None)

@@ -7,14 +7,18 @@ from typing import Any, Sequence
 from rich.text import Text
 from textual.widgets import DataTable
 
+from .safe_text import one_line, safe
+
 
 def cell(value: Any) -> Text:
-    """A literal cell: controller text never goes through markup."""
-    return value if isinstance(value, Text) else Text(str(value))
+    """A literal one-line cell: controller text never goes through markup, and every control
+    character in it (line breaks included) is a visible symbol."""
+    return one_line(value)
 
 
 def set_text(widget: Any, text: Text) -> None:
     """Update a Static only when its text really changed (unchanged text costs a repaint)."""
+    text = safe(text)
     last = getattr(widget, "_hses_text", None)
     if last is None or last.plain != text.plain or last.spans != text.spans:
         widget._hses_text = text
