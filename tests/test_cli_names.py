@@ -63,6 +63,12 @@ def test_read_takes_names_wherever_it_takes_addresses(sim, run) -> None:
     assert sim.counters.files == [("save", "IONAME.DAT"), ("save", "EXIONAME.DAT"), ("save", "VARNAME.DAT")]
     code, out, _ = run("read", "品番", "B010")
     assert code == 0 and "PART_COUNT" in out and "品番" in out and "S001" in out
+    before = sim.counters.executed[(0x7A, 0x0E)] + sim.counters.executed[(0x7A, 0x01)]
+    code, out, _ = run("read", "B010", "part_count", "--no-names", "B010", "--json")
+    assert code == 2  # a name needs the names
+    code, out, _ = run("read", "B010", "part_count", "--json")
+    after = sim.counters.executed[(0x7A, 0x0E)] + sim.counters.executed[(0x7A, 0x01)]
+    assert code == 0 and after - before == 1  # one variable, read once
 
 
 def test_read_refuses_an_unknown_name_and_says_where_to_look(sim, run) -> None:

@@ -139,6 +139,11 @@ async def cmd_read(client: "HSESClient", args, out: Output, settings: "Settings"
         report = await _load(client, settings)
         _note_where_names_came_from(report)
     targets = _resolve(targets, report, client.address)
+    # B010 and PART_COUNT are one variable: read once (first mention first)
+    unique: dict[tuple, _Target] = {}
+    for t in targets:
+        unique.setdefault((t.var, t.start, t.count, t.signal), t)
+    targets = list(unique.values())
     if any(t.var is P.VarType.S for t in targets):
         await client.probe_s_width()
     values: dict[str, Any] = {}
