@@ -147,9 +147,20 @@ def _encoding(value: Any) -> str:
     if not isinstance(value, str):
         raise ValueError("expected an encoding name such as cp932")
     try:
-        codecs.lookup(value)
+        codec = codecs.lookup(value)
     except LookupError:
         raise ValueError(f"unknown encoding {value!r} (try cp932, ascii, latin-1, utf-8)") from None
+    # rot13, base64, zlib... are codecs but not text encodings, and UTF-16/32 put NULs into the
+    # controller's NUL-terminated fields (PROTOCOL.md §4.1): refuse both here, not at first use.
+    if not getattr(codec, "_is_text_encoding", True):
+        raise ValueError(f"{value!r} is not a text encoding (try cp932, ascii, latin-1, utf-8)")
+    try:
+        ascii_compatible = "AZaz09 ".encode(codec.name) == b"AZaz09 "
+    except (UnicodeError, LookupError):
+        ascii_compatible = False
+    if not ascii_compatible:
+        raise ValueError(f"{value!r} does not write plain ASCII as ASCII, as the controller's "
+                         "text fields need (try cp932, ascii, latin-1, utf-8)")
     return value
 
 
@@ -235,6 +246,12 @@ def _read_file(path: Path, explicit: bool) -> dict[str, Any]:
         return {}
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"config file {path} is not valid TOML: {exc}. Fix or remove it.") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"config file {path} is not UTF-8 text (byte 0x{exc.object[exc.start]:02X} at "
+                          f"offset {exc.start}): TOML files are UTF-8; save it as UTF-8 or remove it.") from None
+    except RecursionError:
+        raise ConfigError(f"config file {path} nests tables or arrays too deeply to read; a settings file "
+                          "needs two levels ([controllers.NAME]). Fix or remove it.") from None
     except OSError as exc:
         raise ConfigError(f"cannot read config file {path}: {exc.strerror or exc}") from None
 

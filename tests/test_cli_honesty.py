@@ -74,3 +74,120 @@ def test_a_p_variable_shows_its_raw_type_number_beside_the_frame(cli) -> None:
     assert code == 0 and json.loads(out)["P003"]["frame"] == "TOOL" and json.loads(out)["P003"]["type"] == 18
     code, out, _ = run("read", "P003")
     assert code == 0 and "TOOL (type 18)" in out
+
+
+def test_an_odd_io_range_at_an_areas_end_is_read(cli) -> None:
+    sim, run = cli()
+    sim.state.set_variable("IO", 2956, 0x3C)
+    for argv in (("IO2954-IO2956",), ("IO0510-IO0512",), ("IO7997-IO7999",)):
+        code, out, err = run("read", *argv, "--json")
+        assert code == 0, err
+    code, out, _ = run("read", "IO2954-IO2956", "--json")
+    data = json.loads(out)
+    assert [data["IO2954"], data["IO2955"], data["IO2956"]] == [0, 0, 0x3C]
+
+
+# -- write: a read-back that fails is not "verified: none" --------------------------------------------
+
+def test_a_write_whose_read_back_fails_says_it_was_written_and_to_check(cli) -> None:
+    sim, run = cli()
+    original = sim.running._sendto
+    answered_write = []
+
+    def send(port, answer, addr):  # the link goes after the write's answer has left
+        if answered_write:
+            return
+        if answer[24] == 0x90:
+            answered_write.append(True)
+        original(port, answer, addr)
+
+    sim.running._sendto = send
+    code, out, err = run("--allow-writes", "write", "D010=42", "D011=43", "--json")
+    assert code == 3
+    assert "D010: written (the controller answered), read-back failed: check before writing again" in err
+    assert "verified: none" not in err and "not sent: D011" in err
+    (entry,) = json.loads(out)
+    assert entry["address"] == "D010" and entry["written"] is True and entry["verified"] is None
+    assert sim.counters.writes.count(("D010", 42)) == 1 and sim.state.d[11] != 43
+
+
+# -- --json is strict JSON; DEL, C1, bidi and zero-width characters are escaped -------------------------
+
+def _strict(out: str):
+    def refuse(name):
+        raise AssertionError(f"{name} is not JSON")
+    return json.loads(out, parse_constant=refuse)
+
+
+def test_json_output_has_no_nan_and_says_why_a_value_is_null(cli) -> None:
+    sim, run = cli()
+    sim.state.set_variable("R", 0, float("nan"))
+    sim.state.set_variable("R", 1, float("inf"))
+    sim.state.set_variable("R", 2, float("-inf"))
+    sim.state.set_variable("R", 3, 1.5)
+    code, out, _ = run("read", "R000-R003", "--json")
+    assert code == 0
+    data = _strict(out)
+    assert data["R000"] == {"value": None, "non_finite": "NaN"}
+    assert data["R001"] == {"value": None, "non_finite": "Infinity"}
+    assert data["R002"] == {"value": None, "non_finite": "-Infinity"}
+    assert data["R003"] == 1.5
+
+
+def test_json_output_escapes_del_c1_bidi_and_zero_width_characters(cli) -> None:
+    sim, run = cli()
+    text = "A\x7fB\x85C\u202eD\u200bE\u2066F\ufeffG"
+    sim.state.set_variable("S", 0, text.encode("utf-8"))
+    sim.state.raise_alarm(4107, "X\u202eY\x9bZ".encode("utf-8"))
+    for argv in (("read", "S000"), ("alarms",)):
+        code, out, _ = run("--encoding", "utf-8", *argv, "--json")
+        assert code == 0
+        assert not any(ch in out for ch in "\x7f\x85\x9b\u202e\u200b\u2066\ufeff"), out
+        _strict(out)
+    code, out, _ = run("--encoding", "utf-8", "read", "S000", "--json")
+    assert "\\u007f" in out and "\\u0085" in out and "\\u202e" in out and "\\u200b" in out
+    assert _strict(out)["S000"] == text  # escaped, not changed
+
+
+def test_the_audit_trail_writes_strict_json(tmp_path) -> None:
+    from hses_tui.session.audit import AuditTrail
+    from hses_tui.session.clock import FixedClock
+
+    trail = AuditTrail(tmp_path, "cell\u202e1", FixedClock())
+    trail.record("R000", float("nan"), 2.5, "ok")
+    line = (tmp_path / "audit.jsonl").read_text(encoding="utf-8")
+    entry = _strict(line)
+    assert entry["old"] == {"value": None, "non_finite": "NaN"} and entry["new"] == 2.5
+    assert "\u202e" not in line and entry["controller"] == "cell\u202e1"
+
+
+# -- config and encoding mistakes are usage errors (exit 2), not internal errors (70) ------------------
+
+def test_a_config_file_that_is_not_utf8_is_a_usage_error(tmp_path, monkeypatch, capsys) -> None:
+    config = tmp_path / "config.toml"
+    config.write_bytes(b'interval = 0.5\ntheme = "\xff\xfe"\n')
+    monkeypatch.setenv("HSES_TUI_CONFIG", str(config))
+    assert main(["status", "--host", "127.0.0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "not UTF-8" in err and "0xFF" in err and "Traceback" not in err
+
+
+def test_a_too_deep_config_file_is_a_usage_error(tmp_path, monkeypatch, capsys) -> None:
+    config = tmp_path / "config.toml"
+    config.write_text("interval = " + "[" * 100_000 + "]" * 100_000 + "\n", encoding="utf-8")
+    monkeypatch.setenv("HSES_TUI_CONFIG", str(config))
+    assert main(["status", "--host", "127.0.0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "too deeply" in err and "internal error" not in err
+
+
+@pytest.mark.parametrize("codec", ["rot13", "base64", "zlib", "hex", "utf-16"])
+def test_a_codec_that_is_no_text_encoding_is_a_usage_error(codec, tmp_path, monkeypatch, capsys) -> None:
+    assert main(["status", "--host", "127.0.0.1", "--encoding", codec]) == 2
+    err = capsys.readouterr().err
+    assert codec in err and "internal error" not in err
+    config = tmp_path / "config.toml"
+    config.write_text(f'encoding = "{codec}"\n', encoding="utf-8")
+    monkeypatch.setenv("HSES_TUI_CONFIG", str(config))
+    assert main(["status", "--host", "127.0.0.1"]) == 2
+    assert "bad value for 'encoding'" in capsys.readouterr().err

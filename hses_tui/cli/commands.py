@@ -176,28 +176,50 @@ async def cmd_write(client: HSESClient, args, out: Output) -> int:
     ops = [P.write_variable(var, index, value, s_width=s_width, encoding=encoding)
            for var, index, value in parsed]
     old = [await client.read_variable(var, index) for var, index, _ in parsed]
-    report = []
+    report: list[dict[str, Any]] = []
     status = EXIT_OK
-    try:
-        for (var, index, value), op, before in zip(parsed, ops, old):
+    for (var, index, value), op, before in zip(parsed, ops, old):
+        address = _label(var, index)
+        try:
             await client.execute(op)
+        except BaseException:
+            _stopped_at(address, report, parsed)
+            raise
+        try:
             after = await client.read_variable(var, index)
-            verified = after == var.normalize(value, s_width, encoding)
-            report.append({"address": _label(var, index), "old": before, "new": after,
-                           "verified": verified})
-            if not verified:
-                status = EXIT_REFUSED
-    except BaseException:
-        done = ", ".join(r["address"] for r in report) or "none"
-        error(f"stopped after a failure; already written and verified: {done}")
-        raise
+        except (Unreachable, P.ProtocolError, P.ControllerError) as exc:
+            # The write was answered: it is done, but what the controller now holds is unknown.
+            # Say so, stop (the link may be going), and never call it verified or not.
+            report.append({"address": address, "old": before, "new": None, "verified": None,
+                           "written": True, "read_back": f"failed: {exc}"})
+            error(f"{address}: written (the controller answered), read-back failed: check before "
+                  f"writing again ({exc})")
+            _stopped_at(address, report, parsed, written=True)
+            status = EXIT_UNREACHABLE
+            break
+        verified = after == var.normalize(value, s_width, encoding)
+        report.append({"address": address, "old": before, "new": after, "verified": verified})
+        if not verified:
+            status = EXIT_REFUSED
     if out.as_json:
         out.json(report)
     else:
         out.table(f"Written to {client.address}", ["address", "old", "new", "verified"],
-                  [(r["address"], format_value(r["old"]), format_value(r["new"]),
-                    "yes" if r["verified"] else "NO: read-back differs") for r in report])
+                  [(r["address"], format_value(r["old"]),
+                    "?" if r["verified"] is None else format_value(r["new"]),
+                    "yes" if r["verified"] else "NO: read-back differs" if r["verified"] is False
+                    else "written; read-back failed: check before writing again")
+                   for r in report])
     return status
+
+
+def _stopped_at(address: str, report: list[dict[str, Any]], parsed: list, written: bool = False) -> None:
+    """Say exactly what became of every assignment when a write command stops early."""
+    verified = [r["address"] for r in report if r["verified"]]
+    left = [_label(var, index) for var, index, _ in parsed][len(report) + (0 if written else 1):]
+    what = "" if written else f"{address}: see the error below; "
+    error(f"stopped at {address}: {what}written and read back: {', '.join(verified) or 'none'}; "
+          f"not sent: {', '.join(left) or 'none'}")
 
 
 async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -> int:

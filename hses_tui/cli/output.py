@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from dataclasses import fields, is_dataclass
 from enum import Enum
@@ -10,13 +9,15 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from hses_tui import protocol as P
+from hses_tui.jsonsafe import dumps
 
 from .exits import PROG
 
 
 def jsonable(value: Any) -> Any:
     """Protocol values as plain JSON: Text as its exact decoded text (JSON escapes control
-    characters), enums by name, positions with units."""
+    characters), enums by name, positions with units. NaN and infinities become flagged nulls
+    in ``Output.json`` (hses_tui/jsonsafe.py), never the invalid JSON ``NaN``."""
     if isinstance(value, P.Text):
         return getattr(value, "decoded", value.text)
     if isinstance(value, Enum):
@@ -94,7 +95,8 @@ class Output:
         return self._console
 
     def json(self, value: Any) -> None:
-        print(json.dumps(jsonable(value), indent=2, ensure_ascii=False))
+        # Strict JSON: NaN / infinities flagged, DEL, C1, bidi and zero-width escaped (jsonsafe).
+        print(dumps(jsonable(value), indent=2))
 
     def table(self, title: str, columns: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
         from rich.table import Table

@@ -64,9 +64,12 @@ def unsafe_character(text: str) -> str | None:
 def check_encoding(encoding: str) -> str:
     """Return the canonical codec name, or raise InvalidRequest for an unknown one."""
     try:
-        return codecs.lookup(encoding).name
+        codec = codecs.lookup(encoding)
     except LookupError:
         raise InvalidRequest(f"unknown text encoding {encoding!r} (try cp932, ascii, latin-1, utf-8)") from None
+    if not getattr(codec, "_is_text_encoding", True):  # rot13, base64, zlib: bytes<->bytes codecs
+        raise InvalidRequest(f"{encoding!r} is not a text encoding (try cp932, ascii, latin-1, utf-8)")
+    return codec.name
 
 
 @dataclass(frozen=True)

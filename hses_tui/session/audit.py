@@ -6,10 +6,11 @@ once, so a crash or a lost terminal loses nothing already done.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from hses_tui.jsonsafe import dumps
 
 from .clock import Clock
 
@@ -52,7 +53,8 @@ class AuditTrail:
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             with self.path.open("a", encoding="utf-8") as out:
-                out.write(json.dumps(entry.__dict__, ensure_ascii=False) + "\n")
+                # Strict JSON: a NaN read from the controller is a flagged null (hses_tui/jsonsafe.py).
+                out.write(dumps(entry.__dict__) + "\n")
             self.problem = ""
         except OSError as error:
             self.problem = f"audit file {self.path} cannot be written: {error.strerror or error}"
