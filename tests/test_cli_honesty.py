@@ -191,3 +191,17 @@ def test_a_codec_that_is_no_text_encoding_is_a_usage_error(codec, tmp_path, monk
     monkeypatch.setenv("HSES_TUI_CONFIG", str(config))
     assert main(["status", "--host", "127.0.0.1"]) == 2
     assert "bad value for 'encoding'" in capsys.readouterr().err
+
+
+# -- a refused file operation says why (PLAY mode on a YRC1000) ----------------------------------------
+
+def test_files_put_and_rm_in_play_say_the_controller_is_in_play(cli, tmp_path) -> None:
+    sim, run = cli()
+    sim.state.set_mode("PLAY", remote=True)
+    job = tmp_path / "NEWJOB.JBI"
+    job.write_bytes(b"/JOB\r\n//NAME NEWJOB\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\nNOP\r\nEND\r\n")
+    code, _, err = run("files", "put", str(job), "--allow-writes")
+    assert code == 1 and "PLAY mode" in err and "TEACH" in err
+    code, _, err = run("files", "rm", "MASTER.JBI", "--allow-writes")
+    assert code == 1 and "PLAY mode" in err and "MASTER.JBI" in sim.state.files
+    assert "NEWJOB.JBI" not in sim.state.files

@@ -155,3 +155,38 @@ async def test_an_fs100_takes_network_input_writes_at_2501_and_reads_its_last_by
                 await client.write_io(2701, 1)  # no I/O byte of an FS100
     assert ("IO2501", 0x21) in sim.counters.writes
     assert tail == [sim.state.io.get(2626, 0), 7, 9]
+
+
+# -- a YRC1000 refuses loading and deleting files in PLAY (FILES.md, PROTOCOL.md §9.3) -------------
+
+async def test_a_yrc1000_refuses_file_load_and_delete_in_play_and_says_why(tmp_path):
+    job = tmp_path / "NEWJOB.JBI"
+    job.write_bytes(b"/JOB\r\n//NAME NEWJOB\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\nNOP\r\nEND\r\n")
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.set_mode("PLAY", remote=True)
+        victim = next(n for n in sim.state.files.names() if n.upper().endswith(".JBI")
+                      and n.upper() != sim.state.job.job.decode().upper() + ".JBI")
+        async with client_of(sim, writes=True) as client:
+            with pytest.raises(P.ControllerError) as upload:
+                await client.upload(job)
+            with pytest.raises(P.ControllerError) as delete:
+                await client.delete(victim)
+            assert await client.read_file(victim)  # a download works in any mode
+            sim.state.set_mode("TEACH")
+            await client.upload(job)
+    for refused in (upload.value, delete.value):
+        assert refused.code == 0x2080 and "PLAY mode" in str(refused) and "TEACH" in str(refused)
+    assert victim in sim.state.files and sim.state.files.get("NEWJOB.JBI") == job.read_bytes()
+
+
+@pytest.mark.parametrize("config", [SimConfig(motion=False, load_needs_teach=False),
+                                    SimConfig(motion=False, model="fs100"),
+                                    SimConfig(motion=False, model="dx100")])
+async def test_loading_in_play_is_allowed_by_option_and_on_other_models(config, tmp_path):
+    job = tmp_path / "NEWJOB.JBI"
+    job.write_bytes(b"/JOB\r\n//NAME NEWJOB\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\nNOP\r\nEND\r\n")
+    async with running_sim(config) as sim:
+        sim.state.set_mode("PLAY", remote=True)
+        async with client_of(sim, writes=True) as client:
+            await client.upload(job)
+    assert sim.state.files.get("NEWJOB.JBI") == job.read_bytes()

@@ -152,6 +152,9 @@ def test_delete(sim: Simulator) -> None:
     assert answer.ok and answer.block == LAST_BLOCK and "TEST.JBI" not in sim.state.files
     assert one(sim, file_request(DELETE, 2, b"TEST.JBI")).code == 0xE2B3
     sim.state.set_mode("PLAY", remote=True)
+    assert one(sim, file_request(DELETE, 3, b"MASTER.JBI")).code == 0x2080  # a YRC1000 in PLAY
+    sim = Simulator(SimConfig(motion=False, load_needs_teach=False))  # PLAY allowed
+    sim.state.set_mode("PLAY", remote=True)
     sim.state.servo = True
     sim.state.running = True  # the job being played back cannot be deleted
     assert one(sim, file_request(DELETE, 3, b"MASTER.JBI")).code == 0x2090

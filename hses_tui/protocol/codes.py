@@ -204,6 +204,21 @@ HINTS: dict[int, str] = {
 }
 
 
+#: Hints for file-control refusals where the code alone would mislead (PROTOCOL.md §9.3).
+_FILE_HINTS: dict[int, str] = {
+    0x2080: ("the controller is in PLAY mode, and a YRC1000 refuses to load (upload) or delete "
+             "files in PLAY: turn the pendant key to TEACH, then try again."),
+}
+_FILE_CHANGES = ("upload ", "delete ", "load ")
+
+
+def hint(code: int, label: str = "") -> str:
+    """What to check for added status ``code`` of the request called ``label`` ("" if nothing)."""
+    if label.startswith(_FILE_CHANGES) and code in _FILE_HINTS:
+        return _FILE_HINTS[code]
+    return HINTS.get(code, "")
+
+
 def describe(status: int, added_status: tuple[int, ...] = ()) -> str:
     """One sentence for an error answer: the added-status meaning when there is one."""
     if added_status and added_status[0]:

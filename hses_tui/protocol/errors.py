@@ -33,7 +33,7 @@ class ControllerError(HSESError):
         self.added_status = tuple(added_status)
         self.label = label
         self.meaning = codes.describe(status, self.added_status)
-        self.hint = codes.HINTS.get(self.code, "")
+        self.hint = codes.hint(self.code, label)
         super().__init__(self._line())
 
     @property

@@ -49,8 +49,11 @@ class SimConfig:
       S2C541/S2C542 not set).
     - ``control_needs_remote``: control commands (0x82-0x87, 0x8A/0x8B) need command remote (True).
     - File control: ``files_need_remote`` (False; True = load/save/delete/list with remote off gives
-      0x1F + E2B2), ``load_needs_teach`` (False; True = loading or deleting in PLAY gives 0x2080; the job
-      being played back can never be loaded over or deleted: 0x2090),
+      0x1F + E2B2), ``load_needs_teach`` (None, default: per model, True on the YRC1000 family,
+      which refuses loading and deleting files in PLAY per yrcom's notes from a live controller,
+      False on the others; True = loading or deleting in PLAY gives 0x2080, the code being
+      unknown [?] (PROTOCOL.md §9.3); the job being played back can never be loaded over or
+      deleted: 0x2090),
       ``file_overwrite`` (True; False = loading over an existing file gives E28C), ``empty_pattern``
       (``"jobs"``: an empty list pattern lists *.JBI as the manual says; ``"error"``: 0x1F + E2A7 as
       yrcom saw on a YRC1000), ``no_match`` (``"empty"``: one empty block 0x8000_0001; ``"error"``:
@@ -103,7 +106,7 @@ class SimConfig:
     control_needs_remote: bool = True
 
     files_need_remote: bool = False
-    load_needs_teach: bool = False
+    load_needs_teach: bool | None = None
     file_overwrite: bool = True
     empty_pattern: str = "jobs"
     no_match: str = "empty"
@@ -142,6 +145,13 @@ class SimConfig:
     def demo_preset(cls, **overrides: object) -> "SimConfig":
         """The lively cell of ``hses-tui --demo`` (overrides apply on top)."""
         return replace(cls(demo=True, motion=True, base_axes=0, station_axes=0), **overrides)
+
+    @property
+    def files_need_teach(self) -> bool:
+        """Whether loading / deleting a file in PLAY is refused: ``load_needs_teach``, or the model's default."""
+        if self.load_needs_teach is not None:
+            return self.load_needs_teach
+        return self.model in ("yrc1000", "yrc1000micro")
 
     def with_(self, **changes: object) -> "SimConfig":
         """A copy with some fields changed."""

@@ -161,7 +161,7 @@ class FileService:
     def _check_change(self, name: bytes) -> None:
         """Load / delete preconditions: TEACH if configured, not the job being played back."""
         cfg, st = self.sim.config, self.sim.state
-        if cfg.load_needs_teach and st.mode == "PLAY":
+        if cfg.files_need_teach and st.mode == "PLAY":
             raise FileRefusal(0x2080)
         if st.running and name.upper() == st.job.job.upper() + b".JBI":
             raise FileRefusal(0x2090)  # file being accessed by another function

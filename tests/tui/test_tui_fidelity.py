@@ -40,3 +40,18 @@ async def test_dx200_io_table_is_shown_as_assumed(tmp_path):
     async with monitor(tmp_path, SimConfig(motion=False, model="dx200")) as mon:
         await mon.show("io")
         await mon.until(lambda: "1-16 of 1-512 read only table assumed" in mon.text())
+
+
+async def test_deleting_a_file_in_play_says_the_controller_is_in_play(tmp_path):
+    from test_tui_files import select_file, type_word
+
+    def prepare(sim):
+        sim.state.set_mode("PLAY", remote=True)
+
+    async with monitor(tmp_path, allow_writes=True, prepare=prepare) as mon:
+        name = "PICK-01.JBI"
+        await select_file(mon, name)
+        await mon.press("x")
+        await type_word(mon, name)
+        await mon.until(lambda: any("PLAY mode" in note and "TEACH" in note for note in mon.notes()))
+        assert name in mon.sim.state.files
