@@ -3,9 +3,10 @@
 
 The exporter runs as the real command (``--fleet`` from a generated config file) in its own
 process; the simulators run in another (bench.simproc, demo cell, axes moving). Measured over the
-window, after every controller is up: the exporter's CPU (/proc), its resident memory at the
-end, the scrape latency seen by the scraper (median and worst), and, as outcomes, that every
-controller stayed up and was polled at about 1 Hz. Baseline of each row: N = 1 in the same run.
+window, once start-up is over (every controller up, its name files read; how long that took is
+reported): the exporter's CPU (/proc), its resident memory at the end, the scrape latency seen by
+the scraper (median and worst), and, as outcomes, that every controller stayed up and was polled
+at about 1 Hz. Baseline of each row: N = 1 in the same run.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ NAME = "8 exporter"
 INTERVAL = 1.0
 _SAMPLE = re.compile(r'^(hses_up|hses_poll_rounds_total|hses_timeouts_total)\{controller="([^"]+)"\} (\S+)$',
                      re.M)
+_NAMED = re.compile(r'^hses_names\{controller="([^"]+)",source="controller"\} [1-9]', re.M)
 
 
 def _config(folder: Path, addresses: list[tuple[int, int]]) -> Path:
@@ -77,15 +79,19 @@ def measure(n: int, seconds: float) -> dict:
             if "serving" not in line:
                 raise RuntimeError(f"the exporter did not start: {line}{exporter.stderr.read()[-2000:]}")
             url = line.split()[1]
-            warm = Deadline(60.0 + n * 0.2)
-            while True:  # every controller answered once (a condition with a deadline)
+            started = time.perf_counter()
+            warm = Deadline(60.0 + n * 0.5)
+            while True:  # start-up done: every controller up, its name files read (a condition)
                 _, text = _scrape(url)
                 up = _totals(text).get("hses_up", {})
-                if len(up) == n and all(v == 1 for v in up.values()):
+                named = len(_NAMED.findall(text))
+                if len(up) == n and all(v == 1 for v in up.values()) and named == n:
                     break
                 if not warm:
-                    raise RuntimeError(f"only {sum(up.values()):.0f} of {n} controllers came up")
+                    raise RuntimeError(f"{sum(up.values()):.0f} of {n} controllers up, {named} "
+                                       "with their names, at the deadline")
                 time.sleep(0.2)  # pacing of the warm-up scrapes, not synchronisation
+            startup = time.perf_counter() - started
             first = _totals(text)
             cpu0, sim0, t0 = proc_cpu_seconds(exporter.pid), sims.cpu_seconds(), time.perf_counter()
             latencies, sizes = [], []
@@ -118,7 +124,8 @@ def measure(n: int, seconds: float) -> dict:
             "scrape_max_ms": max(latencies) * 1000, "scrapes": len(latencies),
             "scrape_kb": statistics.median(sizes) / 1024,
             "rounds_per_s_per_controller": rounds / max(polled, 1e-9) / n, "timeouts": timeouts,
-            "up_at_end": sum(last["hses_up"].values()), "sim_cpu_share": sim_cpu / wall}
+            "up_at_end": sum(last["hses_up"].values()), "sim_cpu_share": sim_cpu / wall,
+            "startup_s": startup}
 
 
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
@@ -132,7 +139,8 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
         extra = {"total_cpu_percent": r["cpu_share"] * 100,
                  "rounds_per_s_per_controller": r["rounds_per_s_per_controller"],
                  "up_at_end": r["up_at_end"], "timeouts": r["timeouts"], "scrapes": r["scrapes"],
-                 "scrape_kb": r["scrape_kb"], "sim_cpu_percent": r["sim_cpu_share"] * 100}
+                 "scrape_kb": r["scrape_kb"], "sim_cpu_percent": r["sim_cpu_share"] * 100,
+                 "startup_s": r["startup_s"]}
         per = r["cpu_share"] * 100 / n
         rows.append(Row(NAME, f"N = {n} at 1 Hz: exporter CPU per controller", per, "% core",
                         base["cpu_share"] * 100, "N = 1", "", None, extra))

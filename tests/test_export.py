@@ -84,7 +84,7 @@ async def scraped_until(url: str, predicate, timeout: float = 15.0) -> str:
 ALWAYS = {"hses_up", "hses_data_age_seconds", "hses_link_state", "hses_link_changes_total",
           "hses_poll_rounds_total", "hses_requests_sent_total", "hses_answers_total",
           "hses_timeouts_total", "hses_retries_total", "hses_discarded_datagrams_total",
-          "hses_controller_info"}
+          "hses_controller_info", "hses_names"}
 
 
 async def test_two_controllers_values_from_the_simulators_state(tmp_path: Path) -> None:
@@ -115,6 +115,7 @@ async def test_two_controllers_values_from_the_simulators_state(tmp_path: Path) 
     assert value(text, "hses_io_signal", controller="cell-a", signal="#00017") == 1
     assert value(text, "hses_variable", controller="cell-a", address="B001", name="ｶｳﾝﾀ") == 77
     assert value(text, "hses_variable", controller="cell-a", address="D005", name="") == 123456
+    assert value(text, "hses_names", controller="cell-a", source="controller") > 10
     assert value(text, "hses_job_info", controller="cell-b", job="WELD-B07") == 1
     assert value(text, "hses_job_line", controller="cell-b") == 12
     assert value(text, "hses_speed_override_ratio", controller="cell-b") == 0.5

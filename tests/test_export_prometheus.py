@@ -21,6 +21,13 @@ from hses_tui.export import Exporter, Target, parse_watch
 from sim_helpers import LOOPBACK, running_sim, wait_until
 
 PROMETHEUS, PROMTOOL = shutil.which("prometheus"), shutil.which("promtool")
+ROOT = Path(__file__).resolve().parent.parent
+README = ROOT / "README.md"
+DASHBOARD = ROOT / "docs" / "grafana" / "hses-fleet.json"
+# The README's example queries, run against the real server below.
+IN_ALARM = "hses_alarms_active > 0"
+SINCE_CYCLE_START = "time() - hses_cycle_start_timestamp_seconds"
+LINK_FLAPS = "increase(hses_link_changes_total[1h])"
 pytestmark = pytest.mark.skipif(
     not (PROMETHEUS and PROMTOOL),
     reason="Debian's prometheus package (prometheus, promtool) is not installed and could not be: "
@@ -78,14 +85,28 @@ async def test_prometheus_scrapes_two_simulated_controllers(tmp_path: Path) -> N
                                        "Prometheus never stored the exporter's D007 sample "
                                        f"(log: {tmp_path / 'prometheus.log'})")
                 assert float(got[0]["value"][1]) == 918273
-                # Robots in alarm, as the README's query asks it.
-                in_alarm = await wait_until(lambda: query(api, "hses_alarms_active > 0"), 30)
+                # The README's three queries.
+                in_alarm = await wait_until(lambda: query(api, IN_ALARM), 30)
                 assert [r["metric"]["controller"] for r in in_alarm] == ["cell-b"]
+                a.sim.state.set_mode("PLAY", remote=True)
+                a.sim.state.set_servo(True)
+                a.sim.state.running = True  # a cycle starts on cell-a
+                since = await wait_until(lambda: query(api, SINCE_CYCLE_START), 30)
+                assert [r["metric"]["controller"] for r in since] == ["cell-a"]
+                assert 0 <= float(since[0]["value"][1]) < 600
+                flaps = await wait_until(lambda: query(api, LINK_FLAPS), 30)
+                assert sorted(r["metric"]["controller"] for r in flaps) == ["cell-a", "cell-b"]
                 up = await query(api, "hses_up")
                 assert sorted((r["metric"]["controller"], r["value"][1]) for r in up) == [
                     ("cell-a", "1"), ("cell-b", "1")]
                 # The scrape itself was healthy (Prometheus' own view of the target).
                 assert [r["value"][1] for r in await query(api, 'up{job="hses"}')] == ["1"]
+                # Every query of the Grafana dashboard is valid PromQL and finds series.
+                dashboard = json.loads(DASHBOARD.read_text())
+                for panel in dashboard["panels"]:
+                    for t in panel["targets"]:
+                        expr = t["expr"].replace("$controller", ".*")
+                        assert await query(api, expr), (panel["title"], expr)
             finally:
                 prometheus.terminate()
                 try:
@@ -97,3 +118,5 @@ async def test_prometheus_scrapes_two_simulated_controllers(tmp_path: Path) -> N
     check = subprocess.run([PROMTOOL, "check", "metrics"], input=text, capture_output=True,
                            text=True, timeout=60)
     assert check.returncode == 0, check.stdout + check.stderr
+    readme = README.read_text()
+    assert all(q in readme for q in (IN_ALARM, SINCE_CYCLE_START, LINK_FLAPS))

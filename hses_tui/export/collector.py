@@ -73,6 +73,9 @@ class HsesCollector(Collector):
                  for key, name, text in STATS}
         info = InfoMetricFamily("hses_controller", "Controller identity (from model detection)",
                                 labels=C + ("address", "model", "software_version"))
+        names = GaugeMetricFamily("hses_names", "Names known from the controller's name files "
+                                  "(IONAME.DAT, EXIONAME.DAT, VARNAME.DAT) and where they came "
+                                  "from", labels=C + ("source",))
         rtt = GaugeMetricFamily("hses_rtt_seconds", "Round trip of the latest answered request "
                                 "(a single attempt)", labels=C)
         bits = GaugeMetricFamily("hses_status", "Status bits (0x72): running, servo_on, alarm, "
@@ -113,6 +116,7 @@ class HsesCollector(Collector):
             rounds.add_metric([c], s.rounds)
             for key, family in stats.items():
                 family.add_metric([c], float(s.stats.get(key) or 0))
+            names.add_metric([c, s.names_source], s.names)
             if s.model:
                 info.add_metric([c, s.address, _text(s.model), _text(s.software)], {})
             if not fresh["status"]:
@@ -150,5 +154,5 @@ class HsesCollector(Collector):
                     else:
                         family = signal if w.kind == "signal" else variable
                         family.add_metric([c, w.address, _text(w.name)], w.value)
-        yield from (up, age, link, changes, rounds, *stats.values(), info, rtt, bits, job, line,
+        yield from (up, age, link, changes, rounds, *stats.values(), info, names, rtt, bits, job, line,
                     step, speed, cycle, n_alarms, alarm, position, torque, variable, io, signal)

@@ -28,6 +28,7 @@ from .snapshot import ControllerSnapshot
 from .watch import WatchItem
 
 DEFAULT_LISTEN = ("127.0.0.1", 9108)  # 9108: free in the Prometheus default port allocations
+NAME_DOWNLOADS = 4  # controllers whose name files are downloaded at the same time
 
 
 @dataclass(frozen=True)
@@ -87,6 +88,7 @@ class Exporter:
         it is taken), then start polling."""
         from prometheus_client import CollectorRegistry, ProcessCollector, start_http_server
 
+        names_slots = asyncio.Semaphore(NAME_DOWNLOADS)
         try:
             for target in self.targets:
                 client = HSESClient(target.config, Permissions(writes=False, control=False))
@@ -98,7 +100,7 @@ class Exporter:
                 self.polls.append(ExportedController(
                     target.name, client, target.interval or self.interval, target.watch,
                     self.clock, names=self.names, names_file=target.names_file,
-                    cache_root=self.cache_root))
+                    cache_root=self.cache_root, names_slots=names_slots))
             registry = CollectorRegistry(auto_describe=False)
             registry.register(self.collector)
             ProcessCollector(registry=registry)  # the exporter's own CPU and memory

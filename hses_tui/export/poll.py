@@ -35,7 +35,8 @@ class ExportedController:
     def __init__(self, name: str, client: Any, interval: float,
                  watch: Sequence[WatchItem] = (), clock: Clock | None = None,
                  wall: Callable[[], float] = time.time, names: bool = True,
-                 names_file: Path | None = None, cache_root: Path | None = None) -> None:
+                 names_file: Path | None = None, cache_root: Path | None = None,
+                 names_slots: asyncio.Semaphore | None = None) -> None:
         self.client = client
         self.wall = wall
         self.session = ControllerSession(name, client, clock, interval=interval)
@@ -45,6 +46,9 @@ class ExportedController:
         self._names_file = names_file
         self._cache_root = cache_root
         self._answered = asyncio.Event()
+        # Downloads shared with the other controllers: a few at a time, so that hundreds of them
+        # starting together do not crowd out the polls (the names are labels, they can wait).
+        self._names_slots = names_slots or asyncio.Semaphore(1)
         self._link_changes = 0
         self._cycle_started: float | None = None
         self._running: bool | None = None  # RUNNING as last read; None before the first status
@@ -74,18 +78,24 @@ class ExportedController:
         config = self.client.config
         cache = ControllerFiles.of(config.host, config.robot_port, self._cache_root)
         try:
-            self.names = cached_names(cache, self._names_file, config.encoding).names
+            self._take_names(cached_names(cache, self._names_file, config.encoding).names)
         except Exception:  # names are labels: the numbers are exported without them
             pass
         while True:
             await self._answered.wait()  # no downloads towards a controller that is not there
             try:
-                self.names = (await load_names(self.client, cache, self._names_file)).names
+                async with self._names_slots:
+                    report = await load_names(self.client, cache, self._names_file)
+                self._take_names(report.names)
             except asyncio.CancelledError:
                 raise
             except Exception:
                 pass  # load_names reports its problems; anything else: keep the names we have
             await asyncio.sleep(NAMES_REFRESH)  # pacing of the refresh, not synchronisation
+
+    def _take_names(self, names: Any) -> None:
+        self.names = names
+        self._publish()
 
     # ------------------------------------------------------------------ reads
     def _groups(self, client: Any) -> dict[str, tuple[str, ...]]:
@@ -138,4 +148,6 @@ class ExportedController:
             model=getattr(info, "model", "") if info else "",
             software=getattr(info, "software_version", "") if info else "",
             readings={name: session.reading(name) for name in READINGS},
-            cycle_started=self._cycle_started, stale_after=session.stale_after)
+            cycle_started=self._cycle_started, stale_after=session.stale_after,
+            names=len(self.names) if self.names is not None else 0,
+            names_source=getattr(self.names, "source", "none") if self.names is not None else "none")

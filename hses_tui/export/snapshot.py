@@ -51,6 +51,8 @@ class ControllerSnapshot:
     readings: Mapping[str, Reading] = field(default_factory=dict)
     cycle_started: float | None = None  # time.time() when the latest cycle start was seen
     stale_after: float = 2.0  # seconds after which a reading is not current (the session's rule)
+    names: int = 0  # names known from the name files
+    names_source: str = "none"  # where they came from: controller, cache, local (joined by +)
 
     def reading(self, name: str) -> Reading:
         return self.readings.get(name) or Reading()
