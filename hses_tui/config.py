@@ -73,6 +73,7 @@ class Settings:
     log_dir: Path = field(default_factory=_default_log_dir)
     names_file: Path | None = None  # names where the controller has none: a file or folder (FILES.md format)
     watch: tuple[str, ...] = ()
+    record: str = ""  # a recording of every poll round (strftime codes allowed), "" = none
     sources: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -207,7 +208,7 @@ PARSERS: dict[str, Callable[[Any], Any]] = {
     "retries": _retries,
     "encoding": _encoding, "theme": _text, "allow_writes": _bool, "allow_control": _bool,
     "no_mouse": _bool, "demo": _bool, "max_in_flight": _in_flight, "download_dir": _path,
-    "log_dir": _path, "watch": _watch, "names_file": _names_file,
+    "log_dir": _path, "watch": _watch, "names_file": _names_file, "record": _text,
 }
 # Settings only the command line may give (see module docstring).
 FLAG_ONLY = {"allow_writes", "allow_control", "demo"}
@@ -219,7 +220,8 @@ ARG_NAMES = {"host": "host", "port": "robot_port", "file_port": "file_port",
              "encoding": "encoding", "theme": "theme", "allow_writes": "allow_writes",
              "allow_control": "allow_control", "no_mouse": "no_mouse", "demo": "demo",
              "max_in_flight": "max_in_flight", "download_dir": "download_dir",
-             "log_dir": "log_dir", "name": "name", "watch": "watch"}
+             "log_dir": "log_dir", "name": "name", "watch": "watch",
+             "record": "record"}
 
 
 def env_name(setting: str) -> str:

@@ -174,6 +174,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             if args.print_config:
                 print(describe(settings))
                 return EXIT_OK
+            if getattr(args, "replay", None):
+                return record_cli.open_replay(settings, args.replay)
             return _open_app(settings)
         if args.command == "replay":
             return record_cli.cmd_replay(args)  # a file: no controller, nothing sent

@@ -225,4 +225,15 @@ def cmd_replay(args: Any) -> int:
     return EXIT_OK
 
 
-__all__ = ["NO_NETWORK", "add_commands", "check", "cmd_replay", "parse_duration", "run"]
+def open_replay(settings: Any, path: str) -> int:
+    """``hses-tui --replay FILE``: the monitor on a recording (no controller, nothing sent)."""
+    try:
+        from hses_tui.tui.replay import run_replay
+    except ImportError as exc:
+        error(f"the terminal monitor is not available in this installation ({exc}); "
+              "hses-tui replay FILE --csv exports the recording")
+        return 1
+    return run_replay(settings, path)
+
+
+__all__ = ["NO_NETWORK", "add_commands", "check", "cmd_replay", "open_replay", "parse_duration", "run"]

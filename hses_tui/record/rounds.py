@@ -73,23 +73,27 @@ class RoundReader:
                 fields["alarms"] = codec.alarms_out(alarms)
             else:  # the controller says there is none (§5.3): nothing to ask
                 fields["alarms"] = []
-            fields["job"] = codec.job_out(await self._maybe("job", client.read_job))
-            group = self.group
-            fields["pulse"] = codec.position_out(
-                await self._maybe("pulse", client.read_position, group, False))
-            fields["cartesian"] = codec.position_out(
-                await self._maybe("cartesian", client.read_position, group, True)
-                if group.startswith("R") else None)
-            fields["torque"] = codec.axes_out(await self._maybe("torque", client.read_torque, group))
-            if self.targets:
-                try:
-                    fields["values"] = await read_values(client, self.targets)
-                except P.ControllerError:  # checked before the recording began: a passing refusal
-                    fields["values"] = None
+            fields.update(await self.read_rest())
         except NoAnswer as exc:
             fields = {name: None for name in codec.FIELDS}
             fields["lost"] = str(exc)
         fields["link"] = str(getattr(client, "link", ""))
+        return fields
+
+    async def read_rest(self) -> dict[str, Any]:
+        """What follows the status in a round: job, positions, torque, watched values."""
+        client, group = self.client, self.group
+        fields: dict[str, Any] = {"job": codec.job_out(await self._maybe("job", client.read_job))}
+        fields["pulse"] = codec.position_out(await self._maybe("pulse", client.read_position, group, False))
+        fields["cartesian"] = codec.position_out(
+            await self._maybe("cartesian", client.read_position, group, True)
+            if group.startswith("R") else None)
+        fields["torque"] = codec.axes_out(await self._maybe("torque", client.read_torque, group))
+        if self.targets:
+            try:
+                fields["values"] = await read_values(client, self.targets)
+            except P.ControllerError:  # checked before the recording began: a passing refusal
+                fields["values"] = None
         return fields
 
     async def _maybe(self, what: str, call: Any, *args: Any) -> Any:

@@ -223,6 +223,8 @@ class HsesApp(OperatorFlows, App[int]):
             return
         self.session.address = self.address_label
         self.session.connect(client)
+        from .recording import start_recording  # --record FILE: the session's rounds into FILE
+        self._recording = start_recording(self)
         self.bar.change(address=self.address_label, writes=self._perm("writes"),
                         control=self._perm("control"))
         self._register_visible()
@@ -245,6 +247,8 @@ class HsesApp(OperatorFlows, App[int]):
 
     async def on_unmount(self) -> None:
         self.workers.cancel_group(self, "poller")
+        if getattr(self, "_recording", None) is not None:
+            self._recording.close()
         if self.client is not None and self._own_client:
             try:
                 await self.client.close()

@@ -1,0 +1,100 @@
+"""Recording a ControllerSession's rounds (``hses-tui --host H --record FILE``): the app's own
+poll loop reads what a recording needs, nothing polls twice.
+
+The recorder registers one read with the session ("record": job, positions, torque, watched
+values, after the session's status and alarms of the same round) and listens to its updates.
+A round is written when that read arrives; a round whose status or record read got no answer
+is written as lost (every field unknown), never as the previous values.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Callable, Sequence
+
+from hses_tui.session import AlarmsRead, LinkChanged, PanelRead, ReadFailed, StatusRead
+
+from . import codec
+from .recorder import Recorder
+from .rounds import RoundReader, Target
+from .writer import RecordingError
+
+PANEL = "record"
+
+
+class SessionRecorder:
+    """Attach to ``session`` (its client connected); ``close()`` writes the end and detaches.
+    ``on_error(text)`` is called once if the file cannot be written (the recording stops, the
+    session goes on)."""
+
+    def __init__(self, session: Any, recorder: Recorder, targets: Sequence[Target] = (),
+                 group: str = "R1", on_error: Callable[[str], Any] = lambda text: None,
+                 wall: Callable[[], float] = time.time) -> None:
+        self.session = session
+        self.recorder = recorder
+        self.on_error = on_error
+        self.wall = wall
+        self.problem = ""
+        self._reader = RoundReader(session.client, targets, group)
+        self._status: Any = None
+        self._rtt: float | None = None
+        self._alarms: list[Any] | None = None
+        session.subscribe(self._update)
+        session.register(PANEL, self._read)
+
+    async def _read(self, client: Any) -> dict[str, Any]:
+        self._reader.client = client
+        return await self._reader.read_rest()
+
+    def _update(self, update: Any) -> None:
+        if self.problem:
+            return
+        if isinstance(update, StatusRead):
+            self._status, self._rtt, self._alarms = update.status, update.rtt_ms, None
+        elif isinstance(update, AlarmsRead):
+            self._alarms = list(update.alarms)
+        elif isinstance(update, PanelRead) and update.panel == PANEL and self._status is not None:
+            status = self._status
+            if status.alarm or status.error:
+                alarms = codec.alarms_out(self._alarms) if self._alarms is not None else None
+            else:
+                alarms = codec.alarms_out(self._alarms) if self._alarms else []
+            fields = {"rtt_ms": None if self._rtt is None else round(self._rtt, 2),
+                      "status": codec.status_out(status), "alarms": alarms, **update.data,
+                      "link": self.session.link}
+            self._status = None  # one round, one record
+            self._add(fields)
+        elif isinstance(update, ReadFailed) and update.panel in ("status", PANEL):
+            fields: dict[str, Any] = {name: None for name in codec.FIELDS}
+            fields["lost"] = update.reason
+            fields["link"] = self.session.link
+            self._status = None
+            self._add(fields)
+        elif isinstance(update, LinkChanged):
+            pass  # written with the next round
+
+    def _add(self, fields: dict[str, Any]) -> None:
+        try:
+            self.recorder.add(self.wall(), fields)
+        except RecordingError as exc:
+            self.problem = str(exc)
+            self.recorder.writer.abandon()
+            self._detach()
+            self.on_error(self.problem)
+
+    def _detach(self) -> None:
+        self.session.unsubscribe(self._update)
+        self.session.unregister(PANEL)
+
+    def close(self, why: str = "stopped") -> None:
+        if self.problem:
+            return
+        self._detach()
+        try:
+            self.recorder.close(why)
+        except RecordingError as exc:
+            self.recorder.writer.abandon()
+            self.problem = str(exc)
+
+
+__all__ = ["PANEL", "SessionRecorder"]

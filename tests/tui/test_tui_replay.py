@@ -1,0 +1,135 @@
+"""``hses-tui --replay``: a recording of the simulator (a job, an alarm raised and reset) opened
+in the real app under pilot: jump to the alarm, step back, read what the screen shows."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sim_helpers import wait_until
+from test_record import T0, record_a_job_with_an_alarm
+
+from hses_tui.config import Settings
+from hses_tui.record import Recording
+from hses_tui.record.export import clock_text
+from hses_tui.tui.replay import ReplayApp
+from hses_tui.tui.screen_text import screen_text
+
+
+class Replay:
+    def __init__(self, app: ReplayApp, pilot) -> None:
+        self.app, self.pilot = app, pilot
+
+    def text(self) -> str:
+        return screen_text(self.app)
+
+    async def until(self, predicate, message: str = "") -> None:
+        async def check():
+            await self.pilot.pause()
+            return predicate()
+
+        try:
+            await wait_until(check, 15.0, message)
+        except AssertionError as exc:
+            raise AssertionError(f"{exc}; the screen shows:\n{self.text()}") from None
+
+    async def press(self, *keys: str) -> None:
+        await self.pilot.press(*keys)
+        await self.pilot.pause()
+
+    def shows(self, *parts: str) -> bool:
+        text = self.text()
+        return all(part in text for part in parts)
+
+
+def settings(tmp_path: Path) -> Settings:
+    return Settings(log_dir=tmp_path / "log", download_dir=tmp_path)
+
+
+async def test_replay_jumps_to_the_alarm_and_steps_back(tmp_path) -> None:
+    path = tmp_path / "cell3.hsesrec"
+    marks = await record_a_job_with_an_alarm(path)
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(120, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("REPLAY", "JOB   WELD", "LINE  1 ", "■ RUNNING", "□ ALARM"),
+                      "the first round is not shown")
+        assert f"REPLAY {clock_text(T0).replace('T', ' ')}" in r.text().splitlines()[0]
+        await r.press("A")  # the next alarm
+        alarm_at = clock_text(T0 + 0.1 * marks["alarm"]).replace("T", " ")
+        await r.until(lambda: r.shows(f"REPLAY {alarm_at}", "LINE  5 ", "□ RUNNING", "■ ALARM"),
+                      "the alarm round is not shown")
+        assert "ALARM" in r.text().splitlines()[1] and "STOPPED" in r.text().splitlines()[1]
+        await r.press("comma")  # a round back: the job still running at line 4, no alarm
+        await r.until(lambda: r.shows("LINE  4 ", "■ RUNNING", "□ ALARM"), "the round before is not shown")
+        # Forward round by round past the alarm (a round-trip change can be a round of its own).
+        reset = app.recording.index_at(T0 + 0.1 * marks["reset"])
+        while app.index < reset:
+            await r.press("full_stop")
+        await r.until(lambda: r.shows("LINE  5 ", "■ RUNNING", "□ ALARM"), "the reset is not shown")
+        await r.press("comma", "2")  # the Alarms screen at the alarm round: the recorded alarm
+        await r.until(lambda: app.active_id == "alarms" and r.shows("4107", "OUT OF RANGE"),
+                      "the Alarms screen lacks the alarm")
+
+
+async def test_replay_jumps_to_a_time_and_to_the_next_change_and_sends_nothing(tmp_path) -> None:
+    path = tmp_path / "cell3.hsesrec"
+    marks = await record_a_job_with_an_alarm(path)
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(120, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("REPLAY", "LINE  1 "))
+        await r.press("T")
+        await r.pilot.press(*clock_text(T0 + 0.1 * marks["d010"])[11:23], "enter")
+        await r.until(lambda: app.index == app.recording.index_at(T0 + 0.1 * marks["d010"]) and r.shows("LINE  7 "),
+                      "the jump to a time did not land")
+        while app.cursor >= T0 + 0.1 * marks["d010"]:
+            await r.press("comma")
+        await r.press("N")  # the next change of a value: D010 (the prompt offers "line" first)
+        await r.pilot.press("backspace", "backspace", "backspace", "backspace", *"D010", "enter")
+        await r.until(lambda: abs(app.cursor - (T0 + 0.1 * marks["d010"])) < 1e-6,
+                      "the next change of D010 was not found")
+        # Writes and control are refused here, not sent: there is no client at all.
+        await r.press("o")  # Dashboard: servo on/off
+        await r.until(lambda: any("refused" in str(n.message) for n in app._notifications),
+                      "servo was not refused")
+        assert app.client is None and app.session.client is None
+        assert "READ-ONLY" in r.text().splitlines()[0]
+        await r.press("L")  # the timeline: the alarm raised, chosen with Enter
+        await r.until(lambda: r.shows("Timeline:", "raised 4107 OUT OF RANGE", "RUNNING off"))
+        raised = next(i for i, e in enumerate(app.moments) if e.text.startswith("raised"))
+        await r.press("home", *["down"] * raised, "enter")
+        await r.until(lambda: app.index == app.moments[raised].index and r.shows("■ ALARM"),
+                      "the timeline did not jump to the alarm")
+
+
+async def test_the_app_records_its_own_rounds_with_record(tmp_path) -> None:
+    from tui_helpers import monitor
+
+    path = tmp_path / "live.hsesrec"
+
+    def running(sim) -> None:
+        sim.state.set_mode("PLAY", remote=True)
+        sim.state.set_servo(True)
+        sim.state.tasks[0].job, sim.state.tasks[0].line = b"WELD", 3
+        sim.state.running = True
+
+    async with monitor(tmp_path, prepare=running, record=str(path), watch=("D010",)) as mon:
+        def recorded(predicate) -> bool:
+            try:
+                return any(predicate(state) for _, state in Recording.open(path).states())
+            except Exception:
+                return False
+
+        from hses_tui.record.export import cell
+
+        await mon.until(lambda: recorded(lambda s: cell(s, "line") == 3 and cell(s, "running") == 1),
+                        message="the first rounds never reached the file")
+        mon.sim.state.raise_alarm(4107, "OUT OF RANGE")
+        mon.sim.state.d[10] = 99
+        await mon.until(lambda: recorded(lambda s: cell(s, "alarms") == "4107 OUT OF RANGE"
+                                         and cell(s, "D010") == 99),
+                        message="the alarm never reached the file")
+        assert any("recording every round into" in e.text for e in mon.app.events)
+    rec = Recording.open(path)
+    assert rec.end is not None and rec.note == ""  # closed with the app
+    assert rec.header["watch"] == [{"address": "D010"}]
