@@ -61,11 +61,18 @@ class SimConfig:
       without /JOB, NOP and END is refused with 0x5130 / 0x5170), ``file_session_timeout``
       (5.0 s without progress abandons a transfer), ``file_block_size`` (479: bytes per data block
       the controller sends, §16.4), ``cmos_backup_size`` (bytes of the
-      /SPDRV/CMOSBK.BIN batch backup).
+      /SPDRV/CMOSBK.BIN batch backup), ``repeated_block`` (``"ignore"``, default: a load's data
+      block that arrives again after a later one was ACKed, a late network repeat, is dropped;
+      ``"strict"``: refused with E4A1 and the load ends. A real controller's answer is unknown
+      [?], PROTOCOL.md §10), ``load_answer_block`` (block number of the answer to a load
+      request: 0, §9.2's [I], or 0x8000_0000, which clients must accept too [?]).
     - Hostile data (reliability tests): ``hostile_names`` seeds files named ``../x``, ``/etc/passwd``,
       with NUL, control characters, 300 characters, ``[bold]``; ``invalid_text`` puts invalid
       Shift-JIS bytes into alarm names and S variables; ``hostile_text`` puts ESC, OSC, C0, C1,
       bidi, zero-width and separator characters into every text field it serves (sim/hostile.py).
+      ``endless_download`` / ``endless_list``: a save / a file list never sends its last block
+      (the file's blocks, then the same again, for as long as the client ACKs), a controller gone
+      wrong or a fault (issue 9).
     """
 
     model: str = "yrc1000"
@@ -115,10 +122,14 @@ class SimConfig:
     file_session_timeout: float = 5.0
     file_block_size: int = 479
     cmos_backup_size: int = 16384
+    repeated_block: str = "ignore"
+    load_answer_block: int = 0
 
     hostile_names: bool = False
     invalid_text: bool = False
     hostile_text: bool = False
+    endless_download: bool = False
+    endless_list: bool = False
 
     def __post_init__(self) -> None:
         from .models import MODELS
@@ -133,11 +144,14 @@ class SimConfig:
             raise ValueError("position_answer_size is 44, 48 or 52; torque_answer_size 24, 28 or 32")
         if not 28 <= self.management_time_size <= 479:
             raise ValueError("management_time_size is 28-479 bytes")
+        if self.load_answer_block not in (0, 0x8000_0000):
+            raise ValueError("load_answer_block must be 0 or 0x80000000")
         if not 1 <= self.file_block_size <= 479:
             raise ValueError("file_block_size must be 1-479 (one datagram's data part)")
         for name, allowed in (("error_style", ("added", "cip")), ("service_error", ("status", "added")),
                               ("duplicates", ("execute", "replay")), ("bad_identifier", ("drop", "answer")),
-                              ("empty_pattern", ("jobs", "error")), ("no_match", ("empty", "error"))):
+                              ("empty_pattern", ("jobs", "error")), ("no_match", ("empty", "error")),
+                              ("repeated_block", ("ignore", "strict"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}")
 

@@ -35,6 +35,15 @@ class Outgoing:
     blocks: list[tuple[int, bytes]]  # (block number incl. bit 31 on the last, chunk)
     sent: int = 0  # index of the newest block sent
     touched: float = 0.0
+    endless: bool = False  # a fault: the blocks again and again, never the last (issue 9)
+
+    def block(self, index: int) -> tuple[int, bytes]:
+        if not self.endless:
+            return self.blocks[index]
+        return index + 1, self.blocks[index % len(self.blocks)][1]
+
+    def is_last(self, index: int) -> bool:
+        return not self.endless and index == len(self.blocks) - 1
 
 
 @dataclass
@@ -156,7 +165,7 @@ class FileService:
         if not cfg.file_overwrite and name in st.files:
             raise FileRefusal(0xE28C)
         self.sessions[key] = Incoming(name, touched=now)
-        return [self._answer(rid, LOAD, block=0)]
+        return [self._answer(rid, LOAD, block=cfg.load_answer_block)]
 
     def _check_change(self, name: bytes) -> None:
         """Load / delete preconditions: TEACH if configured, not the job being played back."""
@@ -167,10 +176,13 @@ class FileService:
             raise FileRefusal(0x2090)  # file being accessed by another function
 
     def _send(self, req: RequestPacket, key: tuple[Any, int], now: float, name: str, data: bytes) -> list[bytes]:
-        session = Outgoing(req.service, name, split(data, self.sim.config.file_block_size), touched=now)
+        cfg = self.sim.config
+        endless = cfg.endless_list if req.service == LIST else cfg.endless_download
+        session = Outgoing(req.service, name, split(data or b"\r\n", cfg.file_block_size) if endless
+                           else split(data, cfg.file_block_size), touched=now, endless=endless)
         self.sessions[key] = session
         self.sim.counters.executed[(0, req.service)] += 1
-        block, chunk = session.blocks[0]
+        block, chunk = session.block(0)
         return [self._answer(req.request_id, req.service, chunk, block)]
 
     # -- follow-ups -------------------------------------------------------------------------------------
@@ -180,14 +192,14 @@ class FileService:
         if not 0 <= index <= s.sent:
             del self.sessions[key]
             return self._error(req, 0xE4A1)  # an ACK for a block never sent
-        if index == len(s.blocks) - 1:
+        if s.is_last(index):
             del self.sessions[key]  # the last block is acknowledged: done, nothing more to send
             if s.service == SAVE:
                 self.sim.counters.files.append(("save", s.name))
             return []
         # the ACK of block k (first time or repeated) asks for block k + 1 (§10)
         s.sent = max(s.sent, index + 1)
-        block, chunk = s.blocks[index + 1]
+        block, chunk = s.block(index + 1)
         return [self._answer(req.request_id, s.service, chunk, block)]
 
     def _client_data(self, req: RequestPacket, key: tuple[Any, int], s: Incoming) -> list[bytes]:
@@ -197,6 +209,8 @@ class FileService:
             return [s.done_answer] if number == s.received else []
         if number == s.received and number > 0:
             return [self._answer(rid, LOAD, block=s.last_block)]  # repeated block: re-ACK, do not append
+        if 0 < number < s.received and self.sim.config.repeated_block == "ignore":
+            return []  # a late network repeat of a block already ACKed (§10): nothing to do
         if number != s.received + 1:
             del self.sessions[key]
             return self._error(req, 0xE4A1)
