@@ -16,13 +16,14 @@ Imports the protocol package and the standard library only (tests/test_import_hy
 
 from .client import ClientConfig, HSESClient, Permissions
 from .detect import ControllerInfo
-from .errors import (LocalFileError, NoAnswer, NotPermitted, OutcomeUnknown, TransferError,
-                     Unreachable)
+from .errors import (LocalFileError, NoAnswer, NotPermitted, OutcomeUnknown, RepeatedBlockRefused,
+                     TransferCancelled, TransferError, TransferTooLarge, Unreachable)
 from .files import FileListing
 from .link import LinkState, LinkStats
 
 __all__ = [
     "HSESClient", "ClientConfig", "Permissions", "LinkState", "LinkStats", "Unreachable",
     "OutcomeUnknown", "NotPermitted", "TransferError", "LocalFileError", "NoAnswer",
-    "ControllerInfo", "FileListing",
+    "ControllerInfo", "FileListing", "TransferTooLarge", "TransferCancelled",
+    "RepeatedBlockRefused",
 ]

@@ -12,6 +12,11 @@ make the status bar say the controller is offline.
 Recovery (§10 leaves it to the client): one timer watches for progress. When a block or ACK
 does not come within ``file_timeout``, a download repeats its last ACK and an upload its last data
 block, up to ``block_retries`` times; then the transfer fails with TransferError.
+
+Bounds (issue 9): a download or list stops at its size limit (TransferTooLarge; the block past it
+is not ACKed, so a lock-step controller sends nothing more), and any transfer ends after
+``transfer_stall`` seconds without progress, whatever repeats are left. ``cancel`` ends one from
+a callback (TransferCancelled); cancelling the awaiting task ends it the same way.
 """
 
 from __future__ import annotations
@@ -20,9 +25,11 @@ import asyncio
 import time
 from typing import TYPE_CHECKING, Any, Callable
 
+import logging
+
 from hses_tui.protocol import LAST_BLOCK, AnswerPacket, ControllerError, Service, file_ack
 
-from .errors import TransferError
+from .errors import RepeatedBlockRefused, TransferCancelled, TransferError, TransferTooLarge
 from .waiter import Waiter
 
 if TYPE_CHECKING:
@@ -32,6 +39,8 @@ if TYPE_CHECKING:
 __all__ = ["Download", "Upload", "NothingArrived"]
 
 Progress = Callable[[int, "int | None"], None]
+log = logging.getLogger(__name__)
+OUT_OF_SEQUENCE = 0xE4A1  # §3.2: a block number the controller did not expect
 
 
 class NothingArrived(Exception):
@@ -52,6 +61,7 @@ class _Transfer:
         self.outcome = Waiter(self.loop)
         self.timeout = client.config.file_timeout
         self.block_retries = client.config.block_retries
+        self.stall = client.config.transfer_stall
         self.repeats = 0
         self.last_send = self.last_progress = time.monotonic()
         self._timer: asyncio.TimerHandle | None = None
@@ -60,16 +70,35 @@ class _Transfer:
         exchange.on_abort = self.fail
 
     async def run(self, first: bytes) -> Any:
-        """Send ``first`` and wait for the transfer's outcome."""
+        """Send ``first`` and wait for the transfer's outcome.
+
+        A cancelled task gets a CancelledError whose argument is the TransferCancelled that says
+        what became of the transfer (the CLI prints it after ctrl-c).
+        """
+        self.client._transfer = self
         try:
             self.send(first)
             self._timer = self.loop.call_later(self.timeout, self._check)
-            return await self.outcome
+            try:
+                return await self.outcome
+            except asyncio.CancelledError as cancel:
+                if cancel.args:
+                    raise
+                raise asyncio.CancelledError(self.cancelled("interrupted")) from None
         finally:
             if self._timer is not None:
                 self._timer.cancel()
             self.exchange.handler = None
             self.exchange.on_abort = None
+            if self.client._transfer is self:
+                self.client._transfer = None
+
+    def cancel(self, reason: str) -> bool:
+        """End the transfer now with TransferCancelled; False if it had already ended."""
+        if self.outcome.done():
+            return False
+        self.fail(self.cancelled(reason))
+        return True
 
     def send(self, datagram: bytes) -> None:
         self._send(datagram)
@@ -92,7 +121,7 @@ class _Transfer:
         try:
             if answer.status:  # not answer.ok
                 self.client.stats.answered += 1
-                self.fail(ControllerError(answer.status, answer.added_status, self.label))
+                self.fail(self.refused(answer))
                 return
             self.on_answer(answer)
         except Exception as error:  # a progress callback or a socket error: end the transfer
@@ -112,11 +141,15 @@ class _Transfer:
     def _check(self) -> None:
         if self.outcome.done():
             return
-        idle = time.monotonic() - max(self.last_progress, self.last_send)
+        now = time.monotonic()
+        idle = now - max(self.last_progress, self.last_send)
         if idle < self.timeout:
             self._timer = self.loop.call_later(self.timeout - idle, self._check)
             return
         self.client.stats.timeouts += 1
+        if now - self.last_progress >= max(self.stall, self.timeout):
+            self.fail(self.stalled_for(now - self.last_progress))
+            return
         try:
             repeat = self.stalled()
         except BaseException as error:
@@ -133,6 +166,16 @@ class _Transfer:
         self._timer = self.loop.call_later(self.timeout, self._check)
 
     # -- per direction --------------------------------------------------------------------------
+    def refused(self, answer: AnswerPacket) -> Exception:
+        return ControllerError(answer.status, answer.added_status, self.label)
+
+    def cancelled(self, reason: str) -> TransferCancelled:
+        return TransferCancelled(f"{self.label}: {reason}. Nothing was saved.")
+
+    def stalled_for(self, seconds: float) -> TransferError:
+        return TransferError(f"{self.label}: no progress for {seconds:.0f} s (the transfer_stall "
+                             "limit). Nothing was saved; try again.")
+
     def on_answer(self, answer: AnswerPacket) -> None:
         raise NotImplementedError
 
@@ -148,6 +191,12 @@ class Download(_Transfer):
                  progress: Progress | None, first_timeout: float | None = None) -> None:
         super().__init__(client, exchange, label, progress)
         self.service = service
+        config = client.config
+        if service == Service.FILE_LIST:
+            self.limit, self.limit_name, self.what = config.max_list_size, "max_list_size", "list"
+        else:
+            self.limit, self.limit_name = config.max_download_size, "max_download_size"
+            self.what = "file"
         # A batch backup is prepared before its first block comes (seconds to minutes, §9.5).
         self.block_timeout = self.timeout
         if first_timeout is not None:
@@ -174,6 +223,15 @@ class Download(_Transfer):
             return
         if number > self.expected:
             self.client.stats.discarded_malformed += 1  # out of sequence: never leave a gap
+            return
+        if self.done_bytes + len(answer.data) > self.limit:
+            # Not ACKed: a lock-step controller sends nothing more, and memory stays at the limit.
+            self.client.stats.answered += 1
+            self.fail(TransferTooLarge(
+                f"{self.label}: stopped after {self.done_bytes} bytes: the controller kept sending "
+                f"past the {self.limit}-byte limit ({self.limit_name}) without a last block. "
+                f"Nothing was saved. If the {self.what} really is that large, raise "
+                f"{self.limit_name}."))
             return
         # The ACK first: the controller waits for it (lock-step), our bookkeeping need not.
         self.last_ack = file_ack(self.service, self.exchange.request_id, answer.block)
@@ -218,7 +276,10 @@ class Upload(_Transfer):
         self.total = sum(sizes)
 
     def on_answer(self, answer: AnswerPacket) -> None:
-        if answer.block != self.packets[self.index][0]:
+        if self.index == 0 and answer.block in (0, LAST_BLOCK):
+            # The load request's answer: block 0 by §9.2, but bit 31 set is seen too (issue 9).
+            log.info("%s: the load request was answered with block 0x%08X", self.label, answer.block)
+        elif answer.block != self.packets[self.index][0]:
             self.client.stats.discarded_duplicate += 1  # the ACK of an earlier block, repeated
             return
         index = self.index + 1
@@ -232,9 +293,37 @@ class Upload(_Transfer):
         if index == len(self.packets):
             self.finish(None)
 
+    @property
+    def last_block_sent(self) -> bool:
+        return self.index == len(self.packets) - 1 and self.index > 0
+
+    def refused(self, answer: AnswerPacket) -> Exception:
+        if self.index > 0 and answer.added_status[:1] == (OUT_OF_SEQUENCE,):
+            return RepeatedBlockRefused(answer.status, answer.added_status, self.label)
+        return super().refused(answer)
+
+    def cancelled(self, reason: str) -> TransferCancelled:
+        if self.last_block_sent:
+            return TransferCancelled(
+                f"{self.label}: {reason} after the last block was sent: the controller may or may "
+                "not have stored the file; list the files to check.", outcome_unknown=True)
+        return TransferCancelled(
+            f"{self.label}: {reason} after {self.done_bytes} of {self.total} bytes; the last block "
+            "was never sent, so the controller did not store the file.")
+
+    def stalled_for(self, seconds: float) -> TransferError:
+        if self.last_block_sent:
+            return TransferError(
+                f"{self.label}: the last block was sent but not confirmed within {seconds:.0f} s. "
+                "The controller may or may not have stored the file; list the files to check.",
+                outcome_unknown=True)
+        return TransferError(
+            f"{self.label}: no progress for {seconds:.0f} s after {self.done_bytes} of "
+            f"{self.total} bytes (the transfer_stall limit). The file was not stored.")
+
     def stalled(self) -> bytes | None:
         if self.repeats >= self.block_retries:
-            if self.index == len(self.packets) - 1 and self.index > 0:
+            if self.last_block_sent:
                 raise TransferError(
                     f"{self.label}: the last block was sent but never confirmed. The controller "
                     "may or may not have stored the file; list the files to check. It was not "

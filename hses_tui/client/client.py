@@ -40,6 +40,10 @@ class ClientConfig:
     variable-extension option changes the standard ranges (PROTOCOL.md §7); ranges written
     with ``write_range`` are checked against it (or the standard count) before sending.
     ``block_retries``: repeats of a lost block / ACK in a file transfer before it fails.
+    ``max_download_size`` / ``max_list_size``: bytes a download / a file list may reach before it
+    is stopped (a controller or fault that never sends the last block); 64 MiB is above the
+    largest real controller file, a batch CMOS image. ``transfer_stall``: seconds a transfer may
+    go without progress (a new block, or the ACK of one) before it ends, whatever repeats are left.
     ``offline_after``: consecutive timeouts that make the link OFFLINE.
     ``id_reuse_age``: seconds an answered request id stays unused, so that a trailing
     duplicate answer can never match a newer request (caps one client at 255 / age requests
@@ -59,6 +63,9 @@ class ClientConfig:
     block_retries: int = 4
     offline_after: int = 3
     id_reuse_age: float = 0.1
+    max_download_size: int = 64 * 1024 * 1024
+    max_list_size: int = 4 * 1024 * 1024
+    transfer_stall: float = 60.0
 
     def __post_init__(self) -> None:
         if self.timeout <= 0 or self.file_timeout <= 0:
@@ -68,6 +75,8 @@ class ClientConfig:
         if self.id_reuse_age < 0 or self.offline_after < 1 or self.retry_delay < 0:
             raise ValueError("id_reuse_age and retry_delay must be >= 0, offline_after >= 1")
         if not 1 <= self.max_in_flight <= 200:
+        if self.max_download_size < 1 or self.max_list_size < 1 or not self.transfer_stall > 0:
+            raise ValueError("transfer limits must be positive")
             raise ValueError("max_in_flight must be between 1 and 200")
         for port in (self.robot_port, self.file_port):
             if not 0 < port < 65536:
@@ -123,6 +132,7 @@ class HSESClient:
         return self
 
     async def close(self) -> None:
+        self._transfer: Any = None  # the file transfer under way (blocks._Transfer), if any
         for channel in (self._robot, self._file):
             if channel is not None:
                 channel.close()
@@ -499,3 +509,18 @@ class HSESClient:
         self.check_permitted(Kind.WRITE, f"delete {name}")
         async with self._file_lock:
             await _files.delete(self, name)
+    def cancel_transfer(self, reason: str = "cancelled by the operator") -> bool:
+        """End the file transfer under way (list, download, upload) with TransferCancelled.
+
+        Safe to call from any callback on the loop (a key binding). Nothing partial is saved, the
+        request id is retired and the client stays usable. False when no transfer was running.
+        Cancelling the task that awaits the transfer does the same cleanup (CancelledError).
+        """
+        transfer = self._transfer
+        return transfer is not None and transfer.cancel(reason)
+
+    @property
+    def transferring(self) -> bool:
+        """True while a file transfer is under way."""
+        return self._transfer is not None
+

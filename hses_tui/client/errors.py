@@ -6,7 +6,7 @@ unchanged; these add what only the I/O layer can know: nothing came back, or we 
 
 from __future__ import annotations
 
-from hses_tui.protocol import HSESError
+from hses_tui.protocol import ControllerError, HSESError
 
 __all__ = [
     "NoAnswer",
@@ -15,6 +15,9 @@ __all__ = [
     "NotPermitted",
     "TransferError",
     "LocalFileError",
+    "TransferTooLarge",
+    "TransferCancelled",
+    "RepeatedBlockRefused",
 ]
 
 
@@ -65,3 +68,25 @@ class TransferError(HSESError):
 class LocalFileError(TransferError):
     """A local file problem around a transfer: destination exists, folder not writable, disk
     full, upload source missing. Nothing partial is left behind."""
+
+
+class TransferTooLarge(TransferError):
+    """A download or file list grew past its limit (``max_download_size`` / ``max_list_size``):
+    a controller or a network fault that never sends the last block. Nothing was saved."""
+
+
+class TransferCancelled(TransferError):
+    """The operator cancelled a transfer (``HSESClient.cancel_transfer``). Nothing was saved; for
+    an upload whose last block had gone out, ``outcome_unknown`` is True."""
+
+
+class RepeatedBlockRefused(ControllerError):
+    """The controller refused an upload's data block as out of sequence (E4A1) after the first:
+    we send in order, so that block reached it twice (the network repeated it late, or we repeated
+    it after a lost ACK; PROTOCOL.md §10). The file was not stored."""
+
+    def _line(self) -> str:
+        what = f"{self.label}: " if self.label else ""
+        return (f"{what}the controller refused a repeated block ({self.code_text}: a data block "
+                "reached it twice, repeated by the network or after a lost ACK). The file was not "
+                "stored; upload it again.")

@@ -5,10 +5,15 @@ us) a download repeats its last ACK and an upload repeats its last data block a 
 giving up; the simulator, like a careful controller, resends or re-ACKs idempotently. A list or
 download that has received nothing yet may start again with a new request id (it only reads); an
 upload is never restarted as a whole, and a delete is sent exactly once.
+
+A list or download is held in memory up to its limit (``max_list_size`` / ``max_download_size``)
+and written to disk only when complete (``write_atomically``): a cancelled, stopped or failed
+transfer leaves nothing on disk.
 """
 
 from __future__ import annotations
 
+import asyncio
 import errno
 import logging
 import os
@@ -72,8 +77,8 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
                 return await transfer.run(file_request(service, exchange.request_id, payload))
             except NothingArrived:
                 timed_out = True  # nothing came: start again with a new id (a list/save only reads)
-            except TransferError:
-                timed_out = True
+            except (TransferError, asyncio.CancelledError):
+                timed_out = True  # blocks for this id may still come: retire it (quarantine)
                 raise
             except OSError as exc:
                 raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
@@ -236,8 +241,8 @@ async def upload(client: "HSESClient", local_path: Path, name: str | None,
         transfer = Upload(client, exchange, label, packets, sizes, progress)
         try:
             await transfer.run(packets[0][1])
-        except TransferError:
-            timed_out = True
+        except (TransferError, asyncio.CancelledError):
+            timed_out = True  # ACKs for this id may still come: retire it (quarantine)
             raise
         except OSError as exc:
             raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
