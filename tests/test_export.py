@@ -116,7 +116,7 @@ async def test_two_controllers_values_from_the_simulators_state(tmp_path: Path) 
     assert value(text, "hses_variable", controller="cell-a", address="B001", name="ｶｳﾝﾀ") == 77
     assert value(text, "hses_variable", controller="cell-a", address="D005", name="") == 123456
     assert value(text, "hses_names", controller="cell-a", source="controller") > 10
-    assert value(text, "hses_job_info", controller="cell-b", job="WELD-B07") == 1
+    assert value(text, "hses_job_info", controller="cell-b", job_name="WELD-B07") == 1
     assert value(text, "hses_job_line", controller="cell-b") == 12
     assert value(text, "hses_speed_override_ratio", controller="cell-b") == 0.5
     assert value(text, "hses_status", controller="cell-b", bit="servo_on") == 1
@@ -298,3 +298,48 @@ def test_the_command_serves_and_stops_on_sigterm(tmp_path: Path) -> None:
             if process is not None and process.poll() is None:
                 process.kill()
                 process.wait(timeout=30)
+
+
+def _collected(snapshot, now: float) -> str:
+    from prometheus_client import CollectorRegistry, generate_latest
+
+    from hses_tui.export.collector import HsesCollector
+    registry = CollectorRegistry(auto_describe=False)
+    registry.register(HsesCollector(lambda: [snapshot], lambda: now))
+    return generate_latest(registry).decode()
+
+
+def test_stale_by_age_or_by_failure_is_never_exported_as_current() -> None:
+    # The collector alone, on a hand-made snapshot and a clock it is given: no network.
+    from hses_tui.export import ControllerSnapshot
+    from hses_tui.protocol import JobInfo, Status
+    from hses_tui.protocol.text import Text
+    from hses_tui.session import Reading
+    status = Status.from_flags(play=True, running=True, servo_on=True)
+    job = JobInfo(Text(b"WELD-A01"), 12, 3, 10000)
+    snap = ControllerSnapshot(name="c", link="ONLINE", stale_after=2.0, readings={
+        "status": Reading(status, 100.0), "job": Reading(job, 100.0)})
+    fresh = _collected(snap, 101.0)
+    assert value(fresh, "hses_up", controller="c") == 1
+    assert value(fresh, "hses_job_line", controller="c") == 12
+    old = _collected(snap, 102.5)  # no failure reported, but older than the limit
+    assert value(old, "hses_up", controller="c") == 0
+    assert series(old, "c") <= ALWAYS
+    assert value(old, "hses_data_age_seconds", controller="c", reading="status") == 2.5
+    failed_job = ControllerSnapshot(name="c", link="ONLINE", stale_after=2.0, readings={
+        "status": Reading(status, 100.0),
+        "job": Reading(job, 99.0).failed("no answer to the job read", 100.0)})
+    text = _collected(failed_job, 100.5)
+    assert value(text, "hses_up", controller="c") == 1
+    assert value(text, "hses_status", controller="c", bit="running") == 1
+    assert value(text, "hses_job_line", controller="c") is None  # its last read failed
+    assert value(text, "hses_data_age_seconds", controller="c", reading="job") == 1.5
+
+
+def test_export_command_loads_neither_textual_nor_rich() -> None:
+    from test_import_hygiene import loaded_ui_modules
+    body = ("from hses_tui.cli import main\n"
+            "import hses_tui.export\n"
+            "code = main(['export', '--host', '127.0.0.1', '--listen', 'nowhere'])\n"
+            "assert code == 2, code")
+    assert loaded_ui_modules(body) == []

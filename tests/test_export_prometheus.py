@@ -99,6 +99,8 @@ async def test_prometheus_scrapes_two_simulated_controllers(tmp_path: Path) -> N
                 up = await query(api, "hses_up")
                 assert sorted((r["metric"]["controller"], r["value"][1]) for r in up) == [
                     ("cell-a", "1"), ("cell-b", "1")]
+                job = await query(api, 'hses_job_info{controller="cell-a"}')
+                assert [r["metric"]["job_name"] for r in job] == ["MASTER"]  # not exported_job
                 # The scrape itself was healthy (Prometheus' own view of the target).
                 assert [r["value"][1] for r in await query(api, 'up{job="hses"}')] == ["1"]
                 # Every query of the Grafana dashboard is valid PromQL and finds series.

@@ -80,8 +80,9 @@ class HsesCollector(Collector):
                                 "(a single attempt)", labels=C)
         bits = GaugeMetricFamily("hses_status", "Status bits (0x72): running, servo_on, alarm, "
                                  "teach, play, command_remote, hold_*, ...", labels=C + ("bit",))
+        # job_name, not job: Prometheus gives every scraped series its own `job` label.
         job = InfoMetricFamily("hses_job", "The executing job (task 0, master)",
-                               labels=C + ("job",))
+                               labels=C + ("job_name",))
         line = GaugeMetricFamily("hses_job_line", "Line of the executing job", labels=C)
         step = GaugeMetricFamily("hses_job_step", "Step of the executing job", labels=C)
         speed = GaugeMetricFamily("hses_speed_override_ratio", "Speed override (1 = 100 %)",
