@@ -61,22 +61,22 @@ class ClientConfig:
     encoding: str = "cp932"
     variable_counts: dict | None = None
     block_retries: int = 4
-    offline_after: int = 3
-    id_reuse_age: float = 0.1
     max_download_size: int = 64 * 1024 * 1024
     max_list_size: int = 4 * 1024 * 1024
     transfer_stall: float = 60.0
+    offline_after: int = 3
+    id_reuse_age: float = 0.1
 
     def __post_init__(self) -> None:
         if self.timeout <= 0 or self.file_timeout <= 0:
             raise ValueError("timeouts must be positive")
         if self.retries < 0 or self.block_retries < 0:
             raise ValueError("retries must be zero or more")
+        if self.max_download_size < 1 or self.max_list_size < 1 or not self.transfer_stall > 0:
+            raise ValueError("transfer limits must be positive")
         if self.id_reuse_age < 0 or self.offline_after < 1 or self.retry_delay < 0:
             raise ValueError("id_reuse_age and retry_delay must be >= 0, offline_after >= 1")
         if not 1 <= self.max_in_flight <= 200:
-        if self.max_download_size < 1 or self.max_list_size < 1 or not self.transfer_stall > 0:
-            raise ValueError("transfer limits must be positive")
             raise ValueError("max_in_flight must be between 1 and 200")
         for port in (self.robot_port, self.file_port):
             if not 0 < port < 65536:
@@ -119,6 +119,7 @@ class HSESClient:
         self._file: Channel | None = None
         self._slots = Gate(config.max_in_flight)
         self._file_lock = asyncio.Lock()
+        self._transfer: Any = None  # the file transfer under way (blocks._Transfer), if any
 
     # -- lifecycle ------------------------------------------------------------------------------
     async def open(self) -> "HSESClient":
@@ -132,7 +133,6 @@ class HSESClient:
         return self
 
     async def close(self) -> None:
-        self._transfer: Any = None  # the file transfer under way (blocks._Transfer), if any
         for channel in (self._robot, self._file):
             if channel is not None:
                 channel.close()
@@ -468,6 +468,21 @@ class HSESClient:
             raise RuntimeError("the client is not open (use 'async with client' or open())")
         return self._file
 
+    def cancel_transfer(self, reason: str = "cancelled by the operator") -> bool:
+        """End the file transfer under way (list, download, upload) with TransferCancelled.
+
+        Safe to call from any callback on the loop (a key binding). Nothing partial is saved, the
+        request id is retired and the client stays usable. False when no transfer was running.
+        Cancelling the task that awaits the transfer does the same cleanup (CancelledError).
+        """
+        transfer = self._transfer
+        return transfer is not None and transfer.cancel(reason)
+
+    @property
+    def transferring(self) -> bool:
+        """True while a file transfer is under way."""
+        return self._transfer is not None
+
     async def list_files(self, pattern: str = "*.JBI") -> "_files.FileListing":
         """Names matching ``pattern``; hostile names are skipped and listed in ``.refused``."""
         async with self._file_lock:
@@ -509,18 +524,3 @@ class HSESClient:
         self.check_permitted(Kind.WRITE, f"delete {name}")
         async with self._file_lock:
             await _files.delete(self, name)
-    def cancel_transfer(self, reason: str = "cancelled by the operator") -> bool:
-        """End the file transfer under way (list, download, upload) with TransferCancelled.
-
-        Safe to call from any callback on the loop (a key binding). Nothing partial is saved, the
-        request id is retired and the client stays usable. False when no transfer was running.
-        Cancelling the task that awaits the transfer does the same cleanup (CancelledError).
-        """
-        transfer = self._transfer
-        return transfer is not None and transfer.cancel(reason)
-
-    @property
-    def transferring(self) -> bool:
-        """True while a file transfer is under way."""
-        return self._transfer is not None
-
