@@ -62,6 +62,10 @@ class Settings:
     timeout: float = 0.5
     file_timeout: float = 2.0
     retries: int = 2
+    block_retries: int = 4
+    max_download_size: int = 64 * 1024 * 1024
+    max_list_size: int = 4 * 1024 * 1024
+    transfer_stall: float = 60.0
     encoding: str = "cp932"
     theme: str = "textual-dark"
     allow_writes: bool = False
@@ -86,7 +90,9 @@ class Settings:
         values = dict(host=self.host, robot_port=self.robot_port, file_port=self.file_port,
                       timeout=self.timeout, file_timeout=self.file_timeout,
                       retries=self.retries, encoding=self.encoding,
-                      max_in_flight=self.max_in_flight)
+                      max_in_flight=self.max_in_flight, block_retries=self.block_retries,
+                      max_download_size=self.max_download_size,
+                      max_list_size=self.max_list_size, transfer_stall=self.transfer_stall)
         values.update(overrides)
         return ClientConfig(**values)
 
@@ -134,6 +140,20 @@ def _retries(value: Any) -> int:
     n = _int(value)
     if not 0 <= n <= 20:
         raise ValueError("retries are 0-20")
+    return n
+
+
+def _block_retries(value: Any) -> int:
+    n = _int(value)
+    if not 0 <= n <= 100:
+        raise ValueError("block retries are 0-100")
+    return n
+
+
+def _byte_limit(value: Any) -> int:
+    n = _int(value)
+    if not 1024 <= n <= 2**40:
+        raise ValueError("a size limit is a number of bytes, at least 1024")
     return n
 
 
@@ -206,6 +226,8 @@ PARSERS: dict[str, Callable[[Any], Any]] = {
     "name": _text, "host": _text, "robot_port": _port, "file_port": _port,
     "interval": _interval, "timeout": _positive_float, "file_timeout": _positive_float,
     "retries": _retries,
+    "block_retries": _block_retries, "max_download_size": _byte_limit,
+    "max_list_size": _byte_limit, "transfer_stall": _positive_float,
     "encoding": _encoding, "theme": _text, "allow_writes": _bool, "allow_control": _bool,
     "no_mouse": _bool, "demo": _bool, "max_in_flight": _in_flight, "download_dir": _path,
     "log_dir": _path, "watch": _watch, "names_file": _names_file, "record": _text,
@@ -216,7 +238,7 @@ FILE_ALIASES = {"port": "robot_port"}
 # argparse destination -> setting
 ARG_NAMES = {"host": "host", "port": "robot_port", "file_port": "file_port",
              "interval": "interval", "timeout": "timeout", "file_timeout": "file_timeout",
-             "retries": "retries",
+             "retries": "retries", "block_retries": "block_retries",
              "encoding": "encoding", "theme": "theme", "allow_writes": "allow_writes",
              "allow_control": "allow_control", "no_mouse": "no_mouse", "demo": "demo",
              "max_in_flight": "max_in_flight", "download_dir": "download_dir",

@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import hashlib
-import json
 import os
-import time
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any, Callable, Iterator, Sequence
 
 from hses_tui import protocol as P
 from hses_tui.client import HSESClient, LocalFileError, TransferError, Unreachable
 from hses_tui.config import Settings
 
+from .backup import cmd_backup
 from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, UsageError
 from .output import Output, error, format_value, progress_reporter
 
@@ -222,6 +223,19 @@ def _stopped_at(address: str, report: list[dict[str, Any]], parsed: list, writte
           f"not sent: {', '.join(left) or 'none'}")
 
 
+@contextlib.contextmanager
+def _says_what_became() -> Iterator[None]:
+    """On ctrl-c / SIGTERM during a transfer, say what became of it (blocks.py puts that into the
+    CancelledError) before the interrupt ends the command."""
+    try:
+        yield
+    except asyncio.CancelledError as cancel:
+        what = cancel.args[0] if cancel.args else None
+        if isinstance(what, TransferError):
+            error(f"{'OUTCOME UNKNOWN: ' if what.outcome_unknown else ''}{what}")
+        raise
+
+
 async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -> int:
     action = args.files_command
     if action == "ls":
@@ -238,7 +252,7 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
         dest = Path(args.dest) if args.dest else settings.download_dir
         if args.dest and args.dest.endswith(("/", os.sep)) and not dest.is_dir():
             raise LocalFileError(f"the folder {args.dest} does not exist; nothing was downloaded")
-        with progress_reporter(f"get {args.name}", True) as progress:
+        with progress_reporter(f"get {args.name}", True) as progress, _says_what_became():
             path = await client.download(args.name, dest, progress, overwrite=args.overwrite)
         data = path.read_bytes()
         result = {"name": args.name, "path": str(path), "size": len(data),
@@ -247,7 +261,7 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
         return EXIT_OK
     if action == "put":
         source = Path(args.file)
-        with progress_reporter(f"put {source.name}", True) as progress:
+        with progress_reporter(f"put {source.name}", True) as progress, _says_what_became():
             name = await client.upload(source, args.name, progress)
         out.json({"name": name, "source": str(source)}) if out.as_json else out.line(
             f"{source} -> {name} on {client.config.host}")
@@ -255,77 +269,6 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
     await client.delete(args.name)
     out.json({"deleted": args.name}) if out.as_json else out.line(f"deleted {args.name}")
     return EXIT_OK
-
-
-async def cmd_backup(client: HSESClient, args, out: Output) -> int:
-    folder = Path(args.dir)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise LocalFileError(f"cannot create {folder}: {exc.strerror or exc}") from None
-    listing = await client.list_files(args.pattern)
-    entries, failed = [], []
-    for name in listing.refused:
-        failed.append({"name": name, "error": "refused: not a safe file name"})
-        error(f"refused a file name from the controller: {name}")
-    with progress_reporter(f"backup {args.pattern}", True, unit="files") as progress:
-        lost: Unreachable | None = None
-        for number, name in enumerate(listing):
-            if progress:
-                progress(number, len(listing), f"backup {name}")
-            if lost is not None:  # the controller is gone: do not wait out every file
-                failed.append({"name": name, "error": "not attempted: the controller stopped "
-                               "answering"})
-                continue
-            try:
-                path = await client.download(name, folder, overwrite=args.overwrite)
-            except (P.ControllerError, TransferError, P.InvalidRequest, Unreachable) as exc:
-                failed.append({"name": name, "error": str(exc)})
-                error(f"{name}: {exc}")
-                if isinstance(exc, Unreachable):
-                    lost = exc
-                continue
-            data = path.read_bytes()
-            entries.append({"name": name, "size": len(data),
-                            "sha256": hashlib.sha256(data).hexdigest()})
-    if args.cmos and not lost:
-        if not args.cmos_timeout > 0:
-            raise UsageError("--cmos-timeout must be a positive number of seconds")
-        with progress_reporter("CMOS backup", True) as progress:
-            try:
-                path = await client.download_cmos_backup(folder, progress, args.overwrite,
-                                                         args.cmos_timeout)
-            except (P.ControllerError, TransferError, Unreachable) as exc:
-                failed.append({"name": "CMOSBK.BIN", "error": str(exc)})
-                error(f"CMOSBK.BIN: {exc}")
-            else:
-                data = path.read_bytes()
-                entries.append({"name": path.name, "size": len(data),
-                                "sha256": hashlib.sha256(data).hexdigest()})
-    identity: dict[str, Any] = {"host": client.config.host, "port": client.config.robot_port,
-                                "file_port": client.config.file_port}
-    try:
-        if lost is not None:
-            raise lost  # no point asking a controller that stopped answering
-        system = await client.read_system_info(11)
-        identity.update(model=system.model.text, software_version=system.software_version.text)
-    except (P.ControllerError, Unreachable):
-        pass  # the files are what matters; identity beyond the address is a bonus
-    manifest = {"controller": identity,
-                "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "pattern": args.pattern,
-                "files": entries, "failed": failed}
-    from hses_tui.client.files import write_atomically
-    write_atomically(folder / "MANIFEST.json",
-                     json.dumps(manifest, indent=2, ensure_ascii=False).encode("utf-8"),
-                     overwrite=True)
-    if out.as_json:
-        out.json(manifest)
-    else:
-        out.line(f"{len(entries)} file(s) saved in {folder}, {len(failed)} failed; "
-                 f"manifest {folder / 'MANIFEST.json'}")
-    if lost is not None:
-        return EXIT_UNREACHABLE
-    return EXIT_REFUSED if failed else EXIT_OK
 
 
 async def cmd_control(client: HSESClient, args, out: Output) -> int:

@@ -22,6 +22,8 @@ def _connection_options(parser: argparse.ArgumentParser, default: Any) -> None:
     group.add_argument("--file-timeout", metavar="S", type=float,
                        help="seconds per file block (2.0; a CMOS backup may need more)", **d)
     group.add_argument("--retries", metavar="N", type=int, help="retries of a read (2); writes never", **d)
+    group.add_argument("--block-retries", metavar="N", type=int,
+                       help="repeats of a lost block or ACK inside a file transfer (4)", **d)
     group.add_argument("--encoding", metavar="E", help="controller text encoding (cp932)", **d)
     group.add_argument("--max-in-flight", metavar="N", type=int, help="requests in flight (1)", **d)
     arm = parser.add_argument_group("safety (read-only unless armed)")
@@ -163,7 +165,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
 def _first_positional(argv: Sequence[str]) -> str | None:
     takes_value = {"--host", "--port", "--file-port", "--profile", "--config", "--timeout",
                    "--file-timeout",
-                   "--retries", "--encoding", "--max-in-flight", "--interval", "--theme",
+                   "--retries", "--block-retries", "--encoding", "--max-in-flight",
+                   "--interval", "--theme",
                    "--download-dir", "--log-dir", "--record", "--replay"}
     skip = False
     for arg in argv:
