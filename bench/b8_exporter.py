@@ -4,8 +4,9 @@
 The exporter runs as the real command (``--fleet`` from a generated config file) in its own
 process; the simulators run in another (bench.simproc, demo cell, axes moving). Measured over the
 window, once start-up is over (every controller up, its name files read; how long that took is
-reported): the exporter's CPU (/proc), its resident memory at the end, the scrape latency seen by
-the scraper (median and worst), and, as outcomes, that every controller stayed up and was polled
+reported): the exporter's CPU (/proc) polling alone (half a window without scrapes) and then
+scraped every second, its resident memory at the end, the scrape latency seen by the scraper
+(median and worst), and, as outcomes, that every controller stayed up and was polled
 at about 1 Hz. Baseline of each row: N = 1 in the same run.
 """
 
@@ -93,6 +94,11 @@ def measure(n: int, seconds: float) -> dict:
                 time.sleep(0.2)  # pacing of the warm-up scrapes, not synchronisation
             startup = time.perf_counter() - started
             first = _totals(text)
+            # The polling alone first (no scrape for a while), then with a scrape every second.
+            q0, quiet = proc_cpu_seconds(exporter.pid), time.perf_counter()
+            time.sleep(seconds / 2)  # the quiet window: nothing to wait for, only time to pass
+            quiet_wall = time.perf_counter() - quiet
+            quiet_share = (proc_cpu_seconds(exporter.pid) - q0) / quiet_wall
             cpu0, sim0, t0 = proc_cpu_seconds(exporter.pid), sims.cpu_seconds(), time.perf_counter()
             latencies, sizes = [], []
             window = Deadline(seconds)
@@ -117,10 +123,10 @@ def measure(n: int, seconds: float) -> dict:
                 exporter.wait(30)
             for stream in (exporter.stdout, exporter.stderr):
                 stream.close()
-    polled = scraped_at - t0  # rounds are counted up to the last scrape
+    polled = scraped_at - quiet  # rounds are counted from before the quiet window to the last scrape
     rounds = sum(last["hses_poll_rounds_total"].values()) - sum(first["hses_poll_rounds_total"].values())
     timeouts = sum(last["hses_timeouts_total"].values()) - sum(first["hses_timeouts_total"].values())
-    return {"cpu_share": cpu / wall, "rss_mb": rss, "scrape_median_ms": statistics.median(latencies) * 1000,
+    return {"cpu_share": cpu / wall, "quiet_share": quiet_share, "rss_mb": rss, "scrape_median_ms": statistics.median(latencies) * 1000,
             "scrape_max_ms": max(latencies) * 1000, "scrapes": len(latencies),
             "scrape_kb": statistics.median(sizes) / 1024,
             "rounds_per_s_per_controller": rounds / max(polled, 1e-9) / n, "timeouts": timeouts,
@@ -142,8 +148,11 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
                  "scrape_kb": r["scrape_kb"], "sim_cpu_percent": r["sim_cpu_share"] * 100,
                  "startup_s": r["startup_s"]}
         per = r["cpu_share"] * 100 / n
-        rows.append(Row(NAME, f"N = {n} at 1 Hz: exporter CPU per controller", per, "% core",
-                        base["cpu_share"] * 100, "N = 1", "", None, extra))
+        rows.append(Row(NAME, f"N = {n} at 1 Hz, polling only: exporter CPU per controller",
+                        r["quiet_share"] * 100 / n, "% core", base["quiet_share"] * 100, "N = 1", "",
+                        None, {"total_cpu_percent": r["quiet_share"] * 100}))
+        rows.append(Row(NAME, f"N = {n} at 1 Hz, scraped every second: exporter CPU per controller",
+                        per, "% core", base["cpu_share"] * 100, "N = 1", "", None, extra))
         rows.append(Row(NAME, f"N = {n}: exporter memory (RSS)", r["rss_mb"], "MB", base["rss_mb"],
                         "N = 1"))
         rows.append(Row(NAME, f"N = {n}: scrape latency, median", r["scrape_median_ms"], "ms",
