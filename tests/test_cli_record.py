@@ -19,6 +19,7 @@ from hses_tui.sim import Faults, SimConfig
 
 @pytest.fixture(autouse=True)
 def no_user_config(tmp_path_factory, monkeypatch) -> None:
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))  # no cached names
     empty = tmp_path_factory.mktemp("config") / "config.toml"
     empty.write_text("", encoding="utf-8")
     monkeypatch.setenv("HSES_TUI_CONFIG", str(empty))
@@ -38,7 +39,7 @@ class Lines:
     async def start(cls, *argv: str) -> "Lines":
         process = await asyncio.create_subprocess_exec(
             sys.executable, "-m", "hses_tui", *argv, stdout=asyncio.subprocess.PIPE,
-            stderr=asyncio.subprocess.PIPE, env=dict(os.environ))
+            stderr=asyncio.subprocess.PIPE, env=dict(os.environ))  # config and cache: the fixture's
         return cls(process)
 
     async def next(self, timeout: float = 30.0) -> str:
@@ -56,18 +57,22 @@ class Lines:
 
 
 def sim_args(sim, *extra: str) -> list[str]:
-    return ["--host", "127.0.0.1", "--port", str(sim.robot_address[1]), "--timeout", "0.2",
+    return ["--host", "127.0.0.1", "--port", str(sim.robot_address[1]),
+            "--file-port", str(sim.file_address[1]), "--timeout", "0.2",
             "--retries", "1", *extra]
 
 
 async def test_watch_csv_shows_a_write_made_in_the_middle(tmp_path) -> None:
     async with running_sim(SimConfig(motion=False)) as sim:
         st = sim.state
-        st.d[10], st.b[0] = 7, 3
+        st.d[10], st.b[10] = 7, 3
         st.set_variable("IO", 1001, 0)
-        watch = await Lines.start("watch", *sim_args(sim), "B000", "D010", "IO1001", "--csv",
+        # B010 by its name in VARNAME.DAT; the header names each column where the controller does.
+        watch = await Lines.start("watch", *sim_args(sim), "PART_COUNT", "D010", "IO1001", "--csv",
                                   "--interval", "0.05", "--count", "30")
-        assert await watch.next() == "time,B000,D010,IO1001,note"
+        header = next(csv.reader([await watch.next()]))
+        assert header[0] == "time" and header[1] == "B010 PART_COUNT" and header[-1] == "note"
+        assert header[2].split()[0] == "D010" and header[3] == "IO1001"
         for _ in range(3):
             assert (await watch.next()).endswith(",3,7,0,")
         st.d[10] = -123456  # the known write, straight into the controller's state
@@ -76,7 +81,7 @@ async def test_watch_csv_shows_a_write_made_in_the_middle(tmp_path) -> None:
         code, _, err = await watch.finish()
     assert code == 0, err
     rows = list(csv.reader(io.StringIO("\n".join(watch.lines))))
-    assert len(rows) == 31 and rows[0] == ["time", "B000", "D010", "IO1001", "note"]
+    assert len(rows) == 31 and rows[0] == header
     d010 = [row[2] for row in rows[1:]]
     first_new = d010.index("-123456")
     assert first_new >= 3 and set(d010[:first_new]) == {"7"} and set(d010[first_new:]) == {"-123456"}
@@ -88,7 +93,7 @@ async def test_watch_changes_prints_only_changes_and_marks_a_lost_answer(tmp_pat
     faults = Faults()
     async with running_sim(SimConfig(motion=False), faults=faults) as sim:
         sim.state.d[10] = 1
-        watch = await Lines.start("watch", *sim_args(sim), "D010", "--changes", "--jsonl",
+        watch = await Lines.start("watch", *sim_args(sim), "D010", "--changes", "--jsonl", "--no-names",
                                   "--interval", "0.05", "--count", "4")
         first = await watch.next()
         assert '"values": {"D010": 1}' in first
@@ -104,10 +109,12 @@ async def test_watch_changes_prints_only_changes_and_marks_a_lost_answer(tmp_pat
     assert code == 3 and "without an answer" in err  # a gap happened: exit as for a timeout
 
 
-def test_watch_refuses_what_is_not_an_address_before_sending(capsys) -> None:
-    assert main(["watch", "--host", "127.0.0.1", "--port", "9", "NOT_A_NAME"]) == 2
+def test_watch_refuses_a_typo_or_an_unknown_name(capsys) -> None:
+    assert main(["watch", "--host", "127.0.0.1", "--port", "9", "Q000"]) == 2  # nothing sent
     assert "is not a variable address" in capsys.readouterr().err
     assert main(["watch", "--host", "127.0.0.1", "D010", "--count", "0"]) == 2
+    assert main(["watch", "--host", "127.0.0.1", "--port", "9", "PART_COUNT", "--no-names"]) == 2
+    assert "names need the name files" in capsys.readouterr().err
 
 
 async def test_record_then_replay_csv_between_two_times(tmp_path) -> None:
@@ -116,7 +123,7 @@ async def test_record_then_replay_csv_between_two_times(tmp_path) -> None:
         st = sim.state
         st.tasks[0].job, st.tasks[0].line = b"WELD", 1
         rec = await Lines.start("record", *sim_args(sim), str(path), "--interval", "0.05",
-                                "--duration", "60", "--watch", "D010")
+                                "--duration", "60", "--watch", "PART_COUNT", "D010")
 
         def has(line: int) -> bool:
             try:
@@ -134,6 +141,7 @@ async def test_record_then_replay_csv_between_two_times(tmp_path) -> None:
     assert code == 130, err
     recording = Recording.open(path)
     assert recording.end and recording.end["end"] == "interrupted" and recording.note == ""
+    assert recording.header["watch"][0] == {"address": "B010", "name": "PART_COUNT"}
     t2 = next(r.t for r in recording.rounds if (r.changes.get("job") or {}).get("line") == 2)
     t3 = next(r.t for r in recording.rounds if (r.changes.get("job") or {}).get("line") == 3)
     from hses_tui.record.export import clock_text
@@ -141,9 +149,9 @@ async def test_record_then_replay_csv_between_two_times(tmp_path) -> None:
     import contextlib
     with contextlib.redirect_stdout(out):
         assert main(["replay", str(path), "--csv", "--from", clock_text(t2)[11:], "--to",
-                     clock_text(t3 - 0.001)[11:], "job", "D010"]) == 0
+                     clock_text(t3 - 0.001)[11:], "job", "B010"]) == 0
     rows = list(csv.reader(io.StringIO(out.getvalue())))
-    assert rows[0] == ["time", "job", "line", "job_step", "speed", "D010", "note"]
+    assert rows[0] == ["time", "job", "line", "job_step", "speed", "B010 PART_COUNT", "note"]
     assert rows[1][1:3] == ["WELD", "2"] and {r[2] for r in rows[1:]} == {"2"}
 
 

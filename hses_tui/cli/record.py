@@ -12,13 +12,13 @@ import sys
 import time
 from typing import Any, Callable
 
-from hses_tui import protocol as P
 from hses_tui.client import HSESClient, NoAnswer
 from hses_tui.record import (NotARecording, Recorder, Recording, RecordingError, RecordingWriter,
-                             RoundReader, labels, parse_targets, read_values, record_rounds)
+                             RoundReader, labels, read_values, record_rounds)
 from hses_tui.record.codec import value_shown
 from hses_tui.record.export import clock_text, columns_of, parse_time, write_csv
 
+from . import watchlist
 from .exits import EXIT_OK, EXIT_UNREACHABLE, EXIT_USAGE, UsageError
 from .output import error
 
@@ -42,7 +42,9 @@ def add_commands(command: Callable[[str, str], argparse.ArgumentParser]) -> None
                    help="seconds between rounds (the configured interval, 0.5)")
     p.add_argument("--duration", metavar="D", type=parse_duration, help="stop after D (90s, 10m, 2h)")
     p.add_argument("--watch", metavar="ADDRESS", nargs="+", default=None,
-                   help="variables to record too (B000 D010-D012 IO1001)")
+                   help="variables to record too (B000 D010-D012 IO1001 PART_COUNT)")
+    p.add_argument("--no-names", action="store_true",
+                   help="do not read the controller's name files (no names, no file transfers)")
     p.add_argument("--group", default="R1", help="control group whose positions and torque are recorded (R1)")
     p.add_argument("--snapshot", metavar="S", type=float, default=10.0,
                    help="seconds between full snapshots (10); in between only changes are written")
@@ -50,7 +52,10 @@ def add_commands(command: Callable[[str, str], argparse.ArgumentParser]) -> None
                    help="rotate the file at this size (64): FILE.1, FILE.2, ... the oldest removed")
     p.add_argument("--keep", metavar="N", type=int, default=3, help="rotated files kept (3)")
     p = command("watch", "print watched variables every round (or on change) until ctrl-c")
-    p.add_argument("addresses", nargs="+", metavar="ADDRESS", help="B000 IO1001 D010 D020-D023")
+    p.add_argument("addresses", nargs="+", metavar="ADDRESS|NAME",
+                   help="B000 IO1001 D010 D020-D023 #20010 PART_COUNT")
+    p.add_argument("--no-names", action="store_true",
+                   help="do not read the controller's name files (no names, no file transfers)")
     p.add_argument("--interval", metavar="S", type=float, default=argparse.SUPPRESS,
                    help="seconds between rounds (the configured interval, 0.5)")
     p.add_argument("--changes", action="store_true", help="print a line only when a value changed")
@@ -72,23 +77,15 @@ def add_commands(command: Callable[[str, str], argparse.ArgumentParser]) -> None
 NO_NETWORK = {"replay"}
 
 
-def _targets(texts: list[str]) -> list:
-    try:
-        return parse_targets(texts)
-    except P.InvalidRequest as exc:
-        raise UsageError(f"{exc}. Names from the controller's name files are not available in "
-                         "this version; use addresses.") from None
-
-
 def check(args: Any) -> None:
     """Checks that need no network (nothing is sent when one fails)."""
     if args.command == "watch":
-        _targets(args.addresses)
+        watchlist.check(args.addresses)
         if args.count is not None and args.count < 1:
             raise UsageError("--count must be 1 or more")
     if args.command == "record":
         if args.watch:
-            _targets(args.watch)
+            watchlist.check(args.watch)
         if args.snapshot <= 0 or args.max_mb <= 0 or args.keep < 0:
             raise UsageError("--snapshot and --max-mb must be positive, --keep 0 or more")
 
@@ -101,7 +98,9 @@ async def run(client: HSESClient, args: Any, settings: Any) -> int:
 
 # ---------------------------------------------------------------------------------- record
 async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
-    targets = _targets(args.watch or [])
+    watch = await watchlist.resolve(client, args.watch or [], settings, not args.no_names,
+                                    signals=False) if args.watch else watchlist.WatchList()
+    targets = watch.targets
     interval = settings.interval
     if targets:
         await read_values(client, targets)  # a refused address fails now, not in the file
@@ -109,7 +108,8 @@ async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
     header = {"controller": settings.name or settings.host, "host": settings.host,
               "port": settings.robot_port, "interval": interval, "group": args.group.upper(),
               "encoding": settings.encoding, "started": time.time(),
-              "watch": [{"address": a} for a in labels(targets)]}
+              "watch": [{"address": a, **({"name": watch.names[a]} if a in watch.names else {})}
+                        for a in labels(targets)]}
     try:
         writer = RecordingWriter(path, header, max_bytes=max(4096, int(args.max_mb * 1024 * 1024)),
                                  keep=args.keep)
@@ -140,13 +140,13 @@ async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
 
 # ---------------------------------------------------------------------------------- watch
 async def cmd_watch(client: HSESClient, args: Any, settings: Any) -> int:
-    targets = _targets(args.addresses)
-    names = labels(targets)
+    watch = await watchlist.resolve(client, args.addresses, settings, not args.no_names)
+    names = watch.labels
     interval = settings.interval
     out = sys.stdout
     table = csv.writer(out, lineterminator="\n") if args.csv else None
     if table is not None:
-        table.writerow(["time", *names, "note"])
+        table.writerow(["time", *(watch.header(n) for n in names), "note"])
         out.flush()
     loop = asyncio.get_running_loop()
     start = next_due = loop.time()
@@ -155,7 +155,7 @@ async def cmd_watch(client: HSESClient, args: Any, settings: Any) -> int:
     while True:
         t = time.time()
         try:
-            values: dict[str, Any] | None = await read_values(client, targets)
+            values: dict[str, Any] | None = await watch.read(client)
             note = ""
         except NoAnswer as exc:
             values, note = None, "no answer"

@@ -14,8 +14,8 @@ Imports the protocol and client packages and the standard library only (no textu
 
 from .reader import NotARecording, Recording, Round
 from .recorder import Recorder, record_rounds
-from .rounds import RoundReader, labels, parse_targets, read_values
+from .rounds import RoundReader, Target, labels, parse_targets, read_values
 from .writer import RecordingError, RecordingWriter
 
 __all__ = ["NotARecording", "Recording", "Round", "Recorder", "RecordingError", "RecordingWriter",
-           "RoundReader", "labels", "parse_targets", "read_values", "record_rounds"]
+           "RoundReader", "Target", "labels", "parse_targets", "read_values", "record_rounds"]

@@ -143,7 +143,8 @@ def write_csv(out: IO[str], recording: Recording, columns: Sequence[str],
               t_from: float | None = None, t_to: float | None = None) -> int:
     """The header row and a row per round; returns the number of rows."""
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(["time", *columns, "note"])
+    names = {w.get("address"): w.get("name") for w in recording.header.get("watch", []) if w.get("name")}
+    writer.writerow(["time", *(f"{c} {names[c]}" if c in names else c for c in columns), "note"])
     count = 0
     for row in rows(recording, columns, t_from, t_to):
         writer.writerow(row)
