@@ -14,7 +14,7 @@ from hses_tui.client import NoAnswer, TransferError, Unreachable
 from hses_tui.protocol import ControllerError
 from hses_tui.sim import Faults, SimConfig
 
-from . import fidelity
+from . import fidelity, transfers
 from .common import Row, Scale, app_on, client_for, run_scenarios, simulator
 
 BIG = "BIG.JBI"
@@ -266,7 +266,8 @@ async def invalid_text(folder: Path, scale: Scale) -> Row:
 
 
 SCENARIOS = [restart_mid_poll, restart_mid_download, restart_mid_upload, error_everything,
-             file_port_silent, hostile_names, invalid_text, *fidelity.SCENARIOS]
+             file_port_silent, hostile_names, invalid_text, *fidelity.SCENARIOS,
+             *transfers.SCENARIOS]
 
 
 async def controller_rows(scale: Scale, folder: Path) -> list[Row]:

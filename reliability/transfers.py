@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import hashlib
+import os
 import random
 import time
 import tracemalloc
@@ -109,6 +110,20 @@ def job_of(size: int) -> bytes:
     return b"\r\n".join(lines + [b"END"]) + b"\r\n"
 
 
+def _rss_mib() -> float:
+    """This process's resident memory now (Linux), in MiB; 0 where /proc is missing."""
+    try:
+        with open("/proc/self/statm") as statm:
+            return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+def _peak_rss_mib() -> float:
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
+
+
 def blocks_sent(sim: RunningSimulator) -> int:
     return sim.counters.received  # lock-step: one block out per datagram in
 
@@ -136,12 +151,32 @@ async def endless_download(folder: Path, scale: Scale) -> Row:
             f["requests seen by the controller"] = blocks_sent(sim)
             f["files left"] = sorted(p.name for p in folder.iterdir())
             f["read after"] = (await client.read_status()) is not None
+        default = ""
+        if scale.slow_app_checks:  # the full run: the default 64 MiB limit, RSS before and after
+            async with client_for(sim) as client:
+                before, peak_before = _rss_mib(), _peak_rss_mib()
+                t0 = time.monotonic()
+                try:
+                    await asyncio.wait_for(client.download("MASTER.JBI", folder), 600)
+                    f["default limit"] = "completed?!"
+                except TransferTooLarge:
+                    f["default limit"] = "TransferTooLarge"
+                except (TransferError, Unreachable, asyncio.TimeoutError) as exc:
+                    f["default limit"] = type(exc).__name__
+                f["default t"] = time.monotonic() - t0
+                f["RSS growth MiB"] = _rss_mib() - before
+                f["peak RSS growth MiB"] = _peak_rss_mib() - peak_before
+                f["files left (default)"] = sorted(p.name for p in folder.iterdir())
+            default = (f"; with the default 64 MiB limit: {f['default limit']} after "
+                       f"{f['default t']:.0f} s, peak RSS {f['peak RSS growth MiB']:+.0f} MiB")
     ok = (f["outcome"] == "TransferTooLarge" and not f["files left"] and f["read after"]
-          and f["peak MiB"] < 4 * cap / 2**20)
+          and f["peak MiB"] < 4 * cap / 2**20
+          and f.get("default limit", "TransferTooLarge") == "TransferTooLarge"
+          and not f.get("files left (default)"))
     return Row("endless download", done,
                f"{f['outcome']} after {f['t']:.1f} s and {f['requests seen by the controller']} "
                f"datagrams; traced peak {f['peak MiB']:.1f} MiB; files left {len(f['files left'])}; "
-               f"a read afterwards: {f['read after']}", ok, f)
+               f"a read afterwards: {f['read after']}{default}", ok, f)
 
 
 async def endless_list(folder: Path, scale: Scale) -> Row:
@@ -200,8 +235,8 @@ async def late_repeated_blocks(folder: Path, scale: Scale) -> Row:
                 proxy.close()
     ok = f["stored"] == uploads and f["strict refused"] == uploads and f["repeats (ignore)"] > 0
     return Row("late repeated upload blocks", done,
-               f"default: {f['stored']}/{uploads} stored intact ({f['repeats (ignore)']} late "
-               f"copies ignored); strict: {f['strict refused']}/{uploads} refused with "
+               f"default: {f['stored']}/{uploads} stored intact ({f['repeats (ignore)']} copies "
+               f"of data blocks sent 5-50 ms late); strict: {f['strict refused']}/{uploads} refused with "
                "'the controller refused a repeated block'", ok, f)
 
 
