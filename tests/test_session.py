@@ -17,7 +17,7 @@ from hses_tui.sim import SimConfig
 
 def test_a_reading_knows_its_age_and_why_it_is_stale() -> None:
     r = Reading()
-    assert r.age(10.0) is None and r.stale(10.0, 2.0) and r.describe(10.0, 2.0) == "NO DATA"
+    assert r.age(10.0) is None and r.stale(10.0, 2.0) and r.describe(10.0, 2.0) == "NOT READ YET"
     r = r.good(5, at=10.0)
     assert r.age(11.5) == 1.5 and not r.stale(11.5, 2.0) and r.describe(11.5, 2.0) == ""
     assert r.stale(12.5, 2.0) and r.describe(22.0, 2.0) == "STALE 12 s"

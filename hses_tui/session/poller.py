@@ -110,7 +110,7 @@ class Poller:
             if not await self._essentials():
                 return
             for panel, read in list(self.reads.items()):
-                if not await self._read(panel, read):
+                if not await self._read(panel, read) and str(getattr(self.client, "link", "")) == "OFFLINE":
                     return  # silence: the rest of the round would only wait out more timeouts
         except asyncio.CancelledError:
             raise
@@ -161,6 +161,8 @@ class Poller:
         try:
             data = await read(self.client)
         except HSESError as error:
+            # One read without an answer (the status did answer): the others still go on, each
+            # panel keeps its own age (issue 10 item 2).
             self.deliver(ReadFailed(panel, reason_of(error), self.clock.monotonic()))
             return not isinstance(error, NoAnswer)
         self.deliver(PanelRead(panel, data, self.clock.monotonic()))

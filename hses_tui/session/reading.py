@@ -55,7 +55,7 @@ class Reading:
             return ""
         age = self.age(now)
         if age is None:
-            head = "NO DATA"
+            head = "NOT READ YET"
         else:
             head = f"STALE {age:.0f} s" if age >= 1 else "STALE"
         return f"{head}: {self.problem}" if self.problem else head

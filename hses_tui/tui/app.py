@@ -16,16 +16,18 @@ import time
 from pathlib import Path
 from typing import Any, Callable, Iterable
 
+from rich.text import Text
+
 from textual import on, work
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.css.query import NoMatches
 from textual.screen import Screen
-from textual.widgets import TabbedContent, TabPane
+from textual.widgets import Static, TabbedContent, TabPane
 
 from hses_tui.client import HSESClient
 from hses_tui.session import (ALARM_HISTORY, INTERVALS, AlarmsRead, Clock, ControllerSession, Detected, Event, LinkChanged as
-                              LinkUpdate, PanelRead, Problem, ReadFailed, StatusRead, Update, stale_after)
+                              LinkUpdate, PanelRead, Problem, ReadFailed, StatusRead, Update)
 
 from .messages import (AlarmsUpdated, ControllerDetected, LinkChanged, PanelFailed, PollProblem, ScreenData,
                        StatusUpdated)
@@ -70,9 +72,21 @@ def _terminal_present() -> bool:
 UI_RATE = 5.0
 
 
-#: The session's name for what a screen reads (the active alarms are the session's "alarms").
-READ_KEYS = {"alarms": ALARM_HISTORY}
-SCREEN_OF = {v: k for k, v in READ_KEYS.items()}
+#: How a screen's header names its parts when several are stale.
+PART_NAMES = {"status": "Status", "job": "Job", "positions": "Positions", "torque": "Torque",
+              "alarms": "Active alarms", ALARM_HISTORY: "History"}
+
+
+def freshness_text(notes: dict[str, str]) -> str:
+    """One header line for a screen's stale parts, in words; "" when every part is fresh.
+    Parts that say the same are named together ("Job, Torque STALE 4 s")."""
+    stale = {k: v for k, v in notes.items() if v}
+    if len(notes) == 1:
+        return next(iter(stale.values()), "")
+    said: dict[str, list[str]] = {}
+    for key, note in stale.items():
+        said.setdefault(note, []).append(PART_NAMES.get(key, key))
+    return "  ·  ".join(f"{', '.join(names)} {note}" for note, names in said.items())
 
 
 class HsesApp(OperatorFlows, App[int]):
@@ -113,7 +127,8 @@ class HsesApp(OperatorFlows, App[int]):
         self.session.actions.same, self.session.actions.show = same_value, show_value
         self.session.subscribe(self._session_update)
         self.download_dir = Path(settings.download_dir)
-        self._read_key = ""  # the session's name of the visible screen's read
+        self._registered: set[str] = set()  # the session's names of the visible screen's reads
+        self._owner: dict[str, str] = {}  # the screen each read belongs to
         self._pending: dict[str, Any] = {}
         self._paint_timer: Any = None
         self._next_paint = 0.0
@@ -131,6 +146,7 @@ class HsesApp(OperatorFlows, App[int]):
         with TabbedContent(id="panes", initial=PANELS[0].SCREEN_ID):
             for n, panel in enumerate(PANELS, 1):
                 with TabPane(f"{n} {panel.TITLE}", id=panel.SCREEN_ID):
+                    yield Static("", id=f"{panel.SCREEN_ID}-freshness", classes="freshness")
                     yield panel(id=f"{panel.SCREEN_ID}-panel")
         yield KeysBar(id="keys")
 
@@ -280,15 +296,15 @@ class HsesApp(OperatorFlows, App[int]):
         """The session reads what the visible screen shows (and stops reading what it left)."""
         try:
             screen_id = self.active_id
-            read = self.panel(screen_id).reader()
+            reads = self.panel(screen_id).reads()
         except Exception:  # during shutdown the DOM may be gone
             return
-        key = READ_KEYS.get(screen_id, screen_id)
-        if self._read_key and self._read_key != key:
-            self.session.unregister(self._read_key)
-        self._read_key = key if read is not None else ""
-        if read is not None:
+        for key in self._registered - reads.keys():
+            self.session.unregister(key)
+        for key, read in reads.items():
+            self._owner[key] = screen_id
             self.session.register(key, read)
+        self._registered = set(reads)
 
     @property
     def busy(self) -> str:
@@ -306,11 +322,11 @@ class HsesApp(OperatorFlows, App[int]):
         if isinstance(update, StatusRead):
             self.post_message(StatusUpdated(update.status, update.rtt_ms))
         elif isinstance(update, PanelRead):
-            self.post_message(ScreenData(SCREEN_OF.get(update.panel, update.panel), update.data))
+            self.post_message(ScreenData(self._owner.get(update.panel, update.panel), update.data, update.panel))
         elif isinstance(update, AlarmsRead):
             self.post_message(AlarmsUpdated(list(update.alarms)))
         elif isinstance(update, ReadFailed):
-            self.post_message(PanelFailed(SCREEN_OF.get(update.panel, update.panel), update.reason))
+            self.post_message(PanelFailed(self._owner.get(update.panel, update.panel), update.reason))
         elif isinstance(update, LinkUpdate):
             self.post_message(LinkChanged(update.state))
         elif isinstance(update, Detected):
@@ -360,7 +376,7 @@ class HsesApp(OperatorFlows, App[int]):
     def _screen_data(self, message: ScreenData) -> None:
         # Paint at most UI_RATE times a second whatever the poll rate: the newest data wins
         # (guides/textual.md §3.5: fewer repaints = less CPU and fewer bytes over SSH).
-        self._pending[message.screen_id] = message.data
+        self._pending[(message.screen_id, message.key)] = message.data
         if self._paint_timer is None:
             delay = self._next_paint - time.monotonic()
             if delay > 0.001:
@@ -373,12 +389,13 @@ class HsesApp(OperatorFlows, App[int]):
         self._paint_timer = None
         self._next_paint = time.monotonic() + 1.0 / UI_RATE
         pending, self._pending = self._pending, {}
-        for screen_id, data in pending.items():
+        for (screen_id, key), data in pending.items():
             try:
                 panel = self.panel(screen_id)
             except NoMatches:
                 continue
-            panel.show(data)
+            panel.show_read(key, data)
+        self._show_freshness()
 
     @on(LinkChanged)
     @_while_shown
@@ -397,11 +414,39 @@ class HsesApp(OperatorFlows, App[int]):
             self._terminal_gone()  # the terminal went away without a SIGHUP: do not spin
             return
         self.session.refresh_link()
-        age = self.session.age("status")
-        link = self.bar.state.link
-        stale = age is None or age > stale_after(self._interval) or link == "OFFLINE"
+        session = self.session
+        offline = self.bar.state.link == "OFFLINE"
+        # Everything dims while the status is stale or the link is down; each part also dims
+        # by itself (_show_freshness), whatever the others do.
+        status_stale = session.stale("status") or offline
+        parts = ["status", *self._visible_parts()]
+        age = session.oldest_age(parts)  # the bar's age is the oldest visible part's
+        stale = status_stale or any(session.stale(p) for p in parts)
         self.bar.change(age_s=age, stale=stale, paused=self._paused, interval_s=self._interval)
-        self.query_one("#panes", TabbedContent).set_class(stale, "-stale")
+        self.query_one("#panes", TabbedContent).set_class(status_stale, "-stale")
+        self._show_freshness()
+
+    def _visible_parts(self) -> list[str]:
+        try:
+            return list(self.panel(self.active_id).parts())
+        except NoMatches:
+            return []
+
+    @_while_shown
+    def _show_freshness(self) -> None:
+        """The visible screen's parts: dimmed while stale, and its header says why in words."""
+        screen_id = self.active_id
+        panel = self.panel(screen_id)
+        parts = panel.parts()
+        if not parts:
+            return
+        notes = {key: self.session.freshness(key) for key in parts}
+        panel.show_freshness(notes)
+        note = self.query_one(f"#{screen_id}-freshness", Static)
+        text = freshness_text(notes)
+        if str(note.content) != text:
+            note.update(Text(text))
+        note.display = bool(text)
 
     # ------------------------------------------------------------------ navigation and keys
     def action_show(self, screen_id: str) -> None:

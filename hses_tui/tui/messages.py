@@ -35,15 +35,18 @@ class AlarmsUpdated(Message):
 
 
 class ScreenData(Message):
-    """What the visible screen asked the poller to read, for that screen only."""
+    """What the visible screen asked the session to read, for that screen only; ``key`` is the
+    part (a screen may read several, each with its own age; default: the screen's only one)."""
 
-    def __init__(self, screen_id: str, data: Any) -> None:
+    def __init__(self, screen_id: str, data: Any, key: str = "") -> None:
         super().__init__()
         self.screen_id = screen_id
         self.data = data
+        self.key = key or screen_id
 
     def can_replace(self, message: Message) -> bool:
-        return isinstance(message, ScreenData) and message.screen_id == self.screen_id
+        return (isinstance(message, ScreenData) and message.screen_id == self.screen_id
+                and message.key == self.key)
 
 
 class LinkChanged(Message):

@@ -22,7 +22,8 @@ async def test_status_bar_and_dashboard_show_the_cell(tmp_path):
         st.group("R1").set_pulse([1111, -2222, 3333, 4444, 5555, 6666])
 
     async with monitor(tmp_path, prepare=prepare) as mon:
-        await mon.until(lambda: "WELD-A07" in mon.text())
+        # The job and the positions are read (and aged) apart: wait for both.
+        await mon.until(lambda: "WELD-A07" in mon.text() and "-2222" in mon.text())
         text = mon.text()
         bar = text.splitlines()[:2]
         assert "cell-test" in bar[0] and "ONLINE" in bar[0] and "READ-ONLY" in bar[0]

@@ -12,6 +12,7 @@ from textual.containers import Horizontal
 from textual.widgets import DataTable, Label, Select
 
 from hses_tui.protocol import AlarmCategory
+from hses_tui.session import ALARM_HISTORY
 
 from ..widgets.tables import InfoTable, sync_rows
 from .base import Panel
@@ -110,6 +111,13 @@ class Alarms(Panel):
 
     def activated(self) -> None:
         self._history_wanted = True
+
+    #: The active alarms come with the session's essentials ("alarms"); the history is this
+    #: screen's own read. Each dims apart when stale.
+    PARTS = {"alarms": "#active", ALARM_HISTORY: "#history"}
+
+    def reads(self) -> dict[str, Any]:
+        return {ALARM_HISTORY: self.read}
 
     async def read(self, client: Any) -> AlarmData | None:
         # The active alarms come with the essentials (poller); only the history is read here.

@@ -12,12 +12,40 @@ from ..shell import Shell
 class Panel(Vertical):
     """One numbered screen. ``read`` runs inside the poll loop while the screen is visible (it
     must only read the controller and its own settings, not touch widgets); ``show`` gets the
-    result on the UI side. Screens that are not polled (files) return None from ``reader``."""
+    result on the UI side. Screens that are not polled (files) return None from ``reader``.
+
+    A screen may read in several parts, each with its own age (``reads``: the session's name of
+    the part -> its read; results come to ``show_read``). ``PARTS`` names the widget each part
+    fills (dimmed while that part is stale; "" = the whole screen) and, in ``PART_NAMES``, how
+    its header names it."""
 
     SCREEN_ID: ClassVar[str] = ""
     TITLE: ClassVar[str] = ""
     POLLED: ClassVar[bool] = True
+    PARTS: ClassVar[dict[str, str]] = {}
     can_focus = True
+
+    def reads(self) -> dict[str, Any]:
+        """The session's name of each part this screen reads -> its read (none when not polled)."""
+        return {self.SCREEN_ID: self.read} if self.POLLED else {}
+
+    def parts(self) -> dict[str, str]:
+        """Every part whose freshness this screen shows -> the widget it fills ("" = all of it)."""
+        return dict(self.PARTS) if self.PARTS else {key: "" for key in self.reads()}
+
+    def show_read(self, key: str, data: Any) -> None:
+        """The result of the part ``key``; one-part screens get it in ``show``."""
+        self.show(data)
+
+    def show_freshness(self, notes: dict[str, str]) -> None:
+        """``notes``: part -> "" when fresh, else "STALE 12 s: ..."; the stale parts dim."""
+        dim: dict[str, bool] = {}
+        for key, selector in self.parts().items():
+            dim[selector] = dim.get(selector, False) or bool(notes.get(key))
+        for selector, stale in dim.items():
+            targets = [self] if not selector else list(self.query(selector))
+            for widget in targets:
+                widget.set_class(stale, "-stale-part")
 
     @property
     def hses(self) -> Shell:

@@ -103,7 +103,19 @@ class Dashboard(Panel):
         self.app.notify(f"Dashboard shows {self.group}" + ("" if len(groups) > 1 else " (the only group)"),
                         timeout=2)
 
-    async def read(self, client: Any) -> DashboardData:
+    #: Each part has its own age (issue 10 item 2): the status bits, the job, the positions and
+    #: the torque / position error are read apart, and dim apart when stale.
+    PARTS = {"status": "#bits", "job": "#job", "positions": "#axes", "torque": "#axes"}
+
+    def reads(self) -> dict[str, Any]:
+        return {"job": self.read_job, "positions": self.read_positions, "torque": self.read_torque}
+
+    async def read_job(self, client: Any) -> DashboardData:
+        missing: list[str] = []
+        job = await _maybe("job", missing, client.read_job())
+        return DashboardData(job=job, missing=tuple(missing), group=self.group)
+
+    async def read_positions(self, client: Any) -> DashboardData:
         missing: list[str] = []
         group = self.group
         robot = group.startswith("R")  # only robots have a cartesian current position (§5.6)
@@ -113,14 +125,42 @@ class Dashboard(Panel):
             cart = await _maybe("axis configuration", missing, client.read_axis_config(group, True)) if robot else None
             data.pulse_names = tuple(config.names) if config else DEFAULT_PULSE_AXES
             data.cart_names = tuple(cart.names) if cart else (DEFAULT_CART_AXES if robot else ("",) * 8)
-        data.job = await _maybe("job", missing, client.read_job())
         data.pulse = await _maybe("pulse position", missing, client.read_position(group, False))
         if robot:
             data.cartesian = await _maybe("cartesian position", missing, client.read_position(group, True))
-        data.torque = await _maybe("torque", missing, client.read_torque(group))
-        data.position_error = await _maybe("position error", missing, client.read_position_error(group))
         data.missing = tuple(dict.fromkeys(missing))
         return data
+
+    async def read_torque(self, client: Any) -> DashboardData:
+        missing: list[str] = []
+        group = self.group
+        torque = await _maybe("torque", missing, client.read_torque(group))
+        position_error = await _maybe("position error", missing, client.read_position_error(group))
+        return DashboardData(torque=torque, position_error=position_error, missing=tuple(missing), group=group)
+
+    async def read(self, client: Any) -> DashboardData:
+        """Every part in one go (for a caller that wants them together)."""
+        self._parts = {key: await read(client) for key, read in self.reads().items()}
+        return self._combined()
+
+    _parts: dict[str, DashboardData] = {}
+
+    def show_read(self, key: str, data: DashboardData) -> None:
+        if data.group != self.group:
+            return  # read before the operator switched groups
+        self._parts = {**self._parts, key: data}
+        self.show(self._combined())
+
+    def _combined(self) -> DashboardData:
+        parts = {k: d for k, d in self._parts.items() if d.group == self.group}
+        job, axes, torque = parts.get("job"), parts.get("positions"), parts.get("torque")
+        missing = [m for d in (job, axes, torque) if d is not None for m in d.missing]
+        return DashboardData(
+            job=job.job if job else None, pulse=axes.pulse if axes else None,
+            cartesian=axes.cartesian if axes else None, torque=torque.torque if torque else None,
+            position_error=torque.position_error if torque else None,
+            pulse_names=axes.pulse_names if axes else None, cart_names=axes.cart_names if axes else None,
+            missing=tuple(dict.fromkeys(missing)), group=self.group)
 
     def on_status(self, status: Any) -> None:
         if status != self._status:

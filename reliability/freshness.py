@@ -1,0 +1,90 @@
+"""The app group of the fault matrix for what the screen says about its own data (issue 10
+items 2-3): one read dropped while the others answer, and the link under loss.
+
+``drop_commands`` is a per-command drop: the simulator gives no answer to the robot-port
+commands named (as if each of those requests were lost), everything else is answered.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from pathlib import Path
+from typing import Any, Iterator
+
+from hses_tui.sim import Faults, RunningSimulator, SimConfig
+
+from .common import Row, Scale, app_on, simulator, wait_until
+
+HEADER = 32
+
+
+@contextlib.contextmanager
+def drop_commands(sim: RunningSimulator, commands: set[int]) -> Iterator[dict[str, int]]:
+    """While inside, requests for ``commands`` (0x302 = the plural B read...) get no answer.
+    Yields a counter: {"dropped": n}."""
+    inner = sim.sim
+    handle = inner.handle_robot
+    count = {"dropped": 0}
+
+    def dropping(datagram: bytes, addr: Any) -> list[bytes]:
+        if len(datagram) >= HEADER and int.from_bytes(datagram[24:26], "little") in commands:
+            count["dropped"] += 1
+            return []
+        return handle(datagram, addr)
+
+    inner.handle_robot = dropping
+    try:
+        yield count
+    finally:
+        inner.handle_robot = handle
+
+
+def header(run: Any, screen_id: str) -> str:
+    """What the screen's freshness header says ("" when hidden)."""
+    from textual.widgets import Static
+
+    note = run.app.query_one(f"#{screen_id}-freshness", Static)
+    return str(note.content) if note.display else ""
+
+
+async def one_read_dropped(folder: Path, scale: Scale) -> Row:
+    """Variables screen: the plural B read (0x302) dropped while status reads answer."""
+    fault, done = "one read dropped", "Variables screen; the plural B read (0x302) gets no answer, status answers"
+    figures: dict[str, Any] = {}
+    async with simulator(SimConfig(motion=False)) as sim:
+        async with app_on(sim, folder, interval=0.25) as run:
+            await run.show("variables")
+            panel = run.app.panel("variables")
+            table = panel.query_one("#var-table")
+            await run.until(lambda: table.row_count == 16, 10.0, "no variable page")
+            with drop_commands(sim, {0x302}) as count:
+                t0 = time.monotonic()
+                await run.until(lambda: "STALE" in header(run, "variables"), 10.0, "never said STALE")
+                figures["t_panel_stale"] = time.monotonic() - t0
+                figures["says why"] = "no answer to the B000-B015 read" in header(run, "variables")
+                figures["dimmed"] = panel.has_class("-stale-part")
+                start = time.monotonic()
+                await wait_until(lambda: time.monotonic() - start >= scale.app_seconds, scale.app_seconds + 5)
+                figures["bar"] = run.bar().splitlines()[0]
+                figures["bar says STALE"] = "STALE" in figures["bar"]
+                figures["status ONLINE"] = "ONLINE" in figures["bar"] or "TIMING OUT" in figures["bar"]
+                figures["dropped"] = count["dropped"]
+            t1 = time.monotonic()
+            await run.until(lambda: not header(run, "variables") and not panel.has_class("-stale-part"), 10.0,
+                            "never fresh again")
+            figures["t_fresh_again"] = time.monotonic() - t1
+    ok = bool(figures["says why"] and figures["dimmed"] and figures["bar says STALE"])
+    result = (f"panel STALE after {figures['t_panel_stale']:.2f} s, says why: {figures['says why']}, dimmed: "
+              f"{figures['dimmed']}; bar STALE: {figures['bar says STALE']}; fresh again "
+              f"{figures['t_fresh_again']:.2f} s after the drop ends ({figures['dropped']} requests dropped)")
+    return Row(fault, done, result, ok, figures)
+
+
+async def freshness_rows(scale: Scale, folder: Path) -> list[Row]:
+    rows = []
+    for scenario in (one_read_dropped,):
+        sub = folder / scenario.__name__
+        sub.mkdir(parents=True, exist_ok=True)
+        rows.append(await scenario(sub, scale))
+    return rows
