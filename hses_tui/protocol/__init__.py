@@ -25,7 +25,7 @@ from .control import (
     start_job,
 )
 from .data import plan_plural_reads, read_plural, read_variable, write_plural, write_variable
-from .errors import ControllerError, HSESError, InvalidRequest, ProtocolError
+from .errors import ControllerError, HSESError, InvalidRequest, ProtocolError, UnknownStatus
 from .files import (
     MAX_NAME,
     build_file_list,

@@ -21,6 +21,15 @@ class ProtocolError(HSESError):
         self.code = code
 
 
+class UnknownStatus(ProtocolError):
+    """An answer with a status byte PROTOCOL.md §3.1 does not define: heard, but neither a normal
+    answer nor a refusal. A read's protocol error; a write's outcome is unknown."""
+
+    def __init__(self, message: str, status: int) -> None:
+        super().__init__(message)
+        self.status = status
+
+
 class InvalidRequest(HSESError, ValueError):
     """We refuse to build this request (our side): nothing is sent."""
 

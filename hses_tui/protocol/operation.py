@@ -7,7 +7,7 @@ from enum import Enum
 from typing import Callable, Generic, TypeVar
 
 from ._fast import trusted
-from .errors import ControllerError, ProtocolError
+from .errors import ControllerError, ProtocolError, UnknownStatus
 from .framing import ANSWER_STATUSES, MAX_DATA, AnswerPacket, Division, RequestPacket
 
 T = TypeVar("T")
@@ -79,8 +79,8 @@ class Operation(Generic[T]):
         if answer.status != 0:
             if answer.status not in ANSWER_STATUSES:  # an answer, but neither done nor refused
                 outcome = "" if self.kind is Kind.READ else ": outcome unknown"
-                raise ProtocolError(f"{self.label}: answered with unknown status 0x{answer.status:02X}"
-                                    f"{outcome} (PROTOCOL.md §3.1 does not define it)")
+                raise UnknownStatus(f"{self.label}: answered with unknown status 0x{answer.status:02X}"
+                                    f"{outcome} (PROTOCOL.md §3.1 does not define it)", answer.status)
             raise ControllerError(answer.status, answer.added_status, self.label)
         try:
             return self.decode(answer.data)

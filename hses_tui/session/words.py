@@ -6,7 +6,7 @@ from __future__ import annotations
 import errno
 
 from hses_tui.client import NoAnswer, NotPermitted, OutcomeUnknown, TransferError, Unreachable
-from hses_tui.protocol import ControllerError, HSESError, InvalidRequest, ProtocolError
+from hses_tui.protocol import ControllerError, HSESError, InvalidRequest, ProtocolError, UnknownStatus
 
 __all__ = ["sentence", "explain", "reason_of"]
 
@@ -42,6 +42,12 @@ def explain(error: BaseException, what: str = "") -> str:
         return (
             f"{prefix}not allowed: the app is read-only for this. Start with --allow-writes / "
             "--allow-control, or arm from the command palette (ctrl+p, 'Arm'). Nothing was sent."
+        )
+    if isinstance(error, OutcomeUnknown) and isinstance(error.__context__, UnknownStatus):
+        return (  # heard, so never "no answer" (issue 9)
+            f"{prefix}the controller answered with unknown status 0x{error.__context__.status:02X}, so "
+            "the outcome is unknown (the command was sent once and not repeated). Check the "
+            "controller before trying again."
         )
     if isinstance(error, OutcomeUnknown):
         return (

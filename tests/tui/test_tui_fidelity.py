@@ -55,3 +55,32 @@ async def test_deleting_a_file_in_play_says_the_controller_is_in_play(tmp_path):
         await type_word(mon, name)
         await mon.until(lambda: any("PLAY mode" in note and "TEACH" in note for note in mon.notes()))
         assert name in mon.sim.state.files
+
+
+async def test_a_write_answered_with_an_unknown_status_is_outcome_unknown_never_no_answer(tmp_path):
+    from textual.notifications import Notify
+
+    from test_tui_writes import confirm, open_editor, replace_text, writes_sent
+
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        simulator = mon.sim.sim
+        answer = simulator.handle_robot
+
+        def unknown_status_for_writes(datagram, addr=("127.0.0.1", 0)):
+            answers = answer(datagram, addr)  # the controller executes the write ...
+            if datagram[24:26] == b"\x7a\x00" and datagram[29] == 0x10:
+                # ... and answers with a status byte §3.1 does not define
+                return [a[:25] + b"\x42" + a[26:] for a in answers]
+            return answers
+
+        simulator.handle_robot = unknown_status_for_writes
+        new = (mon.sim.state.b[5] + 9) % 256
+        await open_editor(mon, "B005")
+        await replace_text(mon, "#value", str(new))
+        await mon.press("enter")
+        await confirm(mon)
+        toasts = lambda: [m.notification for m in mon.messages if isinstance(m, Notify)]  # noqa: E731
+        await mon.until(lambda: any(t.title == "Outcome unknown" for t in toasts()))
+        [toast] = [t for t in toasts() if t.title == "Outcome unknown"]
+        assert "unknown status 0x42" in toast.message and "no answer" not in toast.message
+        assert writes_sent(mon) == [("B005", new)]  # applied, once
