@@ -13,7 +13,6 @@ import io
 import os
 import signal
 import sys
-import zlib
 from pathlib import Path
 
 import pytest

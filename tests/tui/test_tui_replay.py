@@ -133,3 +133,49 @@ async def test_the_app_records_its_own_rounds_with_record(tmp_path) -> None:
     rec = Recording.open(path)
     assert rec.end is not None and rec.note == ""  # closed with the app
     assert rec.header["watch"] == [{"address": "D010"}]
+
+
+async def test_replay_plays_at_100x_to_the_end_and_stops(tmp_path) -> None:
+    path = tmp_path / "cell3.hsesrec"
+    await record_a_job_with_an_alarm(path)
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(140, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("REPLAY PAUSED 1x"))
+        await r.press("plus", "plus", "plus", "plus", "plus", "plus", "plus")
+        await r.until(lambda: r.shows("REPLAY PAUSED 100x"), "the speed did not reach 100x")
+        await r.press("minus")
+        await r.until(lambda: app.speed == 50)
+        await r.press("plus", "space")
+        await r.until(lambda: app.index == len(app.recording) - 1 and not app.playing,
+                      "playback did not run to the end and stop")
+        await r.until(lambda: r.shows("REPLAY PAUSED 100x", f"round {len(app.recording)}/"))
+
+
+async def test_a_round_recorded_without_an_answer_replays_as_stale(tmp_path) -> None:
+    from hses_tui.client import ClientConfig, HSESClient
+    from hses_tui.record import Recorder, RecordingWriter, RoundReader
+    from hses_tui.sim import Faults, SimConfig
+    from sim_helpers import running_sim
+
+    path = tmp_path / "gap.hsesrec"
+    faults = Faults()
+    async with running_sim(SimConfig(motion=False), faults=faults) as sim:
+        sim.state.tasks[0].job, sim.state.tasks[0].line = b"WELD", 12
+        host, port = sim.robot_address
+        async with HSESClient(ClientConfig(host, port, sim.file_address[1], timeout=0.05, retries=0)) as client:
+            reader = RoundReader(client)
+            recorder = Recorder(RecordingWriter(path, {"controller": "cell3"}), 60.0)
+            recorder.add(T0, await reader.read())
+            faults.robot_port_silent = True
+            for n in (1, 2, 3, 4, 5, 6):  # the controller silent for 5 s of recorded time
+                recorder.add(T0 + n, await reader.read())
+            recorder.close()
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(120, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("LINE  12 ") and "STALE" not in r.text().splitlines()[0])
+        await r.press("full_stop")  # into the gap: the last good values, dimmed, with their age
+        await r.until(lambda: "STALE" in r.text().splitlines()[0] and r.shows("LINE  12 "),
+                      "a lost round was not shown as stale")
+        assert "OFFLINE" in r.text().splitlines()[0] or "TIMING OUT" in r.text().splitlines()[0]
