@@ -316,6 +316,8 @@ class AxisValues:
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "AxisValues":
         # The dissector and fs100 tolerate 24/28-byte answers (§5.8).
         data = _need(data, 32, "axis values", at_least=24)
+        if len(data) == 32:  # the usual answer, on the path of every dashboard poll
+            return trusted(cls, {"values": _EIGHT.unpack(data)})
         return cls._words(data)
 
     @classmethod
