@@ -99,7 +99,7 @@ def test_an_endless_download_or_list_is_exit_3_and_leaves_nothing(tmp_path: Path
         captured = capsys.readouterr()
         assert code == 3 and "max_list_size" in captured.err and captured.out == ""
         code = main(["backup", str(tmp_path / "b"), *where(threaded)])
-        assert code == 3 and not (tmp_path / "b").exists() or not any((tmp_path / "b").iterdir())
+        assert code == 3 and not any((tmp_path / "b").iterdir())  # the list itself is endless
     finally:
         threaded.close()
 
