@@ -19,31 +19,50 @@ from .base import Panel
 
 HISTORY_ENTRIES = 20
 AXES = "SLURBTEW"
+#: The history categories of 0x71 as the pendant names them.
+CATEGORY_WORDS = {AlarmCategory.MAJOR: "major", AlarmCategory.MINOR: "minor",
+                  AlarmCategory.USER_SYSTEM: "user (system)", AlarmCategory.USER: "user (user)",
+                  AlarmCategory.OFFLINE: "off-line"}
+#: What the alarm type says the sub code is (PROTOCOL.md §4.5), in words.
+TYPE_WORDS = {0: "none", 1: "number", 2: "bits", 3: "axes", 4: "XYZ", 5: "position", 6: "conveyor",
+              8: "groups", 9: "number", 10: "bits", 11: "robot", 12: "groups", 20: "low/high",
+              21: "min/max", 22: "min/max", 23: "2 groups", 24: "axis set", 25: "axes+nr",
+              27: "group+nr"}
+#: Column widths: the code (4 digits), the sub code ("65535 [-1]"; a 16-byte sub-code string
+#: wraps), the type in words, the 16-character time. The name takes the rest, up to its 32 bytes,
+#: and wraps onto a second line when the terminal is narrower: nothing is cut off.
+WIDTHS = {"code": 4, "sub": 12, "type": 8, "time": 16}
+NAME_BYTES = 32
+
+
+def type_words(kind: int) -> str:
+    return TYPE_WORDS.get(kind, f"type {kind}")
 
 
 def sub_code(alarm: Any) -> str:
-    """The sub code as the pendant shows it for the alarm type (PROTOCOL.md §4.5)."""
+    """The sub code as the CLI prints it (the alarm data), with the pendant's form for the alarm
+    type beside it when that says more (PROTOCOL.md §4.5): "8 [U]", "2 [SV#1]", "65535 [-1]"."""
     data, kind = alarm.data, alarm.type
     if alarm.sub_code_info is not None and str(alarm.sub_code_info):
-        return str(alarm.sub_code_info)
-    if kind == 0:
-        return ""
-    if kind == 2:
-        return f"[{data & 0xFF:08b}]"
-    if kind == 10:
-        return f"[{data & 0xFFFF:016b}]"
-    if kind == 3:
-        return "[" + "".join(a for i, a in enumerate(AXES) if data >> i & 1) + "]"
-    if kind == 9:
-        return f"[{data - 0x10000 if data & 0x8000 else data}]"
-    return f"[{data}]"
+        form = str(alarm.sub_code_info)
+    elif kind == 2:
+        form = f"[{data & 0xFF:08b}]"
+    elif kind == 10:
+        form = f"[{data & 0xFFFF:016b}]"
+    elif kind == 3:
+        form = "[" + "".join(a for i, a in enumerate(AXES) if data >> i & 1) + "]"
+    elif kind == 9 and data & 0x8000:
+        form = f"[{data - 0x10000}]"
+    else:
+        form = ""
+    return f"{data} {form}" if form else str(data)
 
 
 def alarm_row(alarm: Any) -> tuple[Any, ...]:
     return (
-        Text(f"{alarm.code:04d}", style="bold"),
+        Text(str(alarm.code), style="bold"),  # as the CLI and the pendant: 20, not 0020
         Text(sub_code(alarm)),
-        Text(str(alarm.type)),
+        Text(type_words(alarm.type)),
         Text(str(alarm.time)),
         Text(str(alarm.name)),  # literal: a "[bold]" alarm name shows as typed
     )
@@ -81,21 +100,40 @@ class Alarms(Panel):
         with Horizontal(classes="bar"):
             yield Label("History", classes="heading")
             yield Select(
-                [(c.label, c) for c in AlarmCategory], value=AlarmCategory.MAJOR, allow_blank=False,
+                [(CATEGORY_WORDS[c], c) for c in AlarmCategory], value=AlarmCategory.MAJOR, allow_blank=False,
                 id="category", compact=True,
             )
         history = DataTable(id="history", cursor_type="row")
-        history.add_column("#", key="entry", width=3)
         self._columns(history)
         yield history
 
-    @staticmethod
-    def _columns(table: DataTable) -> None:
-        table.add_column("Code", key="code", width=4)
-        table.add_column("Sub", key="sub", width=10)
-        table.add_column("Type", key="type", width=4)
-        table.add_column("Time", key="time", width=16)
-        table.add_column("Name", key="name")
+    def _name_fits(self, table: DataTable) -> int:
+        """The Name column's width: what the terminal leaves (less a vertical scrollbar and one
+        cell of padding each side of every column), at most the 32 bytes a name has."""
+        history = table.id == "history"
+        room = (table.size.width or self.app.size.width) - 2
+        fixed = sum(WIDTHS.values()) + (3 if history else 0) + 2 * (6 if history else 5)
+        return max(12, min(NAME_BYTES, room - fixed))
+
+    def _columns(self, table: DataTable) -> None:
+        """(Re)make the columns for the terminal's width."""
+        history = table.id == "history"
+        width = self._name_fits(table)
+        table.clear(columns=True)
+        if history:
+            table.add_column("#", key="entry", width=3)
+        table.add_column("Code", key="code", width=WIDTHS["code"])
+        table.add_column("Sub", key="sub", width=WIDTHS["sub"])
+        table.add_column("Type", key="type", width=WIDTHS["type"])
+        table.add_column("Time", key="time", width=WIDTHS["time"])
+        table.add_column("Name", key="name", width=width)
+        table._hses_name_width = width
+
+    def on_resize(self) -> None:
+        for table in self.query(DataTable):
+            rows = getattr(table, "_hses_rows", None)
+            if rows:
+                self._show_rows(table, rows)
 
     def focus_main(self) -> None:
         self.query_one("#history", DataTable).focus()
@@ -136,7 +174,7 @@ class Alarms(Panel):
         rows = [(f"a{i}", alarm_row(a)) for i, a in enumerate(x for x in alarms if not x.empty)]
         if not rows:
             rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text("no active alarm", style="dim")))]
-        sync_rows(self.query_one("#active", DataTable), rows)
+        self._show_rows(self.query_one("#active", DataTable), rows)
 
     def show(self, data: AlarmData | None) -> None:
         if data is not None and data.category == self.category:
@@ -144,5 +182,11 @@ class Alarms(Panel):
             rows = [(f"h{i}", (Text(str(i)), *alarm_row(a))) for i, a in entries]
             if not rows:
                 rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text(""),
-                                  Text(f"no {data.category.label} alarms in the history", style="dim")))]
-            sync_rows(self.query_one("#history", DataTable), rows)
+                                  Text(f"no {CATEGORY_WORDS[data.category]} alarms in the history", style="dim")))]
+            self._show_rows(self.query_one("#history", DataTable), rows)
+
+    def _show_rows(self, table: DataTable, rows: list[Any]) -> None:
+        if getattr(table, "_hses_name_width", 0) != self._name_fits(table):
+            self._columns(table)
+        table._hses_rows = rows
+        sync_rows(table, rows)

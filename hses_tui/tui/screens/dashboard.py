@@ -28,9 +28,12 @@ STATUS_BITS = (
 DEFAULT_PULSE_AXES = ("S", "L", "U", "R", "B", "T", "E", "W")
 DEFAULT_CART_AXES = ("X", "Y", "Z", "Rx", "Ry", "Rz", "Re", "")
 #: The axes lines: the group's pulse and cartesian positions side by side, then torque and position error.
+#: Each as wide as its widest value (int32 pulses, torque and position error; cartesian µm or
+#: 0.0001° as mm / degrees), so that none is ever cut; 75 cells in all, for an 80-column terminal.
+#: Axis names are 4 bytes (§5.5); a control character in one shows as a longer symbol, hence 6.
 AXES_COLUMNS = (
-    Column("Axis", 4), Column("Pulse", 10, right=True), Column("", 3), Column("Cartesian", 11, right=True),
-    Column("Unit", 4), Column("Torque %", 8, right=True), Column("Pos err", 7, right=True),
+    Column("Axis", 6), Column("Pulse", 11, right=True), Column("", 6), Column("Cartesian", 12, right=True),
+    Column("Unit", 4), Column("Torque %", 11, right=True), Column("Pos err", 11, right=True),
 )
 
 

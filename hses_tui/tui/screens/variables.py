@@ -20,6 +20,23 @@ from .base import Panel
 
 PAGE = 16
 TYPES = (VarType.B, VarType.I, VarType.D, VarType.R, VarType.S, VarType.P, VarType.BP, VarType.EX, VarType.M)
+ADDRESS_WIDTH = 7
+#: The widest value each scalar type can hold, as shown (PROTOCOL.md §4.6): the Value column is
+#: that wide from the start, so a value that grows (I000 5 -> -32768) is never cut off.
+EXTREMES = {VarType.B: (255,), VarType.I: (-32768,), VarType.D: (-2**31,), VarType.M: (65535,),
+            VarType.R: (-3.4028235e38, -1.1754944e-38, float("-inf"), float("nan"))}
+#: Cells around the Value column: the Address column and both columns' padding, and a vertical
+#: scrollbar (when a page of wrapped positions is taller than the screen).
+AROUND = ADDRESS_WIDTH + 4 + 2
+
+
+def widest(var: VarType, s_width: int) -> int:
+    """Cells the widest value of ``var`` takes; positions are wider than any screen (they wrap)."""
+    if var is VarType.S:
+        return s_width  # a double-byte character is two cells wide: never more cells than bytes
+    if var.positional:
+        return 1000
+    return max(len(show_value(v)) for v in EXTREMES[var])
 
 
 async def read_one(client: Any, var: VarType, index: int) -> Any:
@@ -64,13 +81,37 @@ class Variables(Panel):
                          allow_blank=False, id="var-type", compact=True)
             yield SteadyInput(placeholder="jump: 25 or D010", id="jump", restrict=r"[0-9A-Za-z#]*", max_length=8, compact=True)
             yield Label("", id="var-range")
-        table = DataTable(id="var-table", cursor_type="row")
-        table.add_column("Address", key="address", width=7)
-        table.add_column("Value", key="value")
-        yield table
+        yield DataTable(id="var-table", cursor_type="row")
 
     def on_mount(self) -> None:
         self._label()
+        self._columns()
+
+    _value_width = 0
+
+    def _wanted_width(self) -> int:
+        """The Value column: as wide as the type's widest value, or the room there is (positions,
+        an 80-column terminal: they wrap onto more lines of their row instead of running off)."""
+        table = self.query_one("#var-table", DataTable)
+        room = (table.size.width or self.app.size.width) - AROUND
+        s_width = getattr(self.hses.client, "s_width", 16) if self.hses.client is not None else 16
+        return max(12, min(widest(self.var, s_width), room))
+
+    def _columns(self) -> bool:
+        """(Re)make the columns when the Value column must change width; True if it did."""
+        width = self._wanted_width()
+        if width == self._value_width:
+            return False
+        self._value_width = width
+        table = self.query_one("#var-table", DataTable)
+        table.clear(columns=True)
+        table.add_column("Address", key="address", width=ADDRESS_WIDTH)
+        table.add_column("Value", key="value", width=width)
+        return True
+
+    def on_resize(self) -> None:
+        if self._columns() and self.values:
+            self._show_values(self.var, self.start)
 
     def focus_main(self) -> None:
         self.query_one("#var-table", DataTable).focus()
@@ -100,6 +141,7 @@ class Variables(Panel):
         self._cursor_to = index - self.start
         self.values = {}
         self.query_one("#var-table", DataTable).clear()
+        self._columns()  # the new type's widest value
         self._label()
         self.hses.poll_now()
 
@@ -151,7 +193,11 @@ class Variables(Panel):
         if data.var is not self.var or data.start != self.start:
             return  # answer for a page the operator has left
         self.values = {data.start + i: v for i, v in enumerate(data.values)}
-        rows = [(str(Address(data.var, i)), (Text(str(Address(data.var, i))), Text(show_value(v))))
+        self._columns()
+        self._show_values(data.var, data.start)
+
+    def _show_values(self, var: VarType, start: int) -> None:
+        rows = [(str(Address(var, i)), (Text(str(Address(var, i))), Text(show_value(v))))
                 for i, v in self.values.items()]
         table = self.query_one("#var-table", DataTable)
         reshaped = sync_rows(table, rows)

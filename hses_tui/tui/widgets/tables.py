@@ -25,30 +25,51 @@ def set_text(widget: Any, text: Text) -> None:
         widget.update(text)
 
 
+def _lines(table: DataTable, column: Any, value: Text) -> int:
+    """How many lines ``value`` takes in ``column`` (wrapped at its width; an auto-width column
+    grows instead, see below)."""
+    if column.auto_width:
+        return value.plain.count("\n") + 1
+    return max(1, len(value.wrap(table.app.console, max(column.width, 1))))
+
+
 def sync_rows(table: DataTable, rows: Sequence[tuple[str, Sequence[Any]]]) -> bool:
     """Make ``table`` show ``rows`` (key, cells) in order, touching only what changed.
 
-    Returns True when the set of rows changed shape (rows added or removed)."""
+    Nothing is ever cut off: a value wider than its fixed-width column wraps onto more lines of
+    its row (a row's height is set when it is added, so a row whose height must change is added
+    again); an auto-width column is re-measured when a value outgrows it (``update_cell`` alone
+    keeps the old width, and a grown I000 showed as "-3276").
+
+    Returns True when the set of rows changed shape (rows added or removed, or re-added)."""
     wanted = [key for key, _ in rows]
     present = [str(key.value) for key in table.rows]
-    columns = list(table.columns)
+    columns = list(table.ordered_columns)
+    keys = [c.key for c in columns]
+    shaped = [(key, [cell(v) for v in cells]) for key, cells in rows]
+    heights = {key: max([_lines(table, c, v) for c, v in zip(columns, values)] or [1]) for key, values in shaped}
     reshaped = False
-    if present != wanted and (set(present) - set(wanted) or present != wanted[: len(present)]):
-        # Order or membership differs beyond appending: rebuild (rare: a page change).
+    regrown = any(table.rows[key].height != heights[key] for key in wanted if key in table.rows)
+    if regrown or (present != wanted and (set(present) - set(wanted) or present != wanted[: len(present)])):
+        # Order or membership differs beyond appending (a page change), or a row must grow or
+        # shrink: rebuild, keeping the cursor where it was.
+        cursor = table.cursor_row if present else None
         table.clear()
         present = []
         reshaped = True
+        if cursor:
+            table.call_after_refresh(table.move_cursor, row=cursor, animate=False)
     with table.app.batch_update():
-        for key, cells in rows:
-            values = [cell(v) for v in cells]
+        for key, values in shaped:
             if key not in present:
-                table.add_row(*values, key=key)
+                table.add_row(*values, key=key, height=heights[key])
                 reshaped = True
                 continue
-            for column, value in zip(columns, values):
-                old = table.get_cell(key, column)
+            for column, column_key, value in zip(columns, keys, values):
+                old = table.get_cell(key, column_key)
                 if str(old) != str(value) or (isinstance(old, Text) and old.style != value.style):
-                    table.update_cell(key, column, value)
+                    grows = column.auto_width and value.cell_len > column.content_width
+                    table.update_cell(key, column_key, value, update_width=grows)
     return reshaped
 
 
