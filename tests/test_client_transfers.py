@@ -183,3 +183,14 @@ async def test_the_load_answer_may_carry_bit_31(tmp_path: Path, block: int, capl
             await client.upload(source)
         assert sim.state.files.get("UP.JBI") == source.read_bytes()
         assert f"answered with block 0x{block:08X}" in caplog.text
+
+
+async def test_the_stall_deadline_does_not_cut_a_cmos_backups_first_wait(tmp_path: Path) -> None:
+    from hses_tui.client import Unreachable
+
+    async with connected(None, Faults(file_port_silent=True), file_timeout=0.05,
+                         transfer_stall=0.2) as (sim, client):
+        with pytest.raises(Unreachable, match="no answer"):
+            await client.download_cmos_backup(tmp_path, None, False, first_block_timeout=0.5)
+        assert sim.faults.stats["silent_drop"] == 1  # asked once, never restarted
+        assert leftovers(tmp_path) == []

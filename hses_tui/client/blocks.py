@@ -147,7 +147,7 @@ class _Transfer:
             self._timer = self.loop.call_later(self.timeout - idle, self._check)
             return
         self.client.stats.timeouts += 1
-        if now - self.last_progress >= max(self.stall, self.timeout):
+        if self.under_way() and now - self.last_progress >= max(self.stall, self.timeout):
             self.fail(self.stalled_for(now - self.last_progress))
             return
         try:
@@ -166,6 +166,11 @@ class _Transfer:
         self._timer = self.loop.call_later(self.timeout, self._check)
 
     # -- per direction --------------------------------------------------------------------------
+    def under_way(self) -> bool:
+        """Whether the stall deadline applies yet (not while a download waits for its first block:
+        that wait has its own end, NothingArrived, and a CMOS backup's may be minutes)."""
+        return True
+
     def refused(self, answer: AnswerPacket) -> Exception:
         return ControllerError(answer.status, answer.added_status, self.label)
 
@@ -250,6 +255,9 @@ class Download(_Transfer):
         self.expected += 1
         if self.progress:
             self.progress(self.done_bytes, None)
+
+    def under_way(self) -> bool:
+        return self.last_ack is not None
 
     def stalled(self) -> bytes | None:
         if self.last_ack is None:
