@@ -135,14 +135,16 @@ class OperatorActions:
 
     # ------------------------------------------------------------------ control commands
     async def control(self, what: str, call: Callable[[], Awaitable[Any]], old: Any = None,
-                      new: Any = None) -> Outcome:
-        """Send a control command once; audit it; say how it ended."""
+                      new: Any = None, command: str = "") -> Outcome:
+        """Send a control command once; audit it (with ``command``, its number, e.g. "0x82
+        instance 1": the Log and the audit file name it, the operator's words do not); say how it ended."""
+        target = f"{what} ({command})" if command else what
         try:
             await call()
         except HSESError as error:
-            self.audit(what, old, new, result_of(error), kind="control")
+            self.audit(target, old, new, result_of(error), kind="control")
             return Outcome.failed(error, what)
-        self.audit(what, old, new, "ok", kind="control")
+        self.audit(target, old, new, "ok", kind="control")
         self.session.poll_now()
         return Outcome(what, True, f"{what}: done")
 

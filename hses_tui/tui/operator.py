@@ -27,6 +27,11 @@ if TYPE_CHECKING:
 #: Which slot each control command holds (they all use the robot port; files use "file").
 CONTROL_TITLES = {"reset": "alarm reset", "cancel": "error cancel", "hold": "HOLD", "servo": "servo power",
                   "cycle": "cycle", "select": "job select", "start": "job START", "message": "pendant message"}
+#: The command behind each (PROTOCOL.md §5.14-§5.19): in the Log screen and the audit file, never
+#: in the operator's dialogs.
+CONTROL_COMMANDS = {"reset": "0x82 instance 1", "cancel": "0x82 instance 2", "hold": "0x83 instance 1",
+                    "servo": "0x83 instance 2", "cycle": "0x84", "select": "0x87", "start": "0x86",
+                    "message": "0x85"}
 
 
 class OperatorFlows:
@@ -160,17 +165,20 @@ class OperatorFlows:
         old: Any = None
         new: Any = None
         if name == "reset":
-            call, body = client.alarm_reset, "Reset the active alarms (RESET, 0x82 instance 1)."
+            call, body = client.alarm_reset, "RESET the active alarms" + _alarm_list(self.alarms) + "."
         elif name == "cancel":
-            call, body = client.error_cancel, "Cancel the error (CANCEL, 0x82 instance 2)."
+            call, body = client.error_cancel, "CANCEL the error shown on the status line (ERROR)."
         elif name == "hold":
             on = not (status is not None and status.hold_command)
             old, new = ("ON" if not on else "OFF"), ("ON" if on else "OFF")
-            call, body = (lambda: client.set_hold(on)), f"HOLD {new} (command hold)."
+            call, body = (lambda: client.set_hold(on)), (
+                "HOLD ON: the robot stops where it is." if on else
+                "HOLD OFF: release the hold. The job does not restart until START.")
         elif name == "servo":
             on = not (status is not None and status.servo_on)
             old, new = ("ON" if not on else "OFF"), ("ON" if on else "OFF")
-            call, body = (lambda: client.set_servo(on)), f"Servo power {new}."
+            call, body = (lambda: client.set_servo(on)), (
+                "SERVO ON: power to the robot's motors." if on else "SERVO OFF: the motors lose power.")
         elif name == "cycle":
             text = await self.push_screen_wait(Prompt(
                 "Set cycle", "STEP, 1 CYCLE or AUTO:", check=_check_cycle, placeholder="AUTO"))
@@ -189,7 +197,7 @@ class OperatorFlows:
             new = job
             call, body = (lambda: client.select_job(job)), f"Select job {job} as the executing job."
         elif name == "start":
-            call, body = client.start_job, "START the selected job. The robot will move."
+            call, body = client.start_job, f"START {await _job_words(client)}. The robot will move."
         elif name == "message":
             text = await self.push_screen_wait(Prompt(
                 "Pendant message", "Text to show on the pendant (30 characters at most):",
@@ -203,7 +211,7 @@ class OperatorFlows:
         confirm_text = Text(f"{body}\n\non {self.controller_name} ({self.address_label})")
         if not await self.push_screen_wait(Confirm(f"{what}?", confirm_text, "Send")):
             return
-        self._said(await self.session.actions.control(what, call, old, new))
+        self._said(await self.session.actions.control(what, call, old, new, command=CONTROL_COMMANDS[name]))
 
     # ------------------------------------------------------------------ files (the file port)
     @work(group="files", exclusive=True, exit_on_error=False)
@@ -310,6 +318,22 @@ class OperatorFlows:
                 self.list_files(self.panel("files").pattern)
         finally:
             self.session.slots.give("file")
+
+
+# ---------------------------------------------------------------------- what a dialog names
+def _alarm_list(alarms: Any) -> str:
+    """": 1377 SERVO POWER SUPPLY ERROR, 4107 ..." for the alarms on screen (none: "")."""
+    shown = [f"{a.code} {a.name}" for a in alarms or () if not a.empty]
+    return (": " + ", ".join(shown)) if shown else ""
+
+
+async def _job_words(client: Any) -> str:
+    """"job WELD-A01 at line 4", read now (a read: nothing changes); what is known if it fails."""
+    try:
+        job = await client.read_job()
+    except HSESError as error:
+        return f"the selected job (its name could not be read: {explain(error)})"
+    return f"job {job.name} at line {job.line}" if job.name.raw else "the selected job (no job name is set)"
 
 
 # ---------------------------------------------------------------------- input checks (in place)

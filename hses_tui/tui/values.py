@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from hses_tui.protocol import BasePosition, Position
@@ -50,8 +51,11 @@ def show_value(value: Any) -> str:
 
 
 def same_value(a: Any, b: Any) -> bool:
-    """Equality for compare-on-confirm and read-back (text by its bytes, numbers by value)."""
+    """Equality for compare-on-confirm and read-back (text by its bytes, numbers by value; an R
+    variable holding NaN is the same NaN when read again, though NaN != NaN)."""
     raw_a, raw_b = getattr(a, "raw", None), getattr(b, "raw", None)
     if raw_a is not None and raw_b is not None:
         return raw_a.rstrip(b"\0") == raw_b.rstrip(b"\0")
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
     return a == b

@@ -59,8 +59,9 @@ def test_values_are_shown_in_the_operators_units():
     assert not same_value(3, 4)
 
 
-@pytest.mark.parametrize("kind,data,shown", [(0, 0, ""), (1, 2, "[2]"), (2, 5, "[00000101]"),
-                                             (3, 0b100101, "[SUT]"), (9, 0xFFFF, "[-1]")])
+# The alarm data as the CLI prints it, then the pendant's form for the type when it says more.
+@pytest.mark.parametrize("kind,data,shown", [(0, 0, "0"), (1, 2, "2"), (2, 5, "5 [00000101]"),
+                                             (3, 0b100101, "37 [SUT]"), (9, 0xFFFF, "65535 [-1]"), (9, 5, "5")])
 def test_alarm_sub_codes_by_type(kind, data, shown):
     assert sub_code(Alarm(1234, data, kind)) == shown
 

@@ -14,7 +14,7 @@ from textual.containers import Grid, Horizontal, Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Select
 
-from hses_tui.protocol import Address, BasePosition, Frame, InvalidRequest, Position, VarType
+from hses_tui.protocol import Address, BasePosition, Frame, InvalidRequest, Position, VarType, write_variable
 
 from ..widgets.steady_input import SteadyInput
 from ..values import Unavailable, show_value
@@ -102,6 +102,9 @@ class VariableEditor(ModalScreen["Any | None"]):
 
     def _rule(self) -> str:
         var = self.var
+        problem = self._not_writable()
+        if problem:
+            return problem
         if var is VarType.S:
             return f"Text of at most {self.s_width} bytes in {self.encoding}."
         if var is VarType.R:
@@ -109,6 +112,15 @@ class VariableEditor(ModalScreen["Any | None"]):
         if var.positional:
             return "Axes in pulses, or mm (X Y Z) and degrees (Rx Ry Rz) for cartesian frames."
         return f"A whole number: {var.description}."
+
+    def _not_writable(self) -> str:
+        """Why this variable cannot be written at all, before anything is typed ("" if it can)."""
+        try:
+            write_variable(self.var, self.address.index, self.old, s_width=self.s_width, encoding=self.encoding)
+        except InvalidRequest as error:
+            if "read-only" in str(error):
+                return f"{self.address} is read-only: {sentence(error)} Nothing can be written here."
+        return ""
 
     def on_mount(self) -> None:
         first = self.query("Input").first()
@@ -118,7 +130,9 @@ class VariableEditor(ModalScreen["Any | None"]):
         """The new value, validated; InvalidRequest says what is wrong."""
         var = self.var
         if not var.positional:
-            return var.parse_value(self.query_one("#value", Input).value, self.encoding, self.s_width)
+            value = var.parse_value(self.query_one("#value", Input).value, self.encoding, self.s_width)
+            write_variable(var, self.address.index, value, s_width=self.s_width, encoding=self.encoding)
+            return value
         frame = Frame(self.query_one("#frame", Select).value)
         values = []
         for axis in range(8):
@@ -138,7 +152,8 @@ class VariableEditor(ModalScreen["Any | None"]):
         for raw in value.axes:
             if not INT32[0] <= raw <= INT32[1]:
                 raise InvalidRequest(f"an axis value ({raw}) does not fit in 32 bits")
-        var.pack(value, self.s_width, self.encoding)
+        # Built, not sent: the request refuses what the controller would (M560-M999 read-only, §5.10).
+        write_variable(var, self.address.index, value, s_width=self.s_width, encoding=self.encoding)
         return value
 
     def _submit(self) -> None:
