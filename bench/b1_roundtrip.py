@@ -9,6 +9,11 @@ the CPU measured here is the client's alone. Goal: client CPU per request within
 The pairs are like for like: the client at full speed (id_reuse_age=0) beside the loop at full
 speed, and the client as configured by default (at most 255 requests per 0.1 s, idle between
 bursts) beside the loop paced the same way. Idle gaps alone change what a request costs.
+
+Issue 14 adds the peer and the blocking driver: yrcom 0.3.1 (``pip install .[bench]``;
+``read_status()``, its success path only: it reads the answer status at the wrong offset,
+PROTOCOL.md §1.2) and our ``BlockingClient`` (hses_tui/client/blocking.py: the same client rules on
+a blocking socket). Goal: the blocking driver's CPU per request <= yrcom's, both at full speed.
 """
 
 from __future__ import annotations
@@ -19,6 +24,8 @@ import statistics
 import time
 
 from hses_tui.client import ClientConfig, HSESClient
+from hses_tui.client.blocking import BlockingClient
+from hses_tui.client.blocking import run as run_blocking
 from hses_tui.client.waiter import Waiter
 from hses_tui.protocol import read_status
 
@@ -85,6 +92,56 @@ async def client_loop(port: int, file_port: int, count: int, seconds: float,
         return done, elapsed, cpu, user
 
 
+def blocking_client_loop(port: int, file_port: int, count: int, seconds: float,
+                         **config: object) -> tuple[int, float, float, float]:
+    """Ours, blocking: ``run(client.read_status())`` one after the other."""
+    client = BlockingClient(ClientConfig(LOOPBACK, robot_port=port, file_port=file_port,
+                                         timeout=1.0, **config))
+    with client:
+        for _ in range(50):
+            run_blocking(client.read_status())
+        deadline = Deadline(seconds)
+        done = 0
+        cpu0, user0, t0 = cpu_now(), user_now(), time.perf_counter()
+        for n in range(count):
+            status = run_blocking(client.read_status())
+            done += 1
+            if n % 256 == 0 and not deadline:
+                break
+        elapsed, cpu, user = time.perf_counter() - t0, cpu_now() - cpu0, user_now() - user0
+        assert status.data1 is not None
+        return done, elapsed, cpu, user
+
+
+def yrcom_available() -> bool:
+    try:
+        import yrcom  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def yrcom_loop(port: int, count: int, seconds: float) -> tuple[int, float, float, float]:
+    """The peer: yrcom's ``HsesClient.read_status()`` one after the other (its success path)."""
+    import yrcom
+
+    client = yrcom.HsesClient(LOOPBACK, port=port, timeout=1.0)
+    with client:
+        for _ in range(50):
+            client.read_status()
+        deadline = Deadline(seconds)
+        done = 0
+        cpu0, user0, t0 = cpu_now(), user_now(), time.perf_counter()
+        for n in range(count):
+            status = client.read_status()
+            done += 1
+            if n % 256 == 0 and not deadline:
+                break
+        elapsed, cpu, user = time.perf_counter() - t0, cpu_now() - cpu0, user_now() - user0
+        assert "servo_on" in status
+        return done, elapsed, cpu, user
+
+
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     count = 200 if smoke else 1_000 if quick else 4_000
     rounds = 1 if smoke else 3 if quick else 7
@@ -92,7 +149,9 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     # The four loops take turns, ``rounds`` times, and each figure is the median of its rounds:
     # on a shared machine a burst of other load then hits one round of each, not one loop.
     runs: dict[str, list[tuple[int, float, float, float]]] = {
-        "base": [], "paced": [], "ours": [], "free": [], "floor": [], "one_pass": []}
+        "base": [], "paced": [], "ours": [], "free": [], "floor": [], "one_pass": [],
+        "blocking": [], "blocking_default": [], "yrcom": []}
+    peer = yrcom_available()
     sim_cpu = {"base": 0.0, "ours": 0.0}
     with SimProcess(config={"motion": False}) as sim:
         port, file_port = sim.addresses[0]
@@ -107,6 +166,11 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
             runs["free"].append(asyncio.run(client_loop(port, file_port, count, seconds, id_reuse_age=0.0)))
             sim_cpu["base"] += middle - before
             sim_cpu["ours"] += sim.cpu_seconds() - middle
+            runs["blocking"].append(blocking_client_loop(port, file_port, count, seconds,
+                                                         id_reuse_age=0.0))
+            if peer:
+                runs["yrcom"].append(yrcom_loop(port, count, seconds))
+            runs["blocking_default"].append(blocking_client_loop(port, file_port, count, seconds))
             runs["paced"].append(blocking_loop(port, count, seconds, paced=True))
             runs["ours"].append(asyncio.run(client_loop(port, file_port, count, seconds)))
             runs["floor"].append(asyncio.run(asyncio_loop(port, count, seconds)))
@@ -114,6 +178,10 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
 
     def us(name: str) -> float:
         return statistics.median(cpu / done * 1e6 for done, _, cpu, _ in runs[name])
+
+    def spread(name: str) -> str:  # min-max of the rounds, beside the median
+        values = [cpu / done * 1e6 for done, _, cpu, _ in runs[name]]
+        return f"{min(values):.1f}-{max(values):.1f}"
 
     def user_us(name: str) -> float:  # the interpreter's share; the rest is the kernel's
         return statistics.median(user / done * 1e6 for done, _, _, user in runs[name])
@@ -127,7 +195,30 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     b_us, p_us, o_us, f_us = us("base"), us("paced"), us("ours"), us("free")
     a_us = us("floor")
     codec = codec_costs(2_000 if quick or smoke else 20_000)
-    return [
+    k_us = us("blocking")
+    rows = []
+    if peer:
+        y_us = us("yrcom")
+        rows += [
+            Row(NAME, "blocking driver: CPU per request", k_us, "us", y_us, "yrcom 0.3.1",
+                "<= 1.0x", k_us <= y_us,
+                {"range_us": spread("blocking"), "yrcom_range_us": spread("yrcom"),
+                 "rounds": rounds, "both": "full speed (id_reuse_age=0)",
+                 "blocking_loop_us": b_us}),
+            Row(NAME, "yrcom 0.3.1: CPU per request", y_us, "us", b_us, "blocking socket loop",
+                extra={"range_us": spread("yrcom"), "requests_per_s": rate("yrcom")}),
+            Row(NAME, "asyncio client (the app's): CPU per request", f_us, "us", y_us,
+                "yrcom 0.3.1", extra={"range_us": spread("free")}),
+        ]
+    return rows + [
+        Row(NAME, "blocking driver: CPU per request, against the floor", k_us, "us", b_us,
+            "blocking socket loop", extra={"range_us": spread("blocking"),
+                                           "loop_range_us": spread("base"),
+                                           "requests_per_s": rate("blocking")}),
+        Row(NAME, "blocking driver, default id_reuse_age (12 s, ports rotated)",
+            us("blocking_default"), "us", b_us, "blocking socket loop",
+            extra={"range_us": spread("blocking_default"),
+                   "requests_per_s": rate("blocking_default")}),
         Row(NAME, "client CPU per request", f_us, "us", b_us, "blocking socket loop", "<= 1.5x",
             f_us <= 1.5 * b_us, {"requests": total("free"), "baseline_requests": total("base"),
                                  "rounds": rounds, "both": "full speed (client id_reuse_age=0)",

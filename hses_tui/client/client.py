@@ -205,7 +205,7 @@ class HSESClient:
             for attempt in range(attempts):
                 if attempt:
                     self.stats.retries += 1
-                    await asyncio.sleep(self.config.retry_delay)
+                    await self._pause(self.config.retry_delay)
                 exchange = (channel.try_open_exchange(op.service)
                             or await channel.open_exchange(op.service))
                 try:
@@ -253,6 +253,10 @@ class HSESClient:
             f"{op.label}: no answer from {self.address} within {timeout:g} s. The command may or "
             "may not have been executed; it was NOT resent. Check the controller's state before "
             "trying again.", op.label)
+
+    async def _pause(self, seconds: float) -> None:
+        """The wait between two attempts of a read (the blocking driver sleeps instead)."""
+        await asyncio.sleep(seconds)
 
     async def gather(self, ops: Iterable[Operation]) -> list[Any]:
         """Execute several operations, overlapping them up to ``max_in_flight``; results in order."""

@@ -1,0 +1,366 @@
+"""BlockingClient: the same client on blocking sockets, for the CLI, scripts and worker threads.
+
+An asyncio round trip pays the event loop's passes (``_run_once``, the selector, a handle) on top
+of the socket calls: more CPU than the whole request of a plain ``sendto``/``recv`` loop
+(bench/RESULTS.md, benchmark 1). Here the socket is read with a blocking ``recv`` that has a
+deadline, and nothing else changes:
+
+- ``BlockingClient`` is an ``HSESClient``: ``execute`` and every convenience on top of it are the
+  same code, so permissions are checked before sending, only reads are retried, a write that gets
+  no answer is OutcomeUnknown and never resent, and the answer-fit check applies;
+- its channel is ``transport.Channel``'s, with ports and exchanges that block instead of waiting
+  on the loop: ids come from the same ``ids.IdBook`` (held ``id_reuse_age`` after use, ports
+  rotated when they run short) and every datagram is sorted by the same ``Port._dispatch`` (late,
+  duplicate, foreign and malformed answers are counted, never delivered);
+- the client's coroutines never suspend on a loop: an exchange waiting for its answer yields a
+  marker that ``run`` (one coroutine) or ``gather`` (a burst, up to ``max_in_flight`` at once)
+  answers by blocking on that exchange's socket until its deadline.
+
+    with BlockingClient(ClientConfig("192.168.10.31")) as client:
+        status = run(client.read_status())
+        values = run(client.read_range("D", 0, 100))
+
+File transfers stay on the asyncio client (``HSESClient``): this driver has no file port.
+"""
+
+from __future__ import annotations
+
+import math
+import socket
+import struct
+import sys
+import time
+from typing import Any, Coroutine, Iterable
+
+from hses_tui.protocol import Division, Operation
+
+from .client import HSESClient
+from .transport import _RECV_SIZE, Channel, Exchange, Port
+
+__all__ = ["BlockingClient", "run"]
+
+_monotonic = time.monotonic
+_SLACK_S = 0.005
+# A port unread for longer (or a tenth of the hold, if less) is drained before it sends.
+_DRAIN_AFTER_S = 0.5
+# recv flag for a look without blocking; Windows has none (a 1 ms timeout there).
+_DONTWAIT = getattr(socket, "MSG_DONTWAIT", 0)
+
+
+class _Answer:
+    """What a waiting exchange yields to its driver: 'block until my answer or my deadline'."""
+
+    __slots__ = ("exchange", "deadline")
+
+    def __init__(self, exchange: "_BlockingExchange", deadline: float) -> None:
+        self.exchange = exchange
+        self.deadline = deadline
+
+    def __await__(self):
+        return (yield self)
+
+    def wait(self) -> Any:
+        """Block on the exchange's socket; its answer, or TimeoutError at the deadline."""
+        return self.exchange.channel.wait(self.exchange, self.deadline)
+
+
+class _BlockingExchange(Exchange):
+    __slots__ = ()
+
+    async def receive(self, timeout: float):
+        inbox = self._inbox
+        if inbox:
+            return inbox.popleft()
+        port = self.channel
+        if port.owner.bursts:  # gather() interleaves several requests: let it choose the wait
+            return await _Answer(self, _monotonic() + timeout)
+        return port.wait(self, _monotonic() + timeout)
+
+
+class _BlockingPort(Port):
+    """A port read by blocking ``recv`` calls with a deadline instead of a reader callback.
+
+    The deadline is the socket's SO_RCVTIMEO, set only when it must change: a request then costs
+    a ``sendto`` and a ``recvfrom`` (``settimeout`` adds an ioctl and a ``poll`` before each
+    call: a fifth of a round trip's CPU here)."""
+
+    def __init__(self, owner: "Channel", sock: socket.socket) -> None:
+        super().__init__(owner, sock)
+        self._armed = -1.0  # the receive timeout set on the socket (seconds), -1: none yet
+        self._read_at = _monotonic()  # everything that arrived before this has been read
+        # A copy still unread when its id goes out again is at least (hold - this) late: 11.5 s
+        # of the default 12 s hold (PROTOCOL.md §10 measured 0.1-10 s). Without a hold there is
+        # no defence to keep (the benchmarks' full speed).
+        hold = owner.hold
+        self._drain_after = min(_DRAIN_AFTER_S, hold / 10) if hold > 0 else math.inf
+
+    def open(self, request_id: int, service: int | None) -> Exchange:
+        # Nobody reads a blocking socket between two waits. A late copy that arrived meanwhile
+        # still lies in it, and after ``hold`` its id may be handed out again: read and count
+        # what is there before the id goes out (an asyncio port reads all the time).
+        if _monotonic() - self._read_at > self._drain_after:
+            self.drain()
+        exchange = _BlockingExchange(self, request_id, None if service is None else service | 0x80)
+        self.in_flight[request_id] = exchange
+        return exchange
+
+    def drain(self) -> None:
+        """Read and sort (count) every datagram waiting in the socket, without blocking."""
+        self._read_at = _monotonic()
+        if not _DONTWAIT:
+            self._arm(0.001)
+        recvfrom = self.sock.recvfrom
+        while not self.closed:
+            try:
+                data, addr = recvfrom(_RECV_SIZE, _DONTWAIT)
+            except InterruptedError:
+                continue
+            except OSError:  # nothing left (BlockingIOError, TimeoutError), or an ICMP error
+                return
+            self._dispatch(data, addr, False)
+
+    def _arm(self, seconds: float) -> None:
+        try:
+            self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _timeval(seconds))
+        except OSError:  # no SO_RCVTIMEO here: Python's own timeout (poll before each call)
+            self.sock.settimeout(seconds)
+        self._armed = seconds
+
+    def wait(self, exchange: Exchange, deadline: float):
+        """Read this port until ``exchange`` has an answer (others' answers go to their inboxes,
+        strays are counted by ``_dispatch``); TimeoutError once ``deadline`` has passed with
+        nothing left to read."""
+        recvfrom = self.sock.recvfrom
+        while True:
+            inbox = exchange._inbox
+            if inbox:
+                return inbox.popleft()
+            if self.closed:
+                raise ConnectionError("the client was closed")
+            now = _monotonic()
+            left = deadline - now
+            self._read_at = now
+            try:
+                if left > 0:
+                    # A timeout up to 5 ms past the deadline is kept (no syscall to change it).
+                    if not 0.0 <= self._armed - left <= _SLACK_S:
+                        self._arm(left)
+                    data, addr = recvfrom(_RECV_SIZE)
+                else:
+                    # After the deadline one last look without blocking: in a burst, an answer
+                    # that arrived while another exchange was waited for is still in the socket.
+                    if not _DONTWAIT and self._armed != 0.001:
+                        self._arm(0.001)
+                    data, addr = recvfrom(_RECV_SIZE, _DONTWAIT)
+            except (TimeoutError, BlockingIOError):
+                if left <= 0 or deadline <= _monotonic():
+                    raise TimeoutError() from None
+                continue
+            except InterruptedError:
+                continue
+            except OSError:
+                # An ICMP error reported on the socket carries no request id: the exchange
+                # simply goes on waiting until its deadline (as the asyncio port does).
+                if deadline <= _monotonic():
+                    raise TimeoutError() from None
+                continue
+            self._dispatch(data, addr, False)
+
+
+def _timeval(seconds: float) -> bytes:
+    micro = max(1, math.ceil(seconds * 1e6))  # a zero timeout would mean 'wait forever'
+    if sys.platform == "win32":  # a DWORD of milliseconds
+        return struct.pack("<L", max(1, math.ceil(micro / 1000)))
+    return struct.pack("@ll", *divmod(micro, 1_000_000))  # struct timeval
+
+
+class _BlockingChannel(Channel):
+    """``transport.Channel`` (ids, port rotation, idle ports closed) without an event loop."""
+
+    def __init__(self, remote: tuple[str, int], family: int, local: tuple, division: int,
+                 stats, hold: float, max_ports: int) -> None:
+        # Channel.__init__ wants a running loop for its timer; this channel has neither.
+        self.remote = remote
+        self.family = family
+        self.local = local
+        self.division = division
+        self.stats = stats
+        self.hold = hold
+        self.max_ports = max_ports
+        self.loop = None
+        self.ports: list[Port] = []
+        self._current = 0
+        self._timer = self._timer_at = None
+        self.closed = False
+        self.on_send = None
+        self._can_grow_now = True
+        self.bursts = 0  # > 0 while gather() drives several exchanges
+
+    def _socket(self) -> socket.socket:
+        sock = socket.socket(self.family, socket.SOCK_DGRAM)
+        try:
+            sock.bind(self.local)
+        except BaseException:
+            sock.close()
+            raise
+        return sock
+
+    def _new_port(self) -> Port:
+        return _BlockingPort(self, self._socket())
+
+    def _turn(self, now: float) -> Port | None:
+        # The asyncio channel closes idle ports from its deadline timer; this one has none, so
+        # it looks when it turns to the next port (every 255 requests at most).
+        port = super()._turn(now)
+        if len(self.ports) > 1:
+            self._close_idle_ports()
+        return port
+
+    async def open_exchange(self, service: int | None = None) -> Exchange:
+        while True:
+            if self.closed:
+                raise ConnectionError("the client is closed")
+            exchange = self.try_open_exchange(service)
+            if exchange is not None:
+                return exchange
+            # Every id of every port is too fresh: the rate limit (255 x max_ports per hold).
+            ready = min(port.book.ready_at() for port in self.ports)
+            time.sleep(max(ready - _monotonic(), 0.001))
+
+    def _watch(self, deadline: float) -> None:  # no timer: deadlines are the recv timeouts
+        pass
+
+    def drain(self) -> None:
+        for port in self.ports:
+            port.drain()
+
+
+def _open_channel(host: str, port: int, division: int, stats, hold: float,
+                  max_ports: int) -> _BlockingChannel:
+    """As ``transport.open_channel``, resolving with the blocking resolver."""
+    import ipaddress
+
+    if max_ports < 1 or hold < 0 or hold != hold:
+        raise ValueError("max_ports must be >= 1 and hold >= 0")
+    family, _, _, _, sockaddr = socket.getaddrinfo(host, port, type=socket.SOCK_DGRAM)[0]
+    ip = sockaddr[0]
+    loopback = ipaddress.ip_address(ip.split("%")[0]).is_loopback
+    if family == socket.AF_INET6:
+        local = ("::1" if loopback else "::", 0)
+    else:
+        local = ("127.0.0.1" if loopback else "0.0.0.0", 0)
+    channel = _BlockingChannel((ip, sockaddr[1]), family, local, int(division), stats, hold,
+                               max_ports)
+    channel.ports.append(channel._new_port())
+    return channel
+
+
+def run(coro: Coroutine) -> Any:
+    """Run one of a BlockingClient's coroutines to its end, blocking; its result or its error."""
+    value: Any = None
+    error: BaseException | None = None
+    try:
+        while True:
+            if error is None:
+                marker = coro.send(value)
+            else:
+                marker, error = coro.throw(error), None
+            if type(marker) is not _Answer:
+                raise RuntimeError(f"a BlockingClient coroutine awaited {marker!r}: only its own "
+                                   "answers can be waited for without an event loop")
+            try:
+                value = marker.wait()
+            except BaseException as exc:  # TimeoutError, or Ctrl-C while blocked
+                error = exc
+    except StopIteration as done:
+        return done.value
+    finally:
+        coro.close()
+
+
+class BlockingClient(HSESClient):
+    """``HSESClient`` on blocking sockets; drive its coroutines with ``run()`` (robot port only)."""
+
+    async def open(self) -> "BlockingClient":
+        """Create the robot port's first socket (nothing is sent). OSError if the host does not
+        resolve."""
+        if self._robot is None:
+            config = self.config
+            self._robot = _open_channel(config.host, config.robot_port, Division.ROBOT, self.stats,
+                                        config.id_reuse_age, config.local_ports)
+        return self
+
+    def __enter__(self) -> "BlockingClient":
+        return run(self.open())
+
+    def __exit__(self, *exc: object) -> None:
+        run(self.close())
+
+    async def _pause(self, seconds: float) -> None:
+        time.sleep(seconds)
+
+    def drain(self) -> None:
+        """Read and count what waits in the sockets (late copies, strays): the link counters are
+        then up to date. Never delivers anything (no exchange is waiting)."""
+        if self._robot is not None:
+            self._robot.drain()
+
+    async def gather(self, ops: Iterable[Operation]) -> list[Any]:
+        """Execute several operations, up to ``max_in_flight`` at once (a burst); results in
+        order. Each is ``execute(op)``, interleaved: while one waits for its answer, the next is
+        sent. The first error ends the others (their ids are released) and is raised."""
+        coros = [self.execute(op) for op in ops]
+        results: list[Any] = [None] * len(coros)
+        waiting: dict[int, _Answer] = {}  # index -> what it waits for
+        started = 0
+        limit = self.config.max_in_flight
+
+        def step(i: int, value: Any = None, error: BaseException | None = None) -> None:
+            try:
+                marker = coros[i].send(value) if error is None else coros[i].throw(error)
+            except StopIteration as done:
+                results[i] = done.value
+                waiting.pop(i, None)
+                return
+            except BaseException:
+                waiting.pop(i, None)
+                raise
+            if type(marker) is not _Answer:
+                raise RuntimeError(f"a BlockingClient coroutine awaited {marker!r}")
+            waiting[i] = marker
+
+        channel = self._robot
+        if channel is None:
+            raise RuntimeError("the client is not open (use 'with client' or open())")
+        channel.bursts += 1
+        try:
+            while started < len(coros) or waiting:
+                while started < len(coros) and len(waiting) < limit:
+                    started += 1
+                    step(started - 1)
+                if not waiting:
+                    continue
+                # Resume every exchange whose answer is already in; else block for the one
+                # whose deadline comes first.
+                ready = [i for i, m in waiting.items() if m.exchange._inbox]
+                if ready:
+                    for i in ready:
+                        step(i, waiting[i].exchange._inbox.popleft())
+                    continue
+                i = min(waiting, key=lambda k: waiting[k].deadline)
+                try:
+                    answer = waiting[i].wait()
+                except BaseException as exc:
+                    step(i, error=exc)
+                else:
+                    step(i, answer)
+        finally:
+            channel.bursts -= 1
+            for coro in coros:
+                coro.close()  # the unfinished ones release their ids and slots
+        return results
+
+    # -- the file port is the asyncio client's ------------------------------------------------
+    def _file_channel(self):
+        raise RuntimeError("file transfers need the asyncio client (HSESClient): the blocking "
+                           "driver has no file port")
