@@ -119,6 +119,7 @@ async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
     reader = RoundReader(client, targets, args.group.upper())
     error(f"recording {client.address} every {interval:g} s into {path}; ctrl-c stops")
     why = "interrupted"
+    stop_on = _stop_signals()
     try:
         await record_rounds(reader.read, recorder, interval, duration=args.duration)
         why = "stopped"
@@ -126,6 +127,10 @@ async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
         writer.abandon()
         error(str(exc))
         return EXIT_USAGE
+    except asyncio.CancelledError:  # SIGTERM / SIGHUP here; ctrl-c is asyncio.run's own
+        if not stop_on.fired:
+            raise
+        return 130
     finally:
         if not writer.closed:
             try:
@@ -135,7 +140,39 @@ async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
                 error(str(exc))
         error(f"{recorder.rounds} rounds ({recorder.lost} without an answer) in {path}, "
               f"{writer.bytes_written} bytes")
+        stop_on.remove()
     return EXIT_UNREACHABLE if recorder.rounds and recorder.lost == recorder.rounds else EXIT_OK
+
+
+class _stop_signals:
+    """SIGTERM and SIGHUP cancel the recording task between two awaits (the end record is
+    written), instead of interrupting a write halfway (main's handler raises wherever it is)."""
+
+    def __init__(self) -> None:
+        import signal
+
+        self.fired = False
+        self._loop = asyncio.get_running_loop()
+        self._task = asyncio.current_task()
+        self._installed: list[int] = []
+        for name in ("SIGTERM", "SIGHUP"):
+            number = getattr(signal, name, None)
+            if number is None:
+                continue
+            try:
+                self._loop.add_signal_handler(number, self._fire)
+            except (NotImplementedError, RuntimeError, ValueError):
+                continue
+            self._installed.append(number)
+
+    def _fire(self) -> None:
+        self.fired = True
+        if self._task is not None:
+            self._task.cancel()
+
+    def remove(self) -> None:
+        for number in self._installed:
+            self._loop.remove_signal_handler(number)
 
 
 # ---------------------------------------------------------------------------------- watch
