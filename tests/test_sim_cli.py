@@ -72,3 +72,14 @@ def test_arguments_build_config_and_faults() -> None:
         with pytest.raises(SystemExit) as info:
             parser.parse_args(bad)
         assert info.value.code == 2
+
+
+def test_transfer_fault_flags() -> None:
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    config, _ = config_from(parser.parse_args([]))
+    assert (config.endless_download, config.endless_list, config.repeated_block) == (
+        False, False, "ignore")
+    config, _ = config_from(parser.parse_args(["--endless-transfers", "--strict-repeats"]))
+    assert (config.endless_download, config.endless_list, config.repeated_block) == (
+        True, True, "strict")

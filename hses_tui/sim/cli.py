@@ -68,12 +68,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="serve requests strictly one after the other (a burst pays every service time)")
     parser.add_argument("--hostile", action="store_true",
                         help="seed hostile file names and invalid Shift-JIS text (reliability tests)")
+    parser.add_argument("--endless-transfers", action="store_true",
+                        help="file saves and lists never send their last block (issue 9 fault)")
+    parser.add_argument("--strict-repeats", action="store_true",
+                        help="refuse a load's data block repeated late with E4A1 (default: ignore it)")
 
 
 def config_from(args: argparse.Namespace) -> tuple[SimConfig, Faults]:
     config = SimConfig(model=args.model, seed=args.seed, demo=args.demo, motion=args.motion,
                        base_axes=args.base_axes, station_axes=args.station_axes,
-                       hostile_names=args.hostile, invalid_text=args.hostile)
+                       hostile_names=args.hostile, invalid_text=args.hostile,
+                       endless_download=args.endless_transfers, endless_list=args.endless_transfers,
+                       repeated_block="strict" if args.strict_repeats else "ignore")
     faults = Faults(loss=args.loss, duplicate=args.duplicate, reorder=args.reorder, corrupt=args.corrupt,
                     delay_ms=args.latency_ms, jitter_ms=args.jitter_ms, service_ms=args.service_ms,
                     service_serial=args.service_serial,
