@@ -205,3 +205,22 @@ def test_files_put_and_rm_in_play_say_the_controller_is_in_play(cli, tmp_path) -
     code, _, err = run("files", "rm", "MASTER.JBI", "--allow-writes")
     assert code == 1 and "PLAY mode" in err and "MASTER.JBI" in sim.state.files
     assert "NEWJOB.JBI" not in sim.state.files
+
+
+@pytest.mark.parametrize("encoding", ["utf-8", "latin-1", "cp932"])
+def test_every_read_command_prints_strict_json_without_raw_control_characters(cli, encoding) -> None:
+    """hostile_text puts ESC, OSC, C0, C1, DEL, bidi, zero-width and separators into every text
+    field of every answer; R000 holds a NaN. No command's --json may carry one of them raw."""
+    sim, run = cli(SimConfig(motion=False, hostile_text=True, encoding=encoding))
+    sim.state.set_variable("R", 0, float("nan"))
+    raw = set(chr(c) for c in (*range(0x20), 0x7F, *range(0x80, 0xA0), 0x200B, 0x200E, 0x202E, 0x2028,
+                               0x2066, 0xFEFF)) - {"\n"}
+    commands = [("status",), ("alarms",), ("alarms", "--history", "--count", "3"), ("job",),
+                ("position",), ("system",), ("files", "ls"),
+                ("read", "B000", "I000", "D000", "R000-R001", "S000-S003", "P000", "BP000", "EX000",
+                 "M000", "IO0001-IO0003")]
+    for argv in commands:
+        code, out, err = run("--encoding", encoding, *argv, "--json")
+        assert code == 0, (argv, err)
+        _strict(out)
+        assert not raw & set(out), (argv, sorted(hex(ord(c)) for c in raw & set(out)))
