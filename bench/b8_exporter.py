@@ -26,8 +26,8 @@ from .common import LOOPBACK, ROOT, Deadline, Row, SimProcess, proc_cpu_seconds
 
 NAME = "8 exporter"
 INTERVAL = 1.0
-_SAMPLE = re.compile(r'^(hses_up|hses_poll_rounds_total|hses_timeouts_total)\{controller="([^"]+)"\} (\S+)$',
-                     re.M)
+_SAMPLE = re.compile(
+    r'^(hses_up|hses_poll_rounds_total|hses_timeouts_total)\{controller="([^"]+)"\} (\S+)$', re.M)
 _NAMED = re.compile(r'^hses_names\{controller="([^"]+)",source="controller"\} [1-9]', re.M)
 
 
@@ -123,10 +123,13 @@ def measure(n: int, seconds: float) -> dict:
                 exporter.wait(30)
             for stream in (exporter.stdout, exporter.stderr):
                 stream.close()
-    polled = scraped_at - quiet  # rounds are counted from before the quiet window to the last scrape
-    rounds = sum(last["hses_poll_rounds_total"].values()) - sum(first["hses_poll_rounds_total"].values())
-    timeouts = sum(last["hses_timeouts_total"].values()) - sum(first["hses_timeouts_total"].values())
-    return {"cpu_share": cpu / wall, "quiet_share": quiet_share, "rss_mb": rss, "scrape_median_ms": statistics.median(latencies) * 1000,
+    polled = scraped_at - quiet  # rounds counted from before the quiet window to the last scrape
+
+    def grown(metric: str) -> float:
+        return sum(last[metric].values()) - sum(first[metric].values())
+    rounds, timeouts = grown("hses_poll_rounds_total"), grown("hses_timeouts_total")
+    return {"cpu_share": cpu / wall, "quiet_share": quiet_share, "rss_mb": rss,
+            "scrape_median_ms": statistics.median(latencies) * 1000,
             "scrape_max_ms": max(latencies) * 1000, "scrapes": len(latencies),
             "scrape_kb": statistics.median(sizes) / 1024,
             "rounds_per_s_per_controller": rounds / max(polled, 1e-9) / n, "timeouts": timeouts,

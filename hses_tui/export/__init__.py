@@ -1,10 +1,11 @@
 """The Prometheus exporter (``hses-tui export``): controllers polled without an app, their latest
-data served on ``/metrics`` by prometheus_client.
+data served on ``/metrics`` by prometheus_client (docs/EXPORTER.md).
 
 Modules: ``snapshot`` (what is known of one controller, immutable), ``poll`` (a session per
-controller, hses_tui.session, with the exporter's reads, refreshing the snapshot), ``watch`` (the config's watch list), ``collector`` (snapshots -> metric families,
-the stale-data rule), ``exporter`` (pollers + HTTP server). No textual, no rich
-(tests/test_import_hygiene.py); prometheus_client is its one dependency beyond the client.
+controller, hses_tui.session, with the exporter's reads and the controller's names, refreshing
+the snapshot), ``watch`` (the config's watch list), ``collector`` (snapshots -> metric families,
+the stale-data rule), ``exporter`` (clients, poll tasks, HTTP server). No textual, no rich
+(tests/test_import_hygiene.py).
 """
 
 from .exporter import DEFAULT_LISTEN, Exporter, Target
