@@ -170,7 +170,7 @@ class Spoofer:
     async def between(self) -> None:
         channel = self.client._robot
         assert channel is not None and not channel.closed
-        target = channel.sockname[:2]
+        target = channel.current.sockname[:2]
         if self.from_sim:
             transport = self.sim.robot.transport  # the controller's own socket and address
         else:
@@ -179,9 +179,10 @@ class Spoofer:
                 self._transport, _ = await loop.create_datagram_endpoint(asyncio.DatagramProtocol,
                                                                          local_addr=(LOOPBACK, 0))
             transport = self._transport
-        upcoming = {(channel._next_id - 1 + k) % 255 + 1 for k in range(self.WINDOW)}
+        port = channel.current  # the local port the next requests go out from
+        upcoming = set(port.book.upcoming(self.WINDOW))
         for rid in range(1, 256):
-            if self.from_sim and (rid in channel._in_flight or rid in upcoming):
+            if self.from_sim and (rid in port.in_flight or rid in upcoming):
                 continue  # only ids that are not ours
             answers = self._answers(rid)
             transport.sendto(answers[(rid + self.sent) % len(answers)], target)

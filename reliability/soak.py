@@ -1,8 +1,8 @@
 """Soak (issue 5): the app at 10 Hz against a simulator with 10 % loss and periodic restarts.
 
 Watches, every ``sample_every`` seconds: resident memory, live Python objects, the app's message
-queue, the client's in-flight / quarantined / recent request ids, file sessions held by the
-simulator, asyncio tasks, app workers, log lines kept. Every ``download_every`` seconds the
+queue, the client's request ids in flight / held after a timeout (``quarantined``) / its local
+ports (``recent``), file sessions held by the simulator, asyncio tasks, app workers, log lines kept. Every ``download_every`` seconds the
 operator downloads a file (it must finish, one way or the other, within a deadline: no stuck
 transfer). At the end the datagram counters of both sides must add up.
 """
@@ -97,8 +97,8 @@ async def soak(duration: float, folder: Path, loss: float = 0.10, restart_every:
                     s = Sample(round(now - start, 1), rss_mb(), len(gc.get_objects()),
                                app._message_queue.qsize() if hasattr(app, "_message_queue") else -1,
                                len(channel._in_flight) if channel else -1,
-                               len(channel._quarantine) if channel else -1,
-                               len(channel._recent) if channel else -1,
+                               sum(len(p.book.timed_out_ids()) for p in channel.ports) if channel else -1,
+                               len(channel.ports) if channel else -1,
                                len(sim.sim.files.sessions), len(asyncio.all_tasks()), len(list(app.workers)),
                                len(app.events), app.poller.rounds if app.poller else 0,
                                str(client.link) if client else "-")

@@ -209,7 +209,9 @@ async def test_garbled_read_answer_is_one_failed_attempt() -> None:
         sim._sendto = spoil_first
         status = await client.read_status()
         assert status == P.Status(*sim.state.status_words())
-        assert client.stats.discarded_malformed == 1 and client.stats.retries == 1
+        # An answer that does not fit its request is not taken (it may be a late copy of
+        # another answer, issue 9): counted as late, the read waits out its deadline and retries.
+        assert client.stats.discarded_late == 1 and client.stats.retries == 1
 
 
 async def test_garbled_write_answer_is_outcome_unknown_not_refused() -> None:

@@ -160,7 +160,7 @@ async def test_a_loop_without_reader_callbacks_gets_a_datagram_transport(monkeyp
         client = HSESClient(ClientConfig(LOOPBACK, robot_port=port, file_port=file_port),
                             Permissions(writes=True))
         async with client:
-            assert isinstance(client._robot._detach.__self__, asyncio.BaseTransport)
+            assert isinstance(client._robot.current._detach.__self__, asyncio.BaseTransport)
             await client.write_variable("B", 7, 42)
             assert await client.read_variable("B", 7) == 42
             assert sim.sim.state.get_variable(VarType.B, 7) == 42

@@ -45,9 +45,11 @@ class ClientConfig:
     largest real controller file, a batch CMOS image. ``transfer_stall``: seconds a transfer may
     go without progress (a new block, or the ACK of one) before it ends, whatever repeats are left.
     ``offline_after``: consecutive timeouts that make the link OFFLINE.
-    ``id_reuse_age``: seconds an answered request id stays unused, so that a trailing
-    duplicate answer can never match a newer request (caps one client at 255 / age requests
-    per second; a real controller serves far fewer).
+    ``id_reuse_age``: seconds a request id stays unused after its exchange ended (answered or
+    not), so that a copy of its answer delivered late can never match a newer request
+    (PROTOCOL.md §10; 12 s covers copies 0.1-10 s late). ``local_ports``: how many local UDP
+    ports a port's traffic may rotate through when ids run short; the two together cap one
+    client at 255 x local_ports / id_reuse_age requests per second (1,360 by default).
     """
 
     host: str
@@ -65,7 +67,8 @@ class ClientConfig:
     max_list_size: int = 4 * 1024 * 1024
     transfer_stall: float = 60.0
     offline_after: int = 3
-    id_reuse_age: float = 0.1
+    id_reuse_age: float = 12.0
+    local_ports: int = 64
 
     def __post_init__(self) -> None:
         if self.timeout <= 0 or self.file_timeout <= 0:
@@ -76,6 +79,8 @@ class ClientConfig:
             raise ValueError("transfer limits must be positive")
         if self.id_reuse_age < 0 or self.offline_after < 1 or self.retry_delay < 0:
             raise ValueError("id_reuse_age and retry_delay must be >= 0, offline_after >= 1")
+        if not 1 <= self.local_ports <= 1024:
+            raise ValueError("local_ports must be between 1 and 1024")
         if not 1 <= self.max_in_flight <= 200:
             raise ValueError("max_in_flight must be between 1 and 200")
         for port in (self.robot_port, self.file_port):
@@ -99,6 +104,14 @@ def _vartype(var: "VarType | str") -> VarType:
         return VarType[str(var).upper()]
     except KeyError:
         raise P.InvalidRequest(f"unknown variable type {var!r} (B, I, D, R, S, P, BP, EX, M, IO)") from None
+
+
+class _Garbled(Exception):
+    """Only answers that did not fit the request came before its deadline."""
+
+    def __init__(self, error: P.ProtocolError) -> None:
+        super().__init__(str(error))
+        self.error = error
 
 
 class HSESClient:
@@ -126,10 +139,12 @@ class HSESClient:
         """Create both UDP sockets (nothing is sent). OSError if the host does not resolve."""
         if self._robot is None:
             self._robot = await open_channel(self.config.host, self.config.robot_port,
-                                             Division.ROBOT, self.stats, self.config.id_reuse_age)
+                                             Division.ROBOT, self.stats, self.config.id_reuse_age,
+                                             self.config.local_ports)
         if self._file is None:
             self._file = await open_channel(self.config.host, self.config.file_port,
-                                            Division.FILE, self.stats, self.config.id_reuse_age)
+                                            Division.FILE, self.stats, self.config.id_reuse_age,
+                                            self.config.local_ports)
         return self
 
     async def close(self) -> None:
@@ -205,7 +220,7 @@ class HSESClient:
             for attempt in range(attempts):
                 if attempt:
                     self.stats.retries += 1
-                    await self._pause(self.config.retry_delay)
+                    await asyncio.sleep(self.config.retry_delay)
                 exchange = (channel.try_open_exchange(op.service)
                             or await channel.open_exchange(op.service))
                 try:
@@ -219,21 +234,38 @@ class HSESClient:
                                           f"{exc.strerror or exc}. Nothing was sent.",
                                           op.label) from None
                     answer = await exchange.receive(timeout)
+                    if answer.status == 0:
+                        try:
+                            value = op.result(answer)
+                        except P.ProtocolError as misfit:
+                            value = await self._fitting(op, exchange, misfit, sent_at + timeout)
+                        exchange.close()
+                        self._link.answered(time.perf_counter() - sent_at)
+                        return value
                 except TimeoutError:
                     exchange.close(timed_out=True)
                     self._link.timed_out()
                     continue
+                except _Garbled as only:
+                    exchange.close(timed_out=True)  # a fitting answer may still be on its way
+                    self._link.answered(time.perf_counter() - sent_at)
+                    answer, unfit = None, only.error  # already counted (as late)
                 except BaseException:
                     exchange.close()
                     raise
-                exchange.close()
-                self._link.answered(time.perf_counter() - sent_at)
+                else:
+                    exchange.close()
+                    self._link.answered(time.perf_counter() - sent_at)
+                    unfit = None
                 try:
-                    return op.result(answer)
+                    if unfit is not None:
+                        raise unfit
+                    return op.result(answer)  # an error answer: ControllerError, or unknown status
                 except P.ProtocolError as garbled:
                     # Right id and service, unreadable content (a corrupted datagram). For a
                     # read it is one failed attempt; for a write it is no confirmation at all.
-                    self.stats.discarded_malformed += 1
+                    if unfit is None:
+                        self.stats.discarded_malformed += 1
                     if kind is not Kind.READ:
                         raise OutcomeUnknown(
                             f"{op.label}: the answer from {self.address} could not be understood "
@@ -254,9 +286,28 @@ class HSESClient:
             "may not have been executed; it was NOT resent. Check the controller's state before "
             "trying again.", op.label)
 
-    async def _pause(self, seconds: float) -> None:
-        """The wait between two attempts of a read (the blocking driver sleeps instead)."""
-        await asyncio.sleep(seconds)
+    async def _fitting(self, op: Operation, exchange, misfit: P.ProtocolError,
+                       deadline: float) -> Any:
+        """The answer-fit check (issue 9, PROTOCOL.md §10): an answer with the right id and
+        service whose size or shape does not fit the request (a plural count, a value width) is
+        most likely a late copy of another request's answer: it is counted as late, never
+        returned, and the request goes on waiting for its own answer until its deadline.
+        ``_Garbled`` when only misfits came (a corrupted answer looks the same)."""
+        while True:
+            self.stats.discarded_late += 1
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0:
+                raise _Garbled(misfit)
+            try:
+                answer = await exchange.receive(remaining)
+            except TimeoutError:
+                raise _Garbled(misfit) from None
+            if answer.status != 0:
+                return op.result(answer)  # an error answer fits any request of its service
+            try:
+                return op.result(answer)
+            except P.ProtocolError as again:
+                misfit = again
 
     async def gather(self, ops: Iterable[Operation]) -> list[Any]:
         """Execute several operations, overlapping them up to ``max_in_flight``; results in order."""

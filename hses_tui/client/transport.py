@@ -1,11 +1,19 @@
-"""UDP endpoint of one controller port: request ids, answer matching, discard counting.
+"""UDP endpoint of one controller port: local ports, request ids, answer matching, discard counting.
 
-Every exchange (one robot command, or one whole file transfer) owns a request id from 1..255
-(PROTOCOL.md §10: one byte, wraps). An id is never given to two exchanges in flight, and an id
-whose answer timed out is kept out of use for a while, so a late answer to it can never be taken
-for the answer to a newer request. An answered id is also kept out of use for ``reuse_age``
-seconds (0.1 s by default): a duplicated answer may trail the first copy, and must find its id
-closed (discarded as a duplicate), never reopened by a new request.
+Every exchange (one robot command, or one whole file transfer) owns a request id (1..255,
+PROTOCOL.md §10) on one local UDP port. The pair (local port, id) is the answer's only key, so a
+late copy of an earlier answer must never find it reopened by a newer request (issue 9, §10 "Late
+duplicate answers"):
+
+- an id is given out again only after ``hold`` seconds unused (12 s by default: copies 0.1-10 s
+  late were measured on real networks), least recently used first (``ids.IdBook``), whether its
+  exchange was answered, timed out or abandoned;
+- one port offers 255 ids per ``hold``; when they run short, the next port of a small pool takes
+  over (the controller answers the source port that asked), and a port idle for a whole ``hold``
+  is closed again. The pool is at most ``max_ports`` (64: 255 x 64 / 12 s = 1,360 requests/s);
+- ``client.py`` checks that an answer's size and shape fit its request before accepting it.
+
+Late, duplicate, foreign and malformed answers are counted in ``LinkStats``, never delivered.
 """
 
 from __future__ import annotations
@@ -13,41 +21,35 @@ from __future__ import annotations
 import asyncio
 import collections
 import ipaddress
+import math
 import socket
 import time
 from typing import Callable
 
 from hses_tui.protocol import AnswerPacket, Division, ProtocolError, decode_answer
 
+from .ids import DUPLICATE, LAST_ID, LATE, IdBook
 from .link import LinkStats
 from .waiter import Waiter
 
-__all__ = ["Channel", "Exchange", "open_channel", "resolve"]
+__all__ = ["Channel", "Exchange", "Port", "open_channel", "resolve", "HOLD_S", "MAX_PORTS", "LAST_ID"]
 
-FIRST_ID = 1
-LAST_ID = 255
-# How long an id that timed out stays out of use (a late answer may still be in the network).
-QUARANTINE_S = 30.0
-# ...but never more than half the ids at once: under heavy loss the oldest is released first, so
-# the others keep cycling (a late answer that trails 127 newer timeouts is not worth a stall).
-QUARANTINE_MAX = 127
-# Ids of recently finished exchanges: a second answer to them is a duplicate, not a stray.
-RECENT_IDS = 64
+HOLD_S = 12.0
+MAX_PORTS = 64
 INBOX_LIMIT = 64
-REUSE_AGE_S = 0.1
 _RECV_SIZE = 65535  # the largest UDP payload: a longer datagram would be cut, not refused
 # A timer may fire a hair before its time; a deadline this close counts as reached.
 _TIMER_SLACK_S = 0.001
 
 
 class Exchange:
-    """One request id in flight and the answers that arrive for it."""
+    """One request id in flight on one local port, and the answers that arrive for it."""
 
     __slots__ = ("channel", "request_id", "service", "handler", "on_abort", "_inbox", "_waiter",
                  "_closed")
 
-    def __init__(self, channel: "Channel", request_id: int, service: int | None = None) -> None:
-        self.channel = channel
+    def __init__(self, port: "Port", request_id: int, service: int | None = None) -> None:
+        self.channel = port  # the local port: what send() and the deadline timer go through
         self.request_id = request_id
         self.service = service  # the answer service expected (request service | 0x80), or any
         # A callback that takes every answer as it arrives (file transfers answer each block
@@ -59,7 +61,7 @@ class Exchange:
         self._closed = False
 
     def send(self, datagram: bytes) -> None:
-        """Send one datagram of this exchange (request, ACK or data block)."""
+        """Send one datagram of this exchange (request, ACK or data block) from its own port."""
         self.channel.send(datagram)
 
     def _deliver(self, answer: AnswerPacket, now: bool = False) -> None:
@@ -82,17 +84,17 @@ class Exchange:
         """The next answer for this id; ``TimeoutError`` if none arrives within ``timeout``."""
         if self._inbox:
             return self._inbox.popleft()
-        channel = self.channel
-        waiter = Waiter(channel.loop, channel.loop.time() + timeout)
+        port = self.channel
+        waiter = Waiter(port.loop, port.loop.time() + timeout)
         self._waiter = waiter
-        channel._watch(waiter.deadline)
+        port.owner._watch(waiter.deadline)
         try:
             return await waiter
         finally:
             self._waiter = None
 
     def close(self, *, timed_out: bool = False) -> None:
-        """Release the id. A timed-out id is quarantined; any answer still coming is discarded."""
+        """Release the id; it stays unused for ``hold`` and any answer still coming is discarded."""
         if not self._closed:
             self._closed = True
             self.channel._release(self, timed_out)
@@ -104,46 +106,33 @@ class Exchange:
         self.close(timed_out=exc_type is not None and issubclass(exc_type, TimeoutError))
 
 
-class Channel:
-    """The socket for one controller port, shared by every exchange on it.
+class Port:
+    """One local UDP socket of a channel: its 255 ids and the exchanges in flight on them.
 
     A non-blocking socket read from the event loop's reader callback, not an asyncio datagram
     transport: the callback reads, matches and resumes the waiting task in one pass of the loop
-    (waiter.py), and one timer per channel enforces every exchange's deadline, instead of a timer
-    per request (both show in benchmark 1). A loop without reader callbacks (Windows' proactor)
+    (waiter.py; both show in benchmark 1). A loop without reader callbacks (Windows' proactor)
     gets a datagram transport on the same socket instead (``_attach``).
     """
 
-    def __init__(self, sock: socket.socket, remote: tuple[str, int], division: int,
-                 stats: LinkStats, reuse_age: float = REUSE_AGE_S) -> None:
+    def __init__(self, owner: "Channel", sock: socket.socket) -> None:
+        self.owner = owner
         self.sock = sock
-        self.remote = remote
-        self.reuse_age = reuse_age
-        self._released_at: dict[int, float] = {}
-        self.division = division
-        self.stats = stats
-        self.loop = asyncio.get_running_loop()
-        self._in_flight: dict[int, Exchange] = {}
-        self._quarantine: dict[int, float] = {}
-        self._recent: dict[int, None] = {}  # insertion-ordered: the oldest is first
-        self._next_id = FIRST_ID
-        self._timer: asyncio.TimerHandle | None = None
-        self._timer_at: float | None = None
+        self.loop = owner.loop
+        self.stats = owner.stats
+        self.remote = owner.remote
+        self.division = owner.division
+        self.book = IdBook(owner.hold)
+        self.in_flight: dict[int, Exchange] = {}
         self.closed = False
-        self.on_send: Callable[[bytes], None] | None = None
         self._sendto = sock.sendto
         self._detach: Callable[[], None] = sock.close
-
-    @property
-    def sockname(self) -> tuple:
-        """The local address this channel sends from."""
-        return self.sock.getsockname()
 
     # -- the socket side ------------------------------------------------------------------------
     def _on_readable(self) -> None:
         # Read as many datagrams as exchanges were waiting (a burst's answers in one pass), at
         # least one; a stray datagram beyond that waits for the next pass.
-        budget = len(self._in_flight)
+        budget = len(self.in_flight)
         recvfrom = self.sock.recvfrom
         while True:
             try:
@@ -176,18 +165,183 @@ class Channel:
         if answer.division != self.division:
             stats.discarded_foreign += 1
             return
-        exchange = self._in_flight.get(answer.request_id)
+        exchange = self.in_flight.get(answer.request_id)
         if exchange is not None:
             if exchange.service is not None and answer.service != exchange.service:
                 stats.discarded_foreign += 1  # right id, wrong command: not our answer
                 return
             exchange._deliver(answer, now)
-        elif answer.request_id in self._quarantine:
+            return
+        kind = self.book.classify(answer.request_id)
+        if kind is LATE:
             stats.discarded_late += 1
-        elif answer.request_id in self._recent:
+        elif kind is DUPLICATE:
             stats.discarded_duplicate += 1
         else:
             stats.discarded_foreign += 1
+
+    # -- ids ------------------------------------------------------------------------------------
+    def open(self, request_id: int, service: int | None) -> Exchange:
+        exchange = Exchange(self, request_id, None if service is None else service | 0x80)
+        self.in_flight[request_id] = exchange
+        return exchange
+
+    def _release(self, exchange: Exchange, timed_out: bool) -> None:
+        request_id = exchange.request_id
+        if self.in_flight.get(request_id) is exchange:
+            del self.in_flight[request_id]
+        self.book.give_back(request_id, time.monotonic(), timed_out)
+
+    def send(self, datagram: bytes) -> None:
+        """Send one datagram now. OSError (BlockingIOError when the send buffer is full) means
+        it was not sent; nothing is queued to go out later."""
+        if self.closed:
+            raise ConnectionError("the client is closed")
+        self._sendto(datagram, self.remote)
+        owner = self.owner
+        owner.stats.sent += 1
+        if owner.on_send is not None:
+            owner.on_send(datagram)
+
+    @property
+    def sockname(self) -> tuple:
+        return self.sock.getsockname()
+
+    def close(self, error: BaseException | None = None) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        self._detach()
+        for exchange in list(self.in_flight.values()):
+            error = error or ConnectionError("the client was closed")
+            waiter = exchange._waiter
+            if waiter is not None and not waiter.done():
+                waiter.set_exception(error)
+            if exchange.on_abort is not None:
+                exchange.on_abort(error)
+
+
+class Channel:
+    """One controller port: a small pool of local ports shared by every exchange on it, and one
+    deadline timer for all of them (instead of a timer per request: benchmark 1)."""
+
+    def __init__(self, remote: tuple[str, int], family: int, local: tuple, division: int,
+                 stats: LinkStats, hold: float = HOLD_S, max_ports: int = MAX_PORTS) -> None:
+        self.remote = remote
+        self.family = family
+        self.local = local
+        self.division = division
+        self.stats = stats
+        self.hold = hold
+        self.max_ports = max_ports
+        self.loop = asyncio.get_running_loop()
+        self.ports: list[Port] = []  # in the order they take turns
+        self._current = 0
+        self._timer: asyncio.TimerHandle | None = None
+        self._timer_at: float | None = None
+        self.closed = False
+        self.on_send: Callable[[bytes], None] | None = None
+        self._can_grow_now = True  # False where the loop has no reader callbacks (see _attach)
+
+    # -- exchanges ------------------------------------------------------------------------------
+    def try_open_exchange(self, service: int | None = None) -> Exchange | None:
+        """A request id on one of the ports, registered for ``service`` (only answers carrying
+        ``service | 0x80`` are delivered); None when every id of every port is too fresh and no
+        port can be added now."""
+        port = self.ports[self._current]
+        now = time.monotonic()
+        request_id = port.book.take(now)
+        if request_id is None:
+            port = self._turn(now)
+            if port is None:
+                return None
+            request_id = port.book.take(now)
+        return port.open(request_id, service)
+
+    async def open_exchange(self, service: int | None = None) -> Exchange:
+        """``try_open_exchange``, waiting for a port to open or an id to age when needed."""
+        while True:
+            if self.closed:
+                raise ConnectionError("the client is closed")
+            exchange = self.try_open_exchange(service)
+            if exchange is not None:
+                return exchange
+            if not self._can_grow_now and len(self.ports) < self.max_ports:
+                await self._add_port()
+                continue
+            # Every port of a full pool is busy: a rate limit (255 x max_ports ids per hold).
+            ready = min(port.book.ready_at() for port in self.ports)
+            await asyncio.sleep(max(ready - time.monotonic(), 0.001))
+
+    def _turn(self, now: float) -> Port | None:
+        """The current port has no id ready: the next in turn (the one left longest ago) if it
+        has, else a new port, else any port with an id ready, else None."""
+        ports = self.ports
+        following = (self._current + 1) % len(ports)
+        port = ports[following]
+        if port.book.ready_at() <= now:
+            self._current = following
+            return port
+        if len(ports) < self.max_ports and self._can_grow_now:
+            try:
+                port = self._new_port()
+            except OSError:  # out of descriptors: make do with the ports there are
+                port = None
+            if port is not None:
+                self._current += 1
+                ports.insert(self._current, port)
+                return port
+        for i, port in enumerate(ports):  # rare: the pool is full
+            if port.book.ready_at() <= now:
+                self._current = i
+                return port
+        return None
+
+    # -- ports ----------------------------------------------------------------------------------
+    def _socket(self) -> socket.socket:
+        sock = socket.socket(self.family, socket.SOCK_DGRAM)
+        try:
+            sock.setblocking(False)
+            sock.bind(self.local)
+        except BaseException:
+            sock.close()
+            raise
+        return sock
+
+    def _new_port(self) -> Port | None:
+        """A new port hooked to the loop's reader callback; None where the loop has none
+        (``_add_port`` then does it asynchronously). OSError if the OS refuses a socket."""
+        sock = self._socket()
+        port = Port(self, sock)
+        fd = sock.fileno()
+        try:
+            self.loop.add_reader(fd, port._on_readable)
+        except NotImplementedError:
+            sock.close()
+            self._can_grow_now = False
+            return None
+
+        def detach() -> None:
+            self.loop.remove_reader(fd)
+            sock.close()
+
+        port._detach = detach
+        return port
+
+    async def _add_port(self) -> None:
+        """A new port where the loop has no reader callbacks: a datagram transport (Windows)."""
+        port = Port(self, self._socket())
+        try:
+            transport, _ = await self.loop.create_datagram_endpoint(lambda: _Forwarder(port),
+                                                                    sock=port.sock)
+        except BaseException:
+            port.sock.close()
+            raise
+        port._sendto = transport.sendto
+        port._detach = transport.close
+        if self.ports:
+            self._current += 1
+        self.ports.insert(self._current, port)
 
     # -- deadlines ------------------------------------------------------------------------------
     def _watch(self, deadline: float) -> None:
@@ -202,122 +356,56 @@ class Channel:
         self._timer = self._timer_at = None
         now = self.loop.time() + _TIMER_SLACK_S
         earliest: float | None = None
-        for exchange in list(self._in_flight.values()):
-            waiter = exchange._waiter
-            if waiter is None or waiter.done():
-                continue
-            if waiter.deadline <= now:
-                waiter.set_exception(TimeoutError())
-            elif earliest is None or waiter.deadline < earliest:
-                earliest = waiter.deadline
+        for port in self.ports:
+            for exchange in list(port.in_flight.values()):
+                waiter = exchange._waiter
+                if waiter is None or waiter.done():
+                    continue
+                if waiter.deadline <= now:
+                    waiter.set_exception(TimeoutError())
+                elif earliest is None or waiter.deadline < earliest:
+                    earliest = waiter.deadline
         if earliest is not None and not self.closed:
             self._watch(earliest)
+        if len(self.ports) > 1:
+            self._close_idle_ports()
 
-    # -- exchanges ------------------------------------------------------------------------------
-    async def open_exchange(self, service: int | None = None) -> Exchange:
-        """Allocate a free request id (1..255, wrapping) and register it.
-
-        ``service`` is the request's service: only answers carrying ``service | 0x80`` are
-        delivered. Waits (briefly) when every id was used within ``reuse_age``.
-        """
-        exchange = self.try_open_exchange(service)
-        while exchange is None:
-            _, wait = self._allocate(probe=True)
-            await asyncio.sleep(wait)  # a rate limit: at most 255 ids per reuse_age
-            exchange = self.try_open_exchange(service)
-        return exchange
-
-    def try_open_exchange(self, service: int | None = None) -> Exchange | None:
-        """``open_exchange`` without waiting: None when every free id is too fresh."""
-        request_id = self._next_id
-        released = self._released_at.get(request_id)
-        if (request_id in self._in_flight or request_id in self._quarantine
-                or released is not None and time.monotonic() - released < self.reuse_age):
-            request_id, _ = self._allocate()  # the next id in turn is busy: look further
-            if request_id is None:
-                return None
-        else:
-            self._next_id = request_id % LAST_ID + 1  # the usual case
-        exchange = Exchange(self, request_id, None if service is None else service | 0x80)
-        self._in_flight[request_id] = exchange
-        self._recent.pop(request_id, None)
-        return exchange
-
-    def _fresh_for(self, request_id: int, now: float) -> float | None:
-        """Seconds until a free, unquarantined id may be reused; None if it is not such an id."""
-        if request_id in self._in_flight or request_id in self._quarantine:
-            return None
-        released = self._released_at.get(request_id)
-        return 0.0 if released is None else max(0.0, self.reuse_age - (now - released))
-
-    def _allocate(self, probe: bool = False) -> tuple[int | None, float]:
+    def _close_idle_ports(self) -> None:
+        """Ports idle for a whole hold are closed (traffic slowed down; runs with the timer,
+        not per request). A late copy sent to a closed port is refused by the OS, never misread,
+        and a new port that happens to get its number only takes ids a hold after."""
         now = time.monotonic()
-        candidate = self._next_id
-        wait = self._fresh_for(candidate, now)
-        if wait == 0.0 and not probe:  # the usual case
-            self._next_id = candidate % LAST_ID + 1
-            return candidate, 0.0
-        if wait:
-            # Ids go out in turn, so the next one is normally the one released longest ago: when
-            # it and its successor are both too fresh, so is every id. Wait for it rather than
-            # scan all 255 (that scan ran twice per request at the rate limit: bench/RESULTS.md).
-            following = self._fresh_for(candidate % LAST_ID + 1, now)
-            if following is None or following > 0.0:
-                return None, max(wait, 0.001)
-        oldest: tuple[float, int] | None = None
-        youngest_wait = self.reuse_age
-        for _ in range(LAST_ID):
-            if candidate not in self._in_flight:
-                since = self._quarantine.get(candidate)
-                if since is None or now - since >= QUARANTINE_S:
-                    released = self._released_at.get(candidate)
-                    if released is None or now - released >= self.reuse_age:
-                        if probe:
-                            return None, 0.0
-                        self._quarantine.pop(candidate, None)
-                        self._next_id = candidate % LAST_ID + 1
-                        return candidate, 0.0
-                    youngest_wait = min(youngest_wait, self.reuse_age - (now - released))
-                elif oldest is None or since < oldest[0]:
-                    oldest = (since, candidate)
-            candidate = candidate % LAST_ID + 1
-        if len(self._in_flight) + len(self._quarantine) < LAST_ID:
-            return None, max(youngest_wait, 0.001)  # some ids are merely too fresh: wait
-        if oldest is None:
-            raise RuntimeError("all 255 request ids are in flight")  # max_in_flight prevents it
-        if probe:
-            return None, 0.0
-        # Every free id is quarantined (heavy loss): reuse the one that timed out longest ago.
-        del self._quarantine[oldest[1]]
-        self._next_id = oldest[1] % LAST_ID + 1
-        return oldest[1], 0.0
+        current = self.ports[self._current]
+        keep = [p for p in self.ports if p is current or p.book.idle_since(now) <= self.hold]
+        if len(keep) < len(self.ports):
+            for port in self.ports:
+                if port not in keep:
+                    port.close()
+            self.ports = keep
+            self._current = keep.index(current)
 
-    def _release(self, exchange: Exchange, timed_out: bool) -> None:
-        request_id = exchange.request_id
-        if self._in_flight.get(request_id) is exchange:
-            del self._in_flight[request_id]
-        now = self._released_at[request_id] = time.monotonic()
-        if timed_out:
-            self._quarantine.pop(request_id, None)
-            self._quarantine[request_id] = now
-            while len(self._quarantine) > QUARANTINE_MAX:
-                del self._quarantine[next(iter(self._quarantine))]
-        else:
-            recent = self._recent
-            recent.pop(request_id, None)
-            recent[request_id] = None
-            if len(recent) > RECENT_IDS:
-                del recent[next(iter(recent))]
+    # -- what tests, the soak and the fault matrix look at --------------------------------------
+    @property
+    def _in_flight(self) -> dict[int, Exchange]:
+        """Every exchange in flight, by request id (ids may repeat across ports: the last wins)."""
+        return {rid: ex for port in self.ports for rid, ex in port.in_flight.items()}
 
-    def send(self, datagram: bytes) -> None:
-        """Send one datagram now. OSError (BlockingIOError when the send buffer is full) means
-        it was not sent; nothing is queued to go out later."""
-        if self.closed:
-            raise ConnectionError("the client is closed")
-        self._sendto(datagram, self.remote)
-        self.stats.sent += 1
-        if self.on_send is not None:
-            self.on_send(datagram)
+    @property
+    def sockname(self) -> tuple:
+        """The local address the next exchange will most likely be sent from."""
+        return self.ports[self._current].sockname
+
+    @property
+    def current(self) -> Port:
+        return self.ports[self._current]
+
+    def upcoming(self, n: int) -> list[int]:
+        """The ids the current port would give out next (the fault matrix's forger avoids them)."""
+        return self.ports[self._current].book.upcoming(n)
+
+    def datagram_received(self, data: bytes, addr: tuple) -> None:
+        """A datagram as if the current port had received it."""
+        self.ports[self._current].datagram_received(data, addr)
 
     def close(self) -> None:
         if self.closed:
@@ -326,14 +414,8 @@ class Channel:
         if self._timer is not None:
             self._timer.cancel()
             self._timer = self._timer_at = None
-        self._detach()
-        for exchange in list(self._in_flight.values()):
-            error = ConnectionError("the client was closed")
-            waiter = exchange._waiter
-            if waiter is not None and not waiter.done():
-                waiter.set_exception(error)
-            if exchange.on_abort is not None:
-                exchange.on_abort(error)
+        for port in self.ports:
+            port.close()
 
 
 async def resolve(host: str, port: int) -> tuple[str, int, int]:
@@ -344,63 +426,41 @@ async def resolve(host: str, port: int) -> tuple[str, int, int]:
     return sockaddr[0], sockaddr[1], family
 
 
-async def open_channel(host: str, port: int, division: Division | int,
-                       stats: LinkStats, reuse_age: float = REUSE_AGE_S) -> Channel:
-    """An unconnected UDP socket for one controller port.
+async def open_channel(host: str, port: int, division: Division | int, stats: LinkStats,
+                       hold: float = HOLD_S, max_ports: int = MAX_PORTS) -> Channel:
+    """A channel with its first unconnected UDP socket (more are opened as ids run short).
 
     Unconnected so that datagrams from other addresses reach us and are counted as foreign
     instead of vanishing in the kernel. Bound to loopback when the controller is on loopback.
     """
+    if max_ports < 1 or hold < 0 or math.isnan(hold):
+        raise ValueError("max_ports must be >= 1 and hold >= 0")
     ip, port, family = await resolve(host, port)
     loopback = ipaddress.ip_address(ip.split("%")[0]).is_loopback
     if family == socket.AF_INET6:
         local = ("::1" if loopback else "::", 0)
     else:
         local = ("127.0.0.1" if loopback else "0.0.0.0", 0)
-    sock = socket.socket(family, socket.SOCK_DGRAM)
-    try:
-        sock.setblocking(False)
-        sock.bind(local)
-        channel = Channel(sock, (ip, port), int(division), stats, reuse_age)
-        await _attach(channel)
-        return channel
-    except BaseException:
-        sock.close()
-        raise
-
-
-async def _attach(channel: Channel) -> None:
-    """Hook the channel's socket to the running loop: its reader callback, where the loop has one
-    (every selector loop), else an asyncio datagram transport on the same socket (Windows'
-    proactor loop has no ``add_reader``). Answers reach ``_dispatch`` the same way in both."""
-    loop, sock = channel.loop, channel.sock
-    fd = sock.fileno()
-    try:
-        loop.add_reader(fd, channel._on_readable)
-    except NotImplementedError:
-        transport, _ = await loop.create_datagram_endpoint(lambda: _Forwarder(channel), sock=sock)
-        channel._sendto = transport.sendto
-        channel._detach = transport.close
-        return
-
-    def detach() -> None:
-        loop.remove_reader(fd)
-        sock.close()
-
-    channel._detach = detach
+    channel = Channel((ip, port), family, local, int(division), stats, hold, max_ports)
+    first = channel._new_port()
+    if first is not None:
+        channel.ports.append(first)
+    else:
+        await channel._add_port()
+    return channel
 
 
 class _Forwarder(asyncio.DatagramProtocol):
-    """The datagram transport's side of a channel, where the loop has no reader callbacks."""
+    """The datagram transport's side of a port, where the loop has no reader callbacks."""
 
-    def __init__(self, channel: Channel) -> None:
-        self.channel = channel
+    def __init__(self, port: Port) -> None:
+        self.port = port
 
     def datagram_received(self, data: bytes, addr: tuple) -> None:
-        self.channel._dispatch(data, addr, True)  # called by the loop, never inside a task
+        self.port._dispatch(data, addr, True)  # called by the loop, never inside a task
 
     def error_received(self, exc: Exception) -> None:
         pass  # as in _on_readable: no request id, the exchange times out
 
     def connection_lost(self, exc: Exception | None) -> None:
-        self.channel.closed = True
+        self.port.closed = True

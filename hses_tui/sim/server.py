@@ -24,7 +24,9 @@ class Faults:
     Probabilities are 0..1: ``loss`` (each request and each answer is dropped independently;
     ``request_loss`` / ``answer_loss`` override it for one direction, e.g. answer loss alone makes
     a write's outcome unknown although it was applied),
-    ``duplicate`` (an answer is sent twice), ``reorder`` (an answer is held back and sent after the
+    ``duplicate`` (an answer is sent twice), ``late_duplicate`` (a copy of an answer is sent
+    again ``late_duplicate_ms`` = (low, high) ms later, uniform: a Wi-Fi bridge or VPN repeating a
+    datagram seconds late; PROTOCOL.md §10), ``reorder`` (an answer is held back and sent after the
     next one, or after ``reorder_hold_ms``), ``corrupt`` (one byte of an answer flipped), ``truncate`` (an answer cut
     short), ``stray`` (the previous answer on that port, with its old request id, is sent again
     just before an answer: a late answer to someone else's request), ``error_everything`` (a request is answered 0x1F + ``error_code`` instead of executed).
@@ -42,6 +44,8 @@ class Faults:
     answer_loss: float | None = None
     stray: float = 0.0
     duplicate: float = 0.0
+    late_duplicate: float = 0.0
+    late_duplicate_ms: tuple[float, float] = (100.0, 10_000.0)
     reorder: float = 0.0
     delay_ms: float = 0.0
     jitter_ms: float = 0.0
@@ -195,6 +199,11 @@ class RunningSimulator:
         if f.hit(f.truncate):
             answer = answer[: f.rng.randrange(len(answer))]
             f.stats["truncated"] += 1
+        if f.hit(f.late_duplicate):
+            f.stats["late_duplicated"] += 1
+            low, high = f.late_duplicate_ms
+            asyncio.get_running_loop().call_later(f.rng.uniform(low, high) / 1000, self._send_late,
+                                                  port, answer, addr)
         copies = 2 if f.hit(f.duplicate) else 1
         if copies == 2:
             f.stats["duplicated"] += 1
@@ -226,6 +235,10 @@ class RunningSimulator:
             asyncio.get_running_loop().call_later(delay / 1000, self._sendto, port, answer, addr)
         else:
             self._sendto(port, answer, addr)
+
+    def _send_late(self, port: _Port, answer: bytes, addr: Any) -> None:
+        self.faults.stats["late_duplicates_due"] += 1  # sent, or dropped if silent or closed
+        self._sendto(port, answer, addr)
 
     def _sendto(self, port: _Port, answer: bytes, addr: Any) -> None:
         if self._closed or self.silent or port.transport is None or port.transport.is_closing():
