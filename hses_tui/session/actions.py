@@ -173,8 +173,8 @@ class OperatorActions:
             back = await read()
         except HSESError as error:
             self.audit(target, old, new, "written; read-back failed")
-            return Outcome(target, True, f"{target} written, but reading it back failed: {explain(error)}",
-                           "", "warning")
+            return Outcome(target, True, f"{target} written (the controller answered), read-back failed: "
+                           f"check before writing again. {explain(error)}", "", "warning")
         self.session.poll_now()
         if self.same(back, expected):
             self.audit(target, old, new, "ok (read back)")

@@ -84,3 +84,33 @@ async def test_a_write_answered_with_an_unknown_status_is_outcome_unknown_never_
         [toast] = [t for t in toasts() if t.title == "Outcome unknown"]
         assert "unknown status 0x42" in toast.message and "no answer" not in toast.message
         assert writes_sent(mon) == [("B005", new)]  # applied, once
+
+
+async def test_a_write_whose_read_back_fails_says_written_and_to_check(tmp_path):
+    from textual.notifications import Notify
+
+    from test_tui_writes import confirm, open_editor, replace_text, writes_sent
+
+    async with monitor(tmp_path, allow_writes=True, timeout=0.2, retries=0) as mon:
+        simulator = mon.sim.sim
+        answer = simulator.handle_robot
+        written = []
+
+        def silent_after_the_write(datagram, addr=("127.0.0.1", 0)):
+            answers = answer(datagram, addr)
+            if datagram[24:26] == b"\x7a\x00" and datagram[29] == 0x10:
+                written.append(True)
+                return answers  # the write is answered ...
+            return [] if written else answers  # ... and then the link goes
+
+        simulator.handle_robot = silent_after_the_write
+        new = (mon.sim.state.b[5] + 9) % 256
+        await open_editor(mon, "B005")
+        await replace_text(mon, "#value", str(new))
+        await mon.press("enter")
+        await confirm(mon)
+        notes = lambda: [str(m.notification.message) for m in mon.messages if isinstance(m, Notify)]  # noqa: E731
+        await mon.until(lambda: any("read-back failed" in n for n in notes()))
+        [note] = [n for n in notes() if "read-back failed" in n]
+        assert "B005 written (the controller answered), read-back failed: check before writing again" in note
+        assert writes_sent(mon) == [("B005", new)]
