@@ -224,3 +224,22 @@ def test_every_read_command_prints_strict_json_without_raw_control_characters(cl
         assert code == 0, (argv, err)
         _strict(out)
         assert not raw & set(out), (argv, sorted(hex(ord(c)) for c in raw & set(out)))
+
+
+def test_a_write_that_fails_midway_says_what_was_written_and_what_was_not_sent(cli) -> None:
+    sim, run = cli()
+    original = sim.running._sendto
+    writes = []
+
+    def send(port, answer, addr):  # the second write's answer is lost
+        if answer[24] == 0x90:
+            writes.append(True)
+            if len(writes) == 2:
+                return
+        original(port, answer, addr)
+
+    sim.running._sendto = send
+    code, _, err = run("--allow-writes", "write", "D020=1", "D021=2", "D022=3")
+    assert code == 3 and "OUTCOME UNKNOWN" in err
+    assert "stopped at D021; before it, written and read back: D020; not sent: D022" in err
+    assert sim.state.d[20] == 1 and sim.state.d[21] == 2 and sim.state.d[22] != 3

@@ -215,12 +215,18 @@ async def cmd_write(client: HSESClient, args, out: Output) -> int:
 
 
 def _stopped_at(address: str, report: list[dict[str, Any]], parsed: list, written: bool = False) -> None:
-    """Say exactly what became of every assignment when a write command stops early."""
-    verified = [r["address"] for r in report if r["verified"]]
-    left = [_label(var, index) for var, index, _ in parsed][len(report) + (0 if written else 1):]
-    what = "" if written else f"{address}: see the error below; "
-    error(f"stopped at {address}: {what}written and read back: {', '.join(verified) or 'none'}; "
-          f"not sent: {', '.join(left) or 'none'}")
+    """Say exactly what became of every assignment when a write command stops at ``address``
+    (``written``: its write was answered, its read-back failed; otherwise its write failed)."""
+    before = report[:-1] if written else report
+    left = [_label(var, index) for var, index, _ in parsed][len(before) + 1:]
+    parts = []
+    if any(r["verified"] for r in before):
+        parts.append("before it, written and read back: " + ", ".join(r["address"] for r in before if r["verified"]))
+    if any(r["verified"] is False for r in before):
+        parts.append("written but read back different: "
+                     + ", ".join(r["address"] for r in before if r["verified"] is False))
+    parts.append(f"not sent: {', '.join(left) or 'none'}")
+    error(f"stopped at {address}; " + "; ".join(parts))
 
 
 @contextlib.contextmanager
