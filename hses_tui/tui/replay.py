@@ -140,6 +140,7 @@ class ReplayApp(HsesApp):
 
     def _start(self) -> None:  # no client, no poll loop: the recording is the source
         rec = self.recording
+        self.session.address = f"recorded, {rec.path.name}"
         self.bar.change(address=f"{rec.path.name}")
         if rec.note:
             self.log_event("app", f"replay of {rec.path.name}: {rec.note}")
@@ -206,10 +207,13 @@ class ReplayApp(HsesApp):
         rec = self.recording
         state = "PLAYING" if self.playing else "PAUSED"
         self.bar.change(name=f"REPLAY {clock_text(self.cursor).replace('T', ' ')}")
-        text = (f" REPLAY {state} {self.speed}x  {clock_text(self.cursor).replace('T', ' ')}  "
-                f"round {self.index + 1}/{len(rec)}  from {clock_text(rec.start)[11:19]} to "
-                f"{clock_text(rec.stop)[11:19]}   , . step  space play  +/- speed  T time  A alarm"
-                "  N change  L timeline")
+        values = rec.state_at(self.index).get("values")
+        watched = "  ".join(f"{k}={value_shown(v) if v is not None else '?'}"
+                            for k, v in values.items()) if isinstance(values, dict) else ""
+        text = (f" REPLAY {state} {self.speed}x  {clock_text(self.cursor)[11:]}  round "
+                f"{self.index + 1}/{len(rec)} ({clock_text(rec.start)[11:19]}-{clock_text(rec.stop)[11:19]})"
+                f"  {watched + '  │' if watched else '│'} , . step  space play  +/- speed  T time"
+                "  A alarm  N change  L timeline")
         try:
             self.query_one("#replay-line", ReplayLine).update(Text(text))
         except Exception:
