@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import struct
 from functools import partial
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from .errors import InvalidRequest, ProtocolError
 from .framing import MAX_DATA, Service
@@ -89,6 +89,44 @@ def _decode_plural(data: bytes, var: VarType, count: int, s_width: int, encoding
     return [var.unpack(data[4 + i * width:4 + (i + 1) * width], s_width, encoding) for i in range(count)]
 
 
+# Struct codes of the whole-number and real variables (as in VarType.unpack).
+_SCALAR_CODES = {VarType.I: "h", VarType.M: "H", VarType.D: "i", VarType.R: "f"}
+
+
+def _plural_decoder(var: VarType, count: int, s_width: int, encoding: str) -> Callable[[bytes], list[Any]]:
+    """The decoder of one plural read's answer. For scalars the count and every value come out of
+    one unpack (B and I/O bytes are the data itself), not one call per value: a plural answer of
+    100 values costs about what one value does (bench/RESULTS.md, issue 14)."""
+    code = _SCALAR_CODES.get(var)
+    if code is None and var is not VarType.B and var is not VarType.IO:
+        return partial(_decode_plural, var=var, count=count, s_width=s_width, encoding=encoding)
+    size = 4 + count * var.width(s_width)
+
+    def misfit(data: bytes, echo: int | None) -> ProtocolError:
+        if len(data) != size:
+            return ProtocolError(f"plural {var.prefix} answer: expected {size} bytes, got {len(data)}")
+        return ProtocolError(f"plural {var.prefix} answer carries {echo} values, {count} were asked")
+
+    if code is None:
+        echo_of = struct.Struct("<I").unpack_from
+
+        def decode_bytes(data: bytes) -> list[int]:
+            if len(data) != size or echo_of(data)[0] != count:
+                raise misfit(data, echo_of(data)[0] if len(data) >= 4 else None)
+            return list(data[4:])
+        return decode_bytes
+    unpack = struct.Struct(f"<I{count}{code}").unpack
+
+    def decode_values(data: bytes) -> list[Any]:
+        if len(data) != size:
+            raise misfit(data, None)
+        echo, *values = unpack(data)
+        if echo != count:
+            raise misfit(data, echo)
+        return values
+    return decode_values
+
+
 def read_plural(var: VarType, start: int, count: int, *, s_width: int = 16, encoding: str = DEFAULT_ENCODING,
                 limit: int | None = None) -> Operation[list[Any]]:
     """0x300-0x30C read: ``count`` consecutive values from ``start`` in one datagram."""
@@ -97,7 +135,7 @@ def read_plural(var: VarType, start: int, count: int, *, s_width: int = 16, enco
     label = f"read {_label(var, start)}-{_label(var, start + count - 1)}" if count > 1 else f"read {_label(var, start)}"
     return Operation(var.plural_command(s_width), start, 0, Service.READ_PLURAL, struct.pack("<I", count),
                      Kind.READ, label,
-                     partial(_decode_plural, var=var, count=count, s_width=s_width, encoding=encoding))
+                     _plural_decoder(var, count, s_width, encoding))
 
 
 def write_plural(var: VarType, start: int, values: Sequence[Any], *, s_width: int = 16,
