@@ -194,3 +194,27 @@ async def test_the_stall_deadline_does_not_cut_a_cmos_backups_first_wait(tmp_pat
             await client.download_cmos_backup(tmp_path, None, False, first_block_timeout=0.5)
         assert sim.faults.stats["silent_drop"] == 1  # asked once, never restarted
         assert leftovers(tmp_path) == []
+
+
+async def test_cancelling_after_the_last_upload_block_went_out_is_outcome_unknown(
+        tmp_path: Path) -> None:
+    source = tmp_path / "UP.JBI"
+    source.write_bytes(job_of(5_000))
+    async with connected(writes=True) as (sim, client):
+        last = len(source.read_bytes()) % 479 or 479
+        outcomes: list[bool] = []
+
+        def cancel_at_the_last_block(done: int, total: int | None) -> None:
+            if total is not None and done == total - last:  # the last block was just sent
+                outcomes.append(client.cancel_transfer())
+            elif done == total:
+                outcomes.append(client.cancel_transfer())  # too late: it is complete
+
+        with pytest.raises(TransferCancelled, match="may or may not have stored") as caught:
+            await client.upload(source, progress=cancel_at_the_last_block)
+        assert caught.value.outcome_unknown and outcomes == [True]
+        await wait_until(lambda: "UP.JBI" in sim.state.files)  # it was: hence "unknown"
+        outcomes.clear()
+        await client.upload(source, "UP2.JBI", progress=lambda d, t: outcomes.append(
+            client.cancel_transfer()) if d == t else None)
+        assert outcomes == [False] and sim.state.files.get("UP2.JBI") == source.read_bytes()

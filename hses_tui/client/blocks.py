@@ -94,8 +94,9 @@ class _Transfer:
                 self.client._transfer = None
 
     def cancel(self, reason: str) -> bool:
-        """End the transfer now with TransferCancelled; False if it had already ended."""
-        if self.outcome.done():
+        """End the transfer now with TransferCancelled; False if it had already ended (or its
+        last block is in: a progress callback may cancel on the last block, too late)."""
+        if self.outcome.done() or self.complete():
             return False
         self.fail(self.cancelled(reason))
         return True
@@ -166,6 +167,10 @@ class _Transfer:
         self._timer = self.loop.call_later(self.timeout, self._check)
 
     # -- per direction --------------------------------------------------------------------------
+    def complete(self) -> bool:
+        """Everything is in: the outcome is about to be set."""
+        return False
+
     def under_way(self) -> bool:
         """Whether the stall deadline applies yet (not while a download waits for its first block:
         that wait has its own end, NothingArrived, and a CMOS backup's may be minutes)."""
@@ -210,6 +215,10 @@ class Download(_Transfer):
         self.done_bytes = 0
         self.expected = 1
         self.last_ack: bytes | None = None
+        self.received_last = False
+
+    def complete(self) -> bool:
+        return self.received_last
 
     def on_answer(self, answer: AnswerPacket) -> None:
         number = answer.block & ~LAST_BLOCK
@@ -247,6 +256,7 @@ class Download(_Transfer):
             self._reschedule()
         self.chunks.append(answer.data)
         self.done_bytes += len(answer.data)
+        self.received_last = answer.last
         if answer.last:
             if self.progress:
                 self.progress(self.done_bytes, self.done_bytes)
@@ -295,11 +305,15 @@ class Upload(_Transfer):
             self.send(self.packets[index][1])  # the next block first: the controller waits for it
         self.progressed()
         self.done_bytes += self.sizes[self.index]
-        if self.index and self.progress:
+        report = self.index and self.progress
+        self.index = index  # before the callback: a cancel from it must see where we are
+        if report:
             self.progress(self.done_bytes, self.total)
-        self.index = index
         if index == len(self.packets):
             self.finish(None)
+
+    def complete(self) -> bool:
+        return self.index == len(self.packets)
 
     @property
     def last_block_sent(self) -> bool:
