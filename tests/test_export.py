@@ -227,6 +227,40 @@ async def test_read_only_by_construction(tmp_path: Path) -> None:
     assert sum(counters.executed.values()) > 100
 
 
+async def test_a_bad_link_never_turns_into_a_wrong_value() -> None:
+    # Loss, duplicates, late duplicates, reordering, corruption, stray answers: each scrape shows
+    # every value right or not at all (the client discards what does not fit, the stale rule
+    # leaves out what was not read).
+    from hses_tui.sim import Faults
+    faults = Faults(loss=0.15, duplicate=0.1, late_duplicate=0.1, late_duplicate_ms=(50, 400),
+                    reorder=0.1, corrupt=0.05, truncate=0.05, stray=0.1, seed=7)
+    expected = {"D000": 1111, "D001": 2222, "D002": 3333, "B005": 55, "M010": 1010}
+    async with running_sim(faults=faults) as sim:
+        for address, v in expected.items():
+            sim.sim.state.set_variable(address[0], int(address[1:]), v)
+        sim.sim.state.job.job, sim.sim.state.job.line = b"LOSSY", 7
+        async with exporter_of([target("c", sim, list(expected), timeout=0.1, retries=1)],
+                               0.05) as exporter:
+            seen_up = seen_values = 0
+            poll = exporter.polls[0]
+            for _ in range(25):
+                rounds = poll.snapshot.rounds
+                await wait_until(lambda: poll.snapshot.rounds > rounds, 10)  # one scrape a round
+                text = await scrape(exporter.url)
+                for address, v in expected.items():
+                    got = value(text, "hses_variable", controller="c", address=address)
+                    assert got in (None, v), (address, got)
+                    seen_values += got is not None
+                assert value(text, "hses_job_info", controller="c", job_name="LOSSY") in (None, 1)
+                assert value(text, "hses_job_line", controller="c") in (None, 7)
+                assert value(text, "hses_status", controller="c", bit="teach") in (None, 1)
+                assert value(text, "hses_status", controller="c", bit="play") in (None, 0)
+                seen_up += value(text, "hses_up", controller="c") == 1
+            discarded = poll.client.stats.discarded
+    assert seen_up and seen_values  # the link was bad, not dead: values were exported
+    assert faults.stats and discarded  # the faults happened and answers were thrown away
+
+
 def test_watch_list_refuses_what_is_not_a_number() -> None:
     assert [i.count for i in parse_watch(["D000-D009", "IO1001"])] == [10, 1]
     for bad in (["S001"], ["P000"], ["X1"], ["D000-D2000"]):
