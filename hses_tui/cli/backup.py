@@ -199,9 +199,14 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
     except (asyncio.CancelledError, KeyboardInterrupt):
         run.interrupted = True
         first = run.skip_rest(names, "the backup was interrupted")
-        run.write(identity)
         being = (f"; {current} was being downloaded and was not saved" if current
                  and current == first else "")
+        try:
+            run.write(identity)
+        except LocalFileError as exc:
+            error(f"backup interrupted: {run.saved} file(s) saved in {folder}{being}, but the "
+                  f"manifest could not be written: {exc}")
+            raise KeyboardInterrupt from None
         error(f"backup interrupted: {run.summary()}{being}. Every file in the manifest's "
               "'files' is complete in the folder; nothing partial was left.")
         raise
