@@ -225,7 +225,7 @@ def test_ctrl_c_during_a_download_and_an_upload(sim, tmp_path: Path) -> None:
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_an_interrupted_backup_writes_the_manifest_of_what_is_saved(sim, tmp_path: Path,
                                                                     sig) -> None:
-    for n in range(30):
+    for n in range(60):  # about 3 s at this pace: the signal comes long before the end
         sim.state.files.put(f"J{n:03d}.JBI", JOB % b"J" + b"MOVJ VJ=1\r\n" * 300)
     sim.running.faults.service_ms = 3
     process = _start(sim, "backup", str(tmp_path))
