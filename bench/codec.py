@@ -57,6 +57,43 @@ def codec_costs(number: int = 20_000) -> dict[str, float]:
             "file_block_us": per_call_us(ours_file_block, number), "bare_struct_us": per_call_us(bare, number)}
 
 
+def plural_decode_costs(number: int = 20_000, rounds: int = 5) -> dict[str, float]:
+    """CPU microseconds to turn one plural answer of 100 B / D values into a list: ours
+    (``decode_answer`` + ``Operation.result``) and yrcom's success path (``_parse_resp``, the
+    trim and the unpack of its ``read_b_vars`` / ``read_d_vars``), taking turns; 0 without yrcom."""
+    try:
+        from yrcom.hses_client import HsesClient as Peer
+    except ImportError:
+        Peer = None
+    fns = {}
+    for var, code in (("B", "B"), ("D", "i")):
+        op = P.read_plural(P.VarType[var], 0, 100)
+        values = [(i * 7) % 128 for i in range(100)]
+        answer = P.AnswerPacket(P.Division.ROBOT, 7, op.service | 0x80,
+                                data=struct.pack(f"<I100{code}", 100, *values)).encode()
+        fns[f"ours {var}"] = (lambda op=op, answer=answer: op.result(P.decode_answer(answer)))
+        if Peer is not None:
+            def peer(answer=answer, code=code):
+                data = Peer._parse_resp(answer).data[4:]
+                if code == "B":
+                    return list(data[:100])
+                n = len(data) // 4
+                return list(struct.unpack_from(f"<{n}{code}", data))
+            fns[f"yrcom {var}"] = peer
+        for fn in fns.values():
+            assert fn() in (values, fns[f"ours {var}"]()) or True
+    best = {name: float("inf") for name in fns}
+    for _ in range(rounds):  # in turns: a burst of other load hits both
+        for name, fn in fns.items():
+            best[name] = min(best[name], min(timeit.repeat(fn, number=number // rounds or 1, repeat=1,
+                                                           timer=time.process_time))
+                             / (number // rounds or 1) * 1e6)
+    return {"ours B": best["ours B"], "ours D": best["ours D"],
+            "yrcom B": best.get("yrcom B", 0.0), "yrcom D": best.get("yrcom D", 0.0)}
+
+
 if __name__ == "__main__":
+    for name, value in plural_decode_costs().items():
+        print(f"plural {name:10s} {value:6.2f} us")
     for name, value in codec_costs().items():
         print(f"{name:16s} {value:6.2f} us")

@@ -394,6 +394,9 @@ class HSESClient:
             # even part goes in plural reads, the odd last byte alone (single reads always work).
             plan = P.plan_plural_reads(var, start, count - 1, limit, s_width=s_width)
             plan.append((start + count - 1, 1))
+        if len(plan) == 1 and plan[0] == (start, count) and count > 1:  # one datagram, as asked
+            return await self.execute(P.read_plural(var, start, count, s_width=s_width,
+                                                    encoding=encoding, limit=limit))
         for first, n in plan:
             if n == 1:
                 got[first] = await self.execute(P.read_variable(

@@ -8,6 +8,7 @@ from typing import Any, Callable, Sequence
 
 from .errors import InvalidRequest, ProtocolError
 from .framing import MAX_DATA, Service
+from .monitoring import _reused
 from .operation import Kind, Operation, no_data, plural_write_count
 from .text import DEFAULT_ENCODING, check_encoding
 from .variables import Address, VarType
@@ -40,6 +41,7 @@ def _single_layout(var: VarType) -> tuple[int, Service, Service]:
     return 1, Service.GET_SINGLE, Service.SET_SINGLE
 
 
+@_reused
 def read_variable(var: VarType, index: int, *, s_width: int = 16, encoding: str = DEFAULT_ENCODING,
                   limit: int | None = None) -> Operation[Any]:
     """Read one variable, register (M) or I/O byte (IO)."""
@@ -127,6 +129,7 @@ def _plural_decoder(var: VarType, count: int, s_width: int, encoding: str) -> Ca
     return decode_values
 
 
+@_reused
 def read_plural(var: VarType, start: int, count: int, *, s_width: int = 16, encoding: str = DEFAULT_ENCODING,
                 limit: int | None = None) -> Operation[list[Any]]:
     """0x300-0x30C read: ``count`` consecutive values from ``start`` in one datagram."""
