@@ -154,6 +154,7 @@ async def test_a_silent_controller_is_down_and_shows_no_old_values() -> None:
             text = await scraped_until(exporter.url, lambda t: value(
                 t, "hses_variable", controller="quiet", address="D000") == 41)
             assert {"hses_status", "hses_job_info", "hses_axis_torque_ratio"} <= series(text, "quiet")
+            changes = value(text, "hses_link_changes_total", controller="quiet")
             quiet.silent = True
             await scraped_until(exporter.url, lambda t: value(t, "hses_up", controller="quiet") == 0)
             # Scraped with the event loop blocked: no poll can run and the silent controller's
@@ -168,7 +169,7 @@ async def test_a_silent_controller_is_down_and_shows_no_old_values() -> None:
             text = await scraped_until(exporter.url, lambda t: value(
                 t, "hses_up", controller="quiet") == 1 and value(
                 t, "hses_variable", controller="quiet", address="D000") == 41)
-            assert value(text, "hses_link_changes_total", controller="quiet") >= 3
+            assert value(text, "hses_link_changes_total", controller="quiet") > changes
 
 
 async def test_a_refused_read_leaves_only_that_reading_out() -> None:
