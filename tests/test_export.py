@@ -300,6 +300,18 @@ def test_usage_errors_say_what_to_do(argv, words, capsys) -> None:
     assert words in capsys.readouterr().err
 
 
+def test_a_taken_listen_address_is_a_usage_error(capsys) -> None:
+    import socket
+    with socket.socket() as taken:
+        taken.bind((LOOPBACK, 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        assert main(["export", "--host", LOOPBACK, "--listen", f"{LOOPBACK}:{port}",
+                     "--no-names"]) == 2
+    err = capsys.readouterr().err
+    assert "--listen" in err and "Traceback" not in err
+
+
 def test_the_command_serves_and_stops_on_sigterm(tmp_path: Path) -> None:
     # The real command in its own process, against a simulator process; SIGTERM ends it cleanly.
     (tmp_path / "empty.toml").write_text("")
