@@ -12,6 +12,8 @@ from typing import Any
 from rich.text import Text
 from textual.widget import Widget
 
+from .safe_text import safe
+
 OK = "bold $success"
 
 
@@ -84,7 +86,9 @@ class StatusBar(Widget):
     def render(self) -> Text:
         if self._shown is None:
             self._shown = self._compose_text()
-        return self._shown
+        # The name and address come from the operator's settings, the model and version from the
+        # controller: whatever is in them reaches the terminal only as visible symbols.
+        return safe(self._shown)
 
     def _compose_text(self) -> Text:
         s = self.state

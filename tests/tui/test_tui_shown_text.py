@@ -1,0 +1,13 @@
+"""What the app's own widgets take from the settings (the controller's name) reaches the screen
+as visible symbols too, as controller text does (issue 10, item 1). 127.0.0.1 only."""
+
+from __future__ import annotations
+
+from tui_helpers import monitor
+
+
+async def test_a_controller_name_with_control_characters_is_shown_as_symbols(tmp_path):
+    async with monitor(tmp_path, name="cell\x1b]0;PWN\x07\u202e") as mon:
+        await mon.until(lambda: "cell\u241b]0;PWN" in mon.bar() and "\\u202e" in mon.bar())  # Rich drops BEL
+        screen = mon.app.export_screenshot()
+        assert "\x1b" not in screen and "\x07" not in screen and "\u202e" not in screen
