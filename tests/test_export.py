@@ -294,6 +294,8 @@ def test_fleet_from_the_config_file(tmp_path: Path) -> None:
     (["export", "--host", "127.0.0.1", "--watch", "S001"], "only numbers"),
     (["export", "--host", "127.0.0.1", "--listen", "9108"], "HOST:PORT"),
     (["export", "--host", "a", "--host", "a"], "twice"),
+    (["export", "--host", "a", "--fleet", "line1"], "not both"),
+    (["export", "--host", "a", "--interval", "0"], "interval"),
 ])
 def test_usage_errors_say_what_to_do(argv, words, capsys) -> None:
     assert main(argv) == 2
