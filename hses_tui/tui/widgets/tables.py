@@ -30,6 +30,8 @@ def _lines(table: DataTable, column: Any, value: Text) -> int:
     grows instead, see below)."""
     if column.auto_width:
         return value.plain.count("\n") + 1
+    if value.cell_len <= column.width and "\n" not in value.plain:
+        return 1  # the usual case, without wrapping it
     return max(1, len(value.wrap(table.app.console, max(column.width, 1))))
 
 
