@@ -281,3 +281,62 @@ async def test_a_recording_process_killed_with_sigkill_leaves_a_readable_file(tm
     assert len(rec) >= before
     values = [cell(state, "D010") for _, state in rec.states()]
     assert values[0] == 1 and 2 in values and values[values.index(2):] == [2] * (len(values) - values.index(2))
+
+
+def _json_values():
+    from hypothesis import strategies as st
+
+    scalars = st.one_of(st.none(), st.booleans(), st.integers(-2**70, 2**70), st.floats(allow_nan=True),
+                        st.text(max_size=20))
+    return st.recursive(scalars, lambda inner: st.one_of(st.lists(inner, max_size=14),
+                                                          st.dictionaries(st.text(max_size=8), inner, max_size=6)),
+                        max_leaves=30)
+
+
+def _hostile_records():
+    from hypothesis import strategies as st
+
+    keys = st.sampled_from(["t", "snap", "status", "job", "alarms", "pulse", "cartesian", "torque",
+                            "values", "link", "rtt_ms", "lost", "end", "other"])
+    return st.lists(st.dictionaries(keys, _json_values(), max_size=8), max_size=12)
+
+
+def test_a_hostile_file_is_read_checked_and_exported_without_a_crash(tmp_path) -> None:
+    import json
+    from hypothesis import HealthCheck, given, settings as hsettings
+    from hypothesis import strategies as st
+
+    from hses_tui.record.export import columns_of, write_csv
+
+    @hsettings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(_hostile_records(), st.dictionaries(st.sampled_from(["controller", "interval", "encoding", "group",
+                                                                "watch", "host"]), _json_values()))
+    def check(records, header) -> None:
+        path = tmp_path / "hostile.hsesrec"
+        lines = [json.dumps({"format": "hses-tui recording", **header})]
+        for n, r in enumerate(records):
+            if n % 2 == 0 and "t" not in r:
+                r = {"t": T0 + n, **r}
+            lines.append(json.dumps(r))
+        path.write_bytes(gzip.compress(("\n".join(lines) + "\n").encode()))
+        rec = Recording.open(path)
+        out = io.StringIO()
+        write_csv(out, rec, columns_of(rec))
+        timeline(rec)
+        for i in range(len(rec)):
+            state = rec.state_at(i)
+            for column in columns_of(rec):
+                cell(state, column)
+        if len(rec):
+            next_change(rec, 0, "line")
+            next_alarm(rec, 0)
+
+    check()
+
+
+def test_a_gzip_bomb_stops_at_the_limit(tmp_path) -> None:
+    from hses_tui.record.reader import decompress_tolerant
+
+    data = gzip.compress(b'{"format": "hses-tui recording"}\n' + b" " * 5_000_000)
+    text, note = decompress_tolerant(data, limit=1_000_000)
+    assert len(text) == 1_000_000 and "larger than" in note

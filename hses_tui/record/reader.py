@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterator
 
+from .checks import checked, checked_header
 from .writer import FORMAT
 
 
@@ -22,16 +23,25 @@ class NotARecording(Exception):
     """The file is not a recording (or unreadable from its first byte)."""
 
 
-def decompress_tolerant(data: bytes) -> tuple[bytes, str]:
+#: Decoded bytes read at most (a 64 MB part decodes to about 200 MB; a gzip bomb stops here).
+MAX_DECODED = 1 << 30
+
+
+def decompress_tolerant(data: bytes, limit: int = MAX_DECODED) -> tuple[bytes, str]:
     """(the decoded bytes, "" or why the rest could not be read)."""
     out: list[bytes] = []
+    size = 0
     while data:
         inflater = zlib.decompressobj(31)
         try:
-            out.append(inflater.decompress(data))
+            chunk = inflater.decompress(data, limit - size + 1)
         except zlib.error as exc:
-            return b"".join(out), f"damaged after {sum(map(len, out))} decoded bytes ({exc})"
-        if not inflater.eof:
+            return b"".join(out), f"damaged after {size} decoded bytes ({exc})"
+        out.append(chunk)
+        size += len(chunk)
+        if size > limit:
+            return b"".join(out)[:limit], f"larger than {limit >> 20} MB decoded; the rest was not read"
+        if not inflater.eof:  # every byte given was used: the member has no end
             return b"".join(out), "cut off (the recording did not end cleanly)"
         data = inflater.unused_data
     return b"".join(out), ""
@@ -53,7 +63,7 @@ def iter_records(path: "str | os.PathLike[str]") -> tuple[list[dict[str, Any]], 
     for line in lines[:-1]:
         try:
             record = json.loads(line)
-        except ValueError:
+        except (ValueError, RecursionError):
             note = f"damaged line after record {len(records)}; the rest was not read"
             break
         if isinstance(record, dict):
@@ -85,7 +95,8 @@ class Recording:
     @classmethod
     def open(cls, path: "str | os.PathLike[str]") -> "Recording":
         records, note = iter_records(path)
-        recording = cls(Path(path), records[0], note=note)
+        recording = cls(Path(path), checked_header(records[0]), note=note)
+        bad = 0
         for record in records[1:]:
             if "format" in record:  # a second header: a file appended to; keep reading its rounds
                 continue
@@ -93,12 +104,18 @@ class Recording:
                 recording.end = record
                 continue
             t = record.pop("t", None)
-            if not isinstance(t, (int, float)):
+            if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0 <= t < 1e11:
+                bad += 1
                 continue
             snapshot = bool(record.pop("snap", False))
             if recording.rounds and t < recording.rounds[-1].t:
                 continue  # the wall clock stepped back: keep the order of the file
-            recording.rounds.append(Round(float(t), record, snapshot))
+            changes, failed = checked(record)  # a file from anywhere: every field checked
+            bad += failed
+            recording.rounds.append(Round(float(t), changes, snapshot))
+        if bad:
+            recording.note = "; ".join(filter(None, [recording.note, f"{bad} recorded value(s) "
+                                                     "were not valid and are shown as not known"]))
         if recording.end is None and not recording.note:
             recording.note = "no end record (cut off, or still being written)"
         recording._times = [r.t for r in recording.rounds]

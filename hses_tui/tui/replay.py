@@ -117,9 +117,10 @@ class ReplayApp(HsesApp):
 
     def __init__(self, settings: Any, recording: Recording, **kwargs: Any) -> None:
         header = recording.header
-        name = str(header.get("controller") or header.get("host") or recording.path.name)
+        # A file from anywhere: its text reaches the screen only made visible (no raw controls).
+        name = value_shown(str(header.get("controller") or header.get("host") or recording.path.name))
         settings = dataclasses.replace(settings, allow_writes=False, allow_control=False, demo=False,
-                                       name=name, host=str(header.get("host", "")),
+                                       name=name, host=value_shown(str(header.get("host", ""))),
                                        interval=float(header.get("interval") or settings.interval))
         self.recording = recording
         self.replay_clock = ReplayClock(recording.start or 0.0)
@@ -141,7 +142,7 @@ class ReplayApp(HsesApp):
     def _start(self) -> None:  # no client, no poll loop: the recording is the source
         rec = self.recording
         self.session.address = f"recorded, {rec.path.name}"
-        self.bar.change(address=f"{rec.path.name}")
+        self.bar.change(address=f"{self.controller_name}, {value_shown(rec.path.name)}")
         if rec.note:
             self.log_event("app", f"replay of {rec.path.name}: {rec.note}")
         if not rec.rounds:

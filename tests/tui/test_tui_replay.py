@@ -179,3 +179,29 @@ async def test_a_round_recorded_without_an_answer_replays_as_stale(tmp_path) -> 
         await r.until(lambda: "STALE" in r.text().splitlines()[0] and r.shows("LINE  12 "),
                       "a lost round was not shown as stale")
         assert "OFFLINE" in r.text().splitlines()[0] or "TIMING OUT" in r.text().splitlines()[0]
+
+
+async def test_a_damaged_or_hostile_recording_replays_without_a_crash_or_raw_controls(tmp_path) -> None:
+    import gzip
+    import json
+
+    path = tmp_path / "odd.hsesrec"
+    lines = [{"format": "hses-tui recording", "controller": "cell\x1b[2J3", "interval": "fast",
+              "encoding": "no-such-codec", "group": 7},
+             {"t": T0, "snap": 1, "status": [0x4c, 0x50], "alarms": [{"code": 4107, "name": "BAD\x1b]0;x\x07"}],
+              "job": {"name": "W\x1bLD", "line": 3, "step": 1, "speed": 10000}, "link": "ONLINE"},
+             {"t": T0 + 1, "status": "running", "job": {"name": 5}},
+             {"t": T0 + 2, "pulse": [99] * 13, "torque": [1, 2]}]
+    path.write_bytes(gzip.compress(("\n".join(json.dumps(x) for x in lines) + "\n").encode()))
+    rec = Recording.open(path)
+    assert "not valid" in rec.note and rec.header["interval"] == 0.5 and rec.header["encoding"] == "cp932"
+    app = ReplayApp(settings(tmp_path), rec)
+    async with app.run_test(size=(120, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("REPLAY", "LINE  3 ", "■ ALARM"))
+        assert "\x1b" not in r.text() and "cell␛[2J3" in r.text()
+        await r.press("2")
+        await r.until(lambda: r.shows("4107", "BAD␛]0;x␇"), "the alarm name is not shown visibly")
+        await r.press("1", "full_stop", "full_stop")  # the invalid status: not known, shown stale
+        await r.until(lambda: app.index == 2 and "STALE" in r.text().splitlines()[0])
+        assert "\x1b" not in r.text()
