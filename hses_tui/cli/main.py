@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import asyncio
 import os
 import sys
 from typing import Sequence
 
 from hses_tui import protocol as P
 from hses_tui.client import (
-    HSESClient,
     LocalFileError,
     NotPermitted,
     OutcomeUnknown,
@@ -18,9 +16,7 @@ from hses_tui.client import (
 )
 from hses_tui.config import ConfigError, Settings, describe, load_settings
 
-from . import record as record_cli
 from . import names as names_cli
-from .commands import COMMANDS, cmd_files
 from .exits import (
     EXIT_INTERNAL,
     EXIT_OK,
@@ -56,6 +52,7 @@ def _precheck(args, settings: Settings) -> None:
     if command == "read":
         names_cli.check_read(args.addresses)
     if command in ("record", "watch"):
+        from . import record as record_cli
         record_cli.check(args)
     if wants_writes or command == "control":
         _confirm(args, settings)
@@ -85,7 +82,43 @@ def _confirm(args, settings: Settings) -> None:
         raise UsageError("not confirmed; nothing was sent")
 
 
+# Commands that only use the robot port run on the blocking driver (hses_tui/client/blocking.py):
+# the same client rules without an event loop, less CPU per request and a shorter start-up
+# (issue 14). Transfers, record and watch keep the asyncio client.
+_ROBOT_PORT_ONLY = frozenset({"status", "alarms", "job", "position", "system", "write", "control"})
+
+
+def _blocking(args) -> bool:
+    if args.command == "read":
+        return not names_cli.read_needs_files(args)
+    if args.command == "alarms" and getattr(args, "csv", False):
+        return False
+    return args.command in _ROBOT_PORT_ONLY
+
+
+def _run_blocking(args, settings: Settings, out: Output) -> int:
+    from hses_tui.client.blocking import BlockingClient, run
+
+    client = BlockingClient(settings.client_config(), settings.permissions())
+    try:
+        run(client.open())
+    except OSError as exc:
+        raise Unreachable(f"cannot reach {settings.host}: {exc.strerror or exc}") from None
+    try:
+        if names_cli.handles(args):
+            return run(names_cli.run(client, args, out, settings))
+        from .commands import COMMANDS
+        return run(COMMANDS[args.command](client, args, out))
+    finally:
+        run(client.close())
+
+
 async def _run_command(args, settings: Settings, out: Output) -> int:
+    from hses_tui.client import HSESClient
+
+    from . import record as record_cli
+    from .commands import COMMANDS, cmd_files
+
     client = HSESClient(settings.client_config(), settings.permissions())
     try:
         await client.open()
@@ -175,12 +208,17 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(describe(settings))
                 return EXIT_OK
             if getattr(args, "replay", None):
+                from . import record as record_cli
                 return record_cli.open_replay(settings, args.replay)
             return _open_app(settings)
         if args.command == "replay":
+            from . import record as record_cli
             return record_cli.cmd_replay(args)  # a file: no controller, nothing sent
         _precheck(args, settings)
         with _hangup_is_an_interrupt():
+            if _blocking(args):
+                return _run_blocking(args, settings, out)
+            import asyncio
             return asyncio.run(_run_command(args, settings, out))
     except KeyboardInterrupt:
         error("interrupted; nothing partial was left behind")

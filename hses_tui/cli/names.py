@@ -91,6 +91,15 @@ def check_read(texts: Sequence[str]) -> None:
     parse_targets(texts)
 
 
+def read_needs_files(args) -> bool:
+    """Whether ``read`` must download the name files: an argument is a name, or --refresh-names.
+    Plain addresses and signals are read as they are; their names only decorate, from the cache
+    (a script calling ``read B010`` in a loop pays no file transfers: issue 14)."""
+    if args.no_names:
+        return False
+    return args.refresh_names or any(t.name for t in parse_targets(args.addresses))
+
+
 def _controller_files(client: "HSESClient"):
     from hses_tui.context import ControllerFiles
     return ControllerFiles.of(client.config.host, client.config.robot_port)
@@ -135,9 +144,12 @@ def _note_where_names_came_from(report: "NamesReport") -> None:
 async def cmd_read(client: "HSESClient", args, out: Output, settings: "Settings") -> int:
     targets = parse_targets(args.addresses)
     report = None
-    if not args.no_names:
+    if read_needs_files(args):
         report = await _load(client, settings)
         _note_where_names_came_from(report)
+    elif not args.no_names:
+        from hses_tui.context import cached_names
+        report = cached_names(_controller_files(client), settings.names_file, client.config.encoding)
     targets = _resolve(targets, report, client.address)
     # B010 and PART_COUNT are one variable: read once (first mention first)
     unique: dict[tuple, _Target] = {}

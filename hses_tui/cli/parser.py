@@ -87,6 +87,10 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     p.add_argument("addresses", nargs="+", metavar="ADDRESS|NAME")
     p.add_argument("--no-names", action="store_true",
                    help="do not read the controller's name files (no names, no file transfers)")
+    p.add_argument("--refresh-names", action="store_true",
+                   help="download the name files even when every argument is an address (by "
+                   "default addresses are decorated from the cached names, and only a name "
+                   "makes read download them)")
     from .names import add_commands as names_commands
     names_commands(command)  # names (cli/names.py)
     _json_option(p)
@@ -146,8 +150,11 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
         _json_option(q, S)
         _yes_option(q, S)
 
-    from .record import add_commands as record_commands
-    record_commands(command)  # record, watch, replay (cli/record.py)
+    # record, watch, replay (cli/record.py). Not for a robot-port command: cli/record.py brings
+    # the recorder and asyncio with it, a start-up cost `status` does not need (issue 14).
+    if _first_positional(argv) not in _ROBOT_PORT_COMMANDS:
+        from .record import add_commands as record_commands
+        record_commands(command)
 
     from .export import add_command as export_command
     export_command(sub)  # export (cli/export.py)
@@ -160,6 +167,10 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
         )
         sim_cli.add_arguments(p)
     return parser
+
+
+_ROBOT_PORT_COMMANDS = frozenset({"status", "alarms", "job", "position", "system", "read", "write",
+                                  "control"})
 
 
 def _first_positional(argv: Sequence[str]) -> str | None:

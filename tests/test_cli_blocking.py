@@ -1,0 +1,110 @@
+"""The CLI's robot-port commands run on the blocking driver, and ``read`` of plain addresses
+downloads no name file (issue 14: a script calling the CLI in a loop pays neither an event loop
+nor three file transfers per call). Against the simulator on UDP, in-process and as a process."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from test_cli_commands import ThreadedSim
+
+from hses_tui.cli import main
+from hses_tui.sim import SimConfig
+
+ROOT = Path(__file__).resolve().parent.parent
+NAME_FILES = [("save", "IONAME.DAT"), ("save", "EXIONAME.DAT"), ("save", "VARNAME.DAT")]
+
+
+@pytest.fixture(autouse=True)
+def isolated(tmp_path_factory, monkeypatch) -> Path:
+    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
+    for name in list(os.environ):
+        if name.startswith("HSES_TUI_"):
+            monkeypatch.delenv(name)
+    config = tmp_path_factory.mktemp("config") / "config.toml"
+    config.write_text("", encoding="utf-8")
+    monkeypatch.setenv("HSES_TUI_CONFIG", str(config))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))
+    return config
+
+
+@pytest.fixture
+def sim():
+    threaded = ThreadedSim(SimConfig(motion=False))
+    yield threaded
+    threaded.close()
+
+
+@pytest.fixture
+def run(sim, capsys):
+    def invoke(*argv: str) -> tuple[int, str, str]:
+        code = main(list(argv) + sim.args())
+        out, err = capsys.readouterr()
+        assert "Traceback" not in err
+        return code, out, err
+    return invoke
+
+
+def test_read_of_addresses_downloads_no_name_file_and_uses_the_cache(sim, run) -> None:
+    sim.state.b[10], sim.state.d[0] = 42, 7
+    code, out, err = run("read", "B010", "D000", "#20010", "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["B010"] == 42 and data["D000"] == 7 and data["names"] == {}
+    assert sim.counters.files == []  # no name file was downloaded
+    # A name needs the files: downloaded once, and cached.
+    code, out, err = run("read", "PART_COUNT", "--json")
+    assert code == 0 and json.loads(out)["B010"] == 42, err
+    assert sim.counters.files == NAME_FILES
+    # Addresses again: their names from the cache, still no download.
+    code, out, err = run("read", "B010", "D000", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["names"]["B010"] == "PART_COUNT" and data["names"]["D000"] == "PARTS_MADE"
+    assert set(data["names_from"].values()) == {"cache"}
+    assert sim.counters.files == NAME_FILES
+    # Unless asked to refresh them.
+    code, out, err = run("read", "B010", "--refresh-names", "--json")
+    assert code == 0 and json.loads(out)["names_from"]["IONAME.DAT"] == "controller", err
+    assert sim.counters.files == NAME_FILES * 2
+
+
+def test_status_read_and_write_run_without_an_event_loop(sim, run, monkeypatch) -> None:
+    import asyncio
+
+    def no_loop(*args, **kwargs):
+        raise AssertionError("asyncio.run was called for a robot-port command")
+
+    monkeypatch.setattr(asyncio, "run", no_loop)
+    code, out, err = run("status", "--json")
+    assert code == 0 and "mode" in json.loads(out), err
+    code, out, err = run("read", "B003", "--no-names", "--json")
+    assert code == 0 and json.loads(out) == {"B003": sim.state.b[3]}, err
+    code, out, err = run("write", "--allow-writes", "--yes", "B003=77", "--json")
+    assert code == 0, err
+    assert sim.counters.writes == [("B003", 77)]
+
+
+def test_a_silent_controller_gets_read_retries_and_no_write(sim, run) -> None:
+    """write reads the old value first: with every answer lost, that read is tried twice
+    (--retries 1) and the write is never sent (exit 3, 'no answer')."""
+    sim.running.faults.answer_loss, sim.running.faults.request_loss = 1.0, 0.0
+    code, _, err = run("write", "--allow-writes", "--yes", "D004=5")
+    assert code == 3 and "no answer" in err
+    assert sim.counters.received == 2 and sim.counters.writes == []
+
+
+def test_status_json_as_a_process_is_the_same_and_loads_no_ui(sim) -> None:
+    body = ("import sys, json\nfrom hses_tui.cli import main\nrc = main(sys.argv[1:])\n"
+            "print(json.dumps({'rc': rc, 'textual': 'textual' in sys.modules, 'rich': 'rich' in sys.modules,"
+            " 'record': 'hses_tui.record' in sys.modules}), file=sys.stderr)\n")
+    done = subprocess.run([sys.executable, "-c", body, "status", "--json", *sim.args()], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    facts = json.loads(done.stderr.strip().splitlines()[-1])
+    assert facts == {"rc": 0, "textual": False, "rich": False, "record": False}, done.stderr
+    assert json.loads(done.stdout)["mode"] == "TEACH"
