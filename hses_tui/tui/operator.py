@@ -205,7 +205,7 @@ class OperatorFlows:
             if text is None:
                 return
             new = text
-            call, body = (lambda: client.show_message(text)), "Show it on the pendant."
+            call, body = (lambda: client.show_message(text)), f"Show \"{text}\" on the pendant."
         else:
             return
         confirm_text = Text(f"{body}\n\non {self.controller_name} ({self.address_label})")

@@ -113,3 +113,15 @@ async def test_an_r_variable_holding_nan_can_be_overwritten(tmp_path):
         await mon.until(lambda: writes_sent(mon) == [("R004", 1.5)], message="R004 never written")
         await mon.until(lambda: any("(read back)" in n for n in mon.notes()))
         assert not any("meanwhile" in n for n in mon.notes())
+
+
+async def test_the_pendant_message_dialog_quotes_the_text_it_will_show(tmp_path):
+    async with monitor(tmp_path, prepare=_remote_play, allow_control=True) as mon:
+        mon.app.action_control("message")
+        await mon.until(lambda: type(mon.app.screen).__name__ == "Prompt")
+        await mon.type("PART READY")
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        assert 'Show "PART READY" on the pendant' in _dialog_text(mon)
+        await mon.press("escape")
+        assert mon.sim.counters.controls == []
