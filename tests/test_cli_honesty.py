@@ -243,3 +243,11 @@ def test_a_write_that_fails_midway_says_what_was_written_and_what_was_not_sent(c
     assert code == 3 and "OUTCOME UNKNOWN" in err
     assert "stopped at D021; before it, written and read back: D020; not sent: D022" in err
     assert sim.state.d[20] == 1 and sim.state.d[21] == 2 and sim.state.d[22] != 3
+
+
+def test_watch_jsonl_is_strict_json_too(cli) -> None:
+    sim, run = cli()
+    sim.state.set_variable("R", 0, float("inf"))
+    code, out, _ = run("watch", "R000", "--jsonl", "--count", "1", "--no-names")
+    assert code == 0
+    assert _strict(out.splitlines()[0])["values"]["R000"] == {"value": None, "non_finite": "Infinity"}

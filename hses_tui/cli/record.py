@@ -13,6 +13,7 @@ import time
 from typing import Any, Callable
 
 from hses_tui.client import HSESClient, NoAnswer
+from hses_tui.jsonsafe import finite
 from hses_tui.record import (NotARecording, Recorder, Recording, RecordingError, RecordingWriter,
                              RoundReader, labels, read_values, record_rounds)
 from hses_tui.record.codec import value_shown
@@ -229,7 +230,8 @@ def _print_round(out: Any, table: Any, args: Any, t: float, names: list[str],
             record["gap"] = note
         else:
             record["values"] = values
-        out.write(json.dumps(record, ensure_ascii=True) + "\n")
+        # Strict JSON: a NaN / infinity is a flagged null, as in every --json (hses_tui/jsonsafe.py).
+        out.write(json.dumps(finite(record), ensure_ascii=True, allow_nan=False) + "\n")
     elif values is None:
         out.write(f"{when}  -- {note} --\n")
     else:
