@@ -340,3 +340,43 @@ def test_a_gzip_bomb_stops_at_the_limit(tmp_path) -> None:
     data = gzip.compress(b'{"format": "hses-tui recording"}\n' + b" " * 5_000_000)
     text, note = decompress_tolerant(data, limit=1_000_000)
     assert len(text) == 1_000_000 and "larger than" in note
+
+
+def test_the_session_recorder_marks_a_round_that_ended_early_as_lost(tmp_path) -> None:
+    from types import SimpleNamespace
+
+    from hses_tui import protocol as P
+    from hses_tui.record.session_feed import PANEL, SessionRecorder
+    from hses_tui.session import AlarmsRead, PanelRead, ReadFailed, StatusRead
+
+    listeners, reads = [], {}
+    session = SimpleNamespace(client=object(), link="ONLINE", subscribe=listeners.append,
+                              unsubscribe=listeners.remove, register=reads.__setitem__,
+                              unregister=lambda key: reads.pop(key, None))
+    clock = iter(T0 + n for n in range(100))
+    path = tmp_path / "app.hsesrec"
+    feed = SessionRecorder(session, Recorder(RecordingWriter(path, {}), 60.0), wall=lambda: next(clock))
+    assert PANEL in reads and listeners
+    alarm = P.Alarm(4107, 0, 1, P.Text(b"x"), P.Text(b"OUT OF RANGE"))
+    status = P.Status.from_flags(alarm=True, play=True)
+    data = {"job": {"name": "WELD", "line": 5, "step": 0, "speed": 10000}}
+
+    def send(update) -> None:
+        for listener in list(listeners):
+            listener(update)
+
+    send(StatusRead(status, 1.0, 0.0))
+    send(AlarmsRead((alarm,), 0.0))
+    send(PanelRead(PANEL, data, 0.0))  # a whole round
+    send(StatusRead(status, 1.0, 0.1))
+    send(ReadFailed("alarms", "no answer to the alarm read", 0.1))  # the round ends here
+    send(StatusRead(status, 1.0, 0.2))
+    send(PanelRead(PANEL, data, 0.2))
+    send(ReadFailed("status", "no answer to the status read", 0.3))
+    feed.close()
+    states = [s for _, s in Recording.open(path).states()]
+    assert [cell(s, "alarms") for s in states] == ["4107 OUT OF RANGE", None, None, None]
+    assert [s.get("lost") for s in states] == [None, "no answer to the alarm read", None,
+                                               "no answer to the status read"]
+    assert [cell(s, "line") for s in states] == [5, None, 5, None]
+    assert PANEL not in reads and not listeners  # detached when closed

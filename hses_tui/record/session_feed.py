@@ -39,6 +39,7 @@ class SessionRecorder:
         self._status: Any = None
         self._rtt: float | None = None
         self._alarms: list[Any] | None = None
+        self._failed = ""  # why a read of the current round failed
         session.subscribe(self._update)
         session.register(PANEL, self._read)
 
@@ -50,7 +51,9 @@ class SessionRecorder:
         if self.problem:
             return
         if isinstance(update, StatusRead):
-            self._status, self._rtt, self._alarms = update.status, update.rtt_ms, None
+            if self._status is not None:  # the last round never reached the record read
+                self._lost(self._failed or "the round ended early (no answer)")
+            self._status, self._rtt, self._alarms, self._failed = update.status, update.rtt_ms, None, ""
         elif isinstance(update, AlarmsRead):
             self._alarms = list(update.alarms)
         elif isinstance(update, PanelRead) and update.panel == PANEL and self._status is not None:
@@ -64,14 +67,20 @@ class SessionRecorder:
                       "link": self.session.link}
             self._status = None  # one round, one record
             self._add(fields)
-        elif isinstance(update, ReadFailed) and update.panel in ("status", PANEL):
-            fields: dict[str, Any] = {name: None for name in codec.FIELDS}
-            fields["lost"] = update.reason
-            fields["link"] = self.session.link
-            self._status = None
-            self._add(fields)
+        elif isinstance(update, ReadFailed):
+            if update.panel in ("status", PANEL):
+                self._lost(update.reason)
+            elif self._status is not None:
+                self._failed = update.reason  # the alarms: the round may still go on
         elif isinstance(update, LinkChanged):
             pass  # written with the next round
+
+    def _lost(self, reason: str) -> None:
+        fields: dict[str, Any] = {name: None for name in codec.FIELDS}
+        fields["lost"] = reason
+        fields["link"] = self.session.link
+        self._status = None
+        self._add(fields)
 
     def _add(self, fields: dict[str, Any]) -> None:
         try:
