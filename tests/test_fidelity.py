@@ -190,3 +190,17 @@ async def test_loading_in_play_is_allowed_by_option_and_on_other_models(config, 
         async with client_of(sim, writes=True) as client:
             await client.upload(job)
     assert sim.state.files.get("NEWJOB.JBI") == job.read_bytes()
+
+
+def test_sim_cli_flags_for_short_answers_and_files_in_play():
+    import argparse
+
+    from hses_tui.sim.cli import add_arguments, config_from
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    config, _ = config_from(parser.parse_args([]))
+    assert (config.position_answer_size, config.torque_answer_size, config.files_need_teach) == (52, 32, True)
+    config, _ = config_from(parser.parse_args(["--short-answers", "--files-in-play"]))
+    assert (config.position_answer_size, config.torque_answer_size, config.files_need_teach) == (44, 24, False)
+    config, _ = config_from(parser.parse_args(["--model", "fs100"]))
+    assert not config.files_need_teach

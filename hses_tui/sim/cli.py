@@ -72,6 +72,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="file saves and lists never send their last block (issue 9 fault)")
     parser.add_argument("--strict-repeats", action="store_true",
                         help="refuse a load's data block repeated late with E4A1 (default: ignore it)")
+    parser.add_argument("--short-answers", action="store_true",
+                        help="send 44-byte positions and 24-byte torques (no axes 7/8), as some controllers do")
+    parser.add_argument("--files-in-play", action="store_true",
+                        help="allow loading and deleting files in PLAY (a YRC1000 refuses them by default)")
 
 
 def config_from(args: argparse.Namespace) -> tuple[SimConfig, Faults]:
@@ -79,7 +83,10 @@ def config_from(args: argparse.Namespace) -> tuple[SimConfig, Faults]:
                        base_axes=args.base_axes, station_axes=args.station_axes,
                        hostile_names=args.hostile, invalid_text=args.hostile,
                        endless_download=args.endless_transfers, endless_list=args.endless_transfers,
-                       repeated_block="strict" if args.strict_repeats else "ignore")
+                       repeated_block="strict" if args.strict_repeats else "ignore",
+                       position_answer_size=44 if args.short_answers else 52,
+                       torque_answer_size=24 if args.short_answers else 32,
+                       load_needs_teach=False if args.files_in_play else None)
     faults = Faults(loss=args.loss, duplicate=args.duplicate, reorder=args.reorder, corrupt=args.corrupt,
                     delay_ms=args.latency_ms, jitter_ms=args.jitter_ms, service_ms=args.service_ms,
                     service_serial=args.service_serial,
