@@ -20,17 +20,19 @@ HEADER = 32
 
 
 @contextlib.contextmanager
-def drop_commands(sim: RunningSimulator, commands: set[int]) -> Iterator[dict[str, int]]:
-    """While inside, requests for ``commands`` (0x302 = the plural B read...) get no answer.
-    Yields a counter: {"dropped": n}."""
+def drop_commands(sim: RunningSimulator, commands: set[int], every: int = 1) -> Iterator[dict[str, int]]:
+    """While inside, requests for ``commands`` (0x302 = the plural B read...) get no answer:
+    every one of them, or (``every`` = n) the first of every n. Yields {"dropped": n, "seen": n}."""
     inner = sim.sim
     handle = inner.handle_robot
-    count = {"dropped": 0}
+    count = {"dropped": 0, "seen": 0}
 
     def dropping(datagram: bytes, addr: Any) -> list[bytes]:
         if len(datagram) >= HEADER and int.from_bytes(datagram[24:26], "little") in commands:
-            count["dropped"] += 1
-            return []
+            count["seen"] += 1
+            if (count["seen"] - 1) % every == 0:
+                count["dropped"] += 1
+                return []
         return handle(datagram, addr)
 
     inner.handle_robot = dropping
@@ -64,19 +66,26 @@ async def one_read_dropped(folder: Path, scale: Scale) -> Row:
                 figures["t_panel_stale"] = time.monotonic() - t0
                 figures["says why"] = "no answer to the B000-B015 read" in header(run, "variables")
                 figures["dimmed"] = panel.has_class("-stale-part")
-                start = time.monotonic()
-                await wait_until(lambda: time.monotonic() - start >= scale.app_seconds, scale.app_seconds + 5)
+                try:  # the bar's age is the oldest visible part's: STALE once past a few rounds
+                    await run.until(lambda: "STALE" in run.bar(), 10.0)
+                    figures["t_bar_stale"] = time.monotonic() - t0
+                except AssertionError:
+                    figures["t_bar_stale"] = None
                 figures["bar"] = run.bar().splitlines()[0]
                 figures["bar says STALE"] = "STALE" in figures["bar"]
-                figures["status ONLINE"] = "ONLINE" in figures["bar"] or "TIMING OUT" in figures["bar"]
+                figures["link while the read is dropped"] = next(
+                    (w for w in ("ONLINE", "TIMING OUT", "OFFLINE") if w in figures["bar"]), "?")
                 figures["dropped"] = count["dropped"]
             t1 = time.monotonic()
             await run.until(lambda: not header(run, "variables") and not panel.has_class("-stale-part"), 10.0,
                             "never fresh again")
             figures["t_fresh_again"] = time.monotonic() - t1
-    ok = bool(figures["says why"] and figures["dimmed"] and figures["bar says STALE"])
+    ok = bool(figures["says why"] and figures["dimmed"] and figures["bar says STALE"]
+              and figures["link while the read is dropped"] != "OFFLINE")
+    bar_stale = f"{figures['t_bar_stale']:.2f} s" if figures["t_bar_stale"] is not None else "never"
     result = (f"panel STALE after {figures['t_panel_stale']:.2f} s, says why: {figures['says why']}, dimmed: "
-              f"{figures['dimmed']}; bar STALE: {figures['bar says STALE']}; fresh again "
+              f"{figures['dimmed']}; bar STALE after {bar_stale} (link {figures['link while the read is dropped']}); "
+              "fresh again "
               f"{figures['t_fresh_again']:.2f} s after the drop ends ({figures['dropped']} requests dropped)")
     return Row(fault, done, result, ok, figures)
 

@@ -333,7 +333,10 @@ async def app_outage(sim: RunningSimulator, folder: Path, scale: Scale) -> dict[
         out["t_stale"] = time.monotonic() - t0
         sim.silent = False
         t1 = time.monotonic()
-        await run.until(lambda: "ONLINE" in run.bar() and "STALE" not in run.bar(), 20.0, "never recovered")
+        # Recovered: answers again (ONLINE, or TIMING OUT while a lossy link still drops some:
+        # client/link.py's hysteresis) and the data is fresh.
+        await run.until(lambda: ("ONLINE" in run.bar() or "TIMING OUT" in run.bar()) and "STALE" not in run.bar(),
+                        20.0, "never recovered")
         out["t_recover"] = time.monotonic() - t1
         out["app ok"] = True
     return out

@@ -160,14 +160,28 @@ async def test_link_state_online_timing_out_offline_and_back() -> None:
         for _ in range(2):
             with pytest.raises(Unreachable):
                 await client.read_status()
-        assert client.link is LinkState.OFFLINE
+        # Three misses in a row, and OFFLINE once they span offline_quiet (a lossy link that
+        # still answers most reads stays TIMING OUT instead of flipping).
+        await wait_until(lambda: client.link is LinkState.OFFLINE, 3.0)
         sim.silent = False
         await client.read_status()
-        assert client.link is LinkState.ONLINE
+        # Hysteresis (issue 10 item 3): one answer after a bad spell is heard, not yet ONLINE.
+        assert client.link is LinkState.TIMING_OUT
+        reads = 1
+
+        async def online() -> bool:
+            nonlocal reads
+            await client.read_status()
+            reads += 1
+            return client.link is LinkState.ONLINE
+
+        await wait_until(online, 5.0)
+        assert reads >= 3  # online_after answers in a row, and settle seconds without a timeout
         assert changes == [(LinkState.OFFLINE, LinkState.ONLINE),
                            (LinkState.ONLINE, LinkState.TIMING_OUT),
                            (LinkState.TIMING_OUT, LinkState.OFFLINE),
-                           (LinkState.OFFLINE, LinkState.ONLINE)]
+                           (LinkState.OFFLINE, LinkState.TIMING_OUT),
+                           (LinkState.TIMING_OUT, LinkState.ONLINE)]
 
 
 async def test_controller_restart_mid_poll_recovers_without_reopening() -> None:
@@ -180,7 +194,14 @@ async def test_controller_restart_mid_poll_recovers_without_reopening() -> None:
         await restart
         status = await client.read_status()
         assert status == P.Status(*sim.state.status_words())
-        assert client.link is LinkState.ONLINE
+        assert client.link is LinkState.TIMING_OUT  # heard again; ONLINE once steady
+        await wait_until(lambda: client.read_status(), 1.0)
+        await wait_until(lambda: _read_then(client, lambda: client.link is LinkState.ONLINE), 5.0)
+
+
+async def _read_then(client: HSESClient, check) -> bool:
+    await client.read_status()
+    return check()
 
 
 async def test_closed_client_refuses_cleanly() -> None:

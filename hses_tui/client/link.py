@@ -3,6 +3,17 @@
 UDP has no connection, so "online" is an inference from recent exchanges: an answer proves the
 controller is there; a timeout makes it doubtful; several in a row, or a long silence, make it
 offline (PROTOCOL.md §10: no keep-alive exists, only request/answer).
+
+The transitions, with hysteresis so that a lossy link does not flip the status bar:
+- ONLINE -> TIMING OUT at the first unanswered request;
+- TIMING OUT -> OFFLINE after ``offline_after`` unanswered requests in a row spanning at least
+  ``offline_quiet`` seconds (a true outage is OFFLINE about a second after the first miss; a lossy
+  link that still answers most reads stays TIMING OUT instead of flipping), or a silence of
+  ``offline_silence`` seconds since the first of them;
+- OFFLINE -> TIMING OUT at the first answer after a bad spell (heard, not yet steady);
+- TIMING OUT -> ONLINE only after ``online_after`` answers in a row and ``settle`` seconds without
+  a timeout: one answered request after a bad spell is not "online" again.
+The very first answer of a link that never failed makes it ONLINE at once (nothing to doubt).
 """
 
 from __future__ import annotations
@@ -65,23 +76,30 @@ class Link:
 
     RTT_WEIGHT = 0.125
 
-    def __init__(self, stats: LinkStats, *, offline_after: int = 3,
-                 offline_silence: float = 5.0) -> None:
+    def __init__(self, stats: LinkStats, *, offline_after: int = 3, offline_silence: float = 5.0,
+                 offline_quiet: float = 1.0, online_after: int = 3, settle: float = 1.0) -> None:
         self.stats = stats
         self.offline_after = offline_after
         self.offline_silence = offline_silence
+        self.offline_quiet = offline_quiet
+        self.online_after = online_after
+        self.settle = settle
         self.consecutive_failures = 0
+        self.consecutive_answers = 0
         self._state = LinkState.OFFLINE
         self._first_failure: float | None = None
+        self._last_failure: float | None = None  # None: this link never failed
         self._listeners: list[Listener] = []
 
     @property
     def state(self) -> LinkState:
         # A single timeout after a long silence is already "offline": nothing has been heard for
         # offline_silence seconds although we asked.
-        if (self._state is LinkState.TIMING_OUT and self._first_failure is not None
-                and time.monotonic() - self._first_failure >= self.offline_silence):
-            self._set(LinkState.OFFLINE)
+        if self._state is LinkState.TIMING_OUT and self._first_failure is not None:
+            quiet = time.monotonic() - self._first_failure
+            if quiet >= self.offline_silence or (
+                    self.consecutive_failures >= self.offline_after and quiet >= self.offline_quiet):
+                self._set(LinkState.OFFLINE)
         return self._state
 
     def add_listener(self, listener: Listener) -> None:
@@ -101,24 +119,26 @@ class Link:
             stats.rtt_avg_ms = rtt_ms
         else:
             stats.rtt_avg_ms += self.RTT_WEIGHT * (rtt_ms - stats.rtt_avg_ms)
-        stats.last_ok = time.monotonic()
+        now = stats.last_ok = time.monotonic()
         self.consecutive_failures = 0
+        self.consecutive_answers += 1
         self._first_failure = None
-        if self._state is not LinkState.ONLINE:
-            self._set(LinkState.ONLINE)
+        if self._state is LinkState.ONLINE:
+            return
+        steady = (self._last_failure is None
+                  or (self.consecutive_answers >= self.online_after and now - self._last_failure >= self.settle))
+        self._set(LinkState.ONLINE if steady else LinkState.TIMING_OUT)
 
     def timed_out(self) -> None:
         self.stats.timeouts += 1
         self.consecutive_failures += 1
-        now = time.monotonic()
+        self.consecutive_answers = 0
+        now = self._last_failure = time.monotonic()
         if self._first_failure is None:
             self._first_failure = now
-        if self.consecutive_failures >= self.offline_after:
-            self._set(LinkState.OFFLINE)
-        elif self._state is LinkState.ONLINE:
+        if self._state is LinkState.ONLINE:
             self._set(LinkState.TIMING_OUT)
-        else:
-            self.state  # noqa: B018 - re-evaluates the silence rule
+        self.state  # noqa: B018 - re-evaluates the misses-in-a-row and silence rules
 
     def _set(self, new: LinkState) -> None:
         old, self._state = self._state, new

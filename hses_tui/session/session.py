@@ -192,6 +192,7 @@ class ControllerSession:
             self.readings[update.panel] = self.reading(update.panel).good(update.data, update.at)
         elif isinstance(update, ReadFailed):
             self.readings[update.panel] = self.reading(update.panel).failed(update.reason, update.at)
+            self._count_retries(update.at)
         elif isinstance(update, LinkChanged):
             if update.state == self.link:
                 return

@@ -132,7 +132,6 @@ class HsesApp(OperatorFlows, App[int]):
         self._pending: dict[str, Any] = {}
         self._paint_timer: Any = None
         self._next_paint = 0.0
-        self._rtt_ms: float | None = None
         self._theme_problem = ""
         if settings.theme:
             try:
@@ -342,12 +341,11 @@ class HsesApp(OperatorFlows, App[int]):
     @on(StatusUpdated)
     @_while_shown
     def _status_updated(self, message: StatusUpdated) -> None:
-        # A smoothed round trip: the bar shows a steady number, not the jitter of each read.
+        # The round trip of the last single attempt, as the README says; retries are counted
+        # apart ("3 retries in the last minute"), never folded into the figure (issue 10 item 3).
         rtt = message.rtt_ms
-        if rtt is not None:
-            self._rtt_ms = rtt if self._rtt_ms is None else self._rtt_ms + 0.25 * (rtt - self._rtt_ms)
-        self.bar.change(status=message.status,
-                        rtt_ms=round(self._rtt_ms) if self._rtt_ms is not None else None, problem="")
+        self.bar.change(status=message.status, rtt_ms=round(rtt) if rtt is not None else None,
+                        retries=self.session.retries_last_minute(), problem="")
         self._tick()
         self.panel("dashboard").on_status(message.status)
 
@@ -421,8 +419,11 @@ class HsesApp(OperatorFlows, App[int]):
         status_stale = session.stale("status") or offline
         parts = ["status", *self._visible_parts()]
         age = session.oldest_age(parts)  # the bar's age is the oldest visible part's
-        stale = status_stale or any(session.stale(p) for p in parts)
-        self.bar.change(age_s=age, stale=stale, paused=self._paused, interval_s=self._interval)
+        # The bar's STALE goes by that age (a part whose last read failed dims and says so at
+        # once, in its own header; one lost read on a lossy link does not blink the whole bar).
+        stale = offline or age is None or age > session.stale_after
+        self.bar.change(age_s=age, stale=stale, paused=self._paused, interval_s=self._interval,
+                        retries=session.retries_last_minute())
         self.query_one("#panes", TabbedContent).set_class(status_stale, "-stale")
         self._show_freshness()
 

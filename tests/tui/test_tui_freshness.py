@@ -22,9 +22,10 @@ async def test_a_variables_page_whose_read_fails_is_dimmed_and_says_why(tmp_path
             assert panel.has_class("-stale-part")
             assert "42" in mon.text()  # the old values stay, dimmed and marked, not blanked
             # The status still answers (not OFFLINE; the unanswered reads make it TIMING OUT), yet
-            # the bar says the data shown is stale, and its age is the page's, past a second.
-            await mon.until(lambda: "data 1." in mon.bar() or "data 2." in mon.bar())
-            assert "STALE" in mon.bar() and "OFFLINE" not in mon.bar()
+            # the bar's age is the page's, and once that is past a few rounds the bar says STALE.
+            await mon.until(lambda: "data 1." in mon.bar())
+            await mon.until(lambda: "STALE" in mon.bar())
+            assert "OFFLINE" not in mon.bar() and ("data 2." in mon.bar() or "data 3." in mon.bar())
             assert mon.app.session.reading("status").ok
             assert dropped["dropped"] >= 2
         await mon.until(lambda: header(mon, "variables") == "" and not panel.has_class("-stale-part"))

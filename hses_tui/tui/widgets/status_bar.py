@@ -26,7 +26,8 @@ class BarState:
     model: str = ""
     version: str = ""
     link: str = "OFFLINE"
-    rtt_ms: float | None = None
+    rtt_ms: float | None = None  # the round trip of the last single attempt
+    retries: int = 0  # read attempts repeated in the last minute (apart from the round trip)
     age_s: float | None = None
     stale: bool = True
     paused: bool = False
@@ -107,6 +108,8 @@ class StatusBar(Widget):
         parts += [(0, "  ", ""), (0, f" {s.link} ", f"bold reverse {link_style}")]
         if s.link == "ONLINE" and s.rtt_ms is not None:
             parts.append((2, f" {s.rtt_ms:.0f}ms", ""))
+        if s.retries and s.link != "OFFLINE":
+            parts.append((3, f"  {s.retries} retr{'y' if s.retries == 1 else 'ies'} in the last minute", ""))
         parts += [(0, "  ", ""), (0, _age(s.age_s), f"bold {warn}" if s.stale else "")]
         if s.stale:
             parts += [(0, " ", ""), (0, " STALE ", f"bold reverse {warn}")]
