@@ -201,6 +201,25 @@ async def test_cycle_start_is_seen_when_running_rises() -> None:
     assert abs(time.time() - started) < 600  # a Unix time of this run, not a monotonic stamp
 
 
+async def test_cycle_start_is_seen_when_a_running_job_loops() -> None:
+    # AUTO: RUNNING stays on; the same job going back to an earlier line is a new cycle. RUNNING
+    # found on at the exporter's start is not one.
+    async with running_sim() as sim:
+        state = sim.sim.state
+        state.set_mode("PLAY", remote=True)
+        state.set_servo(True)
+        state.running = True
+        state.job.job, state.job.line = b"MASTER", 10
+        async with exporter_of([target("c", sim)], 0.1) as exporter:
+            text = await scraped_until(exporter.url, lambda t: value(
+                t, "hses_poll_rounds_total", controller="c") >= 3 and value(
+                t, "hses_job_line", controller="c") == 10)
+            assert value(text, "hses_cycle_start_timestamp_seconds", controller="c") is None
+            state.job.line = 2
+            await scraped_until(exporter.url, lambda t: value(
+                t, "hses_cycle_start_timestamp_seconds", controller="c") is not None)
+
+
 async def test_read_only_by_construction(tmp_path: Path) -> None:
     # Alarms, a watch list, a moving robot, the name files: every kind of read the exporter does,
     # for many rounds. The simulator saw no write, no control command, no file loaded or deleted.
