@@ -251,3 +251,37 @@ def test_watch_jsonl_is_strict_json_too(cli) -> None:
     code, out, _ = run("watch", "R000", "--jsonl", "--count", "1", "--no-names")
     assert code == 0
     assert _strict(out.splitlines()[0])["values"]["R000"] == {"value": None, "non_finite": "Infinity"}
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_write_interrupted_while_awaiting_its_answer_says_outcome_unknown(sig) -> None:
+    import signal
+    import subprocess
+    import time
+
+    sim = ThreadedSim(SimConfig(motion=False))
+    try:
+        original = sim.running._sendto
+
+        def send(port, answer, addr):  # write answers never leave: the command waits
+            if answer[24] != 0x90:
+                original(port, answer, addr)
+
+        sim.running._sendto = send
+        env = {k: v for k, v in os.environ.items() if not k.startswith("HSES_TUI_")}
+        env["HSES_TUI_CONFIG"] = os.devnull
+        args = [a if a != "0.3" else "30" for a in sim.args()]  # a long timeout
+        process = subprocess.Popen([sys.executable, "-m", "hses_tui", "write", "--allow-writes",
+                                    "D030=7", "D031=8", *args], env=env, stdin=subprocess.DEVNULL,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        deadline = time.monotonic() + 30
+        while ("D030", 7) not in sim.counters.writes:  # condition wait: the write was applied
+            assert time.monotonic() < deadline and process.poll() is None
+            time.sleep(0.01)
+        process.send_signal(getattr(signal, sig))
+        _, err = process.communicate(timeout=30)
+        assert process.returncode == 130 and "Traceback" not in err
+        assert "D030: interrupted while waiting for its answer: OUTCOME UNKNOWN" in err
+        assert "not sent: D031" in err and ("D031", 8) not in sim.counters.writes
+    finally:
+        sim.close()

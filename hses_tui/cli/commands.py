@@ -183,6 +183,11 @@ async def cmd_write(client: HSESClient, args, out: Output) -> int:
         address = _label(var, index)
         try:
             await client.execute(op)
+        except (KeyboardInterrupt, asyncio.CancelledError):  # ctrl-c, SIGTERM, terminal closed
+            error(f"{address}: interrupted while waiting for its answer: OUTCOME UNKNOWN, it may or may "
+                  "not have been written; check it before writing again")
+            _stopped_at(address, report, parsed)
+            raise
         except BaseException:
             _stopped_at(address, report, parsed)
             raise
