@@ -99,26 +99,16 @@ def _targets(args: Any, environ: Mapping[str, str]) -> list[Any]:
     base = {k: v for k, v in vars(args).items() if k not in ("hosts", "host")}
     if fleet:
         settings = load_fleet(fleet, types.SimpleNamespace(**base), environ)
-    elif len(hosts) > 1:
+    elif hosts:
         settings = []
         for text in hosts:
             host, port = _split_host(text)
-            one = dict(base, host=host)
-            if port is not None:
-                one["port"] = port
+            one = dict(base, host=host, **({"port": port} if port is not None else {}))
             s = load_settings(types.SimpleNamespace(**one), environ)
-            s.name = host if port is None else f"{host}:{port}"
+            s.name = host if port is None else f"{host}:{port}"  # the controller label
             settings.append(s)
-    else:
-        one = dict(base)
-        if hosts:
-            host, port = _split_host(hosts[0])
-            one["host"] = host
-            if port is not None:
-                one["port"] = port
-        settings = [load_settings(types.SimpleNamespace(**one), environ)]
-        if hosts:
-            settings[0].name = hosts[0] if "port" in one else one["host"]
+    else:  # --profile NAME, the config's default profile, or HSES_TUI_HOST
+        settings = [load_settings(types.SimpleNamespace(**base), environ)]
         if not settings[0].host:
             raise UsageError("give the controllers with --host H (repeatable), --profile NAME "
                              "or --fleet NAME")
