@@ -140,9 +140,12 @@ def test_the_codec_and_the_simulator_share_each_models_io_table():
 def test_the_remote_select_hint_names_each_models_number():
     assert P.remote_select_signal("fs100") == P.remote_select_signal("dx100") == "#82015"
     assert P.remote_select_signal("yrc1000") == P.remote_select_signal("yrc1000micro") == "#87015"
-    hint = P.codes.HINTS[0x2100]
-    assert "#82015 on DX100/FS100" in hint and "#87015 on YRC1000" in hint
-    assert P.codes.HINTS[0xE2B2].count("#8") == 2
+    hint = P.codes.hint(0x2100)
+    assert "#82015 on DX100/FS100" in hint and "#87015 on YRC1000/YRC1000micro/DX200 [?]" in hint
+    assert P.codes.hint(0xE2B2).count("#8") == 2
+    assert "CMD REMOTE SEL (#82015)" in P.codes.hint(0x2100, "start job", "fs100")
+    assert "CMD REMOTE SEL (#87015)" in P.codes.hint(0xE2B2, "list *.JBI", "yrc1000")
+    assert "#82015 on DX100/FS100" in str(P.ControllerError(0x1F, (0x2100,), "start job"))
 
 
 async def test_an_fs100_takes_network_input_writes_at_2501_and_reads_its_last_bytes():

@@ -163,8 +163,10 @@ ADDED_STATUS_TEXT: dict[int, str] = {
 }
 
 # CMD REMOTE SEL is bit 5 of the first pseudo-input byte, whose number depends on the model's
-# I/O table (§8; variables.remote_select_signal, tests/test_fidelity.py keeps the two in step).
-REMOTE_SEL = "CMD REMOTE SEL (#82015 on DX100/FS100, #87015 on YRC1000/YRC1000micro/DX200 [?])"
+# I/O table (§8): hint() puts the number(s) in place of this mark, from the tables.
+REMOTE_SEL = "{CMD REMOTE SEL}"
+_MODELS = {"dx100": "DX100", "fs100": "FS100", "yrc1000": "YRC1000", "yrc1000micro": "YRC1000micro",
+           "dx200": "DX200"}
 _HOLD = "release the hold (pendant HOLD, playback panel, external hold signal or a command hold) and retry."
 #: What to check when the cause is known (PROTOCOL.md §3.2, guides/users.md P1/P2).
 HINTS: dict[int, str] = {
@@ -212,11 +214,25 @@ _FILE_HINTS: dict[int, str] = {
 _FILE_CHANGES = ("upload ", "delete ", "load ")
 
 
-def hint(code: int, label: str = "") -> str:
-    """What to check for added status ``code`` of the request called ``label`` ("" if nothing)."""
+def hint(code: int, label: str = "", model: str | None = None) -> str:
+    """What to check for added status ``code`` of the request called ``label`` ("" if nothing);
+    signal numbers for ``model`` (a key of protocol.IO_AREAS), or for every model when not known."""
     if label.startswith(_FILE_CHANGES) and code in _FILE_HINTS:
         return _FILE_HINTS[code]
-    return HINTS.get(code, "")
+    text = HINTS.get(code, "")
+    return text.replace(REMOTE_SEL, _remote_select(model)) if REMOTE_SEL in text else text
+
+
+def _remote_select(model: str | None) -> str:
+    """ "CMD REMOTE SEL (#82015 on DX100/FS100, #87015 on YRC1000/...)" from the I/O tables (§8)."""
+    from .variables import IO_TABLE_UNKNOWN, remote_select_signal  # not at import: variables imports errors
+
+    if model is not None and model.lower() in _MODELS:
+        return f"CMD REMOTE SEL ({remote_select_signal(model)})"
+    by_number: dict[str, list[str]] = {}
+    for key, name in _MODELS.items():
+        by_number.setdefault(remote_select_signal(key), []).append(name + (" [?]" if key in IO_TABLE_UNKNOWN else ""))
+    return "CMD REMOTE SEL (" + ", ".join(f"{n} on {'/'.join(names)}" for n, names in by_number.items()) + ")"
 
 
 def describe(status: int, added_status: tuple[int, ...] = ()) -> str:
