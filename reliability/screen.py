@@ -37,25 +37,28 @@ RAW_CHARACTERS = re.compile("[\x80-\x9f\u200b-\u200f\u2028-\u202e\u2066-\u2069\u
 _TEXTUAL_OSC = re.compile(rb"\x1b\]22;[a-z-]*\x07")
 
 
-def _visible(text: str, length: int | None = None) -> bytes:
-    """How the app must draw ``text`` (its first ``length`` characters): as visible symbols."""
-    return shown(text)[:length].encode("utf-8")
+def _visible(text: str, encoding: str, length: int | None = None) -> bytes:
+    """How the app must draw ``text`` (its first ``length`` characters) served in ``encoding``:
+    what survives the encoding ("?" for what it cannot carry), as visible symbols."""
+    exact = text.encode(encoding, errors="replace").decode(encoding, errors="replace")
+    return shown(exact)[:length].encode("utf-8")
 
 
-#: Each text field, and what of it the screen must show (the start of its visible form).
-DRAWN = {
-    "alarm name": _visible(H.ALARM_NAME, 16),
-    "alarm sub-code string": _visible(H.ALARM_SUB, 10),
-    "alarm time": _visible(H.ALARM_TIME, 12),
-    "job name": _visible(H.JOB, 12),
-    "axis name": _visible(H.AXES[0]),
-    "cartesian axis name": _visible(H.CARTESIAN_AXES[0]),
-    "software version": _visible(H.SOFTWARE, 12),
-    "robot model": _visible(H.MODEL),
-    "hour meter start": _visible(H.METER_START, 10),
-    "S variable": _visible(H.S_VARIABLE, 12),
-    "refused file name": repr(H.FILES[0])[1:12].encode("utf-8"),
-}
+def drawn(encoding: str) -> dict[str, bytes]:
+    """Each text field, and what of it the screen must show (the start of its visible form)."""
+    return {
+        "alarm name": _visible(H.ALARM_NAME, encoding, 16),
+        "alarm sub-code string": _visible(H.ALARM_SUB, encoding, 10),
+        "alarm time": _visible(H.ALARM_TIME, encoding, 12),
+        "job name": _visible(H.JOB, encoding, 12),
+        "axis name": _visible(H.AXES[0], "ascii"),  # axis names are ASCII (§5.5)
+        "cartesian axis name": _visible(H.CARTESIAN_AXES[0], "ascii"),
+        "software version": _visible(H.SOFTWARE, encoding, 12),
+        "robot model": _visible(H.MODEL, encoding),
+        "hour meter start": _visible(H.METER_START, encoding, 10),
+        "S variable": _visible(H.S_VARIABLE, encoding, 12),
+        "refused file name": repr(H.FILES[0])[1:12].encode("utf-8"),
+    }
 
 
 def leaks(out: bytes) -> dict[str, int]:
@@ -90,38 +93,49 @@ async def _press(app: Any, key: bytes, marker: bytes) -> bool:
     return await _drawn(app, marker, start)
 
 
-async def hostile_text_app(folder: Path, scale: Scale) -> Row:
-    done = ("every text field of every answer (sim hostile_text, utf-8) holds ESC c, OSC 0/2/52, CSI, C0, "
+async def _hostile_text(folder: Path, encoding: str) -> Row:
+    done = (f"every text field of every answer (sim hostile_text, {encoding}) holds ESC c, OSC 0/2/52, CSI, C0, "
             "DEL, C1, bidi, zero-width, separators; the real app under a pty visits every screen")
     f: dict[str, Any] = {}
-    async with simulator(SimConfig(motion=False, hostile_text=True, encoding="utf-8")) as sim:
-        async with _app_under_pty(sim, folder, 120, "--encoding", "utf-8") as app:
+    marks = drawn(encoding)
+    async with simulator(SimConfig(motion=False, hostile_text=True, encoding=encoding)) as sim:
+        async with _app_under_pty(sim, folder, 120, "--encoding", encoding) as app:
             await wait_until(lambda: b"LINE" in app.out, 30.0, "the Dashboard was never drawn")
-            await _drawn(app, DRAWN["axis name"])
-            await _press(app, b"2", DRAWN["alarm name"])
+            await _drawn(app, marks["axis name"])
+            await _press(app, b"2", marks["alarm name"])
             await _press(app, b"6", b"Hour meter")
-            await _drawn(app, DRAWN["hour meter start"])
+            await _drawn(app, marks["hour meter start"])
             await _press(app, b"5", b"Pattern")
-            await _drawn(app, DRAWN["refused file name"])
+            await _drawn(app, marks["refused file name"])
             await _press(app, b"4", b"of 100")
             if await _press(app, b"g", b"ump: 25"):  # the focused field: cursor on its "j"
                 os.write(app.fd, b"S000\r")
-                await _drawn(app, DRAWN["S variable"])
+                await _drawn(app, marks["S variable"])
             os.write(app.fd, b"\x11")  # ctrl+q quits whatever has the focus
             await app.exited("the app did not quit")
         out = bytes(app.out)
     f["bytes written"] = len(out)
     f["raw"] = leaks(out)
-    f["fields drawn"] = sorted(what for what, marker in DRAWN.items() if marker in out)
-    f["fields not drawn"] = sorted(set(DRAWN) - set(f["fields drawn"]))
+    f["fields drawn"] = sorted(what for what, marker in marks.items() if marker in out)
+    f["fields not drawn"] = sorted(set(marks) - set(f["fields drawn"]))
     ok = not f["raw"] and not f["fields not drawn"]
-    return Row("hostile text (app, pty)", done,
-               f"{len(f['fields drawn'])} of {len(DRAWN)} text fields drawn as visible symbols; raw control "
+    return Row(f"hostile text (app, pty, {encoding})", done,
+               f"{len(f['fields drawn'])} of {len(marks)} text fields drawn as visible symbols; raw control "
                f"sequences or characters from them in {f['bytes written']} bytes written: "
                f"{sum(f['raw'].values())} {f['raw'] or ''}".rstrip(), ok, f)
 
 
-SCENARIOS = [hostile_text_app]
+async def hostile_text_app(folder: Path, scale: Scale) -> Row:
+    """UTF-8 carries every sequence (C1 and bidi included)."""
+    return await _hostile_text(folder, "utf-8")
+
+
+async def hostile_text_app_cp932(folder: Path, scale: Scale) -> Row:
+    """The pendant's own encoding (Shift-JIS): what it cannot carry arrives as "?"."""
+    return await _hostile_text(folder, "cp932")
+
+
+SCENARIOS = [hostile_text_app, hostile_text_app_cp932]
 
 
 async def screen_rows(scale: Scale, folder: Path) -> list[Row]:

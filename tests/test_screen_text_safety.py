@@ -88,7 +88,9 @@ def test_print_config_shows_control_characters_as_symbols(tmp_path):
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="subprocess + pty")
-async def test_the_app_under_a_pty_writes_no_control_sequence_of_any_text_field(tmp_path):
-    row = await screen.hostile_text_app(tmp_path, Scale.quick())
+@pytest.mark.parametrize("scenario", [screen.hostile_text_app, screen.hostile_text_app_cp932],
+                         ids=["utf-8", "cp932"])
+async def test_the_app_under_a_pty_writes_no_control_sequence_of_any_text_field(tmp_path, scenario):
+    row = await scenario(tmp_path, Scale.quick())
     assert row.figures["raw"] == {}, row.figures["raw"]
     assert row.figures["fields not drawn"] == [], row.figures
