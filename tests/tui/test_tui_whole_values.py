@@ -51,7 +51,7 @@ async def test_scalar_values_that_grow_to_their_widest_are_shown_whole_at_80_col
 
 async def test_positions_at_80_columns_wrap_inside_their_row_and_lose_nothing(tmp_path):
     async with monitor(tmp_path, size=(80, 24)) as mon:
-        for address, value in (("P003", WIDEST_P), ("BP001", WIDEST_BP)):
+        for address, value in (("P003", WIDEST_P), ("BP001", WIDEST_BP), ("EX001", (0, *WIDEST_BP[1:]))):
             var, index = re.match(r"([A-Z]+)(\d+)", address).groups()
             mon.sim.state.set_variable(var, int(index), value)
             await mon.jump("variables", address)
