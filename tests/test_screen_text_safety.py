@@ -87,6 +87,19 @@ def test_print_config_shows_control_characters_as_symbols(tmp_path):
     assert "cell\u241b]0;PWN\u2407\\u202e".encode() in out
 
 
+def test_the_simulator_cli_offers_the_hostile_text_mode():
+    import argparse
+
+    from hses_tui.sim.cli import add_arguments, config_from
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    assert config_from(parser.parse_args([]))[0].hostile_text is False
+    config, _ = config_from(parser.parse_args(["--hostile-text"]))
+    assert config.hostile_text and config.encoding == "utf-8"
+    assert config_from(parser.parse_args(["--hostile-text", "cp932"]))[0].encoding == "cp932"
+
+
 @pytest.mark.skipif(sys.platform != "linux", reason="subprocess + pty")
 @pytest.mark.parametrize("scenario", [screen.hostile_text_app, screen.hostile_text_app_cp932],
                          ids=["utf-8", "cp932"])

@@ -68,6 +68,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="serve requests strictly one after the other (a burst pays every service time)")
     parser.add_argument("--hostile", action="store_true",
                         help="seed hostile file names and invalid Shift-JIS text (reliability tests)")
+    parser.add_argument("--hostile-text", nargs="?", const="utf-8", metavar="ENCODING",
+                        help="put terminal control sequences (ESC, OSC, C0, C1, bidi) into every text field, "
+                             "in ENCODING (default utf-8, which carries them all: open the app with --encoding utf-8)")
     parser.add_argument("--endless-transfers", action="store_true",
                         help="file saves and lists never send their last block (issue 9 fault)")
     parser.add_argument("--strict-repeats", action="store_true",
@@ -82,6 +85,7 @@ def config_from(args: argparse.Namespace) -> tuple[SimConfig, Faults]:
     config = SimConfig(model=args.model, seed=args.seed, demo=args.demo, motion=args.motion,
                        base_axes=args.base_axes, station_axes=args.station_axes,
                        hostile_names=args.hostile, invalid_text=args.hostile,
+                       hostile_text=args.hostile_text is not None, encoding=args.hostile_text or "cp932",
                        endless_download=args.endless_transfers, endless_list=args.endless_transfers,
                        repeated_block="strict" if args.strict_repeats else "ignore",
                        position_answer_size=44 if args.short_answers else 52,
