@@ -25,6 +25,7 @@ BENCHMARKS = {
     "7": "bench.b7_startup",
     "9": "bench.b9_record",
     "8": "bench.b8_exporter",
+    "10": "bench.b10_late_defence",
 }
 
 

@@ -43,14 +43,15 @@ class Scale:
     writes: int = 20
     app_seconds: float = 1.5
     slow_app_checks: bool = True  # app checks that wait out the 2 s file timeout several times
+    late_reads: int = 3_000  # reads (robot port) / transfers (file port) under late duplicates
 
     @classmethod
     def quick(cls) -> "Scale":
-        return cls(reads=30, writes=10, app_seconds=1.0, slow_app_checks=False)
+        return cls(reads=30, writes=10, app_seconds=1.0, slow_app_checks=False, late_reads=1_000)
 
     @classmethod
     def full(cls) -> "Scale":
-        return cls(reads=600, writes=150, app_seconds=5.0)
+        return cls(reads=600, writes=150, app_seconds=5.0, late_reads=100_000)
 
 
 class Deadline(AssertionError):

@@ -26,6 +26,7 @@ from hses_tui.client import HSESClient, OutcomeUnknown, Unreachable
 from hses_tui.protocol import AnswerPacket, ControllerError, Division, HSESError, ProtocolError
 from hses_tui.sim import Faults, RunningSimulator, SimConfig
 
+from . import late
 from .common import LOOPBACK, Row, Scale, app_on, client_for, simulator, wait_until
 
 WRITE_FIRST, WRITE_LAST = 60, 99
@@ -248,11 +249,19 @@ NETWORK_FAULTS: dict[str, tuple[str, dict[str, Any]]] = {
     "truncation": ("20 % of answers cut short", dict(truncate=0.20)),
     "foreign address": ("forged answers, every request id, from another port", dict()),
     "foreign request id": ("forged answers from the controller's address, ids not in flight", dict()),
+    # reliability/late.py: copies of answers 0.1-10 s late (issue 9 item 1); no app timing
+    "late duplicate answers (robot port)": ("30 % of robot-port answers repeated 0.1-10 s late", dict()),
+    "late duplicate answers (file port)": ("30 % of file-port answers repeated 0.1-10 s late", dict()),
 }
 
 
 async def network_row(name: str, scale: Scale, folder: Path | None = None, seed: int = 7) -> Row:
     """Run one network fault through the client (and, with ``folder``, through the app)."""
+    if name in late.LATE_ROWS:
+        port = "robot" if "robot" in name else "file"
+        # the file port: a fifth as many transfers (each is a few round trips)
+        return await late.late_row(port, scale.late_reads if port == "robot" else scale.late_reads // 5,
+                                   seed)
     done, params = NETWORK_FAULTS[name]
     faults = Faults(seed=seed, **params)
     async with simulator(SimConfig(motion=False), faults) as sim:

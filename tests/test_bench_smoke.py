@@ -16,7 +16,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 EXPECTED_ROWS = {"1 round trip": 6, "2 snapshot": 6, "3 bulk variables": 12, "4 file transfer": 5,
                  "5 app cost": 2, "6 scale": 2, "7 start-up": 3, "8 exporter": 8,
-                 "9 recording": 2}
+                 "9 recording": 2, "10 late-duplicate defence": 3}
 
 
 def test_every_benchmark_runs_and_reports() -> None:
