@@ -2,6 +2,11 @@
 client beside a minimal lock-step socket loop (one block, one ACK; PROTOCOL.md §9.3) on the same
 simulator (a separate process). Goal: our MB/s within 0.8x of the loop's (ratio >= 0.8).
 Every downloaded byte is compared with what the simulator was seeded with.
+
+Issue 14 adds the peer, yrcom 0.3.1's ``HsesFileClient`` (``read_file`` / ``write_file``, its
+success path), taking turns with the others, and a second simulator with a controller's service
+time (15 ms per datagram, ``service_ms``): there every contender is lock-step and the figures are
+wall times per transfer. Goal: ours >= the best peer and >= 0.9x the lock-step loop.
 """
 
 from __future__ import annotations
@@ -15,6 +20,8 @@ import time
 from pathlib import Path
 
 from hses_tui.client import ClientConfig, HSESClient, Permissions
+from hses_tui.client.blocking import BlockingClient
+from hses_tui.client.blocking import run as run_blocking
 from hses_tui.protocol import LAST_BLOCK, Service, file_ack, file_data, file_request, split_blocks
 
 from .common import LOOPBACK, Row, SimProcess, cpu_now
@@ -86,23 +93,66 @@ def median_pair(samples: list[tuple[float, float]]) -> tuple[float, float]:
     return statistics.median(w for w, _ in samples), statistics.median(c for _, c in samples)
 
 
+def _peer(file_port: int):
+    try:
+        import yrcom
+    except ImportError:
+        return None
+    peer = yrcom.HsesFileClient(LOOPBACK, port=file_port, timeout=2.0)
+    peer.open()
+    return peer
+
+
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
-    jobs = 3 if smoke else 20 if quick else SMALL_JOBS
-    repeats = 1 if smoke else 2 if quick else 9
-    big = big_file()
+    rows = _run(0.0, quick, smoke)
+    if not smoke:
+        rows += _run(15.0, quick, smoke)
+    return rows
+
+
+def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
+    served = f" ({service_ms:g} ms service)" if service_ms else ""
+    if service_ms:  # about 2 service times per block: 1 MiB is a minute per transfer
+        jobs = 10 if quick else 50
+        repeats = 1
+        big_size = (64 if quick else 256) * 1024
+    else:
+        jobs = 3 if smoke else 20 if quick else SMALL_JOBS
+        repeats = 1 if smoke else 2 if quick else 9
+        big_size = len(big_file())
+    big_name = f"BIG{big_size // 1024}.BIN" if service_ms else BIG_FILE
+    big_label = f"{big_size // 1024} KiB" if service_ms else "1 MiB"
+    big = big_file(big_size)
     small = {f"J{n:04d}.JBI": small_job(n) for n in range(jobs)}
     small_bytes = sum(map(len, small.values()))
     samples: dict[str, list[tuple[float, float]]] = {}
-    with SimProcess(config={"motion": False}, files=True) as sim, tempfile.TemporaryDirectory() as tmp:
+    faults = {"service_ms": service_ms} if service_ms else {}
+    with SimProcess(config={"motion": False}, faults=faults, files=True) as sim, \
+            tempfile.TemporaryDirectory() as tmp:
         robot_port, file_port = sim.addresses[0]
         folder = Path(tmp)
         (folder / "UPBIG.BIN").write_bytes(big)
         for name, data in small.items():
             (folder / ("U" + name[1:])).write_bytes(data)
         loop = LockStep(file_port)
+        peer = _peer(file_port)
 
         def base_dl_big():
-            assert loop.download(BIG_FILE) == big
+            assert loop.download(big_name) == big
+
+        def peer_dl_big():
+            assert peer.read_file(big_name) == big
+
+        def peer_dl_small():
+            for name, data in small.items():
+                assert peer.read_file(name) == data
+
+        def peer_up_big():
+            peer.write_file("PEERBIG.BIN", (folder / "UPBIG.BIN").read_bytes())
+
+        def peer_up_small():
+            for name in small:
+                peer.write_file("P" + name[1:], (folder / ("U" + name[1:])).read_bytes())
 
         def base_dl_small():
             for name, data in small.items():
@@ -117,14 +167,19 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
                 loop.upload("B" + name[1:], (folder / ("U" + name[1:])).read_bytes())
 
         async def measure() -> None:
-            client = HSESClient(ClientConfig(LOOPBACK, robot_port=robot_port, file_port=file_port),
-                                Permissions(writes=True))
+            config = ClientConfig(LOOPBACK, robot_port=robot_port, file_port=file_port)
+            client = HSESClient(config, Permissions(writes=True))
+            blocking = BlockingClient(config, Permissions(writes=True))
+            with blocking:
+                await with_client(client, blocking)
+
+        async def with_client(client, blocking) -> None:
             async with client:
                 loop.download("HOME.JBI")  # warm-up of both
                 await client.read_file("HOME.JBI")
 
                 async def dl_big():
-                    assert await client.read_file(BIG_FILE) == big
+                    assert await client.read_file(big_name) == big
 
                 async def dl_small():
                     for name, data in small.items():
@@ -134,18 +189,36 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
                     for name in small:
                         await client.upload(folder / ("U" + name[1:]))
 
-                cases = (("download 1 MiB", base_dl_big, dl_big),
-                         ("download small", base_dl_small, dl_small),
-                         ("upload 1 MiB", base_up_big, lambda: client.upload(folder / "UPBIG.BIN")),
-                         ("upload small", base_up_small, up_small))
-                # Baseline and ours alternate, each case several times: the median of each resists
-                # the other load of a shared machine.
+                def blk_dl_big():
+                    assert run_blocking(blocking.read_file(big_name)) == big
+
+                def blk_dl_small():
+                    for name, data in small.items():
+                        assert run_blocking(blocking.read_file(name)) == data
+
+                def blk_up_big():
+                    run_blocking(blocking.upload(folder / "UPBIG.BIN", "BLKBIG.BIN"))
+
+                def blk_up_small():
+                    for name in small:
+                        run_blocking(blocking.upload(folder / ("U" + name[1:]), "K" + name[1:]))
+
+                cases = (("download 1 MiB", base_dl_big, dl_big, peer_dl_big, blk_dl_big),
+                         ("download small", base_dl_small, dl_small, peer_dl_small, blk_dl_small),
+                         ("upload 1 MiB", base_up_big, lambda: client.upload(folder / "UPBIG.BIN"),
+                          peer_up_big, blk_up_big),
+                         ("upload small", base_up_small, up_small, peer_up_small, blk_up_small))
+                # Baseline, peer and ours take turns, each case several times: the median of each
+                # resists the other load of a shared machine.
                 for _ in range(repeats):
-                    for what, base, ours in cases:
+                    for what, base, ours, theirs, blk in cases:
                         samples.setdefault("base " + what, []).append(timed(base))
+                        if peer is not None:
+                            samples.setdefault("peer " + what, []).append(timed(theirs))
                         samples.setdefault("ours " + what, []).append(await atimed(ours()))
+                        samples.setdefault("blocking " + what, []).append(timed(blk))
                 # What `hses-tui files get` / backup do: to disk, atomically (temp file, fsync, rename).
-                for n in range(repeats):
+                for n in range(repeats if not service_ms else 0):
                     samples.setdefault("ours download 1 MiB to disk", []).append(
                         await atimed(client.download(BIG_FILE, folder / f"got{n}.bin")))
                     assert (folder / f"got{n}.bin").read_bytes() == big
@@ -155,18 +228,36 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
             asyncio.run(measure())
         finally:
             loop.close()
+            if peer is not None:
+                peer.close()
     results = {key: median_pair(value) for key, value in samples.items()}
     rows = []
     for what, size in (("download 1 MiB", len(big)), ("download small", small_bytes),
                        ("upload 1 MiB", len(big)), ("upload small", small_bytes)):
         (o_wall, o_cpu), (b_wall, b_cpu) = results["ours " + what], results["base " + what]
-        label = what.replace("small", f"{jobs} job files")
-        rows.append(Row(NAME, f"{label}: MB/s", size / o_wall / 1e6, "MB/s", size / b_wall / 1e6,
-                        "lock-step socket loop", ">= 0.8x", size / o_wall >= 0.8 * size / b_wall,
-                        {"bytes": size, "cpu_s": o_cpu, "baseline_cpu_s": b_cpu, "seconds": o_wall,
-                         "baseline_seconds": b_wall, "repeats": repeats}))
-    o_wall, _ = results["ours download 1 MiB to disk"]
-    b_wall, _ = results["base download 1 MiB"]
-    rows.append(Row(NAME, "download 1 MiB to disk (atomic): MB/s", len(big) / o_wall / 1e6, "MB/s",
-                    len(big) / b_wall / 1e6, "lock-step socket loop (memory)"))
+        label = what.replace("small", f"{jobs} job files").replace("1 MiB", big_label) + served
+        extra = {"bytes": size, "cpu_s": o_cpu, "baseline_cpu_s": b_cpu, "seconds": o_wall,
+                 "baseline_seconds": b_wall, "repeats": repeats}
+        rows.append(Row(NAME, f"{label}, asyncio client: MB/s", size / o_wall / 1e6, "MB/s",
+                        size / b_wall / 1e6, "lock-step socket loop", ">= 0.9x",
+                        size / o_wall >= 0.9 * size / b_wall, extra))
+        k_wall, k_cpu = results["blocking " + what]
+        rows.append(Row(NAME, f"{label}, blocking driver: MB/s", size / k_wall / 1e6, "MB/s",
+                        size / b_wall / 1e6, "lock-step socket loop", ">= 0.9x",
+                        size / k_wall >= 0.9 * size / b_wall,
+                        {"cpu_s": k_cpu, "baseline_cpu_s": b_cpu, "seconds": k_wall}))
+        if "peer " + what in results:
+            p_wall, p_cpu = results["peer " + what]
+            # 2 % of noise allowed: at 15 ms service every contender waits the same lock-step
+            for who, wall_s, cpu_s in (("asyncio client", o_wall, o_cpu), ("blocking driver", k_wall, k_cpu)):
+                rows.append(Row(NAME, f"{label}, {who}: beside the peer", size / wall_s / 1e6, "MB/s",
+                                size / p_wall / 1e6, "yrcom 0.3.1", ">= 1.0x (2 % noise)",
+                                wall_s <= p_wall * 1.02,
+                                {"peer_seconds": p_wall, "peer_cpu_s": p_cpu, "seconds": wall_s,
+                                 "cpu_s": cpu_s}))
+    if not service_ms:
+        o_wall, _ = results["ours download 1 MiB to disk"]
+        b_wall, _ = results["base download 1 MiB"]
+        rows.append(Row(NAME, "download 1 MiB to disk (atomic): MB/s", len(big) / o_wall / 1e6, "MB/s",
+                        len(big) / b_wall / 1e6, "lock-step socket loop (memory)"))
     return rows

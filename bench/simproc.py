@@ -46,6 +46,8 @@ def big_file(size: int = 1 << 20) -> bytes:
 
 def seed_bench_files(sim: Simulator) -> None:
     sim.state.files.put(BIG_FILE, big_file())
+    for kib in (64, 256):  # smaller 'big' files for a controller's service time (bench 4)
+        sim.state.files.put(f"BIG{kib}.BIN", big_file(kib * 1024))
     for n in range(SMALL_JOBS):
         sim.state.files.put(f"J{n:04d}.JBI", small_job(n))
 

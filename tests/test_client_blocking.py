@@ -179,3 +179,49 @@ async def test_the_first_error_of_a_burst_ends_it_and_releases_every_id() -> Non
 def test_run_refuses_a_coroutine_that_needs_an_event_loop() -> None:
     with pytest.raises(RuntimeError, match="without an event loop"):
         run(asyncio.sleep(0))
+
+
+BIG = bytes((i * 31 + i // 479) % 256 for i in range(300_000))
+
+
+async def test_file_transfers_on_the_blocking_driver_move_every_byte(tmp_path: Path) -> None:
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.files.put("BIG.DAT", BIG)
+        (tmp_path / "UP.JBI").write_bytes(sim.state.files.get("HOME.JBI")
+                                          or b"/JOB\r\n//NAME UP\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n"
+                                             b"//INST\r\n///DATE 2024/05/14 08:30\r\n///ATTR SC,RW\r\n"
+                                             b"///GROUP1 RB1\r\nNOP\r\nEND\r\n")
+        with blocking(sim, Permissions(writes=True)) as client:
+            def transfers():
+                listing = run(client.list_files("*.*"))
+                data = run(client.read_file("BIG.DAT"))
+                path = run(client.download("BIG.DAT", tmp_path))
+                stored = run(client.upload(tmp_path / "UP.JBI"))
+                run(client.delete("BIG.DAT"))
+                status = run(client.read_status())  # the robot port beside it
+                return listing, data, path, stored, status
+            listing, data, path, stored, status = await asyncio.to_thread(transfers)
+        assert "BIG.DAT" in listing and data == BIG and path.read_bytes() == BIG
+        assert {p.name for p in tmp_path.iterdir()} == {"UP.JBI", "BIG.DAT"}  # nothing partial
+        assert sim.state.files.get(stored.upper()) == (tmp_path / "UP.JBI").read_bytes()
+        assert sim.state.files.get("BIG.DAT") is None and isinstance(status, P.Status)
+
+
+async def test_a_lossy_download_on_the_blocking_driver_repeats_acks_and_is_whole() -> None:
+    faults = Faults(loss=0.15, seed=7)
+    async with running_sim(SimConfig(motion=False), faults) as sim:
+        sim.state.files.put("BIG.DAT", BIG[:100_000])
+        with blocking(sim, file_timeout=0.05, block_retries=20, retries=5) as client:
+            data = await asyncio.to_thread(run, client.read_file("BIG.DAT"))
+            stats = client.stats
+    assert data == BIG[:100_000]
+    assert faults.stats["lost_request"] + faults.stats["lost_answer"] > 10 and stats.retries > 5
+
+
+async def test_an_upload_is_refused_on_the_blocking_driver_before_anything_is_sent(tmp_path: Path) -> None:
+    (tmp_path / "X.JBI").write_bytes(b"/JOB\r\n")
+    async with running_sim(SimConfig(motion=False)) as sim:
+        with blocking(sim) as client:
+            with pytest.raises(NotPermitted):
+                await asyncio.to_thread(run, client.upload(tmp_path / "X.JBI"))
+        assert sim.counters.received == 0 and not sim.counters.files

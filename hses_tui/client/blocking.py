@@ -20,11 +20,13 @@ deadline, and nothing else changes:
         status = run(client.read_status())
         values = run(client.read_range("D", 0, 100))
 
-File transfers stay on the asyncio client (``HSESClient``): this driver has no file port.
+File transfers (list, download, upload, delete) are ``files.py`` and ``blocks.py`` as they are:
+their timers run on a small clock (``_Clock``) that ``run`` drives while it reads the file port.
 """
 
 from __future__ import annotations
 
+import heapq
 import math
 import socket
 import struct
@@ -36,6 +38,7 @@ from hses_tui.protocol import Division, Operation
 
 from .client import HSESClient
 from .transport import _RECV_SIZE, Channel, Exchange, Port
+from .waiter import Waiter
 
 __all__ = ["BlockingClient", "run"]
 
@@ -43,6 +46,7 @@ _monotonic = time.monotonic
 _SLACK_S = 0.005
 # A port unread for longer (or a tenth of the hold, if less) is drained before it sends.
 _DRAIN_AFTER_S = 0.5
+_LONGEST_WAIT_S = 3600.0  # one recv at most this long (a deadline may be 'never')
 # recv flag for a look without blocking; Windows has none (a 1 ms timeout there).
 _DONTWAIT = getattr(socket, "MSG_DONTWAIT", 0)
 
@@ -130,15 +134,22 @@ class _BlockingPort(Port):
         """Read this port until ``exchange`` has an answer (others' answers go to their inboxes,
         strays are counted by ``_dispatch``); TimeoutError once ``deadline`` has passed with
         nothing left to read."""
-        recvfrom = self.sock.recvfrom
         while True:
             inbox = exchange._inbox
             if inbox:
                 return inbox.popleft()
+            if not self.receive_one(deadline):
+                raise TimeoutError()
+
+    def receive_one(self, deadline: float) -> bool:
+        """Read and sort one datagram (``_dispatch``: to its exchange's inbox or handler, or
+        counted); False when ``deadline`` has passed with nothing left to read."""
+        recvfrom = self.sock.recvfrom
+        while True:
             if self.closed:
                 raise ConnectionError("the client was closed")
             now = _monotonic()
-            left = deadline - now
+            left = min(deadline - now, _LONGEST_WAIT_S)
             self._read_at = now
             try:
                 if left > 0:
@@ -154,7 +165,7 @@ class _BlockingPort(Port):
                     data, addr = recvfrom(_RECV_SIZE, _DONTWAIT)
             except (TimeoutError, BlockingIOError):
                 if left <= 0 or deadline <= _monotonic():
-                    raise TimeoutError() from None
+                    return False
                 continue
             except InterruptedError:
                 continue
@@ -162,9 +173,10 @@ class _BlockingPort(Port):
                 # An ICMP error reported on the socket carries no request id: the exchange
                 # simply goes on waiting until its deadline (as the asyncio port does).
                 if deadline <= _monotonic():
-                    raise TimeoutError() from None
+                    return False
                 continue
             self._dispatch(data, addr, False)
+            return True
 
 
 def _timeval(seconds: float) -> bytes:
@@ -172,6 +184,65 @@ def _timeval(seconds: float) -> bytes:
     if sys.platform == "win32":  # a DWORD of milliseconds
         return struct.pack("<L", max(1, math.ceil(micro / 1000)))
     return struct.pack("@ll", *divmod(micro, 1_000_000))  # struct timeval
+
+
+class _Timer:
+    __slots__ = ("when", "callback", "args", "cancelled")
+
+    def __init__(self, when: float, callback, args: tuple) -> None:
+        self.when, self.callback, self.args, self.cancelled = when, callback, args, False
+
+    def cancel(self) -> None:
+        self.cancelled = True
+
+
+class _Clock:
+    """What a file transfer (``blocks._Transfer``) asks of its event loop, on a blocking channel:
+    ``call_later`` timers (its progress check: repeats, the stall limit), fired by ``drive`` while
+    it waits on the socket. The transfer itself, block by block, is the asyncio client's code."""
+
+    def __init__(self, channel: "_BlockingChannel") -> None:
+        self.channel = channel
+        self._timers: list[tuple[float, int, _Timer]] = []
+        self._count = 0
+
+    def time(self) -> float:
+        return _monotonic()
+
+    def call_later(self, delay: float, callback, *args, context=None) -> _Timer:
+        timer = _Timer(_monotonic() + delay, callback, args)
+        self._count += 1
+        heapq.heappush(self._timers, (timer.when, self._count, timer))
+        return timer
+
+    def call_soon(self, callback, *args, context=None) -> None:
+        callback(*args)  # a Waiter's done-callbacks: nobody registers one here
+
+    def call_exception_handler(self, context: dict) -> None:
+        raise context.get("exception") or RuntimeError(context.get("message"))
+
+    def _next(self) -> float:
+        timers = self._timers
+        while timers and timers[0][2].cancelled:
+            heapq.heappop(timers)
+        return timers[0][0] if timers else math.inf
+
+    def drive(self, outcome) -> None:
+        """Block until ``outcome`` (a transfer's Waiter) is done: read the channel's busy port,
+        fire the timers that are due."""
+        while not outcome.done():
+            when = self._next()
+            if when <= _monotonic():
+                timer = heapq.heappop(self._timers)[2]
+                timer.callback(*timer.args)
+                continue
+            busy = [port for port in self.channel.ports if port.in_flight]
+            if busy:
+                busy[0].receive_one(when)
+            elif when < math.inf:
+                time.sleep(max(0.0, when - _monotonic()))
+            else:
+                raise RuntimeError("a transfer waits for nothing: no exchange and no timer")
 
 
 class _BlockingChannel(Channel):
@@ -187,7 +258,7 @@ class _BlockingChannel(Channel):
         self.stats = stats
         self.hold = hold
         self.max_ports = max_ports
-        self.loop = None
+        self.loop = _Clock(self)  # for file transfers' timers (Port copies it)
         self.ports: list[Port] = []
         self._current = 0
         self._timer = self._timer_at = None
@@ -265,11 +336,15 @@ def run(coro: Coroutine) -> Any:
                 marker = coro.send(value)
             else:
                 marker, error = coro.throw(error), None
-            if type(marker) is not _Answer:
-                raise RuntimeError(f"a BlockingClient coroutine awaited {marker!r}: only its own "
-                                   "answers can be waited for without an event loop")
             try:
-                value = marker.wait()
+                if type(marker) is _Answer:
+                    value = marker.wait()
+                elif type(marker) is Waiter and type(marker._loop) is _Clock:
+                    marker._loop.drive(marker)  # a file transfer's outcome
+                    value = None
+                else:
+                    raise RuntimeError(f"a BlockingClient coroutine awaited {marker!r}: only its "
+                                       "own answers can be waited for without an event loop")
             except BaseException as exc:  # TimeoutError, or Ctrl-C while blocked
                 error = exc
     except StopIteration as done:
@@ -279,15 +354,18 @@ def run(coro: Coroutine) -> Any:
 
 
 class BlockingClient(HSESClient):
-    """``HSESClient`` on blocking sockets; drive its coroutines with ``run()`` (robot port only)."""
+    """``HSESClient`` on blocking sockets; drive its coroutines with ``run()``."""
 
     async def open(self) -> "BlockingClient":
-        """Create the robot port's first socket (nothing is sent). OSError if the host does not
+        """Create both ports' first sockets (nothing is sent). OSError if the host does not
         resolve."""
+        config = self.config
         if self._robot is None:
-            config = self.config
             self._robot = _open_channel(config.host, config.robot_port, Division.ROBOT, self.stats,
                                         config.id_reuse_age, config.local_ports)
+        if self._file is None:
+            self._file = _open_channel(config.host, config.file_port, Division.FILE, self.stats,
+                                       config.id_reuse_age, config.local_ports)
         return self
 
     def __enter__(self) -> "BlockingClient":
@@ -359,8 +437,3 @@ class BlockingClient(HSESClient):
             for coro in coros:
                 coro.close()  # the unfinished ones release their ids and slots
         return results
-
-    # -- the file port is the asyncio client's ------------------------------------------------
-    def _file_channel(self):
-        raise RuntimeError("file transfers need the asyncio client (HSESClient): the blocking "
-                           "driver has no file port")

@@ -56,7 +56,7 @@ class _Transfer:
         self.exchange = exchange
         self.label = label
         self.progress = progress
-        self.loop = asyncio.get_running_loop()
+        self.loop = exchange.channel.loop  # the running loop (the blocking driver: its clock)
         # Resolved from the socket callback, which then resumes the caller at once (waiter.py).
         self.outcome = Waiter(self.loop)
         self.timeout = client.config.file_timeout
