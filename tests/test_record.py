@@ -380,3 +380,21 @@ def test_the_session_recorder_marks_a_round_that_ended_early_as_lost(tmp_path) -
                                                "no answer to the status read"]
     assert [cell(s, "line") for s in states] == [5, None, 5, None]
     assert PANEL not in reads and not listeners  # detached when closed
+
+
+def test_a_silence_longer_than_a_snapshot_period_is_nothing_known(tmp_path) -> None:
+    # The recorder writes a snapshot every snapshot_s even when nothing changes; a longer silence
+    # (the recorder was stopped, the machine asleep) is not "unchanged".
+    path = tmp_path / "silence.hsesrec"
+    recorder = Recorder(RecordingWriter(path, {"interval": 0.5, "snapshot_s": 10.0}), 10.0)
+    fields = {"status": [0x48, 0x40], "job": {"name": "J", "line": 1, "step": 0, "speed": 100}}
+    for t in (T0, T0 + 10, T0 + 20, T0 + 80, T0 + 90):
+        recorder.add(t, fields)
+    recorder.close()
+    rec = Recording.open(path)
+    assert rec.silent_after == 12.0 and not rec.silent_at(T0 + 31) and rec.silent_at(T0 + 33)
+    out = io.StringIO()
+    write_csv(out, rec, ["line"])
+    rows = [r.split(",") for r in out.getvalue().splitlines()[1:]]
+    assert [r[1:] for r in rows] == [["1", ""], ["1", ""], ["1", ""], ["", "nothing recorded"],
+                                     ["1", ""], ["1", ""]]

@@ -108,7 +108,7 @@ async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
     path = time.strftime(args.file)
     header = {"controller": settings.name or settings.host, "host": settings.host,
               "port": settings.robot_port, "interval": interval, "group": args.group.upper(),
-              "encoding": settings.encoding, "started": time.time(),
+              "encoding": settings.encoding, "started": time.time(), "snapshot_s": args.snapshot,
               "watch": [{"address": a, **({"name": watch.names[a]} if a in watch.names else {})}
                         for a in labels(targets)]}
     try:

@@ -103,6 +103,8 @@ def checked_header(header: dict[str, Any]) -> dict[str, Any]:
         out[key] = header[key][:200] if _str(header.get(key)) else ""
     interval = header.get("interval")
     out["interval"] = float(interval) if _number(interval) and 0.01 <= interval <= 3600 else 0.5
+    snapshot = header.get("snapshot_s")
+    out["snapshot_s"] = float(snapshot) if _number(snapshot) and 0 < snapshot <= 3600 else 10.0
     from hses_tui.protocol.text import check_encoding
     try:
         out["encoding"] = check_encoding(str(header.get("encoding", "cp932")))

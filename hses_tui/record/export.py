@@ -132,9 +132,14 @@ def rows(recording: Recording, columns: Sequence[str], t_from: float | None = No
     if not recording.rounds:
         return
     first = recording.index_at(t_from) if t_from is not None else 0
+    silent = recording.silent_after
+    previous: float | None = None
     for r, state in recording.states(first):
         if t_to is not None and r.t > t_to:
             return
+        if previous is not None and r.t - previous > silent:  # the recorder was not running
+            yield [clock_text(previous + silent), *("" for _ in columns), "nothing recorded"]
+        previous = r.t
         note = "no answer" if state.get("lost") else ""
         yield [clock_text(r.t), *(value_shown(cell(state, c)) for c in columns), note]
 

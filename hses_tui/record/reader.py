@@ -124,6 +124,20 @@ class Recording:
 
     # ------------------------------------------------------------------ time
     @property
+    def silent_after(self) -> float:
+        """Seconds without any record after which nothing is known: the recorder writes a
+        snapshot every ``snapshot_s`` even when nothing changes, so a longer silence means it
+        was not running (or not getting its rounds through)."""
+        header = self.header
+        return float(header.get("snapshot_s", 10.0)) + max(3 * float(header.get("interval", 0.5)), 2.0)
+
+    def silent_at(self, t: float) -> bool:
+        """True when ``t`` lies in such a silence (after the round in effect at ``t``)."""
+        if not self.rounds:
+            return True
+        return t - self.rounds[self.index_at(t)].t > self.silent_after
+
+    @property
     def start(self) -> float | None:
         return self.rounds[0].t if self.rounds else None
 

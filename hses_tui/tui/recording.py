@@ -23,7 +23,7 @@ def start_recording(app: Any) -> SessionRecorder | None:
         writer = RecordingWriter(path, {
             "controller": app.controller_name, "host": settings.host, "port": settings.robot_port,
             "interval": float(settings.interval), "group": "R1", "encoding": settings.encoding,
-            "started": time.time(), "watch": [{"address": a} for a in labels(targets)]})
+            "started": time.time(), "snapshot_s": 10.0, "watch": [{"address": a} for a in labels(targets)]})
     except (RecordingError, ValueError) as exc:
         text = f"not recording: {exc}"
         app.bar.change(problem=text)

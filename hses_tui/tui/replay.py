@@ -169,12 +169,17 @@ class ReplayApp(HsesApp):
         self.index = index
         self.replay_clock.t = rec.rounds[index].t if t is None else t
         state = rec.state_at(index)
+        silent = self.cursor - rec.rounds[index].t > rec.silent_after
+        if silent:  # nothing recorded for longer than a snapshot period: nothing is known
+            state = {**state, "lost": f"nothing recorded for {self.cursor - rec.rounds[index].t:.0f} s",
+                     "link": "OFFLINE"}
         if state.get("lost") or state.get("status") is None:
-            good = next((i for i in range(index - 1, -1, -1)
+            good = next((i for i in range(index if silent else index - 1, -1, -1)
                          if not rec.state_at(i).get("lost") and rec.state_at(i).get("status")), None)
             if good is not None:  # the last good values, shown with their age and dimmed
                 self._feed(rec.state_at(good), rec.rounds[good].t)
-            reason = f"no answer (recorded): {state.get('lost') or 'not known'}"
+            reason = (str(state["lost"]) if silent else
+                      f"no answer (recorded): {state.get('lost') or 'not known'}")
             for key in ("status", *self._dashboard_keys()):
                 self.session.apply(ReadFailed(key, reason, self.cursor))
             self.session.apply(LinkUpdate(str(state.get("link") or "OFFLINE")))
@@ -230,7 +235,7 @@ class ReplayApp(HsesApp):
         index = rec.index_at(t)
         if t >= rec.stop:
             self.playing = False
-        if index != self.index or not self.playing:
+        if index != self.index or not self.playing or rec.silent_at(t) != rec.silent_at(self.cursor):
             self.move_to(index, t)
         else:
             self.replay_clock.t = t

@@ -174,9 +174,9 @@ async def test_a_round_recorded_without_an_answer_replays_as_stale(tmp_path) -> 
     app = ReplayApp(settings(tmp_path), Recording.open(path))
     async with app.run_test(size=(120, 34)) as pilot:
         r = Replay(app, pilot)
-        await r.until(lambda: r.shows("LINE  12 ") and "STALE" not in r.text().splitlines()[0])
+        await r.until(lambda: r.shows("LINE  12 ") and "STALE" not in r.text())
         await r.press("full_stop")  # into the gap: the last good values, dimmed, with their age
-        await r.until(lambda: "STALE" in r.text().splitlines()[0] and r.shows("LINE  12 "),
+        await r.until(lambda: r.shows("STALE 1 s: no answer (recorded)", "LINE  12 "),
                       "a lost round was not shown as stale")
         assert "OFFLINE" in r.text().splitlines()[0] or "TIMING OUT" in r.text().splitlines()[0]
 
@@ -203,5 +203,29 @@ async def test_a_damaged_or_hostile_recording_replays_without_a_crash_or_raw_con
         await r.press("2")
         await r.until(lambda: r.shows("4107", "BAD␛]0;x␇"), "the alarm name is not shown visibly")
         await r.press("1", "full_stop", "full_stop")  # the invalid status: not known, shown stale
-        await r.until(lambda: app.index == 2 and "STALE" in r.text().splitlines()[0])
+        await r.until(lambda: app.index == 2 and r.shows("STALE", "no answer (recorded)"))
         assert "\x1b" not in r.text()
+
+
+async def test_a_time_where_nothing_was_recorded_replays_as_stale(tmp_path) -> None:
+    from hses_tui.record import Recorder, RecordingWriter
+
+    path = tmp_path / "silence.hsesrec"
+    recorder = Recorder(RecordingWriter(path, {"interval": 0.5, "snapshot_s": 10.0}), 10.0)
+    fields = {"status": [0x48, 0x40], "job": {"name": "J", "line": 8, "step": 0, "speed": 100},
+              "link": "ONLINE"}
+    for t in (T0, T0 + 10, T0 + 80):
+        recorder.add(t, fields)
+    recorder.close()
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(120, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("LINE  8 ") and "STALE" not in r.text().splitlines()[0])
+        await r.press("T")
+        await r.pilot.press(*"+15", "enter")  # 5 s after the last record: still known
+        await r.until(lambda: abs(app.cursor - (T0 + 15)) < 1e-6)
+        assert "STALE" not in r.text().splitlines()[0]
+        await r.press("T")
+        await r.pilot.press(*"+40", "enter")  # 30 s after it: the recorder was not running
+        await r.until(lambda: "STALE" in r.text().splitlines()[0] and "OFFLINE" in r.text().splitlines()[0],
+                      "a silence in the recording was shown as fresh")
