@@ -373,12 +373,16 @@ def test_the_session_recorder_marks_a_round_that_ended_early_as_lost(tmp_path) -
     send(StatusRead(status, 1.0, 0.2))
     send(PanelRead(PANEL, data, 0.2))
     send(ReadFailed("status", "no answer to the status read", 0.3))
+    # The alarm bit just cleared, the alarm read (one round after) fails, the round goes on:
+    send(StatusRead(P.Status.from_flags(play=True), 1.0, 0.4))
+    send(ReadFailed("alarms", "no answer to the alarm read", 0.4))
+    send(PanelRead(PANEL, data, 0.4))
     feed.close()
     states = [s for _, s in Recording.open(path).states()]
-    assert [cell(s, "alarms") for s in states] == ["4107 OUT OF RANGE", None, None, None]
+    assert [cell(s, "alarms") for s in states] == ["4107 OUT OF RANGE", None, None, None, None]
     assert [s.get("lost") for s in states] == [None, "no answer to the alarm read", None,
-                                               "no answer to the status read"]
-    assert [cell(s, "line") for s in states] == [5, None, 5, None]
+                                               "no answer to the status read", None]
+    assert [cell(s, "line") for s in states] == [5, None, 5, None, 5]
     assert PANEL not in reads and not listeners  # detached when closed
 
 

@@ -58,7 +58,9 @@ class SessionRecorder:
             self._alarms = list(update.alarms)
         elif isinstance(update, PanelRead) and update.panel == PANEL and self._status is not None:
             status = self._status
-            if status.alarm or status.error:
+            if self._failed:  # the alarm read of this round failed: not known
+                alarms = None
+            elif status.alarm or status.error:
                 alarms = codec.alarms_out(self._alarms) if self._alarms is not None else None
             else:
                 alarms = codec.alarms_out(self._alarms) if self._alarms else []
