@@ -19,6 +19,7 @@ from .screens.editor import VariableEditor
 from .screens.variables import read_one
 from .screens.picker import FilePicker
 from .values import show_value
+from .widgets.safe_text import safe
 from .words import explain
 
 if TYPE_CHECKING:
@@ -36,6 +37,11 @@ CONTROL_COMMANDS = {"reset": "0x82 instance 1", "cancel": "0x82 instance 2", "ho
 
 class OperatorFlows:
     """Mixed into HsesApp: the dialogs before the session's actions, and what is said after."""
+
+    def notify(self, message: str, *, title: str = "", **options: Any) -> None:
+        """Every toast goes through the door every widget's text does (widgets/safe_text.py): a
+        value quoted in one can never act on the terminal either."""
+        super().notify(safe(message).plain, title=safe(title).plain, **options)  # type: ignore[misc]
 
     # ------------------------------------------------------------------ helpers
     def _refuse(self: "HsesApp", kind: str, what: str) -> bool:

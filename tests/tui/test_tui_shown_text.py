@@ -11,3 +11,11 @@ async def test_a_controller_name_with_control_characters_is_shown_as_symbols(tmp
         await mon.until(lambda: "cell\u241b]0;PWN" in mon.bar() and "\\u202e" in mon.bar())  # Rich drops BEL
         screen = mon.app.export_screenshot()
         assert "\x1b" not in screen and "\x07" not in screen and "\u202e" not in screen
+
+
+async def test_a_toast_quoting_text_with_control_characters_shows_symbols(tmp_path):
+    async with monitor(tmp_path) as mon:
+        mon.app.notify("S003 reads \x1b]2;PWN\x07\u202e", title="T\x1bc", markup=False)
+        await mon.until(lambda: any("PWN" in n for n in mon.notes()))
+        note = next(n for n in mon.notes() if "PWN" in n)
+        assert note == "S003 reads \u241b]2;PWN\u2407\\u202e"  # what the toast is given to draw
