@@ -402,3 +402,29 @@ def test_a_silence_longer_than_a_snapshot_period_is_nothing_known(tmp_path) -> N
     rows = [r.split(",") for r in out.getvalue().splitlines()[1:]]
     assert [r[1:] for r in rows] == [["1", ""], ["1", ""], ["1", ""], ["", "nothing recorded"],
                                      ["1", ""], ["1", ""]]
+
+
+async def test_under_packet_loss_a_recorded_value_is_the_true_one_or_not_known(tmp_path) -> None:
+    # 10 % of datagrams lost each way, duplicates and reordering: the client retries reads; what
+    # reaches the file for a round is that round's value of D010, or the round is marked lost.
+    path = tmp_path / "lossy.hsesrec"
+    faults = Faults(loss=0.1, duplicate=0.1, reorder=0.1, seed=12)
+    async with running_sim(SimConfig(motion=False), faults=faults) as sim:
+        async with client_for(sim, timeout=0.05, retries=1) as client:
+            reader = RoundReader(client, parse_targets(["D010"]))
+            recorder = Recorder(RecordingWriter(path, {"watch": [{"address": "D010"}]}), 5.0)
+            truth = []
+            for n in range(120):
+                sim.state.d[10] = n  # the known value of this round, straight into the controller
+                recorder.add(T0 + n * 0.1, await reader.read())
+                truth.append(n)
+            recorder.close()
+    rec = Recording.open(path)
+    seen = {}
+    for r, state in rec.states():
+        seen[round((r.t - T0) * 10)] = cell(state, "D010")
+    assert seen, "nothing was recorded"
+    lost = [n for n, v in seen.items() if v is None]
+    good = {n: v for n, v in seen.items() if v is not None}
+    assert all(v == truth[n] for n, v in good.items()), {n: v for n, v in good.items() if v != truth[n]}
+    assert len(good) > 40 and lost  # the loss shows as gaps, the rest as the true values
