@@ -1,6 +1,9 @@
 """Benchmark 7, start-up: ``hses-tui status`` to its output and ``hses-tui --demo`` to the first
 rendered controller data, each beside a same-run baseline (the bare interpreter; the smallest
 Textual app). Also the modules the scripting CLI imports: it must not import textual.
+
+Issue 14 adds the peer: a one-shot yrcom 0.3.1 script (import, open, ``read_status()``, print it
+as JSON, close) beside ``hses-tui status --json``, taking turns. Goal: ours <= the script.
 """
 
 from __future__ import annotations
@@ -103,6 +106,17 @@ def minimal_first_paint(extra: dict[str, str | None]) -> float:
         return time.perf_counter() - app.started
 
 
+def _peer_script(robot_port: int) -> list[str] | None:
+    try:
+        import yrcom  # noqa: F401
+    except ImportError:
+        return None
+    return [sys.executable, "-c",
+            "import json, yrcom\n"
+            f"c = yrcom.HsesClient('127.0.0.1', port={robot_port}, timeout=0.5)\n"
+            "c.open()\nprint(json.dumps(c.read_status(), indent=2))\nc.close()\n"]
+
+
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     repeats = 1 if smoke else 2 if quick else 7
     py = sys.executable
@@ -120,6 +134,19 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
                 to_first_data(["--demo"], extra)
                 minimal_first_paint(extra)
             bare = median_of(repeats, lambda: wall([py, "-c", "pass"], extra))
+            peer = _peer_script(robot_port)
+            if peer is not None and not label:
+                wall(peer, extra)  # its bytecode is the installed package's; ours is filled above
+                ours_json, theirs = [], []
+                for _ in range(repeats):  # in turns
+                    ours_json.append(wall([py, "-m", "hses_tui", "status", "--json", *target], extra))
+                    theirs.append(wall(peer, extra))
+                o, p = statistics.median(ours_json), statistics.median(theirs)
+                rows.append(Row(NAME, "hses-tui status --json beside a one-shot yrcom script", o * 1000,
+                                "ms", p * 1000, "yrcom 0.3.1 script", "<= 1.0x", o <= p,
+                                {"ours_range_ms": f"{min(ours_json) * 1000:.0f}-{max(ours_json) * 1000:.0f}",
+                                 "yrcom_range_ms": f"{min(theirs) * 1000:.0f}-{max(theirs) * 1000:.0f}",
+                                 "asyncio_imported": mods_json.get("asyncio")}))
             status = median_of(repeats, lambda: wall([py, "-m", "hses_tui", "status", *target], extra))
             status_json = median_of(repeats, lambda: wall([py, "-m", "hses_tui", "status", "--json", *target], extra))
             bare_textual = median_of(repeats, lambda: minimal_first_paint(extra))

@@ -7,6 +7,7 @@ app showing data) and reported every row it promises, with finite figures.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import subprocess
@@ -14,9 +15,11 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-EXPECTED_ROWS = {"1 round trip": 6, "2 snapshot": 6, "3 bulk variables": 12, "4 file transfer": 5,
-                 "5 app cost": 2, "6 scale": 2, "7 start-up": 3, "8 exporter": 8,
-                 "9 recording": 2, "10 late-duplicate defence": 3}
+# yrcom (the peer, the 'bench' extra) adds rows beside it where it is installed.
+PEER = importlib.util.find_spec("yrcom") is not None
+EXPECTED_ROWS = {"1 round trip": 8 + 3 * PEER, "2 snapshot": 9 + 2 * PEER, "3 bulk variables": 16,
+                 "4 file transfer": 9 + 8 * PEER, "5 app cost": 2, "6 scale": 2, "7 start-up": 3,
+                 "8 exporter": 8, "9 recording": 2, "10 late-duplicate defence": 3}
 
 
 def test_every_benchmark_runs_and_reports() -> None:
