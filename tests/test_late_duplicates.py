@@ -10,7 +10,10 @@ holds a different value, so an answer taken for the wrong request shows. The ful
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import random
+import struct
 import sys
 from pathlib import Path
 
@@ -19,7 +22,10 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from reliability import late  # noqa: E402
-from hses_tui.protocol import read_variable, VarType  # noqa: E402
+from hses_tui.client import ClientConfig, HSESClient, Permissions  # noqa: E402
+from hses_tui.protocol import AnswerPacket, Division, VarType, read_variable  # noqa: E402
+from hses_tui.sim import Faults, SimConfig  # noqa: E402
+from sim_helpers import running_sim, wait_until  # noqa: E402
 
 DELAY_MS = (100.0, 2000.0)
 # A controller takes ~10 ms per request; 0.5 ms keeps the test short while a request still
@@ -37,11 +43,11 @@ async def test_reads_of_every_type_never_take_a_late_copy(proxy: bool) -> None:
     async with late.late_setup(0.30, DELAY_MS, seed=11, proxy=proxy, service_ms=SERVICE_MS,
                                max_in_flight=4) as (sim, client, source):
         truth = await late.baseline(sim, client)
-        f = await late.read_many(sim, client, truth, reads=3000, seed=3, source=source, parallel=4)
+        f = await late.read_many(sim, client, truth, reads=8000, seed=3, source=source, parallel=4)
         copies = late.copies_sent(source)
         stats = client.stats
     assert f["wrong values"] == 0, f
-    assert f["reads completed"] == f["reads"] >= 3000 and f["state changed"] == 0, f
+    assert f["reads completed"] == f["reads"] >= 8000 and f["state changed"] == 0, f
     assert f["copies still pending"] == 0, f
     # The copies did reach the client and were thrown away (not merely never sent).
     assert copies > 600 and discarded(stats) >= 0.9 * copies, (copies, stats)
@@ -73,10 +79,55 @@ async def test_a_burst_of_single_reads_never_takes_a_late_copy(proxy: bool) -> N
 async def test_file_transfers_never_take_a_late_copy(proxy: bool) -> None:
     async with late.late_setup(0.30, DELAY_MS, seed=2, proxy=proxy, service_ms=SERVICE_MS) as (sim, client, source):
         contents = late.put_files(sim, 60)
-        f = await late.read_files(client, contents, transfers=3000, seed=4, source=source)
+        f = await late.read_files(client, contents, transfers=6000, seed=4, source=source)
         copies = late.copies_sent(source)
         stats = client.stats
     assert f.get("wrong files", 0) == 0 and f.get("wrong lists", 0) == 0, f
-    assert f["downloads"] + f["lists"] == f["transfers"] >= 3000, f
+    assert f["downloads"] + f["lists"] == f["transfers"] >= 6000, f
     assert f["copies still pending"] == 0, f
     assert copies > 600 and discarded(stats) >= 0.9 * copies, (copies, stats)
+
+
+# -- the answer-fit check: right id and service, wrong size or shape ----------------------------
+async def _pending(client, sim):
+    """(local address, request id) of the one request in flight."""
+    await wait_until(lambda: client._robot._in_flight)
+    (rid,) = client._robot._in_flight
+    return client._robot.sockname[:2], rid
+
+
+@contextlib.asynccontextmanager
+async def _slow_sim(**client_kw):
+    async with running_sim(SimConfig(motion=False), Faults(delay_ms=150)) as sim:
+        host, port = sim.robot_address
+        client = HSESClient(ClientConfig(host, robot_port=port, file_port=sim.file_address[1],
+                                         timeout=1.0, retries=2, **client_kw),
+                            Permissions(writes=True))
+        async with client:
+            yield sim, client
+
+
+async def test_a_plural_answer_of_another_count_is_not_taken_and_the_real_one_is() -> None:
+    async with _slow_sim() as (sim, client):
+        for i in range(6):
+            sim.state.b[i] = 10 + i
+        task = asyncio.ensure_future(client.read_range("B", 0, 6))
+        target, rid = await _pending(client, sim)
+        # A copy of another plural B read's answer (4 values) with this request's id and service.
+        misfit = AnswerPacket(Division.ROBOT, rid, 0xB3, data=struct.pack("<I", 4) + bytes([99] * 4))
+        sim.robot.transport.sendto(misfit.encode(), target)
+        assert await task == [10, 11, 12, 13, 14, 15]
+        assert client.stats.discarded_late == 1
+        assert client.stats.retries == 0  # not a failed attempt: the request's own answer came
+
+
+async def test_a_write_is_not_made_outcome_unknown_by_an_answer_that_does_not_fit() -> None:
+    async with _slow_sim() as (sim, client):
+        task = asyncio.ensure_future(client.write_range("D", 10, [5, 6, 7]))
+        target, rid = await _pending(client, sim)
+        misfit = AnswerPacket(Division.ROBOT, rid, 0xB4, data=b"\x03\x00\x00\x00\x00\x00\x00\x00")
+        sim.robot.transport.sendto(misfit.encode(), target)
+        await task  # "ok": the controller's own answer arrived after the misfit
+        assert sim.state.d[10:13] == [5, 6, 7]
+        assert [w for w in sim.counters.writes if w[0] == "D010"] == [("D010", 5)]
+        assert client.stats.discarded_late == 1
