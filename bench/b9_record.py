@@ -24,22 +24,20 @@ from .common import LOOPBACK, ROOT, Deadline, Row, SimProcess, proc_cpu_seconds
 NAME = "9 recording"
 INTERVAL = 0.1
 
-#: The baseline: the recorder's reads at its pace, written nowhere.
+#: The baseline: the recorder's session with the same reads at the same pace, written nowhere.
 READS_ONLY = """
 import asyncio, sys
 from hses_tui.client import ClientConfig, HSESClient
-from hses_tui.record import RoundReader, parse_targets, record_rounds
-
-class Nowhere:
-    rounds = 0
-    def add(self, t, fields):
-        self.rounds += 1
+from hses_tui.record import RoundReader, parse_targets
+from hses_tui.session import ControllerSession
 
 async def main():
     async with HSESClient(ClientConfig("127.0.0.1", int(sys.argv[1]), int(sys.argv[2]))) as client:
+        session = ControllerSession("bench", client, interval=float(sys.argv[3]))
         reader = RoundReader(client, parse_targets(["D000", "B000-B003"]))
+        session.register("record", lambda c: reader.read_rest())
         print("started", flush=True)
-        await record_rounds(reader.read, Nowhere(), float(sys.argv[3]))
+        await session.run()
 
 asyncio.run(main())
 """

@@ -15,7 +15,9 @@ from typing import Any, Callable
 from hses_tui.client import HSESClient, NoAnswer
 from hses_tui.jsonsafe import finite
 from hses_tui.record import (NotARecording, Recorder, Recording, RecordingError, RecordingWriter,
-                             RoundReader, labels, read_values, record_rounds)
+                             labels, read_values)
+from hses_tui.record.session_feed import record_session
+from hses_tui.session import ControllerSession
 from hses_tui.record.codec import value_shown
 from hses_tui.record.export import clock_text, columns_of, parse_time, write_csv
 
@@ -117,17 +119,19 @@ async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
     except RecordingError as exc:
         raise UsageError(str(exc)) from None
     recorder = Recorder(writer, snapshot_s=args.snapshot)
-    reader = RoundReader(client, targets, args.group.upper())
+    # A session without an app polls (the same rounds as the monitor's --record).
+    session = ControllerSession(header["controller"], client, interval=interval,
+                                address=client.address)
     error(f"recording {client.address} every {interval:g} s into {path}; ctrl-c stops")
     why = "interrupted"
     stop_on = _stop_signals()
     try:
-        await record_rounds(reader.read, recorder, interval, duration=args.duration)
+        problem = await record_session(session, recorder, targets, args.group.upper(),
+                                       duration=args.duration)
+        if problem:  # disk full, file gone: what was flushed stays readable
+            error(problem)
+            return EXIT_USAGE
         why = "stopped"
-    except RecordingError as exc:  # disk full, file gone: what was flushed stays readable
-        writer.abandon()
-        error(str(exc))
-        return EXIT_USAGE
     except asyncio.CancelledError:  # SIGTERM / SIGHUP here; ctrl-c is asyncio.run's own
         if not stop_on.fired:
             raise

@@ -7,15 +7,17 @@
     rec = Recording.open("cell3.hsesrec")          # rounds, state_at(i), index_at(t)
 
 Modules: ``codec`` (protocol values <-> JSON), ``writer`` (gzip'd JSON lines, flushes, rotation),
-``reader`` (tolerant reading), ``recorder`` (changes only, snapshots), ``rounds`` (one round
-read from a client), ``export`` (CSV of a recording), ``timeline`` (alarms and status-bit changes).
+``reader`` (tolerant reading), ``checks`` (every recorded field checked), ``recorder`` (changes
+only, snapshots), ``rounds`` (one round read from a client), ``session_feed`` (a session's rounds
+into a recording: the monitor's --record and the headless ``hses-tui record``), ``export`` (CSV
+of a recording), ``timeline`` (alarms and status-bit changes).
 Imports the protocol and client packages and the standard library only (no textual, no rich).
 """
 
 from .reader import NotARecording, Recording, Round
-from .recorder import Recorder, record_rounds
+from .recorder import Recorder
 from .rounds import RoundReader, Target, labels, parse_targets, read_values
 from .writer import RecordingError, RecordingWriter
 
 __all__ = ["NotARecording", "Recording", "Round", "Recorder", "RecordingError", "RecordingWriter",
-           "RoundReader", "Target", "labels", "parse_targets", "read_values", "record_rounds"]
+           "RoundReader", "Target", "labels", "parse_targets", "read_values"]

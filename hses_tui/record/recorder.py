@@ -1,15 +1,14 @@
 """Rounds into a recording: only what changed, a full snapshot every ``snapshot_s`` seconds.
 
 The round trip changes every round by a fraction of a millisecond; it is kept when it moved by
-more than ``RTT_STEP`` (a quarter, or 2 ms), so an idle cell writes almost nothing between
+more than a quarter (or 2 ms), so an idle cell writes almost nothing between
 snapshots. Everything else is recorded exactly when it differs from the last recorded value.
 """
 
 from __future__ import annotations
 
-import asyncio
 import time
-from typing import Any, Callable
+from typing import Any
 
 from .writer import RecordingError, RecordingWriter
 
@@ -74,30 +73,4 @@ class Recorder:
                            "lost": self.lost})
 
 
-async def record_rounds(read: Callable[[], Any], recorder: Recorder, interval: float, *,
-                        duration: float | None = None, rounds: int | None = None,
-                        wall: Callable[[], float] = time.time) -> None:
-    """Read and record a round every ``interval`` seconds (paced by deadlines: a slow round
-    shortens the next wait, a very slow one skips ahead, rounds never pile up) until
-    ``duration`` seconds or ``rounds`` rounds have passed, or the task is cancelled."""
-    loop = asyncio.get_running_loop()
-    start = loop.time()
-    next_due = start
-    done = 0
-    while True:
-        t = wall()
-        fields = await read()
-        recorder.add(t, fields)
-        done += 1
-        if rounds is not None and done >= rounds:
-            return
-        next_due += interval
-        now = loop.time()
-        if duration is not None and next_due - start >= duration:
-            return
-        if next_due < now:  # behind: start again from now instead of racing to catch up
-            next_due = now
-        await asyncio.sleep(next_due - now)
-
-
-__all__ = ["Recorder", "RecordingError", "record_rounds"]
+__all__ = ["Recorder", "RecordingError"]

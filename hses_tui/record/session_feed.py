@@ -109,3 +109,28 @@ class SessionRecorder:
 
 
 __all__ = ["PANEL", "SessionRecorder"]
+
+
+async def record_session(session: Any, recorder: Recorder, targets: Sequence[Target] = (),
+                         group: str = "R1", duration: float | None = None) -> str:
+    """The headless recorder: ``session`` (connected, no app) polls, a SessionRecorder writes,
+    until ``duration`` seconds have passed, the file cannot be written, or the task is
+    cancelled. Returns "" or the file problem; the recording is left open for the caller to
+    close (with why it stopped)."""
+    import asyncio
+
+    failed = asyncio.Event()
+    feed = SessionRecorder(session, recorder, targets, group, on_error=lambda text: failed.set())
+    poll = asyncio.create_task(session.run(), name="record poll")
+    stop = asyncio.create_task(failed.wait(), name="record problem")
+    try:
+        await asyncio.wait({poll, stop}, timeout=duration, return_when=asyncio.FIRST_COMPLETED)
+        if poll.done() and not poll.cancelled() and poll.exception() is not None:
+            raise poll.exception()  # type: ignore[misc]
+    finally:
+        for task in (poll, stop):
+            task.cancel()
+        await asyncio.gather(poll, stop, return_exceptions=True)
+        if not feed.problem:
+            feed._detach()
+    return feed.problem
