@@ -71,8 +71,8 @@ def _child(root: Path, port: int, file_port: int, count: int, config: dict,
            warmup: int = 50) -> dict:
     env = dict(os.environ, PYTHONPATH=str(root))
     out = subprocess.run([sys.executable, "-c", _CHILD, str(port), str(file_port), str(count),
-                          str(warmup), json.dumps(config)], cwd=root, env=env, check=True, capture_output=True,
-                         text=True, timeout=600)
+                          str(warmup), json.dumps(config)], cwd=root, env=env, check=True,
+                         capture_output=True, text=True, timeout=600)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

@@ -77,7 +77,8 @@ async def test_a_burst_of_single_reads_never_takes_a_late_copy(proxy: bool) -> N
 
 @pytest.mark.parametrize("proxy", [False, True], ids=["sim fault", "independent proxy"])
 async def test_file_transfers_never_take_a_late_copy(proxy: bool) -> None:
-    async with late.late_setup(0.30, DELAY_MS, seed=2, proxy=proxy, service_ms=SERVICE_MS) as (sim, client, source):
+    async with late.late_setup(0.30, DELAY_MS, seed=2, proxy=proxy,
+                               service_ms=SERVICE_MS) as (sim, client, source):
         contents = late.put_files(sim, 60)
         f = await late.read_files(client, contents, transfers=6000, seed=4, source=source)
         copies = late.copies_sent(source)
