@@ -176,14 +176,13 @@ async def test_serve_advances_time_when_motion_is_on() -> None:
 
 async def test_late_duplicate_repeats_an_answer_after_the_next_one() -> None:
     """``late_duplicate``: the copy comes ``late_duplicate_ms`` later, after newer answers."""
-    faults = Faults(late_duplicate=1.0, late_duplicate_ms=(150.0, 200.0))
+    faults = Faults(late_duplicate=1.0, late_duplicate_ms=(1000.0, 1200.0))
     async with running_sim(faults=faults) as running, udp_peer(running.robot_address) as peer:
-        loop = asyncio.get_running_loop()
         first = await peer.exchange(status(1))
-        sent_at = loop.time()
         running.faults.late_duplicate = 0.0
         second = await peer.exchange(status(2))  # answered at once: ahead of the copy
         assert decode_answer(second).request_id == 2
+        assert faults.stats["late_duplicates_due"] == 0  # the copy is still on its way
         copy = await peer.recv(5.0)
-        assert copy == first and loop.time() - sent_at >= 0.14
+        assert copy == first
         assert faults.stats["late_duplicated"] == 1 and faults.stats["late_duplicates_due"] == 1
