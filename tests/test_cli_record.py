@@ -161,3 +161,26 @@ def test_replay_refuses_what_is_not_a_recording(tmp_path, capsys) -> None:
     assert main(["replay", str(bogus), "--csv"]) == 2
     assert "not a hses-tui recording" in capsys.readouterr().err
     assert main(["replay", str(tmp_path / "missing"), "--csv"]) == 2
+
+
+async def test_record_on_a_full_disk_stops_with_exit_2_and_keeps_what_was_flushed(tmp_path) -> None:
+    import resource
+    import signal
+
+    def small_disk() -> None:  # in the child: a file-size limit fails write() as a full disk does
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (6000, 6000))
+
+    path = tmp_path / "full.hsesrec"
+    async with running_sim(SimConfig.demo_preset(motion=True)) as sim:
+        process = await asyncio.create_subprocess_exec(
+            sys.executable, "-m", "hses_tui", "record", *sim_args(sim), str(path), "--interval", "0.05",
+            "--snapshot", "0.5", "--duration", "120", stdout=asyncio.subprocess.PIPE,
+            stderr=asyncio.subprocess.PIPE, preexec_fn=small_disk)
+        out, err = await asyncio.wait_for(process.communicate(), 150)
+    text = err.decode()
+    assert process.returncode == 2, text
+    assert "recording stopped: cannot write" in text and "free space or choose another folder" in text
+    assert "Traceback" not in text
+    rec = Recording.open(path)
+    assert len(rec) > 5 and rec.note  # everything flushed before the disk filled up is there
