@@ -191,6 +191,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ImportError as exc:
         error(f"the simulator is not available in this installation ({exc})")
         return EXIT_REFUSED
+    from . import fleet as fleet_cli
+
+    try:
+        hosts = fleet_cli.normalise(args)  # --host A --host B, --demo N: the monitor's fleet view
+        if hosts and args.command == "export":
+            args.hosts = hosts + list(getattr(args, "hosts", None) or [])
+        elif hosts and args.command is not None:
+            raise UsageError(f"{args.command} works on one controller: give one --host")
+    except UsageError as exc:
+        error(str(exc))
+        return EXIT_USAGE
     if args.command == "sim":
         from hses_tui.sim import cli as sim_cli
         try:
@@ -202,6 +213,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return run_export(args, os.environ)
     out = Output(getattr(args, "json", False))
     try:
+        if args.command is None and fleet_cli.wanted(args, hosts) and not args.print_config \
+                and not getattr(args, "replay", None):
+            return fleet_cli.open_fleet(args, hosts, os.environ)
         settings = load_settings(args, os.environ)
         if args.command is None:
             if args.print_config:

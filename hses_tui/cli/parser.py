@@ -8,12 +8,26 @@ from typing import Any, Sequence
 from .exits import PROG
 
 
+class _Hosts(argparse.Action):
+    """``--host`` before the subcommand: the first one is ``args.host`` as always; every one given
+    is also in ``args.fleet_hosts`` (two or more open the fleet view, cli/fleet.py)."""
+
+    def __call__(self, parser: Any, namespace: Any, values: Any, option_string: Any = None) -> None:
+        hosts = list(getattr(namespace, "fleet_hosts", None) or []) + [values]
+        namespace.fleet_hosts = hosts
+        setattr(namespace, self.dest, hosts[0])
+
+
 def _connection_options(parser: argparse.ArgumentParser, default: Any) -> None:
     """Options accepted before and after the subcommand (``default`` SUPPRESS on subparsers so a
     missing option there does not hide one given before the subcommand)."""
     d = {"default": default}
     group = parser.add_argument_group("controller")
-    group.add_argument("--host", metavar="H", help="controller address (name or IP)", **d)
+    if default is None:  # before the subcommand: repeatable, for the monitor's fleet view
+        group.add_argument("--host", metavar="H", action=_Hosts,
+                           help="controller address (name or IP); repeat it for the fleet view", **d)
+    else:
+        group.add_argument("--host", metavar="H", help="controller address (name or IP)", **d)
     group.add_argument("--port", metavar="P", type=int, help="robot-control port (10040)", **d)
     group.add_argument("--file-port", metavar="F", type=int, help="file-control port (10041)", **d)
     group.add_argument("--profile", metavar="NAME", help="a [controllers.NAME] entry of the config file", **d)
@@ -47,7 +61,9 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
         "controllers over HSES (UDP 10040/10041). Without a subcommand it opens the monitor.")
     _connection_options(parser, None)
     app = parser.add_argument_group("monitor")
-    app.add_argument("--demo", action="store_true", help="run a simulated controller in-process")
+    app.add_argument("--demo", nargs="?", const=1, type=int, metavar="N",
+                     help="run a simulated controller in-process (N > 1: a fleet of N)")
+    app.add_argument("--fleet", metavar="NAME", help="the fleet view of [fleet.NAME] in the config file")
     app.add_argument("--interval", metavar="S", type=float, help="poll interval in seconds (0.5)")
     app.add_argument("--theme", metavar="T", help="Textual theme (textual-dark)")
     app.add_argument("--no-mouse", action="store_true", default=None, help="do not capture the mouse")
@@ -178,7 +194,7 @@ def _first_positional(argv: Sequence[str]) -> str | None:
                    "--file-timeout",
                    "--retries", "--block-retries", "--encoding", "--max-in-flight",
                    "--interval", "--theme",
-                   "--download-dir", "--log-dir", "--record", "--replay"}
+                   "--download-dir", "--log-dir", "--record", "--replay", "--fleet"}
     skip = False
     for arg in argv:
         if skip:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import os
 from typing import Any
 
-__all__ = ["run_app"]
+__all__ = ["run_app", "run_fleet"]
 
 
 def run_app(settings: Any) -> int:
@@ -22,6 +22,21 @@ def run_app(settings: Any) -> int:
 
     app = HsesApp(settings, handle_signals=True)
     result = app.run(mouse=not settings.no_mouse)
+    if app.return_code not in (None, 0):
+        return int(app.return_code)
+    return int(result or 0)
+
+
+def run_fleet(settings: list[Any], demo: int = 0) -> int:
+    """Open the fleet view of ``settings`` (one Settings per controller), or of ``demo``
+    simulated controllers (``settings[0]`` gives the interval and folders); returns the exit code."""
+    os.environ.setdefault("TEXTUAL_ANIMATIONS", "none")  # as run_app: SSH friendly
+    os.environ.setdefault("TEXTUAL_FPS", "20")
+    os.environ.setdefault("TEXTUAL_SMOOTH_SCROLL", "0")
+    from .fleet import FleetApp
+
+    app = FleetApp(settings, demo=demo, handle_signals=True)
+    result = app.run(mouse=not settings[0].no_mouse)
     if app.return_code not in (None, 0):
         return int(app.return_code)
     return int(result or 0)
