@@ -257,12 +257,13 @@ async def read_files(client: HSESClient, contents: dict[str, bytes], transfers: 
 
 
 async def late_row(port: str, reads: int, seed: int = 7, proxy: bool = False,
-                   delay_ms: tuple[float, float] = (100.0, 10_000.0)) -> Row:
+                   delay_ms: tuple[float, float] = (100.0, 10_000.0), service_ms: float = 0.0) -> Row:
     """The matrix row: "robot" (``reads`` variable reads) or "file" (``reads`` transfers)."""
     done = (f"30 % of {port}-port answers repeated {delay_ms[0] / 1000:g}-{delay_ms[1] / 1000:g} s "
-            f"late{' (independent proxy)' if proxy else ''}")
+            f"late{' (independent proxy)' if proxy else ''}"
+            f"{f', {service_ms:g} ms service' if service_ms else ''}")
     name = f"late duplicate answers ({port} port)"
-    async with late_setup(0.30, delay_ms, seed, proxy) as (sim, client, source):
+    async with late_setup(0.30, delay_ms, seed, proxy, service_ms) as (sim, client, source):
         if port == "robot":
             truth = await baseline(sim, client)
             figures: dict[str, Any] = dict(await read_many(sim, client, truth, reads, seed, source))
