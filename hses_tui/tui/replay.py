@@ -165,6 +165,8 @@ class ReplayApp(HsesApp):
     def move_to(self, index: int, t: float | None = None) -> None:
         """Show round ``index`` (at recorded time ``t``, default the round's own time)."""
         rec = self.recording
+        if not rec.rounds:
+            return
         index = min(max(index, 0), len(rec) - 1)
         self.index = index
         self.replay_clock.t = rec.rounds[index].t if t is None else t
@@ -211,6 +213,10 @@ class ReplayApp(HsesApp):
 
     def _show_cursor(self) -> None:
         rec = self.recording
+        if not rec.rounds:
+            self.query_one("#replay-line", ReplayLine).update(
+                Text(f" REPLAY {value_shown(rec.path.name)}: the recording holds no rounds"))
+            return
         state = "PLAYING" if self.playing else "PAUSED"
         self.bar.change(name=f"REPLAY {clock_text(self.cursor).replace('T', ' ')}")
         values = rec.state_at(self.index).get("values")
@@ -243,6 +249,8 @@ class ReplayApp(HsesApp):
 
     # ------------------------------------------------------------------ keys
     def action_pause(self) -> None:
+        if not self.recording.rounds:
+            return
         self.playing = not self.playing
         if self.playing and self.index >= len(self.recording) - 1:
             self.move_to(0)  # at the end: play from the start
@@ -269,6 +277,8 @@ class ReplayApp(HsesApp):
     def jump_to_time(self, text: str) -> str:
         """Move to the time ``text`` (03:12, 03:12:05, ISO, +90s); "" or what is wrong."""
         rec = self.recording
+        if not rec.rounds:
+            return "the recording holds no rounds"
         try:
             t = parse_time(text, rec.start)
         except ValueError as exc:
@@ -297,6 +307,8 @@ class ReplayApp(HsesApp):
 
     def jump_to_change(self, column: str) -> str:
         """Move to the next change of ``column`` (line, running, D010...); "" or what is wrong."""
+        if not self.recording.rounds:
+            return "the recording holds no rounds"
         try:
             found = next_change(self.recording, self.index, column)
         except ValueError as exc:

@@ -229,3 +229,23 @@ async def test_a_time_where_nothing_was_recorded_replays_as_stale(tmp_path) -> N
         await r.pilot.press(*"+40", "enter")  # 30 s after it: the recorder was not running
         await r.until(lambda: "STALE" in r.text().splitlines()[0] and "OFFLINE" in r.text().splitlines()[0],
                       "a silence in the recording was shown as fresh")
+
+
+async def test_a_recording_without_rounds_opens_and_says_so(tmp_path) -> None:
+    import gzip
+
+    path = tmp_path / "empty.hsesrec"
+    path.write_bytes(gzip.compress(b'{"format": "hses-tui recording", "controller": "cell3"}\n'))
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(120, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("holds no rounds"))
+        for key in ("space", "comma", "full_stop", "plus", "A"):
+            await r.press(key)
+        await r.press("T")
+        await r.pilot.press(*"03:12", "enter")
+        await r.until(lambda: r.shows("holds no rounds"))
+        await r.press("escape", "N")
+        await r.pilot.press("enter")
+        await r.press("escape", "L")
+        await r.until(lambda: r.shows("Timeline: 0 events"))
