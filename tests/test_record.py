@@ -428,3 +428,25 @@ async def test_under_packet_loss_a_recorded_value_is_the_true_one_or_not_known(t
     good = {n: v for n, v in seen.items() if v is not None}
     assert all(v == truth[n] for n, v in good.items()), {n: v for n, v in good.items() if v != truth[n]}
     assert len(good) > 40 and lost  # the loss shows as gaps, the rest as the true values
+
+
+async def test_a_non_finite_r_variable_is_recorded_as_strict_json_and_shown_as_such(tmp_path) -> None:
+    import json
+
+    path = tmp_path / "nan.hsesrec"
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.set_variable("R", 0, float("nan"))
+        sim.state.set_variable("R", 1, float("-inf"))
+        async with client_for(sim) as client:
+            recorder = Recorder(RecordingWriter(path, {}), 60.0)
+            recorder.add(T0, await RoundReader(client, parse_targets(["R000-R001"])).read())
+            recorder.add(T0 + 1, {"rtt_ms": float("inf")})  # whatever the source, the file stays JSON
+            recorder.close()
+    for line in gzip.decompress(path.read_bytes()).splitlines():
+        json.loads(line, parse_constant=lambda c: pytest.fail(f"{c} in the file"))
+    rec = Recording.open(path)
+    state = rec.state_at(0)
+    assert cell(state, "R000") == {"value": None, "non_finite": "NaN"}
+    out = io.StringIO()
+    write_csv(out, rec, ["R000", "R001"])
+    assert out.getvalue().splitlines()[1].split(",")[1:] == ["NaN", "-Infinity", ""]

@@ -56,6 +56,8 @@ def _number(v: Any) -> bool:
 def _value(v: Any) -> bool:
     if v is None or _number(v) or _str(v):
         return True
+    if isinstance(v, dict) and v.keys() == {"value", "non_finite"}:
+        return v["value"] is None and v["non_finite"] in ("NaN", "Infinity", "-Infinity")
     if isinstance(v, dict) and len(v) == 1:
         if "position" in v:
             return _position(v["position"])

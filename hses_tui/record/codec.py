@@ -8,9 +8,11 @@ it visible, never raw). ``None`` means "not known in this round" (no answer, or 
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from hses_tui import protocol as P
+from hses_tui.jsonsafe import non_finite
 
 #: The fields of one round, in the order a CSV export lists them.
 FIELDS = ("link", "rtt_ms", "status", "job", "alarms", "pulse", "cartesian", "torque", "values")
@@ -97,6 +99,8 @@ def value_out(value: Any) -> Any:
         return {"position": position_out(value)}
     if isinstance(value, P.BasePosition):
         return {"base": [int(value.frame), *value.axes]}
+    if isinstance(value, float) and not math.isfinite(value):
+        return non_finite(value)  # an R variable can hold one; JSON cannot (jsonsafe.py)
     return value
 
 
@@ -113,6 +117,8 @@ def value_shown(value: Any) -> str:
         return " ".join(str(a) for a in value["position"][5:])
     if isinstance(value, dict) and "base" in value:
         return " ".join(str(a) for a in value["base"][1:])
+    if isinstance(value, dict) and "non_finite" in value:
+        return str(value["non_finite"])
     return str(value)
 
 

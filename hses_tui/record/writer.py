@@ -20,6 +20,8 @@ import zlib
 from pathlib import Path
 from typing import Any, Callable
 
+from hses_tui.jsonsafe import finite
+
 FORMAT = "hses-tui recording"
 VERSION = 1
 
@@ -116,7 +118,10 @@ class RecordingWriter:
     def _put(self, record: dict[str, Any]) -> None:
         if self._zip is None:  # a new gzip member
             self._zip = zlib.compressobj(6, zlib.DEFLATED, 31)
-        line = json.dumps(record, ensure_ascii=False, separators=(",", ":")) + "\n"
+        try:  # strict JSON, so that jq and every other reader take the file
+            line = json.dumps(record, ensure_ascii=False, separators=(",", ":"), allow_nan=False) + "\n"
+        except ValueError:
+            line = json.dumps(finite(record), ensure_ascii=False, separators=(",", ":")) + "\n"
         self._raw(self._zip.compress(line.encode("utf-8")))
         self.records += 1
 
