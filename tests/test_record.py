@@ -450,3 +450,21 @@ async def test_a_non_finite_r_variable_is_recorded_as_strict_json_and_shown_as_s
     out = io.StringIO()
     write_csv(out, rec, ["R000", "R001"])
     assert out.getvalue().splitlines()[1].split(",")[1:] == ["NaN", "-Infinity", ""]
+
+
+def test_changes_before_a_quiet_spell_are_on_disk_a_flush_period_later(tmp_path) -> None:
+    # A burst of changes, then nothing changes: the burst must not wait for the next snapshot.
+    path = tmp_path / "quiet.hsesrec"
+    now = {"t": 0.0}
+    writer = RecordingWriter(path, {}, flush_s=2.0, clock=lambda: now["t"])
+    recorder = Recorder(writer, snapshot_s=60.0)
+    for n in range(5):
+        now["t"] = 0.1 * n
+        recorder.add(T0 + 0.1 * n, {"job": {"name": "J", "line": n, "step": 0, "speed": 1}})
+    on_disk = lambda: [cell(s, "line") for _, s in Recording.open(path).states()]  # noqa: E731
+    assert on_disk() != [0, 1, 2, 3, 4]  # the burst is still in the compressor (flush_s not over)
+    for n in range(5, 30):  # quiet rounds: the same values
+        now["t"] = 0.1 * n
+        recorder.add(T0 + 0.1 * n, {"job": {"name": "J", "line": 4, "step": 0, "speed": 1}})
+    assert on_disk() == [0, 1, 2, 3, 4]  # flushed 2 s later, the writer still open
+    recorder.close()

@@ -60,6 +60,7 @@ class Recorder:
         if "lost" in self._last and "lost" not in fields:
             changes["lost"] = None
         if not changes:
+            self.writer.tick()  # nothing new, but what came before goes to disk on time
             return
         for key, value in changes.items():
             if key == "values" and isinstance(value, dict) and isinstance(self._last.get("values"), dict):

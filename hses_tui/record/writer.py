@@ -50,6 +50,7 @@ class RecordingWriter:
         self._file: Any = None
         self._zip: Any = None
         self._pending_t: float | None = None
+        self._dirty = False  # written since the last flush
         self._next_flush = 0.0
         self._open(overwrite)
 
@@ -124,6 +125,7 @@ class RecordingWriter:
             line = json.dumps(finite(record), ensure_ascii=False, separators=(",", ":")) + "\n"
         self._raw(self._zip.compress(line.encode("utf-8")))
         self.records += 1
+        self._dirty = True
 
     def _end_member(self) -> None:
         if self._zip is not None:
@@ -149,7 +151,13 @@ class RecordingWriter:
                 self._rotate()
         self._put(record)
         self._pending_t = record.get("t", self._pending_t)
-        if self.clock() >= self._next_flush:
+        self.tick()
+
+    def tick(self) -> None:
+        """Flush if something waits and ``flush_s`` has passed: called every round, written or
+        not, so a burst of changes followed by a quiet cell is on disk ``flush_s`` later, not at
+        the next snapshot."""
+        if self._dirty and self._file is not None and self.clock() >= self._next_flush:
             self.flush()
 
     def flush(self) -> None:
@@ -159,6 +167,7 @@ class RecordingWriter:
         if self._zip is not None:
             self._raw(self._zip.flush(zlib.Z_SYNC_FLUSH))
         self._sync()
+        self._dirty = False
         self._next_flush = self.clock() + self.flush_s
 
     def close(self, end: dict[str, Any] | None = None) -> None:
