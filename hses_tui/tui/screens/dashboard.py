@@ -87,6 +87,7 @@ class Dashboard(Panel):
         with Horizontal(id="dash-top"):
             yield Static(id="bits")
             yield Static(id="job")
+        yield Static(id="hold-note")
         yield LineTable(AXES_COLUMNS, max_rows=len(DEFAULT_PULSE_AXES), id="axes")
         yield Static(id="posture")
 
@@ -169,6 +170,28 @@ class Dashboard(Panel):
         if status != self._status:
             self._status = status
             set_text(self.query_one("#bits", Static), self._bits_text(status))
+        self._hold_note(status)
+
+    #: How each hold is released, in the pendant's words (issue 10 item 5).
+    RELEASE = {"pendant": "release it with the HOLD key on the pendant",
+               "external": "release the external hold input"}
+
+    def _hold_note(self, status: Any) -> None:
+        """HOLD ON in words, and how to release it; nothing while no hold is on."""
+        note = self.query_one("#hold-note", Static)
+        sources = status.hold_sources if status is not None else ()
+        lines = []
+        for source in sources:
+            how = self.RELEASE.get(source)
+            if how is None:  # command hold: ours to release, after a confirmation
+                armed = self.hses.session.actions.armed("control")
+                how = ("press h to release it (asks first)" if armed
+                       else "arm control (ctrl+p) and press h to release it (asks first)")
+            lines.append(f"HOLD ON ({source}): the robot is held; {how}.")
+        text = "\n".join(lines)
+        if str(note.content) != text:
+            set_text(note, Text(text, style="bold"))
+        note.display = bool(lines)
 
     def _bits_text(self, status: Any) -> Text:
         out = Text()
