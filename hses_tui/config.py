@@ -78,6 +78,8 @@ class Settings:
     names_file: Path | None = None  # names where the controller has none: a file or folder (FILES.md format)
     watch: tuple[str, ...] = ()
     record: str = ""  # a recording of every poll round (strftime codes allowed), "" = none
+    profile: str = ""  # the [controllers.NAME] table in use, "" = none (the app saves its watch list there)
+    config_file: Path | None = None  # the file read (where the app saves the watch list)
     sources: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -314,6 +316,7 @@ def load_settings(args: Any = None, environ: Mapping[str, str] = os.environ) -> 
     path = Path(explicit_path).expanduser() if explicit_path else config_path(environ)
     explicit = bool(explicit_path) or bool(environ.get(ENV_PREFIX + "CONFIG"))
     document = _read_file(path, explicit)
+    settings.config_file, sources["config_file"] = path, "file in use" if document else "file missing"
     controllers = document.get("controllers", {})
     if not isinstance(controllers, dict) or not all(isinstance(v, dict) for v in controllers.values()):
         raise ConfigError(f"{path}: 'controllers' must be tables like [controllers.cell3]")
@@ -338,6 +341,7 @@ def load_settings(args: Any = None, environ: Mapping[str, str] = os.environ) -> 
             raise ConfigError(f"unknown profile {profile!r} (from {profile_source}); profiles in "
                               f"{path}: {known}")
         apply(checked[profile], f"file {path} [controllers.{profile}]")
+        settings.profile, sources["profile"] = profile, profile_source
         if sources["name"] == "default":
             settings.name, sources["name"] = profile, profile_source
 

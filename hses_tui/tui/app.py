@@ -74,7 +74,7 @@ UI_RATE = 5.0
 
 #: How a screen's header names its parts when several are stale.
 PART_NAMES = {"status": "Status", "job": "Job", "positions": "Positions", "torque": "Torque",
-              "alarms": "Active alarms", ALARM_HISTORY: "History"}
+              "alarms": "Active alarms", ALARM_HISTORY: "History", "watch": "Watch list"}
 
 
 def freshness_text(notes: dict[str, str]) -> str:
@@ -107,7 +107,6 @@ class HsesApp(OperatorFlows, App[int]):
         Binding("minus", "slower", "Slower", show=False),
         Binding("question_mark,f1", "help", "Keys", key_display="?"),
         Binding("q", "quit", "Quit", show=False),
-        Binding("escape", "cancel_transfer", "Cancel transfer", show=False),
     ]
 
     def __init__(self, settings: Any, client: HSESClient | None = None, clock: Clock | None = None,
@@ -365,6 +364,11 @@ class HsesApp(OperatorFlows, App[int]):
         if self.session.new_alarms:
             self.panel("alarms").activated()  # a new alarm is also a new history entry: re-read it
         self.panel("alarms").show_active(self.alarms)
+        self.panel("dashboard").show_alarms(self.alarms)  # alarms first (screens/overview.py)
+        from .widgets.alarm_banner import headline, newest
+
+        latest = newest(self.alarms)
+        self.bar.change(alarm_text=headline(latest) if latest is not None else "")
 
     @on(PanelFailed)
     @_while_shown
@@ -494,7 +498,7 @@ class HsesApp(OperatorFlows, App[int]):
             key, _action, description = (binding if isinstance(binding, tuple)
                                          else (binding.key_display or binding.key, None, binding.description))
             keys.append((key, description))
-        keys.append(("Esc", "Cancel the file transfer under way (nothing partial is kept)"))
+        keys.append(("w", "Watch: pin the value under the cursor to the Dashboard (asks which when none)"))
         self.push_screen(Help(f"{panel.TITLE} screen", keys))
 
     # ------------------------------------------------------------------ log
@@ -513,6 +517,10 @@ class HsesApp(OperatorFlows, App[int]):
                                 lambda s=seconds: self.set_poll_interval(s))
         yield SystemCommand("Pause / resume polling", "Stop or restart reading the controller",
                             self.action_pause)
+        yield SystemCommand("Export the alarm history (CSV)", "Alarms screen: every category, newest first, "
+                            "into the download folder", lambda: self.panel("alarms").action_export())
+        yield SystemCommand("Trends view", "Torque, speed override and watched values over time, with a time "
+                            "axis", lambda: self.panel("dashboard").action_trends())
         for kind, what in (("writes", "variable, network-input and file writes"),
                            ("control", "alarm reset, hold, servo, cycle, job select/start, message")):
             armed = self._perm(kind)

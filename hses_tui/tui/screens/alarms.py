@@ -1,4 +1,5 @@
-"""Screen 2, Alarms: the active alarms (0x70/0x30A) and the history by category (0x71/0x30B); reset / cancel."""
+"""Screen 2, Alarms: the active alarms (0x70/0x30A) and the history (0x71/0x30B), every category merged
+newest first or one category, filterable, exportable to CSV (``x``); reset / cancel."""
 
 from __future__ import annotations
 
@@ -9,15 +10,22 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.widgets import DataTable, Label, Select
+from textual.widgets import DataTable, Input, Label, Select
 
+from hses_tui.context import HistoryEntry, merge_history
 from hses_tui.protocol import AlarmCategory
 from hses_tui.session import ALARM_HISTORY
 
+from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import InfoTable, sync_rows
 from .base import Panel
 
 HISTORY_ENTRIES = 20
+#: Entries read of each category for the merged history (5 categories: 50 reads on a refresh).
+MERGED_ENTRIES = 10
+#: The history's first choice: every category, newest first (context/alarms.py merge_history).
+ALL = "all"
+CATEGORY_WIDTH = 13  # "user (system)"
 AXES = "SLURBTEW"
 #: The history categories of 0x71 as the pendant names them.
 CATEGORY_WORDS = {AlarmCategory.MAJOR: "major", AlarmCategory.MINOR: "minor",
@@ -70,10 +78,18 @@ def alarm_row(alarm: Any) -> tuple[Any, ...]:
 
 @dataclass
 class AlarmData:
-    """The history of one category, as (re)read."""
+    """The history of one category (or ALL of them merged), as (re)read."""
 
-    history: list[Any]
+    history: list[HistoryEntry]
     category: Any
+
+
+def matches(entry: HistoryEntry, needle: str) -> bool:
+    """The filter: the text anywhere in the code, sub-code, name, time or category (any case)."""
+    alarm = entry.alarm
+    haystack = " ".join((str(alarm.code), sub_code(alarm), str(alarm.name), str(alarm.time),
+                         CATEGORY_WORDS[entry.category])).casefold()
+    return needle.casefold() in haystack
 
 
 class Alarms(Panel):
@@ -85,12 +101,15 @@ class Alarms(Panel):
         ("r", "app.control('reset')", "Alarm reset"),
         ("c", "app.control('cancel')", "Error cancel"),
         Binding("f", "refresh_history", "Re-read history", show=False),
+        Binding("x", "export", "Export CSV"),
+        Binding("slash", "filter", "Filter", key_display="/"),
     ]
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self.category = AlarmCategory.MAJOR
+        self.category: Any = ALL
         self._history_wanted = True
+        self.entries: list[HistoryEntry] = []
 
     def compose(self) -> ComposeResult:
         yield Label("Active alarms", classes="heading")
@@ -100,9 +119,11 @@ class Alarms(Panel):
         with Horizontal(classes="bar"):
             yield Label("History", classes="heading")
             yield Select(
-                [(CATEGORY_WORDS[c], c) for c in AlarmCategory], value=AlarmCategory.MAJOR, allow_blank=False,
-                id="category", compact=True,
+                [("all, newest first", ALL), *((CATEGORY_WORDS[c], c) for c in AlarmCategory)], value=ALL,
+                allow_blank=False, id="category", compact=True,
             )
+            yield SteadyInput(placeholder="/ filter: code, name...", id="history-filter", compact=True,
+                              max_length=32)
         history = DataTable(id="history", cursor_type="row")
         self._columns(history)
         yield history
@@ -112,7 +133,7 @@ class Alarms(Panel):
         cell of padding each side of every column), at most the 32 bytes a name has."""
         history = table.id == "history"
         room = (table.size.width or self.app.size.width) - 2
-        fixed = sum(WIDTHS.values()) + (3 if history else 0) + 2 * (6 if history else 5)
+        fixed = sum(WIDTHS.values()) + (CATEGORY_WIDTH if history else 0) + 2 * (6 if history else 5)
         return max(12, min(NAME_BYTES, room - fixed))
 
     def _columns(self, table: DataTable) -> None:
@@ -121,7 +142,7 @@ class Alarms(Panel):
         width = self._name_fits(table)
         table.clear(columns=True)
         if history:
-            table.add_column("#", key="entry", width=3)
+            table.add_column("Category", key="entry", width=CATEGORY_WIDTH)
         table.add_column("Code", key="code", width=WIDTHS["code"])
         table.add_column("Sub", key="sub", width=WIDTHS["sub"])
         table.add_column("Type", key="type", width=WIDTHS["type"])
@@ -164,11 +185,16 @@ class Alarms(Panel):
         if self._history_wanted:
             info = getattr(self.app, "info", None)
             detail = info is not None and info.supports("alarm_detail")  # sub-code strings (0x30B)
-            history = await client.read_alarm_history(category, HISTORY_ENTRIES, detail=detail)
+            if category == ALL:
+                history = merge_history({c: await client.read_alarm_history(c, MERGED_ENTRIES, detail=detail)
+                                         for c in AlarmCategory})
+            else:
+                alarms = await client.read_alarm_history(category, HISTORY_ENTRIES, detail=detail)
+                history = [HistoryEntry(a, category, n) for n, a in enumerate(alarms, 1)]
             self._history_wanted = False
         if history is None:
             return None
-        return AlarmData(list(history), category)
+        return AlarmData(history, category)
 
     def show_active(self, alarms: list[Any]) -> None:
         rows = [(f"a{i}", alarm_row(a)) for i, a in enumerate(x for x in alarms if not x.empty)]
@@ -178,12 +204,53 @@ class Alarms(Panel):
 
     def show(self, data: AlarmData | None) -> None:
         if data is not None and data.category == self.category:
-            entries = [(i, a) for i, a in enumerate(data.history, start=1) if not a.empty]
-            rows = [(f"h{i}", (Text(str(i)), *alarm_row(a))) for i, a in entries]
-            if not rows:
-                rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text(""),
-                                  Text(f"no {CATEGORY_WORDS[data.category]} alarms in the history", style="dim")))]
-            self._show_rows(self.query_one("#history", DataTable), rows)
+            self.entries = [e for e in data.history if not e.alarm.empty]
+            self._show_history()
+
+    def shown_entries(self) -> list[HistoryEntry]:
+        """The history as the filter leaves it, newest first."""
+        needle = self.query_one("#history-filter", Input).value.strip()
+        return [e for e in self.entries if matches(e, needle)] if needle else list(self.entries)
+
+    def _show_history(self) -> None:
+        rows = [(f"h{e.category.value}-{e.position}", (Text(CATEGORY_WORDS[e.category]), *alarm_row(e.alarm)))
+                for e in self.shown_entries()]
+        if not rows:
+            what = "alarms" if self.category == ALL else f"{CATEGORY_WORDS[self.category]} alarms"
+            needle = self.query_one("#history-filter", Input).value.strip()
+            words = f"no {what} match {needle!r}" if needle and self.entries else f"no {what} in the history"
+            rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text(""), Text(words, style="dim")))]
+        self._show_rows(self.query_one("#history", DataTable), rows)
+
+    def on_input_changed(self, event: Input.Changed) -> None:
+        if event.input.id == "history-filter":
+            self._show_history()
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        if event.input.id == "history-filter":
+            self.focus_main()
+
+    def action_filter(self) -> None:
+        self.query_one("#history-filter", Input).focus()
+
+    def action_export(self) -> None:
+        """x: the history as shown (filtered) into the download folder, as the CLI's CSV."""
+        from ..alarm_export import export_history
+
+        entries = self.shown_entries()
+        if not entries:
+            self.app.notify("Nothing to export: the history shown is empty (wait for it to be read, or "
+                            "clear the filter).", severity="warning")
+            return
+        try:
+            path = export_history(entries, self.hses.download_dir, self.hses.session.name or "controller",
+                                  self.hses.clock.now())
+        except OSError as error:
+            self.app.notify(f"The alarm history was not exported: {error.strerror or error} "
+                            f"({self.hses.download_dir}). Check the download folder (--download-dir).",
+                            severity="error", markup=False)
+            return
+        self.app.notify(f"{len(entries)} alarms exported to {path}", markup=False, timeout=6)
 
     def _show_rows(self, table: DataTable, rows: list[Any]) -> None:
         if getattr(table, "_hses_name_width", 0) != self._name_fits(table):

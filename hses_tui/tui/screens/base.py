@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
+from textual.binding import Binding
 from textual.containers import Vertical
 
 from ..shell import Shell
@@ -24,6 +25,18 @@ class Panel(Vertical):
     POLLED: ClassVar[bool] = True
     PARTS: ClassVar[dict[str, str]] = {}
     can_focus = True
+    #: Every screen: pin the value under the cursor to the Dashboard's watch list (screens/overview.py).
+    BINDINGS = [Binding("w", "watch", "Watch (pin to the Dashboard)", show=False)]
+
+    def watch_target(self) -> Any:
+        """The variable, I/O byte or signal under the cursor (an Address or Signal), or None: then
+        ``w`` asks which one."""
+        return None
+
+    def action_watch(self) -> None:
+        from .overview import add_to_watch
+
+        add_to_watch(self)
 
     def reads(self) -> dict[str, Any]:
         """The session's name of each part this screen reads -> its read (none when not polled)."""

@@ -8,7 +8,7 @@ from typing import Any
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal
+from textual.containers import Horizontal, Vertical
 from textual.widgets import Static
 
 from hses_tui.client import NoAnswer
@@ -17,6 +17,7 @@ from hses_tui.protocol import ControllerError
 from ..widgets.lines import Column, LineTable
 from ..widgets.tables import set_text
 from .base import Panel
+from .overview import Overview
 
 #: Status bits in the pendant's words, in PROTOCOL.md §5.3 order.
 STATUS_BITS = (
@@ -62,7 +63,7 @@ async def _maybe(what: str, missing: list[str], call) -> Any:
         return None
 
 
-class Dashboard(Panel):
+class Dashboard(Overview, Panel):
     """Status bits, job, the positions of one control group (R1 first; ``g`` steps through the groups the
     controller has), pulse and cartesian side by side, torque and position error."""
 
@@ -75,6 +76,7 @@ class Dashboard(Panel):
         Binding("j", "app.control('select')", "Select job", show=False),
         Binding("s", "app.control('start')", "Start job", show=False),
         ("g", "next_group", "Group"),
+        *Overview.OVERVIEW_BINDINGS,
     ]
 
     def __init__(self, **kwargs: Any) -> None:
@@ -84,17 +86,24 @@ class Dashboard(Panel):
         self._status: Any = None
 
     def compose(self) -> ComposeResult:
+        yield from self.compose_banner()  # alarms first, at every size (issue 11 §1)
         with Horizontal(id="dash-top"):
             yield Static(id="bits")
             yield Static(id="job")
         yield Static(id="hold-note")
-        yield LineTable(AXES_COLUMNS, max_rows=len(DEFAULT_PULSE_AXES), id="axes")
-        yield Static(id="posture")
+        with Horizontal(id="dash-body"):  # side by side from 120 columns (overview.py)
+            with Vertical(id="dash-left"):
+                yield LineTable(AXES_COLUMNS, max_rows=len(DEFAULT_PULSE_AXES), id="axes")
+                yield Static(id="posture")
+                yield from self.compose_trends()
+            with Vertical(id="dash-right"):
+                yield from self.compose_watch()
 
     def on_mount(self) -> None:
         set_text(self.query_one("#bits", Static), self._bits_text(None))
         set_text(self.query_one("#job", Static), Text("JOB   -"))
         set_text(self.query_one("#posture", Static), Text(""))
+        self.overview_mount()
 
     def action_next_group(self) -> None:
         """Show the next control group the controller reported (R1 -> B1 -> S1 -> R1)."""
@@ -112,7 +121,8 @@ class Dashboard(Panel):
     PARTS = {"status": "#bits", "job": "#job", "positions": "#axes", "torque": "#axes"}
 
     def reads(self) -> dict[str, Any]:
-        return {"job": self.read_job, "positions": self.read_positions, "torque": self.read_torque}
+        return {"job": self.read_job, "positions": self.read_positions, "torque": self.read_torque,
+                "watch": self.read_watch}
 
     async def read_job(self, client: Any) -> DashboardData:
         missing: list[str] = []
@@ -150,6 +160,8 @@ class Dashboard(Panel):
     _parts: dict[str, DashboardData] = {}
 
     def show_read(self, key: str, data: DashboardData) -> None:
+        if self.overview_read(key, data):
+            return  # the watch list's (overview.py)
         if data.group != self.group:
             return  # read before the operator switched groups
         self._parts = {**self._parts, key: data}
@@ -171,6 +183,7 @@ class Dashboard(Panel):
             self._status = status
             set_text(self.query_one("#bits", Static), self._bits_text(status))
         self._hold_note(status)
+        self.overview_status(status)
 
     #: How each hold is released, in the pendant's words (issue 10 item 5).
     RELEASE = {"pendant": "release it with the HOLD key on the pendant",

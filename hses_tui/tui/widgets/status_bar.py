@@ -37,6 +37,7 @@ class BarState:
     status: Any = None
     problem: str = ""
     extra: tuple[str, ...] = field(default_factory=tuple)
+    alarm_text: str = ""  # the newest active alarm's code and name ("1377 ENCODER ..."), alarm_banner.py
 
 
 def _age(seconds: float | None) -> str:
@@ -169,6 +170,8 @@ class StatusBar(Widget):
         if st.error:
             line.append("  ")
             line.append(" ERROR ", style=f"bold reverse {bad}")
+        if s.alarm_text:
+            line.append(f" {s.alarm_text}", style=f"bold {bad}")
         if st.speed_limited:
             line.append("  SPEED LIMITED", style=accent)
         for item in s.extra:

@@ -1,0 +1,224 @@
+"""The Dashboard's alarms-first banner, watch list and trends (issue 11 §1, §3, §5, §6), as a mixin
+so that dashboard.py keeps the status bits, job and axes.
+
+- The banner (widgets/alarm_banner.py) is the Dashboard's first line at every size.
+- The watch list (widgets/watch_list.py) is one session read, "watch"; its items come from the
+  profile's ``watch`` in the config file and are saved back there (hses_tui/watch_config.py) when
+  the operator adds (``w`` on any screen), removes or moves one.
+- The trends (widgets/trends.py) take a sample from each good torque, job (speed override) and
+  watch read (tui/trend_series.py); ``v`` opens the Trends view (screens/trends.py).
+- Wide terminals (120 columns and more) put the watch list, the trends and the job listing beside
+  the axes instead of under them (class ``-wide``, app.tcss).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from textual.app import ComposeResult
+from textual.binding import Binding
+
+from hses_tui.config import ConfigError
+from hses_tui.protocol import InvalidRequest
+
+from ..trend_series import Trends
+from ..watch_items import Item, numeric, parse_item, parse_items, read_items
+from ..widgets.alarm_banner import AlarmBanner
+from ..widgets.trends import TrendPanel
+from ..widgets.watch_list import WatchList
+
+#: At least this many columns: the side column beside the axes.
+WIDE = 118
+
+
+class Overview:
+    """Mixed into the Dashboard (before Panel)."""
+
+    OVERVIEW_BINDINGS = [
+        Binding("v", "trends", "Trends"),
+        Binding("e", "watch_edit", "Edit the watched value under the cursor", show=False),
+        Binding("d,delete", "watch_remove", "Remove it from the watch list", show=False),
+        Binding("shift+up", "watch_move(-1)", "Move it up the watch list", show=False),
+        Binding("shift+down", "watch_move(1)", "Move it down the watch list", show=False),
+    ]
+
+    trends: Trends
+
+    # ------------------------------------------------------------------ layout
+    def compose_banner(self) -> ComposeResult:
+        yield AlarmBanner(id="alarm-banner")
+
+    def compose_watch(self) -> ComposeResult:
+        yield WatchList(id="watch-list")
+
+    def compose_trends(self) -> ComposeResult:
+        yield TrendPanel(id="trends")
+
+    def overview_mount(self) -> None:
+        self.trends = Trends()
+        self._trend_paint = -1.0
+        watch = self.query_one(WatchList)  # type: ignore[attr-defined]
+        settings = getattr(self.app, "settings", None)  # type: ignore[attr-defined]
+        items, problems = parse_items(getattr(settings, "watch", ()) or ())
+        watch.items = items
+        watch.on_change = self._save_watch
+        watch._head()
+        watch.refresh_rows(None)
+        for problem in problems:
+            self.app.notify(f"watch list in the config file: {problem}", severity="warning",  # type: ignore
+                            markup=False, timeout=8)
+        self.show_alarms([])
+
+    def on_resize(self) -> None:
+        self.set_class(self.app.size.width >= WIDE, "-wide")  # type: ignore[attr-defined]
+
+    def focus_main(self) -> None:
+        """The keyboard goes to the watch list (its cursor), the Dashboard's keys still work."""
+        self.query_one("#watch-table").focus()  # type: ignore[attr-defined]
+
+    # ------------------------------------------------------------------ alarms first
+    def show_alarms(self, alarms: list[Any]) -> None:
+        from .alarms import sub_code
+
+        status = self.hses.session.status  # type: ignore[attr-defined]
+        self.query_one(AlarmBanner).show(alarms, status, sub_code)  # type: ignore[attr-defined]
+
+    def overview_status(self, status: Any) -> None:
+        self.query_one(AlarmBanner).show(self.hses.session.alarms, status,  # type: ignore[attr-defined]
+                                         _sub_code())
+
+    # ------------------------------------------------------------------ freshness
+    def parts(self) -> dict[str, str]:
+        parts = dict(super().parts())  # type: ignore[misc]
+        if self.query_one(WatchList).items:  # type: ignore[attr-defined]
+            parts["watch"] = "#watch-list"
+        status = self.hses.session.status  # type: ignore[attr-defined]
+        if status is not None and (status.alarm or status.error):
+            parts["alarms"] = "#alarm-banner"  # the list is read while the bits say so
+        return parts
+
+    def show_freshness(self, notes: dict[str, str]) -> None:
+        super().show_freshness(notes)  # type: ignore[misc]
+        now = self.hses.session.clock.monotonic()  # type: ignore[attr-defined]
+        self.query_one(WatchList).refresh_rows(now)  # type: ignore[attr-defined]
+        painted = time.monotonic()  # the real time: a test's fixed session clock stands still
+        if painted - self._trend_paint >= 1.0:  # a trend gains at most a sample a second
+            self._trend_paint = painted
+            self._paint_trends(now)
+
+    # ------------------------------------------------------------------ the watch list
+    async def read_watch(self, client: Any) -> dict[str, Any]:
+        items = list(self.query_one(WatchList).items)  # type: ignore[attr-defined]
+        return await read_items(client, items) if items else {}
+
+    def overview_read(self, key: str, data: Any) -> bool:
+        """Take what the Dashboard's reads brought for the trends; True when ``key`` was the watch list's."""
+        session = self.hses.session  # type: ignore[attr-defined]
+        at = session.reading(key).at
+        if at is None:
+            return key == "watch"
+        if key == "watch":
+            if not isinstance(data, dict):
+                return True  # a replay's round carries no watch list
+            watch = self.query_one(WatchList)  # type: ignore[attr-defined]
+            watch.show_values(data, at, session.clock.monotonic())
+            for item in watch.items:
+                number = numeric(data.get(str(item)))
+                if number is not None:
+                    self.trends.add(f"watch {item}", at, number, label=str(item))
+            return True
+        if key == "torque" and getattr(data, "torque", None) is not None:
+            names = (self._names or (None,))[0] or ()  # type: ignore[attr-defined]
+            for axis in range(8):
+                value = data.torque.axis(axis)
+                if value is not None and axis < len(names) and names[axis]:
+                    self.trends.add(f"torque {axis}", at, value, "%", label=f"torque {names[axis]}")
+        if key == "job" and getattr(data, "job", None) is not None:
+            self.trends.add("speed", at, data.job.speed_override_percent, "%", label="speed")
+        return False
+
+    def trend_keys(self) -> list[str]:
+        watched = [f"watch {item}" for item in self.query_one(WatchList).items]  # type: ignore[attr-defined]
+        return [k for k in ["speed", *self.trends.keys("torque "), *watched] if k in self.trends.series]
+
+    def _paint_trends(self, now: float) -> None:
+        keys = self.trend_keys()
+        self.query_one(TrendPanel).show(self.trends, keys, now=now)  # type: ignore[attr-defined]
+
+    def _save_watch(self, texts: list[str]) -> None:
+        self.hses.poll_now()  # type: ignore[attr-defined]
+        self.trends.drop(k for k in self.trends.keys("watch ") if k[6:] not in texts)
+        settings = getattr(self.app, "settings", None)  # type: ignore[attr-defined]
+        if settings is None:
+            return
+        settings.watch = tuple(texts)
+        profile, path = getattr(settings, "profile", ""), getattr(settings, "config_file", None)
+        if not profile or path is None:
+            self.app.notify("The watch list is kept for this session only: it is saved in a profile "  # type: ignore
+                            "of the config file (start with --profile NAME).", timeout=4)
+            return
+        from hses_tui.watch_config import save_watch
+
+        try:
+            save_watch(path, profile, texts)
+        except ConfigError as error:
+            self.app.notify(f"The watch list was not saved: {error}", severity="warning",  # type: ignore
+                            markup=False, timeout=8)
+
+    def action_watch_edit(self) -> None:
+        self.query_one(WatchList).edit_selected()  # type: ignore[attr-defined]
+
+    def action_watch_remove(self) -> None:
+        self.query_one(WatchList).remove_selected()  # type: ignore[attr-defined]
+
+    def action_watch_move(self, step: int) -> None:
+        self.query_one(WatchList).move_selected(step)  # type: ignore[attr-defined]
+
+    def on_data_table_row_selected(self, event: Any) -> None:
+        if event.data_table.id == "watch-table":
+            self.action_watch_edit()
+
+    def watch(self, item: Item) -> None:
+        self.app.notify(self.query_one(WatchList).add(item), timeout=3, markup=False)  # type: ignore
+
+    def on_names(self, names: Any) -> None:
+        watch = self.query_one(WatchList)  # type: ignore[attr-defined]
+        watch.names = names
+        watch.refresh_rows(self.hses.session.clock.monotonic())  # type: ignore[attr-defined]
+
+    def action_trends(self) -> None:
+        from .trends import TrendView
+
+        self.app.push_screen(TrendView(self.trends, self.trend_keys(),  # type: ignore[attr-defined]
+                                       self.hses.session.clock))  # type: ignore[attr-defined]
+
+
+def _sub_code() -> Any:
+    from .alarms import sub_code
+    return sub_code
+
+
+def add_to_watch(panel: Any) -> None:
+    """``w`` on any screen: the value under the cursor (``watch_target``), else ask which."""
+    target = panel.watch_target()
+    dashboard = panel.app.query_one("#dashboard-panel")
+    if target is not None:
+        dashboard.watch(target)
+        return
+
+    def check(text: str) -> str:
+        try:
+            parse_item(text)
+        except InvalidRequest as error:
+            return str(error)
+        return ""
+
+    def chosen(text: str | None) -> None:
+        if text:
+            dashboard.watch(parse_item(text))
+
+    from .dialogs import Prompt
+
+    panel.app.push_screen(Prompt("Watch a value", "Pin to the Dashboard's watch list (D010, P005, M010, "
+                                 "IO1001 or a signal #20010):", check=check, placeholder="D010"), chosen)

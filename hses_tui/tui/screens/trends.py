@@ -1,0 +1,108 @@
+"""The Trends view (``v`` on the Dashboard): one trended value, tall, with a time axis (issue 11 §5).
+
+The values are those of the Dashboard's trends (torque per axis, speed override, watched numbers),
+samples of good reads only. The time axis gives the real age of the samples at its ends and
+middle (a gap in the reads squeezes the plot; the labels stay true). ``z`` changes the time span.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+from textual.widgets import OptionList, Sparkline, Static
+from textual.widgets.option_list import Option
+
+from ..trend_series import Trends, span_words
+from ..widgets.tables import set_text
+
+SPANS = (60.0, 300.0, 900.0, 3600.0)
+
+
+def ago(seconds: float) -> str:
+    if seconds < 1:
+        return "now"
+    return f"-{int(seconds) // 60}:{int(seconds) % 60:02d}"
+
+
+def time_axis(width: int, oldest: float, newest: float, now: float) -> str:
+    """``-4:58 ... -2:29 ... now`` under a plot ``width`` cells wide."""
+    left, mid, right = ago(now - oldest), ago(now - (oldest + newest) / 2), ago(now - newest)
+    line = [" "] * max(width, len(left) + len(mid) + len(right) + 2)
+    line[:len(left)] = left
+    start = (len(line) - len(mid)) // 2
+    line[start:start + len(mid)] = mid
+    line[len(line) - len(right):] = right
+    return "".join(line)
+
+
+class TrendView(Screen):
+    BINDINGS = [Binding("escape,v,q", "close", "Back"), Binding("z", "span", "Time span")]
+
+    DEFAULT_CSS = """
+    TrendView { layout: vertical; }
+    TrendView #trend-title { height: 1; text-style: bold; padding: 0 1; }
+    TrendView #trend-body { height: 1fr; }
+    TrendView #trend-keys { width: 24; height: 1fr; }
+    TrendView #trend-plot { width: 1fr; padding: 0 1; }
+    TrendView #trend-range { height: 1; }
+    TrendView #trend-line { height: 1fr; }
+    TrendView #trend-axis { height: 1; color: $text-muted; }
+    """
+
+    def __init__(self, trends: Trends, keys: Sequence[str], clock: Any) -> None:
+        super().__init__()
+        self.trends, self.keys, self.clock = trends, list(keys), clock
+        self.span = SPANS[1]
+        self.key = self.keys[0] if self.keys else ""
+
+    def compose(self) -> ComposeResult:
+        yield Static("", id="trend-title")
+        with Horizontal(id="trend-body"):
+            yield OptionList(*[Option(Text(self.trends.series[k].label), id=k) for k in self.keys],
+                             id="trend-keys")
+            with Vertical(id="trend-plot"):
+                yield Static("", id="trend-range")
+                yield Sparkline([], id="trend-line", summary_function=max)
+                yield Static("", id="trend-axis")
+
+    def on_mount(self) -> None:
+        self.set_interval(1.0, self.draw)
+        self.query_one(OptionList).focus()
+        self.draw()
+
+    def on_option_list_option_highlighted(self, event: OptionList.OptionHighlighted) -> None:
+        self.key = event.option.id or ""
+        self.draw()
+
+    def action_span(self) -> None:
+        self.span = SPANS[(SPANS.index(self.span) + 1) % len(SPANS)]
+        self.draw()
+
+    def action_close(self) -> None:
+        self.dismiss()
+
+    def draw(self) -> None:
+        now = self.clock.monotonic()
+        series = self.trends.get(self.key)
+        title = Text(f"Trends: {series.label if series else 'nothing trended yet'}   last "
+                     f"{span_words(self.span)} (z changes it), the highest value of each column   "
+                     "Esc: back")
+        set_text(self.query_one("#trend-title", Static), title)
+        samples = series.since(now - self.span) if series else []
+        values = [v for _, v in samples]
+        self.query_one("#trend-line", Sparkline).data = values
+        unit = f" {series.unit}" if series and series.unit else ""
+        if samples:
+            lo, hi = min(values), max(values)
+            head = f"max {hi:g}{unit}   min {lo:g}{unit}   latest {values[-1]:g}{unit}   {len(values)} samples"
+            axis = time_axis(self.query_one("#trend-axis").size.width, samples[0][0], samples[-1][0], now)
+        else:
+            head = "no samples in this time span (values are sampled while the Dashboard is read)"
+            axis = ""
+        set_text(self.query_one("#trend-range", Static), Text(head))
+        set_text(self.query_one("#trend-axis", Static), Text(axis))
