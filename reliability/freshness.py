@@ -1,5 +1,6 @@
 """The app group of the fault matrix for what the screen says about its own data (issue 10
-items 2-3): one read dropped while the others answer, and the link under loss.
+items 2-3): one read dropped while the others answer, the status read dropped (TIMING OUT before
+OFFLINE, hysteresis after), and the link word under 30 % loss.
 
 ``drop_commands`` is a per-command drop: the simulator gives no answer to the robot-port
 commands named (as if each of those requests were lost), everything else is answered.
@@ -90,9 +91,68 @@ async def one_read_dropped(folder: Path, scale: Scale) -> Row:
     return Row(fault, done, result, ok, figures)
 
 
+def _link_changes(run: Any) -> list[str]:
+    from hses_tui.tui.messages import LinkChanged
+
+    return [m.state for m in run.messages if isinstance(m, LinkChanged)]
+
+
+async def status_read_dropped(folder: Path, scale: Scale) -> Row:
+    """The status read (0x72) gets no answer: TIMING OUT from the first miss, then OFFLINE; after,
+    TIMING OUT again before ONLINE (hysteresis, client/link.py)."""
+    fault, done = "status read dropped", "app at 10 Hz; the status read (0x72) unanswered, then answered again"
+    figures: dict[str, Any] = {}
+    async with simulator(SimConfig(motion=False)) as sim:
+        async with app_on(sim, folder) as run:
+            await run.until(lambda: "ONLINE" in run.bar(), 10.0)
+            start = len(_link_changes(run))
+            with drop_commands(sim, {0x72}):
+                t0 = time.monotonic()
+                await run.until(lambda: "TIMING OUT" in _link_changes(run)[start:], 10.0, "no TIMING OUT")
+                figures["t_timing_out"] = time.monotonic() - t0
+                await run.until(lambda: "OFFLINE" in run.bar(), 10.0, "never OFFLINE")
+                figures["t_offline"] = time.monotonic() - t0
+            during = _link_changes(run)[start:]
+            t1 = time.monotonic()
+            await run.until(lambda: "ONLINE" in run.bar(), 20.0, "never ONLINE again")
+            figures["t_online_again"] = time.monotonic() - t1
+            figures["during"] = during
+            figures["after"] = _link_changes(run)[start + len(during):]
+    ok = figures["during"][:2] == ["TIMING OUT", "OFFLINE"] and figures["after"][:1] == ["TIMING OUT"]
+    result = (f"TIMING OUT shown {figures['t_timing_out']:.2f} s after the drop began, OFFLINE "
+              f"{figures['t_offline']:.2f} s; after: {' -> '.join(figures['after'])} "
+              f"(ONLINE {figures['t_online_again']:.2f} s after the first answer)")
+    return Row(fault, done, result, ok, figures)
+
+
+async def lossy_link(folder: Path, scale: Scale) -> Row:
+    """30 % loss each way at 10 Hz: how often does the bar change its link word?"""
+    rounds = 100 if scale.slow_app_checks else 40
+    fault, done = "30 % loss (link word)", f"app at 10 Hz for {rounds} poll rounds, 30 % of requests and answers lost"
+    async with simulator(SimConfig(motion=False), Faults(loss=0.3, seed=5)) as sim:
+        async with app_on(sim, folder, wait_status=False) as run:
+            await run.until(lambda: run.app.poller is not None, 10.0)
+            start = len(_link_changes(run))
+            first, t0 = run.app.poller.rounds, time.monotonic()
+            await run.until(lambda: run.app.poller.rounds >= first + rounds, 120.0)
+            seconds = time.monotonic() - t0
+            changes = _link_changes(run)[max(start - 1, 0):]
+    pairs = list(zip(changes, changes[1:]))
+    jumps = pairs.count(("OFFLINE", "ONLINE")) + pairs.count(("ONLINE", "OFFLINE"))
+    figures = {"changes": len(changes) - 1 if start else len(changes), "seconds": seconds,
+               "OFFLINE<->ONLINE jumps": jumps, "to ONLINE": changes.count("ONLINE"),
+               "to OFFLINE": changes.count("OFFLINE")}
+    per_minute = figures["changes"] / seconds * 60 if seconds else 0.0
+    ok = jumps == 0
+    result = (f"{figures['changes']} changes of the link word in {seconds:.1f} s ({per_minute:.0f}/min): "
+              f"to ONLINE {figures['to ONLINE']}, to OFFLINE {figures['to OFFLINE']}, "
+              f"OFFLINE<->ONLINE without TIMING OUT between: {jumps}")
+    return Row(fault, done, result, ok, figures)
+
+
 async def freshness_rows(scale: Scale, folder: Path) -> list[Row]:
     rows = []
-    for scenario in (one_read_dropped,):
+    for scenario in (one_read_dropped, status_read_dropped, lossy_link):
         sub = folder / scenario.__name__
         sub.mkdir(parents=True, exist_ok=True)
         rows.append(await scenario(sub, scale))

@@ -1,4 +1,5 @@
-"""The whole fault matrix: network, controller, local, concurrency, terminal and screen rows."""
+"""The whole fault matrix: network, controller, local, concurrency, terminal and screen rows, and
+what the app says about its own data (app: each panel's freshness, the link word)."""
 
 from __future__ import annotations
 
@@ -7,12 +8,13 @@ from pathlib import Path
 
 from .common import Row, Scale
 from .controller import controller_rows
+from .freshness import freshness_rows
 from .local import local_rows
 from .network import NETWORK_FAULTS, network_rows
 from .screen import screen_rows
 from .terminal import terminal_rows
 
-GROUPS = ("network", "controller", "local", "terminal", "screen")
+GROUPS = ("network", "controller", "local", "terminal", "screen", "app")
 
 
 async def run_matrix(scale: Scale, groups: tuple[str, ...] = GROUPS, app_timing: bool = True,
@@ -28,7 +30,7 @@ async def run_matrix(scale: Scale, groups: tuple[str, ...] = GROUPS, app_timing:
                 if progress:
                     progress(rows[-1])
         for group, runner in (("controller", controller_rows), ("local", local_rows), ("terminal", terminal_rows),
-                              ("screen", screen_rows)):
+                              ("screen", screen_rows), ("app", freshness_rows)):
             if group in groups:
                 sub = folder / group
                 sub.mkdir()

@@ -115,3 +115,19 @@ async def test_switching_screens_does_not_accumulate_widgets(tmp_path):
                 await run.press(str(n % 7 + 1))
             after = detached_widgets()
             assert after - before <= 5, f"{after - before} more detached widgets after 28 more screen switches"
+
+
+async def test_one_dropped_read_dims_its_panel_and_says_why(tmp_path):
+    from reliability import freshness
+
+    row = await freshness.one_read_dropped(tmp_path, SCALE)
+    assert row.figures["says why"] and row.figures["dimmed"] and row.figures["bar says STALE"]
+    assert row.ok is True, row.result
+
+
+async def test_a_dropped_status_read_shows_timing_out_before_offline(tmp_path):
+    from reliability import freshness
+
+    row = await freshness.status_read_dropped(tmp_path, SCALE)
+    assert row.figures["during"][:2] == ["TIMING OUT", "OFFLINE"] and row.figures["after"][0] == "TIMING OUT"
+    assert row.ok is True, row.result
