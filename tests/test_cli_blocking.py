@@ -99,12 +99,13 @@ def test_a_silent_controller_gets_read_retries_and_no_write(sim, run) -> None:
     assert sim.counters.received == 2 and sim.counters.writes == []
 
 
-def test_status_json_as_a_process_is_the_same_and_loads_no_ui(sim) -> None:
+def test_status_json_as_a_process_loads_no_ui_and_no_event_loop(sim) -> None:
     body = ("import sys, json\nfrom hses_tui.cli import main\nrc = main(sys.argv[1:])\n"
             "print(json.dumps({'rc': rc, 'textual': 'textual' in sys.modules, 'rich': 'rich' in sys.modules,"
-            " 'record': 'hses_tui.record' in sys.modules}), file=sys.stderr)\n")
+            " 'record': 'hses_tui.record' in sys.modules, 'asyncio': 'asyncio' in sys.modules}),"
+            " file=sys.stderr)\n")
     done = subprocess.run([sys.executable, "-c", body, "status", "--json", *sim.args()], cwd=ROOT,
                           capture_output=True, text=True, timeout=60)
     facts = json.loads(done.stderr.strip().splitlines()[-1])
-    assert facts == {"rc": 0, "textual": False, "rich": False, "record": False}, done.stderr
+    assert facts == {"rc": 0, "textual": False, "rich": False, "record": False, "asyncio": False}, done.stderr
     assert json.loads(done.stdout)["mode"] == "TEACH"

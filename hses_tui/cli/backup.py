@@ -15,7 +15,6 @@ attempted. It is written on every way out, so it always says exactly what is on 
 
 from __future__ import annotations
 
-import asyncio
 import hashlib
 import json
 import time
@@ -25,6 +24,7 @@ from typing import Any
 from hses_tui import protocol as P
 from hses_tui.client import HSESClient, LocalFileError, TransferError, Unreachable
 from hses_tui.client.files import CMOS_BACKUP_NAME, write_atomically
+from hses_tui.client._aio import asyncio  # imported when first used (issue 14)
 
 from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, UsageError
 from .output import Output, error, progress_reporter

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import hashlib
 import os
@@ -11,6 +10,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 from hses_tui import protocol as P
 from hses_tui.client import HSESClient, LocalFileError, TransferError, Unreachable
+from hses_tui.client._aio import asyncio  # imported when first used (issue 14)
 from hses_tui.config import Settings
 
 from .backup import cmd_backup

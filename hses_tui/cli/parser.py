@@ -171,9 +171,8 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     if _first_positional(argv) not in _ROBOT_PORT_COMMANDS:
         from .record import add_commands as record_commands
         record_commands(command)
-
-    from .export import add_command as export_command
-    export_command(sub)  # export (cli/export.py)
+        from .export import add_command as export_command
+        export_command(sub)  # export (cli/export.py)
 
     p = sub.add_parser("sim", help="run the simulated controller standalone",
                        description="Run the simulated controller on UDP.")

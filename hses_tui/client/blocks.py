@@ -21,7 +21,6 @@ a callback (TransferCancelled); cancelling the awaiting task ends it the same wa
 
 from __future__ import annotations
 
-import asyncio
 import time
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -29,6 +28,7 @@ import logging
 
 from hses_tui.protocol import LAST_BLOCK, AnswerPacket, ControllerError, Service, file_ack
 
+from ._aio import asyncio
 from .errors import RepeatedBlockRefused, TransferCancelled, TransferError, TransferTooLarge
 from .waiter import Waiter
 

@@ -8,7 +8,6 @@ Rules this module enforces (docs/ARCHITECTURE.md, PROTOCOL.md §10):
 
 from __future__ import annotations
 
-import asyncio
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,6 +18,7 @@ from hses_tui.protocol import Division, Kind, Operation, VarType
 from hses_tui.protocol.text import check_encoding
 
 from . import detect as _detect
+from ._aio import asyncio
 from . import files as _files
 from .gate import Gate
 from .errors import NotPermitted, OutcomeUnknown, Unreachable
@@ -131,8 +131,16 @@ class HSESClient:
         self._robot: Channel | None = None
         self._file: Channel | None = None
         self._slots = Gate(config.max_in_flight)
-        self._file_lock = asyncio.Lock()
         self._transfer: Any = None  # the file transfer under way (blocks._Transfer), if any
+
+    @property
+    def _file_lock(self) -> "asyncio.Lock":
+        """Serialises file transfers. Made when first needed: asyncio is imported then (_aio.py),
+        so a blocking driver reading the robot port never loads it."""
+        lock = self.__dict__.get("_file_lock_made")
+        if lock is None:
+            lock = self.__dict__["_file_lock_made"] = asyncio.Lock()
+        return lock
 
     # -- lifecycle ------------------------------------------------------------------------------
     async def open(self) -> "HSESClient":
@@ -220,7 +228,7 @@ class HSESClient:
             for attempt in range(attempts):
                 if attempt:
                     self.stats.retries += 1
-                    await asyncio.sleep(self.config.retry_delay)
+                    await self._pause(self.config.retry_delay)
                 exchange = (channel.try_open_exchange(op.service)
                             or await channel.open_exchange(op.service))
                 try:
@@ -308,6 +316,10 @@ class HSESClient:
                 return op.result(answer)
             except P.ProtocolError as again:
                 misfit = again
+
+    async def _pause(self, seconds: float) -> None:
+        """The wait between two attempts of a read (the blocking driver sleeps instead)."""
+        await asyncio.sleep(seconds)
 
     async def gather(self, ops: Iterable[Operation]) -> list[Any]:
         """Execute several operations, overlapping them up to ``max_in_flight``; results in order."""

@@ -13,7 +13,6 @@ transfer leaves nothing on disk.
 
 from __future__ import annotations
 
-import asyncio
 import errno
 import logging
 import os
@@ -25,6 +24,7 @@ from hses_tui.protocol import (LAST_BLOCK, ControllerError, InvalidRequest, Serv
                                check_file_name, encode_name, file_data, file_request,
                                parse_file_list, split_blocks)
 
+from ._aio import asyncio
 from .blocks import Download, NothingArrived, Upload
 from .errors import LocalFileError, OutcomeUnknown, TransferError, Unreachable
 

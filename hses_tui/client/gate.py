@@ -7,8 +7,9 @@ slot is a plain call; only a request that must queue awaits.
 
 from __future__ import annotations
 
-import asyncio
 import collections
+
+from ._aio import asyncio
 
 __all__ = ["Gate"]
 

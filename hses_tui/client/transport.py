@@ -18,7 +18,6 @@ Late, duplicate, foreign and malformed answers are counted in ``LinkStats``, nev
 
 from __future__ import annotations
 
-import asyncio
 import collections
 import ipaddress
 import math
@@ -28,6 +27,7 @@ from typing import Callable
 
 from hses_tui.protocol import AnswerPacket, Division, ProtocolError, decode_answer
 
+from ._aio import asyncio
 from .ids import DUPLICATE, LAST_ID, LATE, IdBook
 from .link import LinkStats
 from .waiter import Waiter
@@ -450,8 +450,9 @@ async def open_channel(host: str, port: int, division: Division | int, stats: Li
     return channel
 
 
-class _Forwarder(asyncio.DatagramProtocol):
-    """The datagram transport's side of a port, where the loop has no reader callbacks."""
+class _Forwarder:
+    """The datagram transport's side of a port, where the loop has no reader callbacks (an
+    asyncio.DatagramProtocol by its methods: the base class would import asyncio, _aio.py)."""
 
     def __init__(self, port: Port) -> None:
         self.port = port
@@ -464,3 +465,12 @@ class _Forwarder(asyncio.DatagramProtocol):
 
     def connection_lost(self, exc: Exception | None) -> None:
         self.port.closed = True
+
+    def connection_made(self, transport) -> None:
+        pass
+
+    def pause_writing(self) -> None:
+        pass
+
+    def resume_writing(self) -> None:
+        pass

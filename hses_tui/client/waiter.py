@@ -15,15 +15,22 @@ The class speaks asyncio's future protocol (``_asyncio_future_blocking``, ``add_
 
 from __future__ import annotations
 
-import asyncio
 import contextvars
 import math
 from typing import Any, Callable
 
+from ._aio import asyncio
+
 __all__ = ["Waiter"]
 
 _PENDING, _DONE, _CANCELLED = 0, 1, 2
-_current_task = asyncio.current_task
+
+
+def _current_task(loop):
+    """asyncio.current_task, put in its own place at the first call (asyncio imported then)."""
+    global _current_task
+    _current_task = asyncio.current_task
+    return _current_task(loop)
 
 
 class Waiter:

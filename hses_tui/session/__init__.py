@@ -9,6 +9,7 @@ from .audit import AuditRecord, AuditTrail
 from .clock import Clock, FixedClock
 from .poller import ALARM_HISTORY, INTERVALS, Poller, Read
 from .reading import Reading, stale_after
+from .refusals import expected_refusal
 from .session import PANELS, ControllerSession
 from .updates import (AlarmsRead, Detected, Event, LinkChanged, PanelRead, Problem, ReadFailed, StatusRead,
                       Update)
@@ -18,5 +19,5 @@ __all__ = [
     "ControllerSession", "PANELS", "Reading", "stale_after", "Poller", "Read", "INTERVALS", "ALARM_HISTORY",
     "OperatorActions", "Outcome", "Slots", "KINDS", "result_of", "AuditTrail", "AuditRecord",
     "Clock", "FixedClock", "StatusRead", "AlarmsRead", "PanelRead", "ReadFailed", "LinkChanged",
-    "Detected", "Problem", "Event", "Update", "explain", "reason_of", "sentence",
+    "Detected", "Problem", "Event", "Update", "explain", "reason_of", "sentence", "expected_refusal",
 ]

@@ -47,6 +47,8 @@ class Poller:
         self.info: Any = None
         self.rounds = 0
         self.last_ok: float | None = None
+        #: When the next round is due (the clock's monotonic time): the last round's start + interval.
+        self.next_round_at: float | None = None
         self._running = asyncio.Event()
         self._running.set()
         self._wake = asyncio.Event()
@@ -97,9 +99,13 @@ class Poller:
         while True:
             await self._running.wait()
             self._wake.clear()
+            # The cadence counts from a round's start, so 1 Hz is 1 Hz however long the reads take;
+            # a round longer than the interval is followed at once, never by a burst to catch up.
+            started = self.clock.monotonic()
             await self.round()
+            self.next_round_at = started + self.interval
             try:
-                await asyncio.wait_for(self._wake.wait(), self.interval)
+                await asyncio.wait_for(self._wake.wait(), max(0.0, self.next_round_at - self.clock.monotonic()))
             except asyncio.TimeoutError:
                 pass
 

@@ -12,7 +12,7 @@ from rich.text import Text
 from textual import work
 
 from hses_tui.protocol import Address, Cycle, HSESError, InvalidRequest, check_file_name
-from hses_tui.session import Outcome
+from hses_tui.session import Outcome, expected_refusal
 
 from .screens.dialogs import Confirm, Prompt, TypedConfirm
 from .screens.editor import VariableEditor
@@ -153,9 +153,22 @@ class OperatorFlows:
     # ------------------------------------------------------------------ control commands
     def action_control(self: "HsesApp", name: str) -> None:
         what = CONTROL_TITLES.get(name, name)
-        if self._refuse("control", what) or not self._claim("control", what):
+        if self._refuse("control", what):
+            return
+        status = self.status
+        if name == "hold" and not (status is not None and status.hold_command):
+            self._hold_now()  # a stop: at once, no dialog, waits for no other work
+            return
+        if not self._claim("control", what):
             return
         self._control(name, what)
+
+    @work(group="stop", exit_on_error=False)
+    async def _hold_now(self: "HsesApp") -> None:
+        """HOLD ON, sent once at once (issue 10 item 5); releasing it asks first (_control_flow)."""
+        client = self.client
+        assert client is not None
+        self._said(await self.session.actions.control("HOLD", lambda: client.set_hold(True), "OFF", "ON"))
 
     @work(group="operator", exit_on_error=False)
     async def _control(self: "HsesApp", name: str, what: str) -> None:
@@ -214,8 +227,18 @@ class OperatorFlows:
             call, body = (lambda: client.show_message(text)), f"Show \"{text}\" on the pendant."
         else:
             return
-        confirm_text = Text(f"{body}\n\non {self.controller_name} ({self.address_label})")
-        if not await self.push_screen_wait(Confirm(f"{what}?", confirm_text, "Send")):
+        where = f"on {self.controller_name} ({self.address_label})"
+        on = new == "ON" if name in ("hold", "servo") else None
+        refusal = expected_refusal(name, status, on=on)
+        if refusal:
+            # Said before anything is sent; only an explicit "send anyway" sends it.
+            warning = Text(f"{body}\n\n{where}\n\nThe controller will refuse this now: {refusal}. "
+                           "Nothing has been sent.")
+            if not await self.push_screen_wait(Confirm(f"{what}: the controller will refuse it", warning,
+                                                       "Send anyway")):
+                self.log_event("control", f"{what}: not sent (the controller would refuse: {refusal})")
+                return
+        elif not await self.push_screen_wait(Confirm(f"{what}?", Text(f"{body}\n\n{where}"), "Send")):
             return
         self._said(await self.session.actions.control(what, call, old, new, command=CONTROL_COMMANDS[name]))
 
@@ -238,6 +261,13 @@ class OperatorFlows:
                         + ", ".join(refused[:5]), severity="warning", markup=False)
             self.log_event("file", f"unsafe file names refused: {', '.join(refused)}")
 
+    def action_cancel_transfer(self: "HsesApp") -> None:
+        """Esc: end the file transfer under way; nothing partial is kept (client/blocks.py)."""
+        client = self.client
+        if client is not None and getattr(client, "transferring", False):
+            if client.cancel_transfer("cancelled by the operator"):
+                self.log_event("file", f"{self.session.slots.held('file') or 'transfer'}: cancelled by the operator")
+
     def download_file(self: "HsesApp", name: str) -> None:
         if self._claim("file", f"download {name}"):
             self._download(name)
@@ -258,7 +288,7 @@ class OperatorFlows:
                 if not await self.push_screen_wait(TypedConfirm("Overwrite local file?", body, name, "Overwrite")):
                     return
                 overwrite = True
-            panel.transfer_started(f"download {name}", None)
+            panel.transfer_started(f"download {name} (Esc cancels)", None)
             outcome = await self.session.actions.download(name, folder, panel.transfer_progress, overwrite)
             panel.transfer_finished(f"downloaded {name} -> {outcome.value}" if outcome.done
                                     else f"download {name}: failed")
@@ -299,7 +329,7 @@ class OperatorFlows:
             confirmed = await self.push_screen_wait(Confirm(f"Upload {name}?", body, "Upload"))
         if not confirmed:
             return
-        panel.transfer_started(f"upload {name}", size)
+        panel.transfer_started(f"upload {name} (Esc cancels)", size)
         outcome = await self.session.actions.upload(path, name, panel.transfer_progress, exists)
         panel.transfer_finished(f"uploaded {path.name} -> {outcome.value}" if outcome.done
                                 else f"upload {name}: failed")

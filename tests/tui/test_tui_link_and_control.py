@@ -67,10 +67,9 @@ async def test_refused_control_shows_the_reason_and_what_to_check(tmp_path):
 async def test_hold_select_and_cycle_from_the_dashboard(tmp_path):
     config = SimConfig.demo_preset(motion=False)
     async with monitor(tmp_path, config=config, allow_control=True) as mon:
-        await mon.press("h")
-        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
-        await mon.click("#ok")
+        await mon.press("h")  # a stop: at once, no dialog (issue 10 item 5)
         await mon.until(lambda: mon.sim.state.hold_command)
+        assert not isinstance(mon.app.screen, Confirm)
         await mon.until(lambda: "HOLD (command)" in bar(mon))
         await mon.press("y")
         await mon.until(lambda: isinstance(mon.app.screen, Prompt))

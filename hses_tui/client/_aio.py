@@ -1,0 +1,29 @@
+"""``asyncio``, imported when first used.
+
+The blocking driver (blocking.py: the CLI's robot-port commands, scripts) shares this package's
+modules with the asyncio client but never runs an event loop; importing asyncio (with ssl,
+concurrent.futures and logging) was a fifth of ``hses-tui status``'s start-up (issue 14). The
+modules say ``from ._aio import asyncio`` and use it as the module; the first attribute looked up
+imports the real one. Hot paths never look it up per request.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["asyncio"]
+
+
+class _Asyncio:
+    __slots__ = ()
+
+    def __getattr__(self, name: str) -> Any:
+        import asyncio
+
+        return getattr(asyncio, name)
+
+    def __repr__(self) -> str:
+        return "<asyncio, imported when first used>"
+
+
+asyncio: Any = _Asyncio()

@@ -1,0 +1,117 @@
+"""Issue 10 item 5: HOLD is always at hand. A file transfer (file port) never blocks HOLD, alarm
+reset or reads; Esc cancels it and nothing partial is left; armed, `h` holds at once (its release
+asks first); the Dashboard says HOLD ON and how to release it; a command the controller will refuse
+in the current state says so first, sends nothing, and is sent only on an explicit "send anyway"."""
+
+from __future__ import annotations
+
+from textual.widgets import DataTable
+
+from hses_tui.sim import Faults, SimConfig
+from hses_tui.tui.screens.dialogs import Confirm
+from reliability.controller import big_job
+from tui_helpers import monitor
+
+
+def cell_in_play(sim) -> None:
+    sim.state.set_mode("PLAY", remote=True)
+    sim.state.servo = True
+
+
+async def test_hold_alarm_reset_and_reads_go_on_during_a_download_and_esc_cancels_it(tmp_path):
+    def prepare(sim):
+        cell_in_play(sim)
+        sim.state.files.put("BIG.JBI", big_job(200_000))
+        sim.state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=1)
+
+    # 16-byte blocks, 5 ms a request: the download would take about a minute; Esc ends it.
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0),
+                       prepare=prepare, allow_control=True) as mon:
+        client = mon.app.client
+        await mon.show("files")
+        panel = mon.app.panel("files")
+        await mon.until(lambda: "BIG.JBI" in panel.names)
+        table = panel.query_one("#file-table", DataTable)
+        table.focus()
+        table.move_cursor(row=panel.names.index("BIG.JBI"))
+        await mon.until(lambda: panel.selected() == "BIG.JBI")
+        await mon.press("d")
+        await mon.until(lambda: client.transferring)
+        # HOLD from the Dashboard: at once, no dialog, while the download runs.
+        await mon.show("dashboard")
+        await mon.press("h")
+        await mon.until(lambda: mon.sim.state.hold_command)
+        assert not isinstance(mon.app.screen, Confirm)
+        assert client.transferring and mon.sim.counters.controls == [("hold", True)]
+        await mon.until(lambda: "HOLD ON (command)" in mon.text() and "press h to release it" in mon.text())
+        # Alarm reset (it asks first) and the reads go on, too.
+        await mon.show("alarms")
+        await mon.press("r")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.click("#ok")
+        await mon.until(lambda: not mon.sim.state.alarms)
+        read_at = mon.app.session.reading("status").at
+        await mon.until(lambda: mon.app.session.reading("status").at > read_at)
+        assert client.transferring
+        assert not any("still in progress" in n for n in mon.notes())
+        # Esc ends the transfer: nothing partial in the download folder.
+        await mon.press("escape")
+        await mon.until(lambda: not client.transferring and not mon.app.busy)
+        await mon.until(lambda: any("cancelled by the operator" in n for n in mon.notes()))
+        assert list((tmp_path / "downloads").iterdir()) == []
+        assert [c[0] for c in mon.sim.counters.controls] == ["hold", "reset"]
+
+
+async def test_releasing_hold_asks_first(tmp_path):
+    def prepare(sim):
+        cell_in_play(sim)
+        sim.state.hold_command = True
+
+    async with monitor(tmp_path, prepare=prepare, allow_control=True) as mon:
+        await mon.until(lambda: "HOLD ON (command)" in mon.text())
+        await mon.press("h")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.press("escape")
+        await mon.until(lambda: not isinstance(mon.app.screen, Confirm))
+        assert mon.sim.state.hold_command and mon.sim.counters.controls == []
+        await mon.press("h")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.click("#ok")
+        await mon.until(lambda: not mon.sim.state.hold_command)
+        await mon.until(lambda: "HOLD ON" not in mon.text())
+
+
+async def test_the_dashboard_says_how_a_pendant_hold_is_released(tmp_path):
+    def prepare(sim):
+        cell_in_play(sim)
+        sim.state.hold_pendant = True
+
+    async with monitor(tmp_path, prepare=prepare) as mon:
+        await mon.until(lambda: "HOLD ON (pendant)" in mon.text())
+        assert "release it with the HOLD key on the pendant" in mon.text()
+
+
+async def test_a_command_the_controller_will_refuse_says_so_and_sends_nothing(tmp_path):
+    def prepare(sim):
+        sim.state.set_mode("PLAY", remote=True)  # servo OFF: START will be refused (0x2070)
+
+    async with monitor(tmp_path, prepare=prepare, allow_control=True) as mon:
+        await mon.until(lambda: "SERVO OFF" in mon.bar())
+        def starts_seen() -> int:  # START requests that reached the controller (refused ones)
+            return sum(n for (command, _), n in mon.sim.counters.refused.items() if command == 0x86)
+
+        await mon.press("s")  # START
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        dialog = mon.app.screen
+        words = " ".join(getattr(dialog.body, "plain", str(dialog.body)).split())
+        assert "the controller will refuse it" in dialog.title_text and "Send anyway" in mon.text()
+        assert "servo power is OFF" in words and "Nothing has been sent" in words, words
+        await mon.press("escape")
+        await mon.until(lambda: not isinstance(mon.app.screen, Confirm))
+        assert mon.sim.counters.controls == [] and starts_seen() == 0  # nothing reached it
+        # "Send anyway" sends it once; the controller refuses, and the reason is said.
+        await mon.press("s")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.click("#ok")
+        await mon.until(lambda: any("refused by the controller" in n for n in mon.notes()))
+        assert starts_seen() == 1 and mon.sim.counters.controls == [] and not mon.sim.state.running
