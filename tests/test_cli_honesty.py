@@ -282,6 +282,7 @@ def test_a_write_interrupted_while_awaiting_its_answer_says_outcome_unknown(sig)
         _, err = process.communicate(timeout=30)
         assert process.returncode == 130 and "Traceback" not in err
         assert "D030: interrupted while waiting for its answer: OUTCOME UNKNOWN" in err
+        assert "nothing partial was left behind" not in err  # the outcome is unknown
         assert "not sent: D031" in err and ("D031", 8) not in sim.counters.writes
     finally:
         sim.close()

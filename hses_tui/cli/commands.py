@@ -14,7 +14,7 @@ from hses_tui.client._aio import asyncio  # imported when first used (issue 14)
 from hses_tui.config import Settings
 
 from .backup import cmd_backup
-from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, UsageError
+from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, Interrupted, UsageError
 from .output import Output, error, format_value, progress_reporter
 
 
@@ -187,7 +187,7 @@ async def cmd_write(client: HSESClient, args, out: Output) -> int:
             error(f"{address}: interrupted while waiting for its answer: OUTCOME UNKNOWN, it may or may "
                   "not have been written; check it before writing again")
             _stopped_at(address, report, parsed)
-            raise
+            raise Interrupted from None  # said: main adds no "nothing partial was left behind"
         except BaseException:
             _stopped_at(address, report, parsed)
             raise
@@ -283,6 +283,23 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
 
 
 async def cmd_control(client: HSESClient, args, out: Output) -> int:
+    sent = client.stats.sent
+    try:
+        await _control(client, args)
+    except (KeyboardInterrupt, asyncio.CancelledError):  # ctrl-c, SIGTERM, terminal closed
+        # A control command is never resent (PROTOCOL.md §10): once it left, only the
+        # controller knows whether it was applied.
+        if client.stats.sent == sent:
+            raise  # interrupted before anything was sent: main's "nothing partial" is true
+        said = getattr(args, "state", None) or getattr(args, "cycle", None)  # hold on, cycle auto
+        what = f"control {args.action}" + (f" {said}" if said else "")
+        error(f"OUTCOME UNKNOWN: {what} was sent; check the controller before sending it again")
+        raise Interrupted from None
+    out.json({"done": args.action}) if out.as_json else out.line(f"{args.action}: done")
+    return EXIT_OK
+
+
+async def _control(client: HSESClient, args) -> None:
     action = args.action
     if action == "reset":
         await client.alarm_reset()
@@ -300,8 +317,6 @@ async def cmd_control(client: HSESClient, args, out: Output) -> int:
         await client.start_job()
     else:
         await client.show_message(args.text)
-    out.json({"done": action}) if out.as_json else out.line(f"{action}: done")
-    return EXIT_OK
 
 
 COMMANDS: dict[str, Callable] = {

@@ -7,3 +7,8 @@ PROG = "hses-tui"
 
 class UsageError(Exception):
     """A command-line mistake found after parsing (exit 2)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-c / SIGTERM after the command itself said what became of its work (e.g. OUTCOME
+    UNKNOWN for a request that was sent): main adds no "nothing partial" line of its own."""

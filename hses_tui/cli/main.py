@@ -23,6 +23,7 @@ from .exits import (
     EXIT_REFUSED,
     EXIT_UNREACHABLE,
     EXIT_USAGE,
+    Interrupted,
     UsageError,
 )
 from .output import Output, error
@@ -234,8 +235,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return _run_blocking(args, settings, out)
             import asyncio
             return asyncio.run(_run_command(args, settings, out))
-    except KeyboardInterrupt:
-        error("interrupted; nothing partial was left behind")
+    except KeyboardInterrupt as exc:
+        if not isinstance(exc, Interrupted):  # else the command has said what became of it
+            error("interrupted; nothing partial was left behind")
         return 130
     except BrokenPipeError:
         # `hses-tui files ls | head`: the reader left. Silence the final flush as well.
