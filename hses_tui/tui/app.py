@@ -107,6 +107,7 @@ class HsesApp(OperatorFlows, App[int]):
         Binding("minus", "slower", "Slower", show=False),
         Binding("question_mark,f1", "help", "Keys", key_display="?"),
         Binding("q", "quit", "Quit", show=False),
+        Binding("escape", "cancel_transfer", "Cancel transfer", show=False),
     ]
 
     def __init__(self, settings: Any, client: HSESClient | None = None, clock: Clock | None = None,
@@ -499,6 +500,7 @@ class HsesApp(OperatorFlows, App[int]):
                                          else (binding.key_display or binding.key, None, binding.description))
             keys.append((key, description))
         keys.append(("w", "Watch: pin the value under the cursor to the Dashboard (asks which when none)"))
+        keys.append(("Esc", "Cancel the file transfer under way (nothing partial is kept)"))
         self.push_screen(Help(f"{panel.TITLE} screen", keys))
 
     # ------------------------------------------------------------------ log

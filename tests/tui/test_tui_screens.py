@@ -77,7 +77,8 @@ async def test_alarms_screen_active_and_history_and_log(tmp_path):
         assert "1377" in line and "[PG#3]" in line  # the history's sub-code string (0x30B)
         mon.sim.state.raise_alarm(4460, "DIVIDE BY ZERO", data=3, history=False, sub_info="[SV#1]")
         await mon.until(lambda: "DIVIDE BY ZERO" in mon.text())
-        line = next(l for l in mon.text().splitlines() if "DIVIDE BY ZERO" in l)
+        # Below the status bar (which names the newest alarm too): the Alarms screen's own row.
+        line = next(l for l in mon.text().splitlines()[2:] if "DIVIDE BY ZERO" in l)
         assert "4460" in line and "[SV#1]" in line  # the sub-code string of 0x30A
         assert "ALARM" in mon.text().splitlines()[1]
         assert any("raised 4460 DIVIDE BY ZERO" in e.text for e in mon.app.events)

@@ -73,6 +73,10 @@ def test_dashboard_120x40(snap_compare):
     assert snap_compare(demo_app(), terminal_size=(120, 40), run_before=shown("dashboard", SCREENS["dashboard"]))
 
 
+def test_dashboard_200x50(snap_compare):
+    assert snap_compare(demo_app(), terminal_size=(200, 50), run_before=shown("dashboard", SCREENS["dashboard"]))
+
+
 def test_help(snap_compare):
     async def run_before(pilot) -> None:
         await shown("dashboard", SCREENS["dashboard"])(pilot)

@@ -196,6 +196,18 @@ class IOScreen(Panel):
         byte = self.start + row
         return (byte, bit) if byte in self.values else None
 
+    def watch_target(self) -> Any:
+        """w: the signal under the cursor (#20010), or its byte (IO2001) from the first columns."""
+        from hses_tui.context import Signal
+        from hses_tui.protocol import Address
+
+        signal = self.selected_signal()
+        if signal is not None:
+            return Signal(signal[0] * 10 + signal[1])
+        table = self.query_one("#io-table", DataTable)
+        byte = self.start + table.cursor_row if table.row_count else None
+        return Address(VarType.IO, byte) if byte in self.values else None
+
     def action_toggle(self) -> None:
         signal = self.selected_signal()
         if signal is None:

@@ -30,6 +30,8 @@ from ..widgets.watch_list import WatchList
 
 #: At least this many columns: the side column beside the axes.
 WIDE = 118
+#: At least this many rows: the trends two rows high.
+TALL = 45
 
 
 class Overview:
@@ -72,6 +74,7 @@ class Overview:
 
     def on_resize(self) -> None:
         self.set_class(self.app.size.width >= WIDE, "-wide")  # type: ignore[attr-defined]
+        self.set_class(self.app.size.height >= TALL, "-tall")  # type: ignore[attr-defined]
 
     def focus_main(self) -> None:
         """The keyboard goes to the watch list (its cursor), the Dashboard's keys still work."""
@@ -103,7 +106,8 @@ class Overview:
         now = self.hses.session.clock.monotonic()  # type: ignore[attr-defined]
         self.query_one(WatchList).refresh_rows(now)  # type: ignore[attr-defined]
         painted = time.monotonic()  # the real time: a test's fixed session clock stands still
-        if painted - self._trend_paint >= 1.0:  # a trend gains at most a sample a second
+        rows_change = list(self.query_one(TrendPanel).rows()) != self.trend_keys()  # type: ignore[attr-defined]
+        if rows_change or painted - self._trend_paint >= 1.0:  # a trend gains at most a sample a second
             self._trend_paint = painted
             self._paint_trends(now)
 

@@ -227,3 +227,6 @@ class Variables(Panel):
 
     def on_data_table_row_selected(self, event: DataTable.RowSelected) -> None:
         self.action_edit()
+
+    def watch_target(self) -> Address | None:
+        return self.selected()  # w: pin it to the Dashboard's watch list

@@ -68,7 +68,7 @@ class WatchList(Vertical):
         table = self.query_one(WatchTable)
         room = (self.size.width or self.app.size.width) - 2 - 8
         name = max(6, min(WIDTHS["name"], room - WIDTHS["item"] - WIDTHS["value"] - WIDTHS["age"]))
-        value = max(WIDTHS["value"], room - WIDTHS["item"] - name - WIDTHS["age"])
+        value = max(WIDTHS["value"], min(40, room - WIDTHS["item"] - name - WIDTHS["age"]))
         if getattr(table, "_hses_widths", None) == (name, value):
             return
         table._hses_widths = (name, value)
@@ -168,7 +168,7 @@ class WatchList(Vertical):
             rows.append((text, (Text(text, style="bold"), Text(self.name_of(item)), Text(shown),
                                 Text(age_words(age) if at is not None else ""))))
         if not rows:
-            rows = [("none", (Text(""), Text(""), Text("none: w on a value pins it", style="dim"), Text("")))]
+            rows = [("none", (Text("none", style="dim"), Text("w pins a value", style="dim"), Text(""), Text("")))]
         sync_rows(self.query_one(WatchTable), rows)
 
     # ------------------------------------------------------------------ editing
