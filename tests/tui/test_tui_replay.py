@@ -249,3 +249,33 @@ async def test_a_recording_without_rounds_opens_and_says_so(tmp_path) -> None:
         await r.pilot.press("enter")
         await r.press("escape", "L")
         await r.until(lambda: r.shows("Timeline: 0 events"))
+
+
+def focused_in(app: ReplayApp, screen: str) -> bool:
+    widget, panel = app.focused, app.panel(screen)
+    while widget is not None:
+        if widget is panel:
+            return True
+        widget = widget.parent
+    return False
+
+
+async def test_every_screen_opens_in_a_replay_and_nothing_is_sent(tmp_path) -> None:
+    path = tmp_path / "cell3.hsesrec"
+    await record_a_job_with_an_alarm(path)
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(120, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("REPLAY", "LINE  1 "))
+        # Files last: leaving an empty Files screen for System bounces back to Files (the hidden
+        # table's focus moves to a sibling in the hidden pane; an app/Textual focus matter,
+        # reported, not changed here).
+        for screen in ("dashboard", "alarms", "io", "variables", "system", "log", "files"):
+            app.action_show(screen)  # what the number keys do
+            await r.until(lambda: app.active_id == screen and focused_in(app, screen),
+                          f"screen {screen} not shown")
+            if screen == "log":
+                await r.until(lambda: r.shows("raised 4107 OUT OF RANGE"), "the Log lacks the alarm")
+            if screen != "files":  # (its pattern input takes letters)
+                await r.press("A", "full_stop", "comma")  # the cursor keys work on the screens
+        assert app.client is None and app.session.poller is None  # no connection was ever made
