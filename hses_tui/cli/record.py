@@ -67,8 +67,9 @@ def add_commands(command: Callable[[str, str], argparse.ArgumentParser]) -> None
     form.add_argument("--jsonl", action="store_true", help="one JSON object per line")
     p.add_argument("--count", metavar="N", type=int, help="stop after N lines")
     p.add_argument("--duration", metavar="D", type=parse_duration, help="stop after D (90s, 10m, 2h)")
-    p = command("replay", "export a recording (--csv); without --csv: open it in the monitor")
-    p.add_argument("file", metavar="FILE")
+    p = command("replay", "export a recording as CSV (--csv); hses-tui --replay FILE opens it in "
+                "the monitor")
+    p.add_argument("file", metavar="FILE", help="a recording (hses-tui record, --record)")
     p.add_argument("fields", nargs="*", metavar="FIELD",
                    help="columns: status job pulse cartesian torque values, or single ones "
                    "(running line D010 torque.S); default all")
