@@ -29,7 +29,7 @@ import logging
 from hses_tui.protocol import LAST_BLOCK, AnswerPacket, ControllerError, Service, file_ack
 
 from ._aio import asyncio
-from .errors import RepeatedBlockRefused, TransferCancelled, TransferError, TransferTooLarge
+from .errors import RepeatedBlockRefused, TransferCancelled, TransferError, TransferTooLarge, known_model
 from .waiter import Waiter
 
 if TYPE_CHECKING:
@@ -177,7 +177,7 @@ class _Transfer:
         return True
 
     def refused(self, answer: AnswerPacket) -> Exception:
-        return ControllerError(answer.status, answer.added_status, self.label)
+        return ControllerError(answer.status, answer.added_status, self.label, known_model(self.client))
 
     def cancelled(self, reason: str) -> TransferCancelled:
         return TransferCancelled(f"{self.label}: {reason}. Nothing was saved.")

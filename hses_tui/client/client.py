@@ -21,7 +21,7 @@ from . import detect as _detect
 from ._aio import asyncio
 from . import files as _files
 from .gate import Gate
-from .errors import NotPermitted, OutcomeUnknown, Unreachable
+from .errors import NotPermitted, OutcomeUnknown, Unreachable, known_model
 from .link import Link, LinkState, LinkStats
 from .transport import Channel, open_channel
 
@@ -269,6 +269,8 @@ class HSESClient:
                     if unfit is not None:
                         raise unfit
                     return op.result(answer)  # an error answer: ControllerError, or unknown status
+                except P.ControllerError as refused:
+                    raise refused.for_model(known_model(self))  # the detected model's signal numbers
                 except P.ProtocolError as garbled:
                     # Right id and service, unreadable content (a corrupted datagram). For a
                     # read it is one failed attempt; for a write it is no confirmation at all.

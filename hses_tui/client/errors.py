@@ -21,6 +21,12 @@ __all__ = [
 ]
 
 
+def known_model(client: object) -> str | None:
+    """The detected model family ("YRC1000", "?"), None before detect(): a refusal's hint names
+    that model's signal numbers only (ControllerError.for_model, PROTOCOL.md §8)."""
+    return getattr(getattr(client, "info", None), "family", None)
+
+
 class NoAnswer(HSESError):
     """Base of the two timeout errors: the controller did not answer in time."""
 

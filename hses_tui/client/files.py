@@ -26,7 +26,7 @@ from hses_tui.protocol import (LAST_BLOCK, ControllerError, InvalidRequest, Serv
 
 from ._aio import asyncio
 from .blocks import Download, NothingArrived, Upload
-from .errors import LocalFileError, OutcomeUnknown, TransferError, Unreachable
+from .errors import LocalFileError, OutcomeUnknown, TransferError, Unreachable, known_model
 
 if TYPE_CHECKING:
     from .client import HSESClient
@@ -281,7 +281,7 @@ async def delete(client: "HSESClient", name: str) -> None:
                 continue
             client.stats.answered += 1
             if not answer.ok:
-                raise ControllerError(answer.status, answer.added_status, label)
+                raise ControllerError(answer.status, answer.added_status, label, known_model(client))
             return
     finally:
         exchange.close(timed_out=timed_out)

@@ -37,13 +37,22 @@ class InvalidRequest(HSESError, ValueError):
 class ControllerError(HSESError):
     """The controller answered with an error status (PROTOCOL.md §3)."""
 
-    def __init__(self, status: int, added_status: tuple[int, ...] = (), label: str = "") -> None:
+    def __init__(self, status: int, added_status: tuple[int, ...] = (), label: str = "",
+                 model: str | None = None) -> None:
         self.status = status
         self.added_status = tuple(added_status)
         self.label = label
         self.meaning = codes.describe(status, self.added_status)
-        self.hint = codes.hint(self.code, label)
+        self.hint = codes.hint(self.code, label, model)
         super().__init__(self._line())
+
+    def for_model(self, model: str | None) -> "ControllerError":
+        """The hint for ``model`` only (its CMD REMOTE SEL number, §8), once the client knows the
+        model (the codec that raised this does not); unchanged for None. Returns self."""
+        if model is not None:
+            self.hint = codes.hint(self.code, self.label, model)
+            self.args = (self._line(),)
+        return self
 
     @property
     def code(self) -> int:
