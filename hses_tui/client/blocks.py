@@ -26,7 +26,8 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import logging
 
-from hses_tui.protocol import LAST_BLOCK, AnswerPacket, ControllerError, Service, file_ack
+from hses_tui.protocol import LAST_BLOCK, AnswerPacket, ControllerError, Service, UnknownStatus, file_ack
+from hses_tui.protocol.framing import ANSWER_STATUSES
 
 from ._aio import asyncio
 from .errors import RepeatedBlockRefused, TransferCancelled, TransferError, TransferTooLarge, known_model
@@ -122,7 +123,9 @@ class _Transfer:
         try:
             if answer.status:  # not answer.ok
                 self.client.stats.answered += 1
-                self.fail(self.refused(answer))
+                # An undefined status is heard, but is neither done nor refused (§3.1, issue 9).
+                self.fail(self.refused(answer) if answer.status in ANSWER_STATUSES
+                          else self.unknown_status(answer.status))
                 return
             self.on_answer(answer)
         except Exception as error:  # a progress callback or a socket error: end the transfer
@@ -178,6 +181,12 @@ class _Transfer:
 
     def refused(self, answer: AnswerPacket) -> Exception:
         return ControllerError(answer.status, answer.added_status, self.label, known_model(self.client))
+
+    def unknown_status(self, status: int) -> Exception:
+        """An answer with a status byte §3.1 does not define: for a list or save (a read), a
+        protocol error naming the byte; nothing was saved."""
+        return UnknownStatus(f"{self.label}: answered with unknown status 0x{status:02X} (PROTOCOL.md "
+                             "§3.1 does not define it). Nothing was saved.", status)
 
     def cancelled(self, reason: str) -> TransferCancelled:
         return TransferCancelled(f"{self.label}: {reason}. Nothing was saved.")
@@ -323,6 +332,14 @@ class Upload(_Transfer):
         if self.index > 0 and answer.added_status[:1] == (OUT_OF_SEQUENCE,):
             return RepeatedBlockRefused(answer.status, answer.added_status, self.label)
         return super().refused(answer)
+
+    def unknown_status(self, status: int) -> Exception:
+        """Heard, neither stored nor refused: the outcome is unknown, and nothing is sent again."""
+        where = ("the controller may or may not have stored the file" if self.last_block_sent else
+                 f"after {self.done_bytes} of {self.total} bytes; the last block was not sent")
+        return TransferError(f"{self.label}: answered with unknown status 0x{status:02X}: outcome "
+                             f"unknown (PROTOCOL.md §3.1 does not define it); {where}. Nothing was "
+                             "sent again; list the files to check.", outcome_unknown=True)
 
     def cancelled(self, reason: str) -> TransferCancelled:
         if self.last_block_sent:

@@ -20,9 +20,10 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
-from hses_tui.protocol import (LAST_BLOCK, ControllerError, InvalidRequest, Service,
+from hses_tui.protocol import (LAST_BLOCK, ControllerError, InvalidRequest, Service, UnknownStatus,
                                check_file_name, encode_name, file_data, file_request,
                                parse_file_list, split_blocks)
+from hses_tui.protocol.framing import ANSWER_STATUSES
 
 from ._aio import asyncio
 from .blocks import Download, NothingArrived, Upload
@@ -77,7 +78,7 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
                 return await transfer.run(file_request(service, exchange.request_id, payload))
             except NothingArrived:
                 timed_out = True  # nothing came: start again with a new id (a list/save only reads)
-            except (TransferError, asyncio.CancelledError):
+            except (TransferError, UnknownStatus, asyncio.CancelledError):
                 timed_out = True  # blocks for this id may still come: retire it (quarantine)
                 raise
             except OSError as exc:
@@ -280,6 +281,14 @@ async def delete(client: "HSESClient", name: str) -> None:
                 client.stats.discarded_foreign += 1
                 continue
             client.stats.answered += 1
+            if answer.status not in ANSWER_STATUSES:  # heard, but neither done nor refused (§3.1)
+                try:
+                    raise UnknownStatus(f"{label}: unknown status 0x{answer.status:02X}", answer.status)
+                except UnknownStatus:  # its context tells the app's words what was heard
+                    raise OutcomeUnknown(
+                        f"{label}: answered with unknown status 0x{answer.status:02X}: outcome unknown "
+                        "(PROTOCOL.md §3.1 does not define it). The file may or may not have been "
+                        "deleted; the request was NOT resent. List the files to check.", label) from None
             if not answer.ok:
                 raise ControllerError(answer.status, answer.added_status, label, known_model(client))
             return

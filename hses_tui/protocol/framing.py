@@ -194,12 +194,10 @@ def decode_answer(datagram: bytes) -> AnswerPacket:
         raise ProtocolError(f"answer service 0x{service:02X} lacks bit 7")
     if size > 2:
         raise ProtocolError(f"added-status size {size} is more than two words")
-    # §3.1 defines only these statuses. On the robot port an undefined one is still an answer
-    # (Operation.result reports it: a read's protocol error, a write's unknown outcome), never
-    # silence and never a refusal (a refused write may have been applied: docs/RELIABILITY.md).
-    # The file port's transfers take any non-zero status for a refusal, so there it stays garbage.
-    if status not in ANSWER_STATUSES and division != Division.ROBOT:
-        raise ProtocolError(f"answer status 0x{status:02X} is not defined (PROTOCOL.md §3.1)")
+    # §3.1 defines only ANSWER_STATUSES. An undefined one is still an answer, on either port
+    # (Operation.result and the file transfers report it: a read's protocol error, a write's,
+    # load's or delete's unknown outcome), never silence and never a refusal (a "refused" write
+    # may have been applied: docs/RELIABILITY.md).
     if status == 0 and size:
         raise ProtocolError("a normal answer (status 0) carries an added status")
     added = () if size == 0 else (word1,) if size == 1 else (word1, word2)

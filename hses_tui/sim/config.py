@@ -65,7 +65,12 @@ class SimConfig:
       block that arrives again after a later one was ACKed, a late network repeat, is dropped;
       ``"strict"``: refused with E4A1 and the load ends. A real controller's answer is unknown
       [?], PROTOCOL.md §10), ``load_answer_block`` (block number of the answer to a load
-      request: 0, §9.2's [I], or 0x8000_0000, which clients must accept too [?]).
+      request: 0, §9.2's [I], or 0x8000_0000, which clients must accept too [?]),
+      ``file_answer_status`` (None; a status byte §3.1 does not define, e.g. 0x42: the file port's
+      normal answers carry it instead of 0, the request being executed as usual: a firmware §3.1
+      does not describe, or a damaged byte) with ``file_answer_status_on`` (``"every"`` normal
+      answer, or ``"last"``: only those whose block number has bit 31, the answer that ends an
+      operation: a delete's answer, a load's last ACK, a save's or a list's last block).
     - Hostile data (reliability tests): ``hostile_names`` seeds files named ``../x``, ``/etc/passwd``,
       with NUL, control characters, 300 characters, ``[bold]``; ``invalid_text`` puts invalid
       Shift-JIS bytes into alarm names and S variables; ``hostile_text`` puts ESC, OSC, C0, C1,
@@ -124,6 +129,8 @@ class SimConfig:
     cmos_backup_size: int = 16384
     repeated_block: str = "ignore"
     load_answer_block: int = 0
+    file_answer_status: int | None = None
+    file_answer_status_on: str = "every"
 
     hostile_names: bool = False
     invalid_text: bool = False
@@ -146,12 +153,16 @@ class SimConfig:
             raise ValueError("management_time_size is 28-479 bytes")
         if self.load_answer_block not in (0, 0x8000_0000):
             raise ValueError("load_answer_block must be 0 or 0x80000000")
+        if self.file_answer_status is not None and (
+                not 0 < self.file_answer_status <= 0xFF or self.file_answer_status in (0x08, 0x09, 0x1F, 0x28)):
+            raise ValueError("file_answer_status must be a status byte §3.1 does not define (not 0, 08, 09, 1F, 28)")
         if not 1 <= self.file_block_size <= 479:
             raise ValueError("file_block_size must be 1-479 (one datagram's data part)")
         for name, allowed in (("error_style", ("added", "cip")), ("service_error", ("status", "added")),
                               ("duplicates", ("execute", "replay")), ("bad_identifier", ("drop", "answer")),
                               ("empty_pattern", ("jobs", "error")), ("no_match", ("empty", "error")),
-                              ("repeated_block", ("ignore", "strict"))):
+                              ("repeated_block", ("ignore", "strict")),
+                              ("file_answer_status_on", ("every", "last"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}")
 

@@ -91,6 +91,22 @@ class FileService:
         return [self._answer(req.request_id, req.service, status=0x1F, added=(code,))]
 
     def handle(self, req: RequestPacket, addr: Any) -> list[bytes]:
+        answers = self._handle(req, addr)
+        status = self.sim.config.file_answer_status
+        if status is None or not answers:
+            return answers
+        return [self._undefined_status(answer, status) for answer in answers]
+
+    def _undefined_status(self, answer: bytes, status: int) -> bytes:
+        """``file_answer_status``: a normal answer leaves with a status byte §3.1 does not define
+        (byte 25); with ``file_answer_status_on="last"`` only one that ends an operation (bit 31)."""
+        if answer[25] != 0:
+            return answer  # a refusal stays a refusal
+        if self.sim.config.file_answer_status_on == "last" and not answer[15] & 0x80:
+            return answer  # block number (bytes 12-15, little-endian) without bit 31
+        return answer[:25] + bytes([status]) + answer[26:]
+
+    def _handle(self, req: RequestPacket, addr: Any) -> list[bytes]:
         now = self.sim.clock()
         self._expire(now)
         key = (addr, req.request_id)
