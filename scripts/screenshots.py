@@ -90,6 +90,27 @@ async def shoot(out: Path, size: tuple[int, int]) -> list[Path]:
     return written
 
 
+async def shoot_fleet(out: Path, size: tuple[int, int]) -> list[Path]:
+    """The fleet view of ``--demo 6`` (cells frozen, clock fixed): one in alarm, one offline, one
+    in TEACH, the others playing their jobs."""
+    from hses_tui.tui.fleet import FleetApp
+
+    settings = Settings(demo=True, interval=0.2, timeout=0.2, retries=1,
+                        log_dir=Path("/srv/hses-tui/log"), download_dir=Path("/srv/hses-tui/downloads"))
+    app = FleetApp([settings], demo=6, clock=FixedClock(), demo_motion=False)
+    async with app.run_test(size=size) as pilot:
+        await until(pilot, lambda: app.fleet is not None and all(m.client is not None for m in app.fleet.members))
+        for member in app.fleet.members:  # a few lines into each job
+            for _ in range(30 + 5 * app.fleet.members.index(member)):
+                member.sim.tick(0.1)
+        await until(pilot, lambda: "1 offline" in str(app.overview.query_one("#fleet-summary").render())
+                    and all(m.session.info is not None for i, m in enumerate(app.fleet.members) if i != 2))
+        rounds = [m.session.poller.rounds for m in app.fleet.members]
+        await until(pilot, lambda: all(m.session.poller.rounds >= r + 2 for m, r in zip(app.fleet.members, rounds)))
+        await pilot.pause(0.6)  # the overview repaints every 0.5 s at most
+        return [Path(app.save_screenshot(filename="0-fleet.svg", path=str(out)))]
+
+
 def to_png(svg: Path) -> Path | None:
     """PNG beside the SVG with rsvg-convert (Debian's librsvg2-bin) or ImageMagick, if one works here."""
     png = svg.with_suffix(".png")
@@ -110,10 +131,14 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=ROOT / "screenshots")
     parser.add_argument("--size", default="100x30", help="terminal size, COLUMNSxROWS")
+    parser.add_argument("--only", choices=["screens", "fleet"],
+                        help="only the one-controller screens, or only the fleet view (0-fleet.svg, 120 columns)")
     args = parser.parse_args()
     columns, rows = (int(n) for n in args.size.lower().split("x"))
     args.out.mkdir(parents=True, exist_ok=True)
-    written = asyncio.run(shoot(args.out, (columns, rows)))
+    written = [] if args.only == "fleet" else asyncio.run(shoot(args.out, (columns, rows)))
+    if args.only != "screens":
+        written += asyncio.run(shoot_fleet(args.out, (max(columns, 120), rows)))
     pngs = 0
     for svg in written:
         png = to_png(svg)

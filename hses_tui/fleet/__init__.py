@@ -4,8 +4,8 @@ No Textual, no Rich (tests/test_import_hygiene.py): the app's fleet view (tui/fl
 """
 
 from .fleet import Fleet, Member
-from .overview import (ALARM, FINE, FLEET_JOB, HELD, LATE, OFFLINE, OverviewRow, armed_words, in_order, matches,
+from .overview import (ALARM, COLUMNS, FINE, FLEET_JOB, HELD, LATE, OFFLINE, OverviewRow, armed_words, in_order, matches,
                        row_of, summary)
 
-__all__ = ["Fleet", "Member", "OverviewRow", "FLEET_JOB", "row_of", "in_order", "matches", "summary",
+__all__ = ["Fleet", "Member", "COLUMNS", "OverviewRow", "FLEET_JOB", "row_of", "in_order", "matches", "summary",
            "armed_words", "ALARM", "OFFLINE", "LATE", "HELD", "FINE"]

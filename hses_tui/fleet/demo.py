@@ -18,9 +18,10 @@ MAX_DEMO = 256
 MODELS = ("yrc1000", "yrc1000micro", "dx200", "fs100", "dx100")
 
 
-async def demo_fleet(count: int, settings: Any, clock: Any = None) -> Fleet:
+async def demo_fleet(count: int, settings: Any, clock: Any = None, motion: bool = True) -> Fleet:
     """``count`` simulators on free loopback ports and a Fleet of settings aimed at them
-    (``settings``: the command line's, for the interval, timeouts, folders)."""
+    (``settings``: the command line's, for the interval, timeouts, folders; ``motion``: False
+    freezes the cells, for pictures that repeat)."""
     from hses_tui.sim import SimConfig, Simulator, serve
 
     if not 1 <= count <= MAX_DEMO:
@@ -29,7 +30,7 @@ async def demo_fleet(count: int, settings: Any, clock: Any = None) -> Fleet:
     try:
         for n in range(count):
             model = MODELS[n % len(MODELS)]
-            sim = Simulator(SimConfig.demo_preset(model=model, seed=n))
+            sim = Simulator(SimConfig.demo_preset(model=model, seed=n, motion=motion))
             state = sim.state
             if n == 1:
                 state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=2)

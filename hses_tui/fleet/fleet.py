@@ -11,16 +11,21 @@ opens reads its screen's data besides (the app registers those reads on that ses
 from __future__ import annotations
 
 import asyncio
+import collections
 import contextlib
+import statistics
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from hses_tui.session import Clock, ControllerSession
+from hses_tui.session import Clock, ControllerSession, StatusRead
 
 from .overview import FLEET_JOB, OverviewRow, row_of
 
-__all__ = ["Member", "Fleet"]
+__all__ = ["Member", "Fleet", "RTT_ROUNDS"]
+
+#: Status reads whose median round trip a line of the overview shows.
+RTT_ROUNDS = 8
 
 
 @dataclass
@@ -38,8 +43,22 @@ class Member:
     def client(self) -> Any:
         return self.session.client
 
+    def __post_init__(self) -> None:
+        self._rtts: collections.deque[float] = collections.deque(maxlen=RTT_ROUNDS)
+        self.session.subscribe(self._took)
+
+    def _took(self, update: Any) -> None:
+        if isinstance(update, StatusRead) and update.rtt_ms is not None:
+            self._rtts.append(update.rtt_ms)
+
+    @property
+    def rtt_ms(self) -> float | None:
+        """The median round trip of the last RTT_ROUNDS status reads: a line of the overview
+        says how the link is, without repainting on every millisecond of jitter."""
+        return statistics.median(self._rtts) if self._rtts else None
+
     def row(self) -> OverviewRow:
-        return row_of(self.name, self.session, self.problem)
+        return row_of(self.name, self.session, self.problem, self.rtt_ms)
 
 
 async def _read_job(client: Any) -> Any:

@@ -12,8 +12,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-__all__ = ["FLEET_JOB", "OverviewRow", "row_of", "in_order", "matches", "summary", "armed_words",
+__all__ = ["COLUMNS", "FLEET_JOB", "OverviewRow", "row_of", "in_order", "matches", "summary", "armed_words",
            "ALARM", "OFFLINE", "LATE", "HELD", "FINE"]
+
+#: The columns of ``OverviewRow.cells``.
+COLUMNS = ("Controller", "Job", "Line", "Link", "Mode", "State", "Servo", "Speed", "Newest alarm")
 
 #: The overview's own job read on each session (the dashboard reads "job" in its own shape).
 FLEET_JOB = "fleet job"
@@ -41,8 +44,11 @@ class OverviewRow:
     job_stale: bool = False
 
     def cells(self) -> tuple[str, ...]:
+        """In the overview's column order (COLUMNS): what changes every round (the line, the
+        round trip) is near the left, since a terminal line is rewritten up to the last cell
+        that changed (bench 11)."""
         name = f"{self.name} [{self.armed}]" if self.armed else self.name
-        return (name, self.link, self.mode, self.state, self.servo, self.job, self.line, self.speed,
+        return (name, self.job, self.line, self.link, self.mode, self.state, self.servo, self.speed,
                 self.alarm)
 
     @property
@@ -65,8 +71,9 @@ def armed_words(session: Any) -> str:
     return "+".join(kinds)
 
 
-def row_of(name: str, session: Any, problem: str = "") -> OverviewRow:
-    """``problem``: why the controller could not even be opened (a bad host name), or ""."""
+def row_of(name: str, session: Any, problem: str = "", rtt_ms: float | None = None) -> OverviewRow:
+    """``problem``: why the controller could not even be opened (a bad host name), or "";
+    ``rtt_ms``: the round trip to show (default: the session's last one)."""
     status = session.status
     link = session.link
     status_age = session.age("status")
@@ -75,7 +82,7 @@ def row_of(name: str, session: Any, problem: str = "") -> OverviewRow:
     if problem:
         return OverviewRow(name, OFFLINE, "NOT OPENED", "?", "?", "?", "", "", "", problem, armed)
     if link == "ONLINE" and not stale:
-        rtt = session.rtt_ms
+        rtt = session.rtt_ms if rtt_ms is None else rtt_ms
         link_cell = f"ONLINE {rtt:.0f} ms" if rtt is not None else "ONLINE"
     elif status is None:
         link_cell = link if link != "ONLINE" else "NOT READ YET"  # and "?" in every cell

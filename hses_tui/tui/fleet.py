@@ -15,6 +15,7 @@ Trust and safety across the switch:
 
 from __future__ import annotations
 
+import asyncio
 import functools
 import time
 from typing import Any, Iterable, Sequence
@@ -50,14 +51,15 @@ class FleetApp(HsesApp):
     BINDINGS = [Binding("0,escape", "fleet", "Fleet", key_display="0")]
 
     def __init__(self, settings: Sequence[Any], *, demo: int = 0, fleet: Fleet | None = None,
-                 clock: Clock | None = None, handle_signals: bool = False) -> None:
+                 clock: Clock | None = None, handle_signals: bool = False, demo_motion: bool = True) -> None:
         super().__init__(settings[0], clock=clock, handle_signals=handle_signals)
         self.session.unsubscribe(self._session_update)  # the placeholder session; members replace it
-        self.demo_count = demo
+        self.demo_count, self.demo_motion = demo, demo_motion
         self.fleet = fleet if fleet is not None else (None if demo else Fleet.of(settings, self.clock))
         self.overview_shown = True
         self.filter_text = ""
         self._posting: Any = None  # the session whose update is being turned into messages
+        self._switching = False
         self._dirty = True
         self._painted = 0.0
 
@@ -91,7 +93,7 @@ class FleetApp(HsesApp):
             from hses_tui.fleet.demo import demo_fleet
 
             try:
-                self.fleet = await demo_fleet(self.demo_count, self.settings, self.clock)
+                self.fleet = await demo_fleet(self.demo_count, self.settings, self.clock, self.demo_motion)
             except (ValueError, OSError) as error:
                 self.notify(f"the demo could not start: {error}", severity="error", markup=False)
                 return
@@ -117,7 +119,7 @@ class FleetApp(HsesApp):
     def _member_update(self, member: Member, update: Update) -> None:
         """Every member's updates mark the overview for repaint; the open one's also feed its screens."""
         self._dirty = True
-        if not self.overview_shown and member.session is self.session:
+        if not self.overview_shown and not self._switching and member.session is self.session:
             self._posting = member.session
             try:
                 self._session_update(update)
@@ -205,9 +207,17 @@ class FleetApp(HsesApp):
         self.workers.cancel_group(self, "files")
         self._use(member)
         self.fleet.overview(member, False)
+        self._switching = True  # its updates reach its screens once they are all there
         self.overview_shown = False
         self._pending, self._registered, self._owner = {}, set(), {}
-        await self.recompose()  # fresh screens: nothing of the previous controller stays on them
+        try:
+            await self.recompose()  # fresh screens: nothing of the previous controller stays on them
+            panels = list(self.query(Panel))
+            deadline = time.monotonic() + 5.0
+            while not all(p.is_mounted for p in panels) and time.monotonic() < deadline:
+                await asyncio.sleep(0.005)  # each screen's own on_mount runs on its own task
+        finally:
+            self._switching = False
         self._apply_view()
         session = member.session
         info = session.info

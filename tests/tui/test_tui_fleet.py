@@ -117,6 +117,15 @@ async def test_enter_opens_a_controllers_screens_and_0_goes_back(tmp_path):
         await mon.show("alarms")
         await mon.show("dashboard")
         await mon.until(lambda: "READ-ONLY" in mon.bar() and "0 fleet" in mon.bar())
+        # An alarm raised on the other controller meanwhile: a notice, and the bar counts it.
+        sims[0].sim.state.raise_alarm(1234, "FLEET TEST ALARM", data=1)
+        await mon.until(lambda: any("cell-1: alarm 1234 FLEET TEST ALARM" in n for n in mon.notes()))
+        await mon.until(lambda: "1 other in alarm" in mon.bar())
+        # While a write holds its slot, the controller stays open (its flow would finish on another).
+        mon.app.session.slots.take("write", "write B005")
+        await mon.press("0")
+        assert not mon.app.overview_shown and any("Wait: write B005" in n for n in mon.notes())
+        mon.app.session.slots.give("write")
         await mon.press("0")
         await mon.until(lambda: mon.app.overview_shown and "cell-2" in row(mon, "cell-2"))
         assert mon.app.overview.highlighted == "cell-2"
@@ -203,9 +212,10 @@ async def test_the_demo_fleet_has_an_alarm_an_offline_one_and_one_in_teach(tmp_p
     app = FleetApp([settings], demo=5)
     async with app.run_test(size=(130, 30)) as pilot:
         mon = Monitor(app, pilot, sim=None)  # type: ignore[arg-type]
-        await mon.until(lambda: "1 in alarm, 1 offline" in mon.text() and "TEACH" in mon.text())
+        await mon.until(lambda: "1 in alarm, 1 offline" in mon.text() and "TEACH" in mon.text()
+                        and "4107" in row(mon, "demo-02"))
         text = mon.text()
-        assert "OFFLINE" in row(mon, "demo-03") and "4107" in text
+        assert "OFFLINE" in row(mon, "demo-03") and "OUT OF RANGE" in text
         models = {m.sim.config.model for m in app.fleet.members}
         assert len(models) == 5
         assert order(mon)[:2] == ["demo-02 YRC1000MICRO", "demo-03 DX200"]

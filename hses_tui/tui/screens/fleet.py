@@ -16,15 +16,15 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
+from textual.coordinate import Coordinate
 from textual.message import Message
 from textual.widgets import DataTable, Static
 
-from hses_tui.fleet import ALARM, LATE, OFFLINE, OverviewRow, in_order, matches, summary
+from hses_tui.fleet import ALARM, COLUMNS, LATE, OFFLINE, OverviewRow, in_order, matches, summary
 
 from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import set_text, sync_rows
 
-COLUMNS = ("Controller", "Link", "Mode", "State", "Servo", "Job", "Line", "Speed", "Newest alarm")
 #: Fixed widths (a longer value wraps inside its row: nothing is cut off); the newest alarm
 #: takes what the terminal leaves, at least ALARM_MIN, at most a code, a 32-byte name and "(+3)".
 WIDTHS = {"Controller": 16, "Link": 14, "Mode": 11, "State": 7, "Servo": 5, "Job": 12, "Line": 4, "Speed": 5}
@@ -34,12 +34,33 @@ ALARM_MIN, ALARM_MAX = 16, 42
 class FleetTable(DataTable):
     """The overview's table: a row cursor; Enter opens the highlighted controller."""
 
+    BINDINGS = [Binding("enter", "select_cursor", "Open", show=True)]
+
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(cursor_type="row", zebra_stripes=False, **kwargs)
         self.chosen = False  # the operator moved the cursor: it follows that controller
 
     def on_key(self) -> None:
         self.chosen = True
+
+    def update_cell(self, row_key: Any, column_key: Any, value: Any, *, update_width: bool = False) -> None:
+        # DataTable.update_cell repaints the whole table; a line number that moved on is one cell.
+        # Repainting just that cell keeps a fleet of busy cells to a few hundred bytes a second
+        # over SSH instead of the whole screen every round (bench 11).
+        if update_width:
+            super().update_cell(row_key, column_key, value, update_width=True)
+            return
+        self._cell_only = True
+        try:
+            super().update_cell(row_key, column_key, value)
+        finally:
+            self._cell_only = False
+        self.refresh_coordinate(Coordinate(self.get_row_index(row_key), self.get_column_index(column_key)))
+
+    def refresh(self, *regions: Any, **kwargs: Any) -> Any:
+        if getattr(self, "_cell_only", False) and not regions:
+            return self  # update_cell's whole-table repaint: the cell is repainted instead
+        return super().refresh(*regions, **kwargs)
 
     def on_click(self) -> None:
         self.chosen = True
@@ -49,7 +70,7 @@ class Overview(Vertical):
     """The fleet overview. ``show(rows, armed)`` repaints what changed."""
 
     BINDINGS = [
-        Binding("enter", "open", "Open", show=True),
+        Binding("enter", "open", "Open", show=False),
         Binding("slash", "filter", "Filter", key_display="/"),
     ]
     DEFAULT_CSS = """
@@ -210,11 +231,11 @@ def _cells(row: OverviewRow, c: dict[str, str]) -> list[Text]:
     if not link_style and row.link.startswith("ONLINE"):
         link_style = c["success"]
     cells = [Text(value, style=dim) for value in row.cells()]
-    cells[1] = Text(row.link, style=link_style)
+    cells[COLUMNS.index("Link")] = Text(row.link, style=link_style)
     if row.alarm:
-        cells[8] = Text(row.alarm, style=f"bold {c['error']} {dim}".strip() if row.severity == ALARM else dim)
+        cells[-1] = Text(row.alarm, style=f"bold {c['error']} {dim}".strip() if row.severity == ALARM else dim)
     if row.job_stale:
-        cells[5] = Text(cells[5].plain, style="dim")
+        cells[1] = Text(cells[1].plain, style="dim")
     if row.armed:
         cells[0] = Text(cells[0].plain, style=f"bold {c['warning']}")
     return cells
