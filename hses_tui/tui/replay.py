@@ -32,7 +32,7 @@ from hses_tui.record.timeline import Event, next_alarm, next_change, timeline
 from hses_tui.session import AlarmsRead, Clock, PanelRead, ReadFailed, StatusRead
 from hses_tui.session import LinkChanged as LinkUpdate
 
-from .app import HsesApp
+from .app import HsesApp, _while_shown
 from .screens.dashboard import DashboardData
 from .screens.dialogs import Prompt
 
@@ -162,6 +162,7 @@ class ReplayApp(HsesApp):
     def cursor(self) -> float:
         return self.replay_clock.t
 
+    @_while_shown
     def move_to(self, index: int, t: float | None = None) -> None:
         """Show round ``index`` (at recorded time ``t``, default the round's own time)."""
         rec = self.recording
@@ -231,6 +232,7 @@ class ReplayApp(HsesApp):
         except Exception:
             pass
 
+    @_while_shown
     def _advance(self) -> None:
         now = time.monotonic()
         elapsed, self._last_tick = now - self._last_tick, now
@@ -270,6 +272,7 @@ class ReplayApp(HsesApp):
         self.speed = next((s for s in reversed(SPEEDS) if s < self.speed), SPEEDS[0])
         self._show_cursor()
 
+    @_while_shown  # the timer may fire while the app shuts down (widgets gone)
     def _tick(self) -> None:
         super()._tick()
         self.bar.change(paused=not self.playing)
