@@ -31,6 +31,7 @@ from hses_tui.session import (ALARM_HISTORY, INTERVALS, AlarmsRead, Clock, Contr
 
 from .messages import (AlarmsUpdated, ControllerDetected, LinkChanged, PanelFailed, PollProblem, ScreenData,
                        StatusUpdated)
+from .context import ScreenContext
 from .operator import OperatorFlows
 from .values import same_value, show_value
 from .screens.alarms import Alarms
@@ -127,6 +128,8 @@ class HsesApp(OperatorFlows, App[int]):
                                          log_dir=Path(settings.log_dir))
         self.session.actions.same, self.session.actions.show = same_value, show_value
         self.session.subscribe(self._session_update)
+        self.context = ScreenContext(self)  # the controller's names and the executing job (tui/context.py)
+        self.session.subscribe(self.context.on_update)
         self.download_dir = Path(settings.download_dir)
         self._registered: set[str] = set()  # the session's names of the visible screen's reads
         self._owner: dict[str, str] = {}  # the screen each read belongs to
@@ -245,6 +248,7 @@ class HsesApp(OperatorFlows, App[int]):
                         control=self._perm("control"))
         self._register_visible()
         self._poll_loop()
+        self.context.start()  # the name files, over the file port (the robot port never waits)
 
     async def _make_client(self) -> HSESClient:
         settings = self.settings
@@ -432,6 +436,7 @@ class HsesApp(OperatorFlows, App[int]):
                         retries=session.retries_last_minute())
         self.query_one("#panes", TabbedContent).set_class(status_stale, "-stale")
         self._show_freshness()
+        self.context.tick()
 
     def _visible_parts(self) -> list[str]:
         try:
@@ -479,10 +484,16 @@ class HsesApp(OperatorFlows, App[int]):
     def action_pause(self) -> None:
         self.session.pause(not self.session.paused)
         self._tick()
+        self.notify("Polling paused: the values shown get older (space resumes)." if self._paused
+                    else "Polling resumed.", timeout=3)
 
     def set_poll_interval(self, seconds: float) -> None:
+        before = self._interval
         self.session.set_interval(seconds)
         self._tick()
+        now = self._interval
+        self.notify(f"Polling every {now:g} s" + (f" (was {before:g} s)." if now != before else
+                    " already (the limit: 0.1 s .. 10 s)."), timeout=3)
 
     def action_faster(self) -> None:
         smaller = [i for i in INTERVALS if i < self._interval - 1e-9]
@@ -491,6 +502,16 @@ class HsesApp(OperatorFlows, App[int]):
     def action_slower(self) -> None:
         larger = [i for i in INTERVALS if i > self._interval + 1e-9]
         self.set_poll_interval(larger[0] if larger else INTERVALS[-1])
+
+    @work(group="choose interval", exit_on_error=False)
+    async def choose_interval(self) -> None:
+        from .screens.choice import Choice
+
+        choices = [(f"every {seconds:g} s", seconds) for seconds in INTERVALS]  # value order
+        seconds = await self.push_screen_wait(Choice("Set poll interval", "How often the controller is read:",
+                                                     choices, current=self._interval))
+        if seconds is not None:
+            self.set_poll_interval(seconds)
 
     def action_help(self) -> None:
         panel = self.panel(self.active_id)
@@ -514,9 +535,11 @@ class HsesApp(OperatorFlows, App[int]):
         for n, panel in enumerate(PANELS, 1):
             yield SystemCommand(f"Go to {panel.TITLE} ({n})", f"Show the {panel.TITLE} screen",
                                 lambda p=panel.SCREEN_ID: self.action_show(p))
-        for seconds in INTERVALS:
-            yield SystemCommand(f"Set poll interval {seconds:g} s", "How often the controller is read",
-                                lambda s=seconds: self.set_poll_interval(s))
+        # One command, then a list in value order (the palette sorts names as text: 10 s before 2 s).
+        yield SystemCommand("Set poll interval", f"How often the controller is read (now every {self._interval:g} s)",
+                            self.choose_interval)
+        yield SystemCommand("Reload the controller's names", "Download IONAME.DAT, EXIONAME.DAT, VARNAME.DAT again",
+                            self.context.reload_names)
         yield SystemCommand("Pause / resume polling", "Stop or restart reading the controller",
                             self.action_pause)
         yield SystemCommand("Export the alarm history (CSV)", "Alarms screen: every category, newest first, "

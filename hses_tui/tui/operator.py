@@ -14,6 +14,7 @@ from textual import work
 from hses_tui.protocol import Address, Cycle, HSESError, InvalidRequest, check_file_name
 from hses_tui.session import Outcome, expected_refusal
 
+from .screens.choice import Choice
 from .screens.dialogs import Confirm, Prompt, TypedConfirm
 from .screens.editor import VariableEditor
 from .screens.variables import read_one
@@ -105,10 +106,13 @@ class OperatorFlows:
         assert client is not None
         var, index = address.var, address.index
         s_width, encoding = client.s_width, client.config.encoding
-        new = await self.push_screen_wait(VariableEditor(address, old, encoding=encoding, s_width=s_width))
+        name = self.context.names.name_of(address) if self.context.names else None
+        new = await self.push_screen_wait(VariableEditor(address, old, encoding=encoding, s_width=s_width,
+                                                         name=name))
         if new is None:
             return
-        body = Text(f"{address}:  {show_value(old)}  ->  {show_value(new)}\n\n"
+        label = f"{address} {name}" if name else str(address)  # "B010 PART_COUNT: 12 -> 13"
+        body = Text(f"{label}:  {show_value(old)}  ->  {show_value(new)}\n\n"
                     f"on {self.controller_name} ({self.address_label}); it is read again first, and "
                     "not written if it changed meanwhile.")
         if not await self.push_screen_wait(Confirm(f"Write {address}?", body, "Write")):
@@ -141,7 +145,8 @@ class OperatorFlows:
             signal = f"#{byte * 10 + bit:05d}"
             new = old ^ (1 << bit)
             state = "ON" if new >> bit & 1 else "OFF"
-            body = Text(f"Network input {signal}: {'ON' if old >> bit & 1 else 'OFF'} -> {state}\n"
+            named = self.context.label(_signal(byte * 10 + bit))  # "#27010 EXT START" or the number
+            body = Text(f"Network input {named}: {'ON' if old >> bit & 1 else 'OFF'} -> {state}\n"
                         f"(I/O byte {byte}: {old:08b} -> {new:08b})")
             if not await self.push_screen_wait(Confirm(f"Set {signal} {state}?", body, f"Set {state}")):
                 return
@@ -199,18 +204,28 @@ class OperatorFlows:
             call, body = (lambda: client.set_servo(on)), (
                 "SERVO ON: power to the robot's motors." if on else "SERVO OFF: the motors lose power.")
         elif name == "cycle":
-            text = await self.push_screen_wait(Prompt(
-                "Set cycle", "STEP, 1 CYCLE or AUTO:", check=_check_cycle, placeholder="AUTO"))
-            if text is None:
+            now = status.cycle if status is not None else None
+            picked = await self.push_screen_wait(Choice(
+                "Set cycle", "The cycle mode:", [(c.label, c) for c in Cycle], current=now))
+            if picked is None:
                 return
-            cycle = _parse_cycle(text)
+            cycle = Cycle(picked)
             old = status.cycle.label if status is not None and status.cycle is not None else None
             new = cycle.label
             call, body = (lambda: client.set_cycle(cycle)), f"Cycle {old or '?'} -> {new}."
         elif name == "select":
-            text = await self.push_screen_wait(Prompt(
-                "Select job", "Job name (without .JBI):", check=lambda t: _check_job(t, client.config.encoding)))
+            jobs = await self._job_names(client)
+            if jobs is None:
+                return
+            running = self.context.job_name
+            text = await self.push_screen_wait(Choice(
+                "Select job", "A job of the controller's list:", [(j, j) for j in jobs],
+                current=running, filter=True))
             if text is None:
+                return
+            problem = _check_job(text, client.config.encoding)
+            if problem:
+                self.notify(f"{text}: {problem} Nothing was sent.", severity="warning", markup=False)
                 return
             job = text.strip()
             new = job
@@ -241,6 +256,17 @@ class OperatorFlows:
         elif not await self.push_screen_wait(Confirm(f"{what}?", Text(f"{body}\n\n{where}"), "Send")):
             return
         self._said(await self.session.actions.control(what, call, old, new, command=CONTROL_COMMANDS[name]))
+
+    async def _job_names(self: "HsesApp", client: Any) -> list[str] | None:
+        """The controller's jobs (a file list: a read), ``.JBI`` stripped, in name order; None
+        (and said) when the list cannot be read."""
+        try:
+            names = await client.list_files("*.JBI")
+        except (HSESError, ValueError) as error:
+            self.notify(explain(error, "the job list") + " Nothing was sent.", severity="warning",
+                        markup=False, timeout=8)
+            return None
+        return sorted({n[:-4] if n.upper().endswith(".JBI") else n for n in names}, key=str.upper)
 
     # ------------------------------------------------------------------ files (the file port)
     @work(group="files", exclusive=True, exit_on_error=False)
@@ -285,7 +311,8 @@ class OperatorFlows:
             overwrite = False
             if target.exists():
                 body = Text(f"{target} exists already. Replace it with {name} from the controller?")
-                if not await self.push_screen_wait(TypedConfirm("Overwrite local file?", body, name, "Overwrite")):
+                # A local copy is ours to replace: yes / no (typed names stay for the controller's files).
+                if not await self.push_screen_wait(Confirm("Overwrite local file?", body, "Overwrite")):
                     return
                 overwrite = True
             panel.transfer_started(f"download {name} (Esc cancels)", None)
@@ -319,7 +346,7 @@ class OperatorFlows:
         except (InvalidRequest, OSError) as error:
             self._said(Outcome.failed(error, f"upload {path.name}"))
             return
-        exists = any(n.upper() == name.upper() for n in panel.names)
+        exists = any(n.upper() == name.upper() for n in panel.all_names or panel.names)  # unfiltered
         body = Text(f"Load {path} ({size} bytes) into the controller as {name}.")
         if exists:
             body.append(f"\n{name} exists on the controller and will be replaced.")
@@ -357,6 +384,11 @@ class OperatorFlows:
 
 
 # ---------------------------------------------------------------------- what a dialog names
+def _signal(logical: int) -> Any:
+    from hses_tui.context import Signal
+    return Signal(logical)
+
+
 def _alarm_list(alarms: Any) -> str:
     """": 1377 SERVO POWER SUPPLY ERROR, 4107 ..." for the alarms on screen (none: "")."""
     shown = [f"{a.code} {a.name}" for a in alarms or () if not a.empty]

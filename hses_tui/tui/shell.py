@@ -14,6 +14,7 @@ class Shell(Protocol):
     session: ControllerSession
     clock: Clock
     download_dir: Path
+    context: Any  # tui/context.py: the controller's names and the executing job
 
     @property
     def client(self) -> Any: ...

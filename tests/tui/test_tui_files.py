@@ -38,20 +38,22 @@ async def test_download_saves_the_exact_bytes(tmp_path):
         assert [p.name for p in target.parent.iterdir()] == [name]  # no temporary files left
 
 
-async def test_download_over_an_existing_file_needs_the_typed_name(tmp_path):
+async def test_download_over_an_existing_local_file_asks_yes_or_no(tmp_path):
+    # A local copy is the operator's to replace: yes / no, not a typed name (issue 11 item 7).
     async with monitor(tmp_path) as mon:
         name = "HOME.JBI"
         target = tmp_path / "downloads" / name
         target.write_bytes(b"old local copy")
         await select_file(mon, name)
         await mon.press("d")
-        await type_word(mon, "HOME")  # not the name: refused in place
-        await mon.until(lambda: "That is not HOME.JBI; nothing done." in mon.text())
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        assert "exists already" in mon.text()
         await mon.press("escape")
-        await mon.until(lambda: not isinstance(mon.app.screen, TypedConfirm))
+        await mon.until(lambda: not isinstance(mon.app.screen, Confirm))
         assert target.read_bytes() == b"old local copy"
         await mon.press("d")
-        await type_word(mon, name)
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.click("#ok")
         await mon.until(lambda: target.read_bytes() == mon.sim.state.files.get(name))
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 from textual.widgets import TabbedContent
 
 from hses_tui.sim import SimConfig
-from hses_tui.tui.screens.dialogs import Confirm, Prompt
+from hses_tui.tui.screens.choice import Choice
+from hses_tui.tui.screens.dialogs import Confirm
 from tui_helpers import Monitor, monitor
 
 
@@ -71,13 +72,10 @@ async def test_hold_select_and_cycle_from_the_dashboard(tmp_path):
         await mon.until(lambda: mon.sim.state.hold_command)
         assert not isinstance(mon.app.screen, Confirm)
         await mon.until(lambda: "HOLD (command)" in bar(mon))
-        await mon.press("y")
-        await mon.until(lambda: isinstance(mon.app.screen, Prompt))
-        await mon.type("sideways")
-        await mon.press("enter")
-        await mon.until(lambda: "is not STEP, 1 CYCLE or AUTO" in mon.text())
-        mon.app.screen.query_one("#text").clear()
-        await mon.type("STEP")
+        await mon.press("y")  # cycle from a list, nothing to type wrong (issue 11 item 4)
+        await mon.until(lambda: isinstance(mon.app.screen, Choice))
+        assert [label for label, _ in mon.app.screen.choices] == ["STEP", "1 CYCLE", "AUTO"]
+        mon.app.screen.query_one("#choices").highlighted = 0
         await mon.press("enter")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         await mon.click("#ok")

@@ -107,12 +107,12 @@ async def test_variables_screen_pages_types_and_jump(tmp_path):
     async with monitor(tmp_path) as mon:
         await mon.show("variables")
         b3 = mon.sim.state.b[3]
-        await mon.until(lambda: f"B003     {b3}" in mon.text())
+        await mon.until(lambda: f"B003 {b3}" in " ".join(mon.text().split()))  # a Name column may sit between
         await mon.press("pagedown")
         await mon.until(lambda: "B016" in mon.text())
         await mon.jump("variables", "D012")
         d12 = mon.sim.state.d[12]
-        await mon.until(lambda: f"D012     {d12}" in mon.text())
+        await mon.until(lambda: f"D012 {d12}" in " ".join(mon.text().split()))
         table = mon.app.panel("variables").query_one("#var-table", DataTable)
         await mon.until(lambda: str(table.get_row_at(table.cursor_row)[0]) == "D012")
 
@@ -122,7 +122,7 @@ async def test_variables_screen_shows_positions_and_strings(tmp_path):
         await mon.jump("variables", "S000")
         await mon.until(lambda: "WELD CELL 1" in mon.text())
         await mon.jump("variables", "P001")
-        await mon.until(lambda: "P001     ROBOT (type 17)" in mon.text())
+        await mon.until(lambda: "P001 PICK_APPROACH ROBOT (type 17)" in " ".join(mon.text().split()))
 
 
 async def test_files_screen_lists_the_controller_files(tmp_path):

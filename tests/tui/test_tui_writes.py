@@ -63,7 +63,7 @@ async def test_edit_a_byte_variable_changes_the_controller_once(tmp_path):
         [line] = audit_lines(mon)
         assert line["target"] == "B005" and line["old"] == old and line["new"] == new
         assert line["controller"] == "cell-test" and line["result"] == "ok (read back)" and line["time"]
-        await mon.until(lambda: f"B005     {new}" in mon.text())
+        await mon.until(lambda: f"B005 {new}" in " ".join(mon.text().split()))  # a Name column may sit between
         await mon.show("log")
         await mon.until(lambda: f"B005: {old} -> {new}: ok (read back)" in mon.text())
 
@@ -149,7 +149,7 @@ async def test_position_field_validation(tmp_path):
         await replace_text(mon, "#tool", "0")
         await replace_text(mon, "#axis0", "12,5")
         await mon.click("#ok")
-        await mon.until(lambda: "axis 1: '12,5' is not a number" in problem(mon))
+        await mon.until(lambda: "X: '12,5' is not a number" in problem(mon))  # fields named by frame
         await mon.press("escape")
         assert writes_sent(mon) == []
 
@@ -207,7 +207,9 @@ async def test_read_only_refuses_every_write_path(tmp_path):
                                "HOLD", "servo power", "cycle", "job select", "job START", "pendant message"]
         assert all("Nothing was sent" in n for n in refusals)
         counters = mon.sim.counters
-        assert counters.writes == [] and counters.controls == [] and counters.files == []
+        # Downloads (the name files, a job's preview) are reads; nothing was loaded or deleted.
+        assert counters.writes == [] and counters.controls == [] and \
+            [f for f in counters.files if f[0] != "save"] == []
         assert state.b == before_b
         assert "READ-ONLY" in mon.text().splitlines()[0]
 

@@ -80,6 +80,9 @@ class Panel(Vertical):
     def on_detected(self, info: Any) -> None:
         """Model detection finished."""
 
+    def on_names(self, names: Any) -> None:
+        """The controller's names (hses_tui.context.Names) arrived or changed (tui/context.py)."""
+
     def activated(self) -> None:
         """The operator switched to this screen."""
 

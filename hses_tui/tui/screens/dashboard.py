@@ -14,6 +14,7 @@ from textual.widgets import Static
 from hses_tui.client import NoAnswer
 from hses_tui.protocol import ControllerError
 
+from ..widgets.job_listing import JobListingView
 from ..widgets.lines import Column, LineTable
 from ..widgets.tables import set_text
 from .base import Panel
@@ -98,6 +99,7 @@ class Dashboard(Overview, Panel):
                 yield from self.compose_trends()
             with Vertical(id="dash-right"):
                 yield from self.compose_watch()
+                yield JobListingView(classes="executing", id="job-listing")  # the rows left: the job in context
 
     def on_mount(self) -> None:
         set_text(self.query_one("#bits", Static), self._bits_text(None))
@@ -118,7 +120,7 @@ class Dashboard(Overview, Panel):
 
     #: Each part has its own age (issue 10 item 2): the status bits, the job, the positions and
     #: the torque / position error are read apart, and dim apart when stale.
-    PARTS = {"status": "#bits", "job": "#job", "positions": "#axes", "torque": "#axes"}
+    PARTS = {"status": "#bits", "job": "#job, #job-listing", "positions": "#axes", "torque": "#axes"}
 
     def reads(self) -> dict[str, Any]:
         return {"job": self.read_job, "positions": self.read_positions, "torque": self.read_torque,

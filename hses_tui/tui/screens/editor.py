@@ -21,6 +21,11 @@ from ..values import Unavailable, show_value
 from ..words import sentence
 
 INT32 = (-2**31, 2**31 - 1)
+#: Field labels by frame (issue 11 item 7): a robot's pulse axes, a cartesian frame's X..Rz.
+PULSE_LABELS = ("S", "L", "U", "R", "B", "T", "E", "W")
+CARTESIAN_LABELS = ("X mm", "Y mm", "Z mm", "Rx deg", "Ry deg", "Rz deg", "Re deg", "Axis 8")
+#: A cartesian angle is -180..180 degrees (the pendant's range for Rx, Ry, Rz).
+ANGLE = (-180.0, 180.0)
 
 
 def _number(text: str, what: str, *, integer: bool = False, low: float | None = None,
@@ -42,9 +47,11 @@ class VariableEditor(ModalScreen["Any | None"]):
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
-    def __init__(self, address: Address, old: Any, *, encoding: str = "cp932", s_width: int = 16) -> None:
+    def __init__(self, address: Address, old: Any, *, encoding: str = "cp932", s_width: int = 16,
+                 name: str | None = None) -> None:
         super().__init__()
         self.address = address
+        self.var_name = name  # the controller's name of the variable (VARNAME.DAT), if it has one
         self.shown_old = old
         if isinstance(old, Unavailable):  # an undefined position: start from zeros
             old = Position(Frame.PULSE, (0,) * 8) if address.var is VarType.P else BasePosition(Frame.PULSE, (0,) * 8)
@@ -59,7 +66,8 @@ class VariableEditor(ModalScreen["Any | None"]):
     def compose(self) -> ComposeResult:
         var = self.var
         with Vertical(classes="dialog", id="editor"):
-            yield Label(Text(f"Edit {self.address}  ({var.description})", style="bold"))
+            title = f"{self.address} {self.var_name}" if self.var_name else str(self.address)
+            yield Label(Text(f"Edit {title}  ({var.description})", style="bold"))
             yield Label(Text("Now: " + show_value(self.shown_old)))
             if var.positional:
                 frames = [Frame.PULSE, Frame.BASE, Frame.ROBOT, Frame.TOOL, Frame.USER] if var is VarType.P \
@@ -78,7 +86,7 @@ class VariableEditor(ModalScreen["Any | None"]):
                 with Grid(classes="fields", id="axes"):
                     values = self.old.values()
                     for axis in range(8):
-                        yield Label(f"Axis {axis + 1}", id=f"label{axis}")
+                        yield Label(self._axis_label(self.old.frame, axis), id=f"label{axis}")
                         yield SteadyInput(self._axis_text(values[axis], self.old.frame, axis), id=f"axis{axis}",
                                           compact=True)
             else:
@@ -99,6 +107,31 @@ class VariableEditor(ModalScreen["Any | None"]):
         if not frame.cartesian:
             return str(int(value))
         return f"{value:.3f}" if axis < 3 else f"{value:.4f}"
+
+    def _axis_label(self, frame: Frame, axis: int) -> str:
+        if frame.cartesian:
+            return CARTESIAN_LABELS[axis]
+        return PULSE_LABELS[axis] if self.var is VarType.P else f"Axis {axis + 1}"
+
+    def on_select_changed(self, event: Select.Changed) -> None:
+        """A new frame: nothing is converted (a pulse count is no millimetre). The fields are
+        relabelled and emptied, or given back their old values when the old frame returns."""
+        if event.control.id != "frame" or event.value is Select.NULL:
+            return
+        event.stop()
+        frame = Frame(event.value)
+        back = frame == self.old.frame
+        values = self.old.values()
+        for axis in range(8):
+            self.query_one(f"#label{axis}", Label).update(self._axis_label(frame, axis))
+            self.query_one(f"#axis{axis}", Input).value = self._axis_text(values[axis], frame, axis) if back else ""
+        problem = self.query_one("#problem", Label)
+        if back:
+            problem.update(Text(f"Back to {frame.name}: the values read are in the fields again."))
+        else:
+            unit = "mm and degrees" if frame.cartesian else "pulses"
+            problem.update(Text(f"Frame {frame.name}: the fields were cleared (nothing is converted); "
+                                f"type every axis in {unit}."))
 
     def _rule(self) -> str:
         var = self.var
@@ -137,7 +170,12 @@ class VariableEditor(ModalScreen["Any | None"]):
         values = []
         for axis in range(8):
             text = self.query_one(f"#axis{axis}", Input).value
-            number = _number(text, f"axis {axis + 1}", integer=not frame.cartesian)
+            what = self._axis_label(frame, axis).split()[0]
+            if not text.strip():
+                raise InvalidRequest(f"{what} is empty: type a value")
+            angle = frame.cartesian and 3 <= axis <= 5
+            number = _number(text, what, integer=not frame.cartesian,
+                             low=ANGLE[0] if angle else None, high=ANGLE[1] if angle else None)
             values.append(number)
         if var is VarType.P:
             tool = int(_number(self.query_one("#tool", Input).value, "tool", integer=True, low=0, high=63))

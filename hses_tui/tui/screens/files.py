@@ -1,22 +1,98 @@
-"""Screen 5, Files: the controller's files with a pattern filter; download, upload, delete."""
+"""Screen 5, Files: the controller's files with a filter; download, upload, delete; a job's preview.
+
+The filter takes a list pattern (``*.DAT``: the controller matches only ``*.EXT``, PROTOCOL.md
+§9.4), a glob (``WELD*.JBI``) or plain text matched as a substring (``WELD`` finds WELD-A01.JBI),
+both matched here on the controller's list. A selected job is downloaded (a read, on the file
+port) and shown highlighted beside the list, with how it compares to the copy in the download
+folder: same, older (its ``///DATE`` is earlier) or different.
+"""
 
 from __future__ import annotations
 
+import fnmatch
+import re
+from pathlib import Path
 from typing import Any
 
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal
-from textual.widgets import DataTable, Input, Label, ProgressBar
+from textual.containers import Horizontal, VerticalScroll
+from textual.widgets import DataTable, Input, Label, ProgressBar, Static
 
-from hses_tui.protocol import MAX_NAME
+from hses_tui.protocol import MAX_NAME, HSESError
+
+from hses_tui.context import parse_job
+
+from ..jbi_syntax import file_text, line_text
 
 from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import set_text, sync_rows
 from .base import Panel
 
 DEFAULT_PATTERN = "*.JBI"
+_LIST_PATTERN = re.compile(r"^\*\.[A-Za-z0-9]{1,3}$")
+#: Jobs larger than this are not previewed (a preview is a whole download).
+PREVIEW_LIMIT = 512 * 1024
+
+
+def list_and_filter(text: str, current: str = DEFAULT_PATTERN) -> tuple[str, str]:
+    """(pattern for the controller's list, filter applied here) for what the operator typed."""
+    text = text.strip()
+    if not text:
+        return DEFAULT_PATTERN, ""
+    if _LIST_PATTERN.match(text):
+        return text.upper(), ""
+    extension = re.search(r"\.([A-Za-z0-9]{1,3})$", text)
+    pattern = f"*.{extension.group(1).upper()}" if extension and "*" not in extension.group(1) else current
+    return pattern, text
+
+
+def matches(name: str, wanted: str) -> bool:
+    if not wanted:
+        return True
+    if any(c in wanted for c in "*?["):
+        return fnmatch.fnmatchcase(name.upper(), wanted.upper())
+    return wanted.casefold() in name.casefold()
+
+
+def _date(data: bytes) -> str:
+    """A job's ``///DATE`` (``2024/05/14 08:30``: sortable as text), "" when it has none."""
+    found = re.search(rb"^///DATE\s+([0-9/: ]+)", data, re.MULTILINE)
+    return found.group(1).decode("ascii").strip() if found else ""
+
+
+def compare_local(local: Path, data: bytes) -> str:
+    """How the copy in the download folder compares to the controller's file, in words."""
+    try:
+        mine = local.read_bytes()
+    except FileNotFoundError:
+        return "no local copy in the download folder"
+    except OSError as error:
+        return f"the local copy cannot be read: {error.strerror or error}"
+    if mine == data:
+        return "local copy: the same"
+    ours, theirs = _date(mine), _date(data)
+    if ours and theirs and ours < theirs:
+        return f"local copy: older ({ours}; the controller's is {theirs})"
+    return "local copy: different" + (f" (dated {ours}; the controller's {theirs})" if ours or theirs else "")
+
+
+def preview_body(data: bytes, encoding: str) -> Text:
+    """A job's instructions, numbered as the pendant counts them (NOP = 0), highlighted; its
+    position data (``//POS``) is left out. Not a job: the text as it is, highlighted."""
+    job = parse_job(data[:PREVIEW_LIMIT], encoding)
+    if not job.lines:
+        return file_text(data[:PREVIEW_LIMIT].decode(encoding, errors="replace"))
+    width = len(str(len(job.lines)))
+    rows = [Text(f"//NAME {job.name}" + (f"   ///DATE {job.date}" if job.date else ""), style="dim")]
+    for line in job.lines:
+        row = Text(f"{line.number:>{width}} ", style="dim", no_wrap=True, overflow="ellipsis")
+        row.append_text(line_text(line.text))
+        rows.append(row)
+    out = Text("\n").join(rows)
+    out.no_wrap, out.overflow = True, "ellipsis"
+    return out
 
 
 class Files(Panel):
@@ -36,20 +112,30 @@ class Files(Panel):
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.pattern = DEFAULT_PATTERN
+        self.wanted = ""  # the filter applied here (substring or glob)
         self.names: list[str] = []
+        self.all_names: list[str] = []  # the controller's list for the pattern, before the filter
         self.loaded = False
+        self.previewed = ""
 
     def compose(self) -> ComposeResult:
         with Horizontal(classes="bar"):
             yield Label("Pattern", classes="heading")
-            yield SteadyInput(value=DEFAULT_PATTERN, id="pattern", max_length=32, compact=True)
+            yield SteadyInput(value=DEFAULT_PATTERN, id="pattern", max_length=32, compact=True,
+                              placeholder="*.JBI, WELD or WELD*.JBI")
             yield Label("", id="files-info")
-        table = DataTable(id="file-table", cursor_type="row")
-        # As wide as the longest name a controller may have: an auto-width column starts at the
-        # header's 4 cells, and Textual 8.2.8 can keep the first row rendered at that width
-        # ("MAST" for MASTER.JBI) after the column grows.
-        table.add_column("Name", key="name", width=MAX_NAME)
-        yield table
+        with Horizontal(id="files-main"):
+            table = DataTable(id="file-table", cursor_type="row")
+            # As wide as the longest name a controller may have: an auto-width column starts at the
+            # header's 4 cells, and Textual 8.2.8 can keep the first row rendered at that width
+            # ("MAST" for MASTER.JBI) after the column grows.
+            table.add_column("Name", key="name", width=MAX_NAME)
+            yield table
+            box = VerticalScroll(id="preview-box")
+            box.can_focus = False  # the list keeps the keyboard (a focusable box in a hidden pane pulls it back)
+            with box:
+                yield Label("", id="preview-info")
+                yield Static("", id="preview")
         with Horizontal(id="transfer", classes="bar"):
             yield Label("", id="transfer-label")
             yield ProgressBar(id="transfer-bar", show_eta=False)
@@ -70,8 +156,12 @@ class Files(Panel):
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         if event.input.id == "pattern":
-            self.pattern = event.value.strip() or DEFAULT_PATTERN
-            self.action_reload()
+            pattern, self.wanted = list_and_filter(event.value, self.pattern)
+            if pattern != self.pattern or not self.loaded:
+                self.pattern = pattern
+                self.action_reload()
+            else:
+                self.show_names(self.all_names, pattern)  # the same list, filtered again
             self.focus_main()
 
     def action_reload(self) -> None:
@@ -79,10 +169,58 @@ class Files(Panel):
 
     def show_names(self, names: list[str], pattern: str) -> None:
         self.loaded = True
-        self.names = list(names)
+        self.all_names = list(names)
+        self.names = [n for n in self.all_names if matches(n, self.wanted)]
         rows = [(f"f{i}:{n}", (Text(n),)) for i, n in enumerate(self.names)]
         sync_rows(self.query_one("#file-table", DataTable), rows)
-        set_text(self.query_one("#files-info", Label), Text(f"{len(self.names)} file(s) matching {pattern}"))
+        if not self.wanted:
+            info = f"{len(self.names)} file(s) matching {pattern}"
+        elif self.names:
+            info = f"{len(self.names)} of {len(self.all_names)} {pattern} file(s) match {self.wanted}"
+        else:
+            info = (f"nothing matches {self.wanted} ({len(self.all_names)} {pattern} file(s) on the "
+                    "controller; / changes the filter)")
+        set_text(self.query_one("#files-info", Label), Text(info))
+        if not self.names:
+            self._preview_text("", Text(""))
+
+    # ----------------------------------------------------------------- preview
+    def on_data_table_row_highlighted(self, event: DataTable.RowHighlighted) -> None:
+        if event.data_table.id != "file-table":
+            return
+        name = self.selected()
+        if name and name != self.previewed:
+            self.previewed = name
+            if name.upper().endswith(".JBI"):
+                self._preview_text(f"{name}: reading ...", Text(""))
+                self.run_worker(self._preview(name), group="preview", exclusive=True, exit_on_error=False)
+            else:
+                self._preview_text(f"{name}: only jobs (.JBI) are previewed", Text(""))
+
+    async def _preview(self, name: str) -> None:
+        client = self.hses.client
+        if client is None:
+            return
+        if getattr(client, "transferring", False):
+            self._preview_text(f"{name}: no preview while a transfer runs (select it again after)", Text(""))
+            self.previewed = ""
+            return
+        try:
+            data = await client.read_file(name)
+        except HSESError as error:
+            from ..words import explain
+            self._preview_text(f"{name}: no preview: {explain(error)}", Text(""))
+            self.previewed = ""
+            return
+        if name != self.previewed:
+            return
+        local = compare_local(self.hses.download_dir / name, data)
+        encoding = getattr(getattr(client, "config", None), "encoding", "cp932")
+        self._preview_text(f"{name}  {len(data)} bytes\n{local}", preview_body(data, encoding))
+
+    def _preview_text(self, info: str, body: Text) -> None:
+        set_text(self.query_one("#preview-info", Label), Text(info, style="bold"))
+        set_text(self.query_one("#preview", Static), body)
 
     def show_problem(self, text: str) -> None:
         set_text(self.query_one("#files-info", Label), Text(text))

@@ -18,6 +18,9 @@ from ..widgets.tables import set_text, sync_rows
 from .base import Panel
 
 PAGE = 16
+#: The Names column: the byte's named signals, bit order (the whole name of the signal under the
+#: cursor is on the line below the table).
+NAMES_WIDTH = 26
 
 
 def parse_io(text: str) -> int | None:
@@ -53,6 +56,7 @@ class IOScreen(Panel):
         Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True),
         ("t", "toggle", "Toggle input"),
         ("g", "jump", "Jump to"),
+        Binding("n", "reload_names", "Reload names", show=False),
     ]
 
     def __init__(self, **kwargs: Any) -> None:
@@ -62,14 +66,15 @@ class IOScreen(Panel):
         self.area = self.areas[0]
         self.start = self.area.first
         self.values: dict[int, int] = {}
+        self.names: Any = None  # hses_tui.context.Names of this controller (tui/context.py)
 
     def compose(self) -> ComposeResult:
         with Horizontal(classes="bar"):
             yield Label("Area", classes="heading")
             yield Select([(a.name, a.name) for a in self.areas], value=self.area.name, allow_blank=False,
                          id="area", compact=True, classes="narrow")
-            yield SteadyInput(placeholder=self._example(), id="io-jump", max_length=8, compact=True,
-                              classes="narrow", restrict=r"[0-9#IOio]*")
+            yield SteadyInput(placeholder=self._example(), id="io-jump", max_length=40, compact=True,
+                              classes="narrow")
             yield Label("", id="io-range")
         table = DataTable(id="io-table", cursor_type="cell")
         table.add_column("Signals", key="signals", width=13)
@@ -77,7 +82,9 @@ class IOScreen(Panel):
         table.add_column("Hex", key="hex", width=4)
         for bit in range(8):
             table.add_column(f" {bit}", key=f"bit{bit}", width=3)
+        table.add_column("Names", key="names", width=NAMES_WIDTH)
         yield table
+        yield Label("", id="io-signal")
 
     def on_mount(self) -> None:
         self._label()
@@ -127,18 +134,55 @@ class IOScreen(Panel):
     def action_jump(self) -> None:
         self.query_one("#io-jump", Input).focus()
 
+    def action_reload_names(self) -> None:
+        self.hses.context.reload_names()
+        self.app.notify("Reading the controller's names again (IONAME.DAT, EXIONAME.DAT, VARNAME.DAT).",
+                        timeout=3)
+
+    def on_names(self, names: Any) -> None:
+        self.names = names
+        if self.values:
+            self.show(IOPage(self.area.name, self.start, [self.values[b] for b in sorted(self.values)]))
+
+    def _by_name(self, text: str) -> tuple[int, int] | None:
+        """(byte, bit) of the signal named ``text`` (exactly, any case), else of the first whose
+        name contains it; None if none."""
+        from hses_tui.context import Signal
+
+        names = self.names
+        if not names or not text.strip():
+            return None
+        exact = [t for t in names.find(text) if isinstance(t, Signal)]
+        found = exact or [t for t, _ in names.search(text) if isinstance(t, Signal)]
+        if not found:
+            return None
+        if len(found) > 1:
+            more = ", ".join(names.label(t) for t in found[1:6])
+            self.app.notify(f"{len(found)} signals match {text!r}; showing {names.label(found[0])}. "
+                            f"Also: {more}{' ...' if len(found) > 6 else ''}", markup=False, timeout=8)
+        return found[0].byte, found[0].bit
+
     def on_input_submitted(self, event: Input.Submitted) -> None:
         if event.input.id != "io-jump":
             return
         byte = parse_io(event.value)
+        bit = None
+        if byte is None:
+            named = self._by_name(event.value)
+            if named is not None:
+                byte, bit = named
         area = None if byte is None else next((a for a in self.areas if byte in a), None)
         if area is None:
             network = next(a for a in self.areas if a.writable)
-            self.app.notify(f"{event.value!r} is no I/O signal or byte of this controller "
+            self.app.notify(f"{event.value!r} is no I/O signal, byte or signal name of this controller "
                             f"(signals: #00010, #{network.first * 10:05d}; bytes: 1, {network.first}).",
                             severity="warning", markup=False)
+            # A bad entry does not stay to be corrected by accident (issue 11 item 7).
+            event.input.clear()
+            self.focus_main()
             return
         event.input.clear()
+        self._bit_to = bit
         self.area = area
         self.start = area.first + (byte - area.first) // PAGE * PAGE
         select = self.query_one("#area", Select)
@@ -150,6 +194,33 @@ class IOScreen(Panel):
         self.hses.poll_now()
 
     _cursor_to = 0
+    _bit_to: int | None = None
+
+    def _names_cell(self, byte: int) -> Text:
+        names = self.names.byte_names(byte) if self.names else ()
+        text = Text(" · ".join(f"{bit} {n}" for bit, n in enumerate(names) if n), no_wrap=True,
+                    overflow="ellipsis")
+        if text.cell_len > NAMES_WIDTH:
+            text.truncate(NAMES_WIDTH, overflow="ellipsis")
+        return text
+
+    def on_data_table_cell_highlighted(self, event: DataTable.CellHighlighted) -> None:
+        self._show_signal()
+
+    def _show_signal(self) -> None:
+        """The signal under the cursor with its whole name and state, below the table."""
+        from hses_tui.context import Signal
+
+        signal = self.selected_signal()
+        label = self.query_one("#io-signal", Label)
+        if signal is None:
+            set_text(label, Text(""))
+            return
+        byte, bit = signal
+        target = Signal(byte * 10 + bit)
+        name = self.names.name_of(target) if self.names else None
+        state = "ON" if self.values[byte] >> bit & 1 else "OFF"
+        set_text(label, Text(f"{target} {name or '(no name)'}: {state}"))
 
     def action_page(self, step: int) -> None:
         start = self.start + step * PAGE
@@ -177,12 +248,17 @@ class IOScreen(Panel):
             for bit in range(8):
                 on = bool(value >> bit & 1)
                 cells.append(Text("●1" if on else "○0", style="bold" if on else "dim"))
+            cells.append(self._names_cell(byte))
             rows.append((f"b{byte}", cells))
         table = self.query_one("#io-table", DataTable)
-        if sync_rows(table, rows) and self._cursor_to:
-            table.call_after_refresh(table.move_cursor, row=self._cursor_to,
-                                     column=max(table.cursor_column, 3), animate=False)
-            self._cursor_to = 0
+        reshaped = sync_rows(table, rows)
+        if reshaped and self._cursor_to or self._bit_to is not None:
+            column = max(table.cursor_column, 3) if self._bit_to is None else 3 + self._bit_to
+            # After the rows are laid out (a cursor moved right after add_row is clamped to 0).
+            move = table.call_after_refresh if reshaped else (lambda f, **kw: f(**kw))
+            move(table.move_cursor, row=self._cursor_to, column=column, animate=False)
+            self._cursor_to, self._bit_to = 0, None
+        self._show_signal()
 
     def selected_signal(self) -> tuple[int, int] | None:
         """(byte, bit) under the cursor, or None when the cursor is not on a signal."""

@@ -28,6 +28,8 @@ EXTREMES = {VarType.B: (255,), VarType.I: (-32768,), VarType.D: (-2**31,), VarTy
 #: Cells around the Value column: the Address column and both columns' padding, and a vertical
 #: scrollbar (when a page of wrapped positions is taller than the screen).
 AROUND = ADDRESS_WIDTH + 4 + 2
+#: The Name column (the controller's VARNAME.DAT, issue 11 item 2), when this type has names.
+NAME_WIDTH = 16
 
 
 def widest(var: VarType, s_width: int) -> int:
@@ -67,6 +69,7 @@ class Variables(Panel):
         Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True),
         ("e", "edit", "Edit"),
         ("g", "jump", "Jump to"),
+        Binding("n", "reload_names", "Reload names", show=False),
     ]
 
     def __init__(self, **kwargs: Any) -> None:
@@ -79,7 +82,7 @@ class Variables(Panel):
         with Horizontal(classes="bar"):
             yield Select([(f"{t.prefix}  {t.description}", t) for t in TYPES], value=VarType.B,
                          allow_blank=False, id="var-type", compact=True)
-            yield SteadyInput(placeholder="jump: 25 or D010", id="jump", restrict=r"[0-9A-Za-z#]*", max_length=8, compact=True)
+            yield SteadyInput(placeholder="jump: 25, D010 or a name", id="jump", max_length=40, compact=True)
             yield Label("", id="var-range")
         yield DataTable(id="var-table", cursor_type="row")
 
@@ -93,21 +96,52 @@ class Variables(Panel):
         """The Value column: as wide as the type's widest value, or the room there is (positions,
         an 80-column terminal: they wrap onto more lines of their row instead of running off)."""
         table = self.query_one("#var-table", DataTable)
-        room = (table.size.width or self.app.size.width) - AROUND
+        room = (table.size.width or self.app.size.width) - AROUND - self._name_width()
         s_width = getattr(self.hses.client, "s_width", 16) if self.hses.client is not None else 16
         return max(12, min(widest(self.var, s_width), room))
+
+    names: Any = None  # hses_tui.context.Names of this controller (tui/context.py)
+    _named = False
+
+    def _name_width(self) -> int:
+        """The Name column's width: none while this type has no names (the bare address)."""
+        names = self.names
+        return NAME_WIDTH + 2 if names and any(a.var is self.var for a in names.variables) else 0
 
     def _columns(self) -> bool:
         """(Re)make the columns when the Value column must change width; True if it did."""
         width = self._wanted_width()
-        if width == self._value_width:
+        named = bool(self._name_width())
+        if width == self._value_width and named == self._named:
             return False
-        self._value_width = width
+        self._value_width, self._named = width, named
         table = self.query_one("#var-table", DataTable)
+        if table.row_count and not self._cursor_to:
+            self._cursor_to = table.cursor_row  # the rows come back: the cursor stays on its variable
         table.clear(columns=True)
         table.add_column("Address", key="address", width=ADDRESS_WIDTH)
+        if named:
+            table.add_column("Name", key="name", width=NAME_WIDTH)
         table.add_column("Value", key="value", width=width)
         return True
+
+    def on_names(self, names: Any) -> None:
+        self.names = names
+        self._columns()
+        if self.values:
+            self._show_values(self.var, self.start)
+
+    def action_reload_names(self) -> None:
+        self.hses.context.reload_names()
+        self.app.notify("Reading the controller's names again (IONAME.DAT, EXIONAME.DAT, VARNAME.DAT).",
+                        timeout=3)
+
+    def _name_cell(self, address: Address) -> Text:
+        name = self.names.name_of(address) if self.names else None
+        text = Text(name or "", no_wrap=True, overflow="ellipsis")
+        if text.cell_len > NAME_WIDTH:
+            text.truncate(NAME_WIDTH, overflow="ellipsis")  # the whole name: the editor's title
+        return text
 
     def on_resize(self) -> None:
         if self._columns() and self.values:
@@ -159,6 +193,22 @@ class Variables(Panel):
     def action_jump(self) -> None:
         self.query_one("#jump", Input).focus()
 
+    def _by_name(self, text: str) -> Address:
+        """The variable named ``text`` (exactly, any case), else the first whose name contains it."""
+        names = self.names
+        if not names:
+            raise InvalidRequest(f"{text!r} is no address (25, D010), and this controller's names are not "
+                                 "loaded (n reads them again)")
+        exact = [t for t in names.find(text) if isinstance(t, Address)]
+        found = exact or [t for t, _ in names.search(text) if isinstance(t, Address)]
+        if not found:
+            raise InvalidRequest(f"no variable is named {text!r} or has it in its name")
+        if len(found) > 1:
+            more = ", ".join(names.label(t) for t in found[1:6])
+            self.app.notify(f"{len(found)} variables match {text!r}; showing {names.label(found[0])}. "
+                            f"Also: {more}{' ...' if len(found) > 6 else ''}", markup=False, timeout=8)
+        return found[0]
+
     def on_input_submitted(self, event: Input.Submitted) -> None:
         if event.input.id != "jump":
             return
@@ -167,13 +217,19 @@ class Variables(Panel):
             if text.isdigit():
                 address = Address(self.var, int(text))
             else:
-                address = parse_address(text)
+                try:
+                    address = parse_address(text)
+                except InvalidRequest:
+                    address = self._by_name(text)
                 if address.var not in TYPES:
                     raise InvalidRequest(f"{text}: use the I/O screen for I/O bytes")
             if address.index >= self.count(address.var):
                 raise InvalidRequest(f"{address} does not exist (0-{self.count(address.var) - 1})")
         except InvalidRequest as error:
             self.app.notify(str(error), severity="warning", markup=False)
+            # A bad entry does not stay to be corrected by accident (issue 11 item 7).
+            event.input.clear()
+            self.focus_main()
             return
         event.input.clear()
         self.go(address.var, address.index)
@@ -197,7 +253,10 @@ class Variables(Panel):
         self._show_values(data.var, data.start)
 
     def _show_values(self, var: VarType, start: int) -> None:
-        rows = [(str(Address(var, i)), (Text(str(Address(var, i))), Text(show_value(v))))
+        named = self._named
+        rows = [(str(Address(var, i)), (Text(str(Address(var, i))),
+                                        *((self._name_cell(Address(var, i)),) if named else ()),
+                                        Text(show_value(v))))
                 for i, v in self.values.items()]
         table = self.query_one("#var-table", DataTable)
         reshaped = sync_rows(table, rows)

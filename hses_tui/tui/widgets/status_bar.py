@@ -38,6 +38,7 @@ class BarState:
     problem: str = ""
     extra: tuple[str, ...] = field(default_factory=tuple)
     alarm_text: str = ""  # the newest active alarm's code and name ("1377 ENCODER ..."), alarm_banner.py
+    job_line: str = ""  # the executing job's current instruction ("L4 MOVL V=500"), tui/context.py
 
 
 def _age(seconds: float | None) -> str:
@@ -178,4 +179,6 @@ class StatusBar(Widget):
             line.append(f"  {item}")
         if s.problem:
             line.append(f"  {s.problem}", style=warn)
+        if s.job_line:
+            line.append(f"  {s.job_line}")
         return Text("\n").join([top, line])

@@ -1,0 +1,169 @@
+"""The controller's own words on screen (issue 11 items 2 and 4): its names and the executing job.
+
+When a session starts, the name files come over the file port through hses_tui/context's loader
+(the cached copy is shown at once, the download replaces it; ``n`` / the palette reload them); when
+the executing job changes, its JBI is downloaded and cached by name. Both are reads on the file
+port only, in workers: the robot port and the UI never wait for them (the client's file lock keeps
+them behind any transfer the operator started). A parse problem is a warning in the Log, never a
+broken screen; a failed download keeps the cached copy, marked as such.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from hses_tui.context import ControllerFiles, JobListing, Names, cached_job, cached_names, load_job, load_names
+from hses_tui.session import PanelRead, Update
+
+from .widgets.job_listing import JobListingView
+
+
+class ScreenContext:
+    """Names and the executing job's listing for one app. ``names`` is always usable (empty: the
+    bare address is shown)."""
+
+    def __init__(self, app: Any) -> None:
+        self.app = app
+        self.names = Names()
+        self.report: Any = None
+        self.job: JobListing | None = None
+        self.job_note = ""  # where the listing came from, when not just downloaded
+        self.job_name = ""
+        self.line: int | None = None
+        self.history: list[str] = []  # the jobs seen executing, newest last (the caller of a called job)
+
+    # ------------------------------------------------------------------ where
+    def cache(self) -> ControllerFiles | None:
+        client = self.app.client
+        config = getattr(client, "config", None)
+        if config is None:
+            return None
+        try:
+            return ControllerFiles.of(config.host, config.robot_port)
+        except Exception:  # no cache folder (no home): names still load, just not kept
+            return None
+
+    @property
+    def _encoding(self) -> str:
+        return getattr(getattr(self.app.client, "config", None), "encoding", "cp932")
+
+    # ------------------------------------------------------------------ names
+    def start(self) -> None:
+        """A session started: show the cached names now, then load them from the controller."""
+        local = getattr(self.app.settings, "names_file", None)
+        try:
+            self._use_names(cached_names(self.cache(), local, self._encoding))
+        except Exception as error:  # a broken cache never stops the monitor
+            self.app.log_event("names", f"cached names not usable: {error}")
+        self.reload_names()
+
+    def reload_names(self) -> None:
+        if self.app.client is None:
+            return
+        self.app.run_worker(self._load_names(), group="names", exclusive=True, exit_on_error=False)
+
+    async def _load_names(self) -> None:
+        client = self.app.client
+        local = getattr(self.app.settings, "names_file", None)
+        try:
+            report = await load_names(client, self.cache(), local)
+        except Exception as error:  # a cancelled transfer (Esc), a bug: the old names stay
+            self.app.log_event("names", f"names not loaded: {error}")
+            return
+        self._use_names(report)
+        self.app.log_event("names", f"{len(report.names)} names; {report.summary()}")
+        for outcome in report.files:
+            for warning in outcome.warnings:
+                self.app.log_event("names", f"{outcome.file}: {warning}")
+
+    def _use_names(self, report: Any) -> None:
+        self.report = report
+        self.names = report.names
+        from .screens.base import Panel
+        for panel in self.app.query(Panel):
+            panel.on_names(self.names)
+
+    def label(self, target: Any) -> str:
+        """``B010 PART_COUNT`` or the bare address."""
+        try:
+            return self.names.label(target)
+        except Exception:
+            return str(target)
+
+    # ------------------------------------------------------------------ the executing job
+    def on_update(self, update: Update) -> None:
+        """The session's listener: the dashboard's job read says which job runs at which line."""
+        if isinstance(update, PanelRead) and update.panel == "job":
+            info = getattr(update.data, "job", None)
+            if info is not None:
+                self.job_seen(str(info.name), int(info.line))
+
+    def job_seen(self, name: str, line: int) -> None:
+        changed = name != self.job_name
+        self.line = line
+        if changed:
+            self.job_name = name
+            if name and (not self.history or self.history[-1] != name):
+                self.history = [*self.history, name][-8:]
+            self.job, self.job_note = None, ""
+            if name:
+                try:
+                    self.job = cached_job(self.cache(), name, self._encoding)
+                    self.job_note = "cached copy; checking the controller" if self.job else "downloading"
+                except Exception:
+                    self.job = None
+                if self.app.client is not None:
+                    self.app.run_worker(self._load_job(name), group="job listing", exclusive=True,
+                                        exit_on_error=False)
+        self._show_job()
+
+    async def _load_job(self, name: str) -> None:
+        try:
+            listing, outcome = await load_job(self.app.client, self.cache(), name)
+        except Exception as error:
+            listing, note = None, f"not loaded: {error}"
+        else:
+            note = "" if outcome.source == "controller" else outcome.detail
+        if name != self.job_name:
+            return  # another job runs by now
+        if listing is not None or self.job is None:
+            self.job = listing
+        self.job_note = note
+        self._show_job()
+
+    def caller(self) -> str:
+        """The job that called the executing one, when the previous job's listing calls it."""
+        if len(self.history) < 2:
+            return ""
+        before = self.history[-2]
+        try:
+            listing = cached_job(self.cache(), before, self._encoding)
+        except Exception:
+            return ""
+        calls = {c.upper() for c in listing.calls} if listing else set()
+        return before if self.job_name.upper() in calls else ""
+
+    def instruction(self) -> str:
+        """The current line's instruction ("L4 MOVL V=500"), "" when not known."""
+        if self.job is None or self.line is None:
+            return ""
+        line = self.job.line(self.line)
+        return f"L{line.number} {line.text.strip()}" if line is not None else ""
+
+    def tick(self) -> None:
+        """Once a second: the status line's instruction only while the job read is fresh (the
+        dashboard reads it; elsewhere it would be an old line shown as current)."""
+        self._show_line()
+
+    def _show_line(self) -> None:
+        fresh = not self.app.session.stale("job")
+        try:
+            self.app.bar.change(job_line=self.instruction() if fresh else "")
+        except Exception:  # before compose / after unmount
+            pass
+
+    def _show_job(self) -> None:
+        self._show_line()
+        caller = self.caller()
+        for view in self.app.query(JobListingView).filter(".executing"):
+            view.show_job(self.job, self.line, name=self.job_name, note=self.job_note, caller=caller)

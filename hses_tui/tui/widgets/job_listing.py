@@ -1,0 +1,91 @@
+"""The executing job in context: its instructions around the current line, that line marked.
+
+Fed by the app (tui/context.py: the JBI downloaded over the file port and cached by name); a
+screen places it where it has room (``classes="executing"`` is what the app feeds). It fills the
+height it is given: the current line stays in view with as many lines around it as fit. The line
+is marked by a ``>`` and reverse video, not by colour alone; line numbers count NOP as line 0
+(context/jobs.py NUMBERING).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.text import Text
+from textual.widgets import Static
+
+from ..jbi_syntax import line_text
+from .tables import set_text
+
+
+class JobListingView(Static):
+    """``show_job(listing, line, name=..., note=..., caller=...)``; nothing known: says so."""
+
+    DEFAULT_CSS = """
+    JobListingView { height: auto; min-height: 2; }
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("", **kwargs)
+        self._job: Any = None
+        self._line: int | None = None
+        self._name = ""
+        self._note = ""
+        self._caller = ""
+
+    def show_job(self, listing: Any, line: int | None, *, name: str = "", note: str = "",
+                 caller: str = "") -> None:
+        self._job, self._line, self._name, self._note, self._caller = listing, line, name, note, caller
+        self._render_job()
+
+    def on_resize(self) -> None:
+        self._render_job()
+
+    @property
+    def current(self) -> str:
+        """The current line's text as shown ("" when none)."""
+        line = self._job.line(self._line) if self._job is not None and self._line is not None else None
+        return line.text if line is not None else ""
+
+    def _rows(self) -> int:
+        height = self.size.height or 8
+        return max(1, height - 1)
+
+    def _render_job(self) -> None:
+        head = Text()
+        head.append("JOB ", style="bold")
+        head.append(self._name or "-", style="bold")
+        if self._caller:
+            head.append(f"  called from {self._caller}")
+        if self._line is not None:
+            total = f" of {len(self._job.lines) - 1}" if self._job is not None and self._job.lines else ""
+            head.append(f"  line {self._line}{total}")
+        if self._note:
+            head.append(f"  ({self._note})", style="dim")
+        out = [head]
+        if self._job is None:
+            out.append(Text("listing not available" if self._name else "no job selected", style="dim"))
+        else:
+            rows = self._rows()
+            before = max(0, (rows - 1) // 2)
+            around = self._job.around(self._line or 0, before, rows - 1 - before)
+            if len(around) < rows and self._job.lines:  # near the start or the end: fill the height
+                first = around[0].number if around else 0
+                if first == 0:
+                    around = self._job.lines[:rows]
+                else:
+                    around = self._job.lines[max(0, len(self._job.lines) - rows):]
+            width = len(str(len(self._job.lines)))
+            for job_line in around:
+                current = job_line.number == self._line
+                row = Text("> " if current else "  ", style="bold" if current else "")
+                row.append(f"{job_line.number:>{width}} ", style="bold" if current else "dim")
+                body = line_text(job_line.text)
+                if current:
+                    body.stylize("reverse")
+                row.append_text(body)
+                row.no_wrap, row.overflow = True, "ellipsis"
+                out.append(row)
+        text = Text("\n").join(out)
+        text.no_wrap, text.overflow = True, "ellipsis"
+        set_text(self, text)

@@ -1,0 +1,177 @@
+"""The controller's own words on screen (issue 11 items 2, 4, 7): the names it serves beside the
+addresses, the executing job in context, the Files preview and filter, the P editor's frames,
+lists instead of typed names, and what the keys say they did. All against the simulator."""
+
+from __future__ import annotations
+
+from textual.widgets import Input, Select
+
+from hses_tui.protocol import Frame
+from hses_tui.tui.screens.choice import Choice
+from hses_tui.tui.screens.dialogs import Confirm
+from hses_tui.tui.screens.editor import VariableEditor
+from tui_helpers import Monitor, monitor
+
+
+def squeezed(mon: Monitor) -> str:
+    """The screen's words, one space apart (line numbers are right-aligned)."""
+    return " ".join(mon.text().split())
+
+
+def _names_loaded(mon: Monitor) -> bool:
+    report = mon.app.context.report
+    return report is not None and report.fresh
+
+
+async def test_variables_and_io_show_the_names_the_controller_serves_and_jump_by_name(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.until(lambda: _names_loaded(mon), message="the name files were never loaded")
+        await mon.show("variables")
+        await mon.until(lambda: "B000     CYCLE_MODE" in mon.text(), message="no name beside B000")
+        await mon.jump("variables", "part_count")  # a name, any case
+        panel = mon.app.panel("variables")
+        await mon.until(lambda: str(panel.selected()) == "B010", message="the name did not jump to B010")
+        assert "B010     PART_COUNT" in mon.text()
+        await mon.jump("variables", "WIRE")  # part of a name: the first that has it
+        await mon.until(lambda: str(panel.selected()) == "R002", message="no jump to WIRE_SPEED")
+        await mon.jump("io", "door closed")
+        await mon.until(lambda: "#00012 DOOR CLOSED:" in mon.text(), message="no signal name on the I/O screen")
+        assert mon.app.panel("io").selected_signal() == (1, 2)
+        assert "0 WORK PRESENT" in mon.text()  # the byte's names beside its bits
+
+
+async def test_the_editor_and_the_confirmation_name_the_variable(tmp_path):
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        await mon.until(lambda: _names_loaded(mon))
+        await mon.jump("variables", "B010")
+        panel = mon.app.panel("variables")
+        await mon.until(lambda: str(panel.selected()) == "B010" and 10 in panel.values)
+        old = panel.values[10]
+        new = (old + 1) % 256
+        await mon.press("e")
+        await mon.until(lambda: isinstance(mon.app.screen, VariableEditor))
+        assert "Edit B010 PART_COUNT" in mon.text()
+        field = mon.app.screen.query_one("#value", Input)
+        field.value = str(new)
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        assert f"B010 PART_COUNT:  {old}  ->  {new}" in mon.text()
+        await mon.click("#ok")
+        await mon.until(lambda: mon.sim.state.b[10] == new)
+
+
+async def test_the_job_listing_follows_the_running_job_line(tmp_path):
+    async with monitor(tmp_path, size=(160, 50)) as mon:  # the listing beside the axes (120+ columns)
+        state = mon.sim.state
+        state.job.line = 3
+        await mon.until(lambda: "> 3 CALL JOB:WELD-A02" in squeezed(mon), message="line 3 not marked")
+        assert "L3 CALL JOB:WELD-A02" in mon.text().splitlines()[1]  # the status line at 80 columns too
+        state.job.line = 5
+        await mon.until(lambda: "> 5 CALL JOB:WELD-A04" in squeezed(mon), message="the listing did not follow")
+        # The called job: its own listing, downloaded when it starts, and who called it.
+        state.job.job, state.job.line = b"WELD-A02", 2
+        called = mon.sim.state.files.get("WELD-A02.JBI").decode().split("\r\n")
+        second = called[called.index("NOP") + 2]
+        await mon.until(lambda: f"> 2 {second}" in squeezed(mon), message="the called job's listing not shown")
+        assert "JOB WELD-A02 called from MASTER" in squeezed(mon)
+
+
+async def test_the_job_listing_at_80_columns_keeps_the_instruction_in_the_status_line(tmp_path):
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        mon.sim.state.job.line = 2
+        await mon.until(lambda: "L2 CALL JOB:WELD-A01" in mon.text().splitlines()[1])
+        await mon.show("variables")  # the job is not read here: no old line shown as current
+        await mon.until(lambda: "L2 CALL" not in mon.text().splitlines()[1], timeout=20)
+
+
+async def test_files_filter_matches_substrings_and_the_preview_compares_the_local_copy(tmp_path):
+    async with monitor(tmp_path) as mon:
+        job = mon.sim.state.files.get("WELD-A01.JBI")
+        older = job.replace(b"///DATE 2024/05/14 08:30", b"///DATE 2023/01/02 07:00")
+        assert older != job
+        (tmp_path / "downloads" / "WELD-A01.JBI").write_bytes(older)
+        await mon.show("files")
+        panel = mon.app.panel("files")
+        await mon.until(lambda: panel.names)
+        field = panel.query_one("#pattern", Input)
+        field.focus()
+        await mon.press("home", "ctrl+k")
+        await mon.type("weld")
+        await mon.press("enter")
+        await mon.until(lambda: panel.names and all("WELD" in n for n in panel.names), message="no substring match")
+        assert panel.names[0] == "WELD-A01.JBI" and "5 of 10 *.JBI file(s) match weld" in mon.text()
+        await mon.until(lambda: "local copy: older" in mon.text(), message="no comparison with the local copy")
+        assert "1 MOVJ C00000" in squeezed(mon)  # the instructions, numbered from NOP = 0
+        field.focus()
+        await mon.press("home", "ctrl+k")
+        await mon.type("NOSUCHJOB")
+        await mon.press("enter")
+        await mon.until(lambda: "nothing matches NOSUCHJOB" in mon.text())
+        assert panel.names == []
+
+
+async def test_p_editor_frame_switch_converts_nothing_and_checks_angles(tmp_path):
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        await mon.jump("variables", "P001")
+        panel = mon.app.panel("variables")
+        await mon.until(lambda: str(panel.selected()) == "P001" and 1 in panel.values)
+        before = mon.sim.state.p[1]
+        await mon.press("e")
+        await mon.until(lambda: isinstance(mon.app.screen, VariableEditor))
+        editor = mon.app.screen
+        assert editor.old.frame == Frame.ROBOT
+        assert "Rx deg" in mon.text() and "X mm" in mon.text()
+        shown = [editor.query_one(f"#axis{a}", Input).value for a in range(6)]
+        editor.query_one("#frame", Select).value = Frame.PULSE
+        await mon.until(lambda: all(editor.query_one(f"#axis{a}", Input).value == "" for a in range(8)))
+        assert "nothing is converted" in mon.text()
+        editor._submit()
+        await mon.pilot.pause()
+        assert isinstance(mon.app.screen, VariableEditor) and "S is empty" in mon.text()
+        editor.query_one("#frame", Select).value = Frame.ROBOT
+        await mon.until(lambda: [editor.query_one(f"#axis{a}", Input).value for a in range(6)] == shown)
+        editor.query_one("#axis3", Input).value = "200"
+        editor._submit()
+        await mon.until(lambda: "outside -180..180" in mon.text())
+        await mon.press("escape")
+        assert mon.sim.state.p[1] == before and mon.sim.counters.writes == []
+
+
+async def test_select_job_from_the_controller_list_and_cycle_from_a_list(tmp_path):
+    def remote_play(sim) -> None:  # where the controller takes a job select over HSES
+        sim.state.set_mode("PLAY", remote=True)
+
+    async with monitor(tmp_path, allow_control=True, prepare=remote_play) as mon:
+        await mon.show("dashboard")
+        await mon.press("j")
+        await mon.until(lambda: isinstance(mon.app.screen, Choice))
+        choice = mon.app.screen
+        labels = [label for label, _ in choice.choices]
+        assert "WELD-A01" in labels and not any(label.upper().endswith(".JBI") for label in labels)
+        field = choice.query_one("#choice-filter", Input)
+        field.focus()
+        await mon.type("a03")
+        await mon.until(lambda: [c[1] for c in choice.shown] == ["WELD-A03"])
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        assert "Select job WELD-A03" in squeezed(mon) and "will refuse" not in mon.text()
+        await mon.click("#ok")
+        await mon.until(lambda: mon.sim.state.job.job == b"WELD-A03")
+
+
+async def test_bad_jump_is_cleared_and_keys_say_what_they_did(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.jump("variables", "Q77")
+        field = mon.app.panel("variables").query_one("#jump", Input)
+        await mon.until(lambda: any("Q77" in n for n in mon.notes()))
+        assert field.value == "" and not field.has_focus
+        await mon.jump("io", "nonsense")
+        io_field = mon.app.panel("io").query_one("#io-jump", Input)
+        await mon.until(lambda: any("'nonsense' is no I/O signal" in n for n in mon.notes()))
+        assert io_field.value == "" and not io_field.has_focus
+        await mon.press("plus")
+        await mon.until(lambda: any("Polling every 0.2 s (was 0.25 s)" in n for n in mon.notes()))
+        await mon.press("space")
+        await mon.until(lambda: any(n.startswith("Polling paused") for n in mon.notes()))
+        await mon.press("space")
+        await mon.until(lambda: any(n == "Polling resumed." for n in mon.notes()))
