@@ -1,5 +1,6 @@
-"""Controller answers that are legal but unusual (issue 9 item 3): an undocumented status byte, and
-position / torque answers shorter than the usual 52 / 32 bytes. Client and app together."""
+"""Controller answers that are legal but unusual (issue 9 item 3): an undocumented status byte (on
+the robot port and on the file port), and position / torque answers shorter than the usual 52 / 32
+bytes. Client and app together."""
 
 from __future__ import annotations
 
@@ -7,8 +8,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from hses_tui.client import OutcomeUnknown, Unreachable
-from hses_tui.protocol import Division, ProtocolError
+from hses_tui.client import OutcomeUnknown, TransferError, Unreachable
+from hses_tui.protocol import ControllerError, Division, ProtocolError
 from hses_tui.sim import SimConfig
 
 from .common import Row, Scale, app_on, client_for, simulator
@@ -75,6 +76,107 @@ async def unknown_status(folder: Path, scale: Scale) -> Row:
                f"timeouts {f['timeouts']}; app STALE after {f['t_stale']:.2f} s", ok, f)
 
 
+JOB = b"/JOB\r\n//NAME BIG\r\n" + b"MOVJ VJ=10.00\r\n" * 90 + b"NOP\r\nEND\r\n"  # 3 blocks
+
+
+async def unknown_file_status(folder: Path, scale: Scale) -> Row:
+    """The file port's normal answers carry an undefined status (SimConfig file_answer_status):
+    every answer, or only the one that ends an operation (a load's last ACK, a save's last block)."""
+    n = max(scale.writes, 4)
+    done = (f"file-port answers carry status 0x{UNKNOWN_STATUS:02X} (every answer, or only the last of "
+            f"each operation); {n} deletes, {n} + {n} uploads of a 3-block job, {n} + {n} downloads "
+            f"and lists, and the app's session")
+    byte = f"unknown status 0x{UNKNOWN_STATUS:02X}"
+    f: dict[str, Any] = {"said no answer": 0, "said refused": 0, "other outcome": 0, "timeouts": 0}
+    local = folder / "unknown_file_status"
+    local.mkdir(parents=True, exist_ok=True)
+    source = local / "BIG.JBI"
+    source.write_bytes(JOB)
+    blocks = -(-len(JOB) // 479)
+
+    def heard(kind: str, exc: BaseException, expected: type, unknown: bool) -> None:
+        text = str(exc)
+        if "no answer" in text or "never confirmed" in text:
+            f["said no answer"] += 1
+        elif isinstance(exc, ControllerError):
+            f["said refused"] += 1
+        elif isinstance(exc, expected) and byte in text and (not unknown or "outcome unknown" in text):
+            f[kind] = f.get(kind, 0) + 1
+        else:
+            f["other outcome"] += 1
+
+    for on in ("every", "last"):
+        config = SimConfig(motion=False, file_answer_status=UNKNOWN_STATUS, file_answer_status_on=on,
+                           load_needs_teach=False)
+        async with simulator(config) as sim:
+            async with client_for(sim, writes=True) as client:
+                for k in range(n):
+                    name = f"J{k:03d}.JBI"
+                    sim.state.files.put(name, JOB)
+                    before = sim.counters.received
+                    if on == "every":
+                        try:
+                            await client.delete(name)
+                            f["other outcome"] += 1
+                        except Exception as exc:  # noqa: BLE001 (each kind counted)
+                            heard("deletes: outcome unknown naming the byte", exc, OutcomeUnknown, True)
+                        f["deletes applied"] = f.get("deletes applied", 0) + (name not in sim.state.files)
+                        f["requests resent"] = f.get("requests resent", 0) + (sim.counters.received - before - 1)
+                        sim.state.files.put(name, JOB)
+                    before = sim.counters.received
+                    try:
+                        await client.upload(source, f"U{k:03d}.JBI", None)
+                        f["other outcome"] += 1
+                    except Exception as exc:  # noqa: BLE001
+                        heard(f"uploads ({on}): outcome unknown naming the byte", exc, TransferError, True)
+                    sent = 1 if on == "every" else 1 + blocks
+                    f["requests resent"] = f.get("requests resent", 0) + (sim.counters.received - before - sent)
+                    f[f"uploads ({on}): stored"] = f.get(f"uploads ({on}): stored", 0) + (
+                        sim.state.files.get(f"U{k:03d}.JBI") == JOB)
+                    for what, call in (("downloads", lambda: client.download(name, local, None, overwrite=False)),
+                                       ("lists", lambda: client.list_files("*.JBI"))):
+                        try:
+                            await call()
+                            f["other outcome"] += 1
+                        except Exception as exc:  # noqa: BLE001
+                            heard(f"{what} ({on}): a protocol error naming the byte", exc, ProtocolError, False)
+                f["timeouts"] += client.stats.timeouts
+                if on == "every":  # the app's operator actions (the Files screen calls these)
+                    from hses_tui.session import ControllerSession
+
+                    session = ControllerSession("cell", client)
+                    sim.state.files.put("APP.JBI", JOB)
+                    outcomes = [await session.actions.delete("APP.JBI"),
+                                await session.actions.upload(source, "APP2.JBI")]
+                    f["app: outcome unknown naming the byte"] = sum(
+                        o.unknown and not o.done and byte in o.text for o in outcomes)
+    f["files left on disk"] = len([p for p in local.iterdir() if p != source])
+    expected = {"deletes: outcome unknown naming the byte": n, "deletes applied": n,
+                "uploads (every): outcome unknown naming the byte": n, "uploads (every): stored": 0,
+                "uploads (last): outcome unknown naming the byte": n, "uploads (last): stored": n,
+                "downloads (every): a protocol error naming the byte": n,
+                "downloads (last): a protocol error naming the byte": n,
+                "lists (every): a protocol error naming the byte": n,
+                "lists (last): a protocol error naming the byte": n,
+                "app: outcome unknown naming the byte": 2, "requests resent": 0, "files left on disk": 0,
+                "said no answer": 0, "said refused": 0, "other outcome": 0, "timeouts": 0}
+    ok = all(f.get(key, 0) == value for key, value in expected.items())
+    g = f.get
+    return Row("unknown status byte (file port)", done,
+               f"deletes: {g('deletes: outcome unknown naming the byte', 0)}/{n} 'outcome unknown' naming "
+               f"0x{UNKNOWN_STATUS:02X}, applied {g('deletes applied', 0)}; uploads: every answer "
+               f"{g('uploads (every): outcome unknown naming the byte', 0)}/{n} and last ACK "
+               f"{g('uploads (last): outcome unknown naming the byte', 0)}/{n} 'outcome unknown' (stored "
+               f"{g('uploads (every): stored', 0)} and {g('uploads (last): stored', 0)}); downloads "
+               f"{g('downloads (every): a protocol error naming the byte', 0)}+"
+               f"{g('downloads (last): a protocol error naming the byte', 0)}/{2 * n} and lists "
+               f"{g('lists (every): a protocol error naming the byte', 0)}+"
+               f"{g('lists (last): a protocol error naming the byte', 0)}/{2 * n} a protocol error naming "
+               f"it; 'no answer' {f['said no answer']}, 'refused' {f['said refused']}, requests resent "
+               f"{g('requests resent', 0)}, files left {f['files left on disk']}, timeouts {f['timeouts']}; "
+               f"app session {g('app: outcome unknown naming the byte', 0)}/2 'outcome unknown'", ok, f)
+
+
 async def short_answers(folder: Path, scale: Scale) -> Row:
     done = f"position answers of 44 bytes, torque of 24 (§4.2, §5.8); {scale.reads} reads of each"
     f: dict[str, Any] = {"wrong values": 0, "absent axes shown as a number": 0}
@@ -103,4 +205,4 @@ async def short_answers(folder: Path, scale: Scale) -> Row:
                "torques", ok, f)
 
 
-SCENARIOS = [unknown_status, short_answers]
+SCENARIOS = [unknown_status, unknown_file_status, short_answers]

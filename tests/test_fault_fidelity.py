@@ -1,5 +1,5 @@
 """Unusual but legal controller answers through the real client and app (short forms of the
-fault matrix's "unknown status byte" and "short answers" rows, reliability/fidelity.py)."""
+fault matrix's "unknown status byte" (robot and file port) and "short answers" rows, reliability/fidelity.py)."""
 
 from __future__ import annotations
 
@@ -19,6 +19,14 @@ async def test_an_unknown_status_byte_is_an_answer_never_silence(tmp_path):
     f = row.figures
     assert f["reads: no answer"] == 0 and f["reads: returned a value"] == 0, f
     assert f["writes applied more than once"] == 0 and f["timeouts"] == 0, f
+    assert row.ok is True, row.result
+
+
+async def test_an_unknown_status_byte_on_the_file_port_is_an_answer_never_silence_or_refusal(tmp_path):
+    row = await fidelity.unknown_file_status(tmp_path, SCALE)
+    f = row.figures
+    assert f["said no answer"] == 0 and f["said refused"] == 0 and f["other outcome"] == 0, f
+    assert f["requests resent"] == 0 and f["files left on disk"] == 0 and f["timeouts"] == 0, f
     assert row.ok is True, row.result
 
 
