@@ -11,6 +11,7 @@ from run to run) and the clock is fixed. A PNG next to each SVG is made with ``r
 from __future__ import annotations
 
 import argparse
+import re
 import asyncio
 import shutil
 import subprocess
@@ -111,9 +112,36 @@ async def shoot_fleet(out: Path, size: tuple[int, int]) -> list[Path]:
         return [Path(app.save_screenshot(filename="0-fleet.svg", path=str(out)))]
 
 
+#: Textual's SVG: one <text> per styled run at its cell's x; a run's leading blanks are &#160;.
+_RUN = re.compile(r'(<text [^>]*?x=")([0-9.]+)("[^>]*>)((?:&#160;)+)')
+CELL = 12.2  # Textual's cell width in its SVG (0.61 em of 20 px)
+
+
+def for_rasteriser(svg_text: str) -> str:
+    """The SVG as librsvg draws it right: librsvg drops a run's leading &#160; and then draws the
+    run where its first visible letter should not be ("PLAYREMOTE", "hHold"), so each run starts
+    at its first visible cell instead; and a monospace font this machine has (Fira Code is a web
+    font the converter cannot fetch) whose advance is Textual's 0.61 em cell."""
+    def shift(match: re.Match) -> str:
+        blanks = match.group(4).count("&#160;")
+        return f"{match.group(1)}{float(match.group(2)) + blanks * CELL:g}{match.group(3)}"
+    text = _RUN.sub(shift, svg_text)
+    return text.replace('font-family: "Fira Code"', 'font-family: "DejaVu Sans Mono"').replace(
+        "font-family: Fira Code, monospace", 'font-family: "DejaVu Sans Mono", monospace')
+
+
 def to_png(svg: Path) -> Path | None:
     """PNG beside the SVG with rsvg-convert (Debian's librsvg2-bin) or ImageMagick, if one works here."""
     png = svg.with_suffix(".png")
+    drawn = svg.with_name(svg.stem + ".raster.svg")
+    drawn.write_text(for_rasteriser(svg.read_text(encoding="utf-8")), encoding="utf-8")
+    try:
+        return _convert(drawn, png)
+    finally:
+        drawn.unlink(missing_ok=True)
+
+
+def _convert(svg: Path, png: Path) -> Path | None:
     commands = []
     if shutil.which("rsvg-convert"):
         commands.append(["rsvg-convert", "--background-color", "#000000", str(svg), "-o", str(png)])
