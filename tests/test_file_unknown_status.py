@@ -117,7 +117,13 @@ def test_the_cli_says_outcome_unknown_for_rm_and_names_the_byte_for_get(cli, tmp
     assert code == 3 and "OUTCOME UNKNOWN: delete MASTER.JBI: answered with unknown status 0x42" in err
     assert "no answer" not in err and "refused" not in err
     assert "MASTER.JBI" not in sim.state.files
+    source = tmp_path / "BIG.JBI"
+    source.write_bytes(JOB)
+    code, _, err = run("files", "put", str(source), "--allow-writes", "-y")
+    assert code == 3 and "OUTCOME UNKNOWN: upload BIG.JBI: answered with unknown status 0x42" in err
     sim.state.files.put("BIG.JBI", JOB)
-    code, _, err = run("files", "get", "BIG.JBI", str(tmp_path) + "/")
+    downloads = tmp_path / "downloads"
+    downloads.mkdir()
+    code, _, err = run("files", "get", "BIG.JBI", str(downloads) + "/")
     assert code == 3 and "unknown status 0x42" in err and "no answer" not in err
-    assert list(tmp_path.iterdir()) == []
+    assert list(downloads.iterdir()) == []
