@@ -221,11 +221,8 @@ class FleetApp(HsesApp):
         self._apply_view()
         session = member.session
         info = session.info
-        self.bar.change(name=self.controller_name, address=self.address_label, link=session.link,
-                        status=session.status, rtt_ms=round(session.rtt_ms) if session.rtt_ms is not None else None,
-                        model=getattr(info, "family", "") if getattr(info, "family", "?") != "?" else "",
-                        version=str(getattr(info, "software_version", "")) if info is not None else "",
-                        interval_s=self._interval, writes=self._perm("writes"), control=self._perm("control"))
+        self._fill_bar()
+        self.call_after_refresh(self._fill_bar)  # again once laid out: the bar fits its text to its width
         if info is not None:
             for panel in self.query(Panel):
                 panel.on_detected(info)
@@ -238,6 +235,21 @@ class FleetApp(HsesApp):
         self._tick()
         self.call_after_refresh(self._focus_panel, self.active_id)
         session.log("app", "opened from the fleet overview")
+
+    def _fill_bar(self) -> None:
+        """The status bar says which controller this is, and all that is known of it now."""
+        session, info = self.session, self.session.info
+        try:
+            bar = self.bar
+        except NoMatches:
+            return
+        bar.change(name=self.controller_name, address=self.address_label, link=session.link,
+                   status=session.status, rtt_ms=round(session.rtt_ms) if session.rtt_ms is not None else None,
+                   model=getattr(info, "family", "") if getattr(info, "family", "?") != "?" else "",
+                   version=str(getattr(info, "software_version", "")) if info is not None else "",
+                   interval_s=self._interval, writes=self._perm("writes"), control=self._perm("control"))
+        bar._shown = None  # recomposed at its laid-out width
+        bar.refresh()
 
     def action_fleet(self) -> None:
         """0 / Escape: back to the overview (in the overview, Escape empties the filter)."""

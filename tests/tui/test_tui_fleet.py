@@ -50,6 +50,15 @@ def row(mon: Monitor, name: str) -> str:
     return next((line for line in mon.text().splitlines() if line.strip().startswith(name)), "")
 
 
+async def open_controller(mon: Monitor, name: str) -> None:
+    """Highlight ``name`` in the overview and press Enter, as an operator does."""
+    mon.app.overview.highlight(name)
+    mon.app.overview.focus_main()
+    await mon.press("enter")
+    await mon.until(lambda: mon.app.overview_shown is False and name in mon.bar().splitlines()[0],
+                    message=f"{name} did not open")
+
+
 def served(sim: RunningSimulator, command: tuple[int, int]) -> int:
     return sim.sim.counters.executed[command]
 
@@ -141,19 +150,22 @@ async def test_the_screens_of_the_controller_opened_never_show_another_ones_data
     async with fleet_monitor(tmp_path, [SimConfig(motion=False)] * 2) as (mon, sims):
         sims[1].sim.state.set_mode("PLAY", remote=True)
         await mon.until(lambda: "TEACH" in row(mon, "cell-1") and "PLAY" in row(mon, "cell-2"))
-        await mon.app.open_controller("cell-1")
+        await open_controller(mon, "cell-1")
         await mon.until(lambda: "TEACH" in mon.bar().splitlines()[1])
         await mon.press("0")
         await mon.until(lambda: mon.app.overview_shown)
         first = mon.app.fleet.member("cell-1").session
-        await mon.app.open_controller("cell-2")
+        await open_controller(mon, "cell-2")
         await mon.until(lambda: "PLAY REMOTE" in mon.bar().splitlines()[1])
+        mon.app.session.pause(True)  # nothing newer from cell-2 arrives to paint over what follows
+        await mon.until(lambda: mon.app.session.poller.paused)
         # A status that cell-1's session posted just before the switch arrives now: dropped.
+        stray = StatusUpdated(Status.from_flags(teach=True, alarm=True), 1.0)
         mon.app._posting = first
-        mon.app.post_message(StatusUpdated(Status.from_flags(teach=True, alarm=True), 1.0))
+        mon.app.post_message(stray)
         mon.app._posting = None
-        status = served(sims[1], STATUS)
-        await mon.until(lambda: served(sims[1], STATUS) >= status + 2)
+        await mon.until(lambda: stray in mon.messages)  # it arrived (and was handled or dropped)
+        await mon.pilot.pause()
         assert "TEACH" not in mon.bar() and "ALARM" not in mon.bar() and "cell-2" in mon.bar()
 
 
@@ -169,7 +181,7 @@ async def test_arming_applies_to_one_controller_at_a_time(tmp_path):
     async with fleet_monitor(tmp_path, [SimConfig(motion=False)] * 2) as (mon, sims):
         await mon.until(lambda: all("ONLINE" in row(mon, f"cell-{n}") for n in (1, 2)))
         one, two = mon.app.fleet.member("cell-1"), mon.app.fleet.member("cell-2")
-        await mon.app.open_controller("cell-1")
+        await open_controller(mon, "cell-1")
         dialog = await arm_from_palette(mon, "writes")
         assert "on cell-1" in dialog.title_text
         await mon.click("#ok")
@@ -177,7 +189,7 @@ async def test_arming_applies_to_one_controller_at_a_time(tmp_path):
         assert one.client.permissions.writes and not two.client.permissions.writes
         await mon.press("0")
         await mon.until(lambda: "Armed: writes on cell-1" in mon.text() and "[WRITES]" in row(mon, "cell-1"))
-        await mon.app.open_controller("cell-2")
+        await open_controller(mon, "cell-2")
         await mon.until(lambda: "READ-ONLY" in mon.bar().splitlines()[0])
         dialog = await arm_from_palette(mon, "control")
         assert "disarms writes on cell-1" in dialog.body.plain
