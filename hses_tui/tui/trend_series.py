@@ -1,8 +1,8 @@
 """What the trends draw: for each value, samples taken only from good reads (issue 11 §5).
 
 A sample is (the monotonic time of the read, the value), added once per read (the same read is
-never counted twice) and at most once a second, so an hour fits in 3600 samples whatever the
-poll rate. Nothing is carried forward over a gap: while a part is not read, its trend does not
+never counted twice) and at most once every 2 s, so two hours fit in 3600 samples whatever the
+poll rate (and a Dashboard sparkline moves, costing bytes over SSH, once every 2 s: bench 5). Nothing is carried forward over a gap: while a part is not read, its trend does not
 grow, and the Trends view's time axis shows the real times of the samples. No Textual here.
 """
 
@@ -13,10 +13,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Iterable
 
-#: Samples kept per value: an hour at one a second.
+#: Samples kept per value: two hours at one every 2 s.
 KEEP = 3600
 #: The least time between two samples of one value, in seconds.
-SPACING = 1.0
+SPACING = 2.0
 
 
 @dataclass

@@ -169,7 +169,7 @@ async def test_the_trends_grow_with_each_read_and_the_view_has_a_time_axis(tmp_p
         row = next(r for r in dashboard.query("TrendRow") if r.key == "watch D010")
         await mon.until(lambda: len(row._data) >= 3 and row._data[-1] == 30.0)  # the sparkline's own data
         assert dashboard.trends.get("speed") is not None and dashboard.trends.get("torque 0") is not None
-        await mon.until(lambda: "Trends  last" in mon.text())
+        await mon.until(lambda: "Trends  newest right" in mon.text())
         await mon.press("v")
         await mon.until(lambda: isinstance(mon.app.screen, TrendView))
         await mon.until(lambda: "samples" in mon.text() and "now" in mon.text())

@@ -22,7 +22,7 @@ from textual.binding import Binding
 from hses_tui.config import ConfigError
 from hses_tui.protocol import InvalidRequest
 
-from ..trend_series import Trends
+from ..trend_series import SPACING, Trends
 from ..watch_items import Item, numeric, parse_item, parse_items, read_items
 from ..widgets.alarm_banner import AlarmBanner
 from ..widgets.trends import TrendPanel
@@ -48,6 +48,13 @@ class Overview:
     trends: Trends
 
     # ------------------------------------------------------------------ layout
+    def _part(self, kind: type) -> Any:
+        """The Dashboard's banner, watch list or trend panel (looked up once: this runs every round)."""
+        found = self.__dict__.setdefault("_overview_parts", {})
+        if kind not in found:
+            found[kind] = self.query_one(kind)  # type: ignore[attr-defined]
+        return found[kind]
+
     def compose_banner(self) -> ComposeResult:
         yield AlarmBanner(id="alarm-banner")
 
@@ -60,7 +67,7 @@ class Overview:
     def overview_mount(self) -> None:
         self.trends = Trends()
         self._trend_paint = -1.0
-        watch = self.query_one(WatchList)  # type: ignore[attr-defined]
+        watch = self._part(WatchList)
         settings = getattr(self.app, "settings", None)  # type: ignore[attr-defined]
         items, problems = parse_items(getattr(settings, "watch", ()) or ())
         watch.items = items
@@ -85,16 +92,16 @@ class Overview:
         from .alarms import sub_code
 
         status = self.hses.session.status  # type: ignore[attr-defined]
-        self.query_one(AlarmBanner).show(alarms, status, sub_code)  # type: ignore[attr-defined]
+        self._part(AlarmBanner).show(alarms, status, sub_code)  # type: ignore[attr-defined]
 
     def overview_status(self, status: Any) -> None:
-        self.query_one(AlarmBanner).show(self.hses.session.alarms, status,  # type: ignore[attr-defined]
+        self._part(AlarmBanner).show(self.hses.session.alarms, status,  # type: ignore[attr-defined]
                                          _sub_code())
 
     # ------------------------------------------------------------------ freshness
     def parts(self) -> dict[str, str]:
         parts = dict(super().parts())  # type: ignore[misc]
-        if self.query_one(WatchList).items:  # type: ignore[attr-defined]
+        if self._part(WatchList).items:  # type: ignore[attr-defined]
             parts["watch"] = "#watch-list"
         status = self.hses.session.status  # type: ignore[attr-defined]
         if status is not None and (status.alarm or status.error):
@@ -104,16 +111,16 @@ class Overview:
     def show_freshness(self, notes: dict[str, str]) -> None:
         super().show_freshness(notes)  # type: ignore[misc]
         now = self.hses.session.clock.monotonic()  # type: ignore[attr-defined]
-        self.query_one(WatchList).refresh_rows(now)  # type: ignore[attr-defined]
+        self._part(WatchList).refresh_rows(now)  # type: ignore[attr-defined]
         painted = time.monotonic()  # the real time: a test's fixed session clock stands still
-        rows_change = list(self.query_one(TrendPanel).rows()) != self.trend_keys()  # type: ignore[attr-defined]
-        if rows_change or painted - self._trend_paint >= 1.0:  # a trend gains at most a sample a second
+        rows_change = self._part(TrendPanel).keys != self.trend_keys()
+        if rows_change or painted - self._trend_paint >= SPACING:  # a trend gains at most a sample so often
             self._trend_paint = painted
             self._paint_trends(now)
 
     # ------------------------------------------------------------------ the watch list
     async def read_watch(self, client: Any) -> dict[str, Any]:
-        items = list(self.query_one(WatchList).items)  # type: ignore[attr-defined]
+        items = list(self._part(WatchList).items)  # type: ignore[attr-defined]
         return await read_items(client, items) if items else {}
 
     def overview_read(self, key: str, data: Any) -> bool:
@@ -125,7 +132,7 @@ class Overview:
         if key == "watch":
             if not isinstance(data, dict):
                 return True  # a replay's round carries no watch list
-            watch = self.query_one(WatchList)  # type: ignore[attr-defined]
+            watch = self._part(WatchList)
             watch.show_values(data, at, session.clock.monotonic())
             for item in watch.items:
                 number = numeric(data.get(str(item)))
@@ -143,12 +150,12 @@ class Overview:
         return False
 
     def trend_keys(self) -> list[str]:
-        watched = [f"watch {item}" for item in self.query_one(WatchList).items]  # type: ignore[attr-defined]
+        watched = [f"watch {item}" for item in self._part(WatchList).items]  # type: ignore[attr-defined]
         return [k for k in ["speed", *self.trends.keys("torque "), *watched] if k in self.trends.series]
 
     def _paint_trends(self, now: float) -> None:
         keys = self.trend_keys()
-        self.query_one(TrendPanel).show(self.trends, keys, now=now)  # type: ignore[attr-defined]
+        self._part(TrendPanel).show(self.trends, keys, now=now)  # type: ignore[attr-defined]
 
     def _save_watch(self, texts: list[str]) -> None:
         self.hses.poll_now()  # type: ignore[attr-defined]
@@ -171,23 +178,23 @@ class Overview:
                             markup=False, timeout=8)
 
     def action_watch_edit(self) -> None:
-        self.query_one(WatchList).edit_selected()  # type: ignore[attr-defined]
+        self._part(WatchList).edit_selected()  # type: ignore[attr-defined]
 
     def action_watch_remove(self) -> None:
-        self.query_one(WatchList).remove_selected()  # type: ignore[attr-defined]
+        self._part(WatchList).remove_selected()  # type: ignore[attr-defined]
 
     def action_watch_move(self, step: int) -> None:
-        self.query_one(WatchList).move_selected(step)  # type: ignore[attr-defined]
+        self._part(WatchList).move_selected(step)  # type: ignore[attr-defined]
 
     def on_data_table_row_selected(self, event: Any) -> None:
         if event.data_table.id == "watch-table":
             self.action_watch_edit()
 
     def watch(self, item: Item) -> None:
-        self.app.notify(self.query_one(WatchList).add(item), timeout=3, markup=False)  # type: ignore
+        self.app.notify(self._part(WatchList).add(item), timeout=3, markup=False)  # type: ignore
 
     def on_names(self, names: Any) -> None:
-        watch = self.query_one(WatchList)  # type: ignore[attr-defined]
+        watch = self._part(WatchList)
         watch.names = names
         watch.refresh_rows(self.hses.session.clock.monotonic())  # type: ignore[attr-defined]
 

@@ -9,12 +9,13 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
+from rich.segment import Segment
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.widgets import Sparkline, Static
 
-from ..trend_series import Trends, span_words
+from ..trend_series import Trends
 from .tables import set_text
 
 LABEL = 12
@@ -27,12 +28,34 @@ def _number(value: float | None) -> str:
     return f"{value:.0f}" if float(value).is_integer() else f"{value:.2f}"
 
 
+class _Merged:
+    """A renderable's segments with neighbours of one style merged: Textual's Sparkline yields one
+    segment a cell, and each costs an escape sequence over SSH (bench 5)."""
+
+    def __init__(self, renderable: Any) -> None:
+        self.renderable = renderable
+
+    def __rich_console__(self, console: Any, options: Any) -> Any:
+        yield from Segment.simplify(console.render(self.renderable, options))
+
+
+class Trend(Sparkline):
+    """Textual's Sparkline, its output merged (see _Merged)."""
+
+    def render(self) -> Any:
+        return _Merged(super().render())
+
+
 class TrendRow(Horizontal):
     DEFAULT_CSS = f"""
     TrendRow {{ height: 1; }}
     TrendRow > .trend-label {{ width: {LABEL}; }}
     TrendRow > Sparkline {{ width: 1fr; }}
     TrendRow > .trend-value {{ width: {VALUE}; text-align: right; }}
+    /* One colour: the bar's height is the signal, and a run of cells of one style costs one escape
+       sequence over SSH instead of one per cell (bench 5). */
+    TrendRow > Sparkline > .sparkline--min-color {{ color: $primary; }}
+    TrendRow > Sparkline > .sparkline--max-color {{ color: $primary; }}
     """
 
     def __init__(self, key: str, label: str) -> None:
@@ -42,19 +65,31 @@ class TrendRow(Horizontal):
 
     def compose(self) -> ComposeResult:
         yield Static(Text(self.label[:LABEL - 1]), classes="trend-label")
-        yield Sparkline([], summary_function=max)
+        yield Trend([], summary_function=max)
         yield Static("", classes="trend-value")
 
+    _line: Any = None
+    _unit = ""
+
+    def on_mount(self) -> None:
+        self._line, self._value = self.query_one(Trend), self.query_one(".trend-value", Static)
+        self._draw()
+
     def columns(self) -> int:
-        return max(1, self.query_one(Sparkline).size.width or self.app.size.width - LABEL - VALUE)
+        width = self._line.size.width if self._line is not None else 0
+        return max(1, width or self.app.size.width - LABEL - VALUE - 4)
 
     def show(self, values: Sequence[float], unit: str) -> None:
         data = list(values)
-        if data != self._data:
-            self._data = data
-            self.query_one(Sparkline).data = data
-        set_text(self.query_one(".trend-value", Static),
-                 Text(f"{_number(data[-1] if data else None)}{(' ' + unit) if unit and data else ''}"))
+        if data != self._data or unit != self._unit:
+            self._data, self._unit = data, unit
+            if self._line is not None:  # else on_mount draws it
+                self._draw()
+
+    def _draw(self) -> None:
+        data, unit = self._data, self._unit
+        self._line.data = data
+        set_text(self._value, Text(f"{_number(data[-1] if data else None)}{(' ' + unit) if unit and data else ''}"))
 
 
 class TrendPanel(Vertical):
@@ -68,12 +103,16 @@ class TrendPanel(Vertical):
     def compose(self) -> ComposeResult:
         yield Static("Trends", classes="trend-head")
 
+    keys: list[str] = []  # the rows shown, in order
+    _head = ""
+
     def rows(self) -> dict[str, TrendRow]:
         return {row.key: row for row in self.query(TrendRow)}
 
     def show(self, trends: Trends, keys: Sequence[str], labels: dict[str, str] | None = None,
              now: float | None = None) -> None:
         rows = self.rows()
+        self.keys = list(keys)
         for key, row in rows.items():
             if key not in keys:
                 row.remove()
@@ -82,14 +121,11 @@ class TrendPanel(Vertical):
                 label = (labels or {}).get(key) or trends.series[key].label
                 rows[key] = TrendRow(key, label)
                 self.mount(rows[key])
-        span = 0.0
         for key in keys:
             series, row = trends.series[key], rows[key]
-            data = series.values(row.columns())
-            row.show(data, series.unit)
-            if len(data) > 1:
-                first = series.samples[-len(data)][0]
-                span = max(span, (now if now is not None else series.samples[-1][0]) - first)
-        head = "Trends" + (f"  last {span_words(span)}, a column a read (at most one a second)  v: Trends view" if span else
-                           "  v: Trends view")
-        set_text(self.query_one(".trend-head", Static), Text(head))
+            row.show(series.values(row.columns()), series.unit)
+        # A steady header (a changing one is a repaint a second): the span is in the Trends view.
+        head = "Trends  newest right, a column a read (at most one every 2 s)  v: Trends view"
+        if self._head != head:
+            self._head = head
+            set_text(self.query_one(".trend-head", Static), Text(head))

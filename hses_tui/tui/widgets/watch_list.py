@@ -154,8 +154,18 @@ class WatchList(Vertical):
         except Exception:  # a broken names table must never break the Dashboard
             return ""
 
+    _drawn: Any = None
+
     def refresh_rows(self, now: float | None) -> None:
+        """Redraw the rows when a value, a name or a shown age changed (this runs every paint)."""
         self._now = now
+        ages = tuple(age_words(None if now is None or t not in self.read_at else now - self.read_at[t])
+                     for t in self.texts)
+        drawn = (tuple(self.texts), ages, tuple(repr(self.values.get(t)) for t in self.texts), id(self.names),
+                 self.size.width)
+        if drawn == self._drawn:
+            return
+        self._drawn = drawn
         self._columns()
         rows = []
         for item in self.items:
