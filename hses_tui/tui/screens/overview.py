@@ -30,8 +30,8 @@ from ..widgets.watch_list import WatchList
 
 #: At least this many columns: the side column beside the axes.
 WIDE = 118
-#: At least this many rows: the trends two rows high.
-TALL = 45
+#: At least this many rows: the trends two rows high; three from TALLER.
+TALL, TALLER = 40, 50
 
 
 class Overview:
@@ -81,7 +81,8 @@ class Overview:
 
     def on_resize(self) -> None:
         self.set_class(self.app.size.width >= WIDE, "-wide")  # type: ignore[attr-defined]
-        self.set_class(self.app.size.height >= TALL, "-tall")  # type: ignore[attr-defined]
+        self.set_class(TALL <= self.app.size.height < TALLER, "-tall")  # type: ignore[attr-defined]
+        self.set_class(self.app.size.height >= TALLER, "-taller")  # type: ignore[attr-defined]
 
     def focus_main(self) -> None:
         """The keyboard goes to the watch list (its cursor), the Dashboard's keys still work."""

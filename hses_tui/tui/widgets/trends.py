@@ -49,9 +49,9 @@ class Trend(Sparkline):
 class TrendRow(Horizontal):
     DEFAULT_CSS = f"""
     TrendRow {{ height: 1; }}
-    TrendRow > .trend-label {{ width: {LABEL}; }}
-    TrendRow > Sparkline {{ width: 1fr; }}
-    TrendRow > .trend-value {{ width: {VALUE}; text-align: right; }}
+    TrendRow > .trend-label {{ width: {LABEL}; height: 100%; content-align: left bottom; }}
+    TrendRow > Sparkline {{ width: 1fr; height: 100%; }}
+    TrendRow > .trend-value {{ width: {VALUE}; height: 100%; content-align: right bottom; }}
     /* One colour: the bar's height is the signal, and a run of cells of one style costs one escape
        sequence over SSH instead of one per cell (bench 5). */
     TrendRow > Sparkline > .sparkline--min-color {{ color: $primary; }}
@@ -88,7 +88,8 @@ class TrendRow(Horizontal):
 
     def _draw(self) -> None:
         data, unit = self._data, self._unit
-        self._line.data = data
+        # One sample is drawn as a full bar by Sparkline; as two it is a flat line, as it should be.
+        self._line.data = data * 2 if len(data) == 1 else data
         set_text(self._value, Text(f"{_number(data[-1] if data else None)}{(' ' + unit) if unit and data else ''}"))
 
 

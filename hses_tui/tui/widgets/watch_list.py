@@ -178,7 +178,7 @@ class WatchList(Vertical):
             rows.append((text, (Text(text, style="bold"), Text(self.name_of(item)), Text(shown),
                                 Text(age_words(age) if at is not None else ""))))
         if not rows:
-            rows = [("none", (Text("none", style="dim"), Text("w pins a value", style="dim"), Text(""), Text("")))]
+            rows = [("none", (Text("none", style="dim"), Text(""), Text("w: pin one", style="dim"), Text("")))]
         sync_rows(self.query_one(WatchTable), rows)
 
     # ------------------------------------------------------------------ editing
