@@ -40,6 +40,10 @@ def shown(screen_id: str, ready: Callable[[HsesApp], bool]):
     async def run_before(pilot) -> None:
         await until(pilot, lambda app: app.status is not None and app.info is not None)
         app = pilot.app
+        # The controller's names and the executing job's listing come over the file port after
+        # the first status (tui/context.py): every screen is taken with both in.
+        await until(pilot, lambda app: app.context.report is not None and app.context.report.fresh
+                    and app.context.job is not None)
         app.action_show(screen_id)
         await until(pilot, lambda app: app.active_id == screen_id and ready(app))
         # One more full round so every table has the same (motionless) values.
@@ -58,7 +62,8 @@ SCREENS = {
     "alarms": table_rows("alarms", "history", 5),
     "io": table_rows("io", "io-table", 16),
     "variables": table_rows("variables", "var-table", 16),
-    "files": lambda app: len(app.panel("files").names) > 3,
+    "files": lambda app: len(app.panel("files").names) > 3 and "bytes" in str(
+        app.panel("files").query_one("#preview-info").content),  # the selected job's preview in
     "system": table_rows("system", "meters", 5),
     "log": lambda app: len(app.events) >= 2,
 }
