@@ -93,6 +93,23 @@ async def _press(app: Any, key: bytes, marker: bytes) -> bool:
     return await _drawn(app, marker, start)
 
 
+_FOCUSED_JUMP = re.compile(rb"[^j]ump: 25")  # the focused field: its cursor splits "j" from "ump"
+
+
+async def _focus_jump(app: Any) -> bool:
+    """Press g on the Variables screen until its jump field has the focus (a key sent while the
+    screen is still being switched to can go to the one before)."""
+    for _ in range(3):
+        start = len(app.out)
+        os.write(app.fd, b"g")
+        try:
+            await wait_until(lambda: _FOCUSED_JUMP.search(app.out, start) is not None, 5.0)
+            return True
+        except Deadline:
+            continue
+    return False
+
+
 async def _hostile_text(folder: Path, encoding: str) -> Row:
     done = (f"every text field of every answer (sim hostile_text, {encoding}) holds ESC c, OSC 0/2/52, CSI, C0, "
             "DEL, C1, bidi, zero-width, separators; the real app under a pty visits every screen")
@@ -107,8 +124,8 @@ async def _hostile_text(folder: Path, encoding: str) -> Row:
             await _drawn(app, marks["hour meter start"])
             await _press(app, b"5", b"Pattern")
             await _drawn(app, marks["refused file name"])
-            await _press(app, b"4", b"of 100")
-            if await _press(app, b"g", b"ump: 25"):  # the focused field: cursor on its "j"
+            await _press(app, b"4", b"B000-B015 of 100")
+            if await _focus_jump(app):
                 os.write(app.fd, b"S000\r")
                 await _drawn(app, marks["S variable"])
             os.write(app.fd, b"\x11")  # ctrl+q quits whatever has the focus

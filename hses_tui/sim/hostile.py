@@ -32,6 +32,9 @@ MODEL = "GP\u202e8\x9b5m"
 PARAMETER = "\x1bc1.0"
 METER_START = "2019\x1b]0;PWN\x07"
 S_VARIABLE = "\x1b]2;PWNSVAR\x07\u202e\x9b\x1bc\n\u200b"
+#: A signal's and a variable's name in the name files (FILES.md: no comma, no line break in one).
+IO_NAME = "\x1b]0;PWNIO\x07\u202eWORK"
+VAR_NAME = "\x1b]2;PWNVAR\x07\x9bPART"
 FILES = ("PWN\x1b[2J.JBI", "RLO\u202eIBJ.EXE", "C1\x9b1m.JBI", "ZW\u200bSP.JBI", "DOT\u2024JBI",
          "SL\u2215ASH.JBI")
 
@@ -43,7 +46,7 @@ def _raw(state: "ControllerState", text: str) -> bytes:
 def seed_hostile_text(state: "ControllerState") -> None:
     """Put the sequences above into every text field: alarms (active and history, with sub-code
     strings), job names of every task, axis names of every group, system information, hour meters,
-    S variables and file names."""
+    S variables, file names and a name in IONAME.DAT and VARNAME.DAT."""
     raw = lambda text: _raw(state, text)  # noqa: E731
     for records in (state.alarms, *state.history.values()):
         for rec in records:
@@ -63,3 +66,7 @@ def seed_hostile_text(state: "ControllerState") -> None:
         state.s[index] = raw(S_VARIABLE)[:32]
     for name in FILES:
         state.files.put(raw(name), b"/JOB\r\n//NAME X\r\nNOP\r\nEND\r\n")
+    for file, plain, hostile in (("IONAME.DAT", "WORK PRESENT", IO_NAME), ("VARNAME.DAT", "PART_COUNT", VAR_NAME)):
+        data = state.files.get(file)
+        if data is not None:  # the name files (sim/names.py): one name each made hostile
+            state.files.put(file, data.replace(plain.encode(state.encoding), raw(hostile)))

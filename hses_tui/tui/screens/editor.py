@@ -14,7 +14,8 @@ from textual.containers import Grid, Horizontal, Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Button, Input, Label, Select
 
-from hses_tui.protocol import Address, BasePosition, Frame, InvalidRequest, Position, VarType, write_variable
+from hses_tui.protocol import (Address, BasePosition, Frame, InvalidRequest, Position, VarType, shown,
+                               write_variable)
 
 from ..widgets.steady_input import SteadyInput
 from ..values import Unavailable, show_value
@@ -66,7 +67,8 @@ class VariableEditor(ModalScreen["Any | None"]):
     def compose(self) -> ComposeResult:
         var = self.var
         with Vertical(classes="dialog", id="editor"):
-            title = f"{self.address} {self.var_name}" if self.var_name else str(self.address)
+            # The name comes from the controller's VARNAME.DAT: shown, like any controller text.
+            title = f"{self.address} {shown(self.var_name)}" if self.var_name else str(self.address)
             yield Label(Text(f"Edit {title}  ({var.description})", style="bold"))
             yield Label(Text("Now: " + show_value(self.shown_old)))
             if var.positional:

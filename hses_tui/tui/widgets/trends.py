@@ -15,7 +15,10 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.widgets import Sparkline, Static
 
+from hses_tui.protocol import shown
+
 from ..trend_series import Trends
+from .safe_text import one_line
 from .tables import set_text
 
 LABEL = 12
@@ -64,7 +67,8 @@ class TrendRow(Horizontal):
         self._data: list[float] = []
 
     def compose(self) -> ComposeResult:
-        yield Static(Text(self.label[:LABEL - 1]), classes="trend-label")
+        # The label may quote controller text (an axis name): shown, then cut to the column.
+        yield Static(one_line(shown(self.label)[:LABEL - 1]), classes="trend-label")
         yield Trend([], summary_function=max)
         yield Static("", classes="trend-value")
 
