@@ -524,6 +524,21 @@ class HsesApp(OperatorFlows, App[int]):
         keys.append(("Esc", "Cancel the file transfer under way (nothing partial is kept)"))
         self.push_screen(Help(f"{panel.TITLE} screen", keys))
 
+    def deliver_screenshot(self, filename: str | None = None, path: str | None = None,
+                           time_format: str | None = None) -> str | None:
+        """The palette's screenshot: its folder (the user's Downloads unless told) is made first;
+        Textual's own only says "Failed to save screenshot" when the folder is missing."""
+        import platformdirs
+
+        folder = Path(path).expanduser() if path else platformdirs.user_downloads_path()
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            self.notify(f"No screenshot: the folder {folder} cannot be made ({error.strerror or error}).",
+                        title="Screenshot", severity="error", markup=False)
+            return None
+        return super().deliver_screenshot(filename, str(folder), time_format)
+
     # ------------------------------------------------------------------ log
     def log_event(self, kind: str, text: str) -> None:
         """Add a line to the session's log, shown on the Log screen (time from the app's clock)."""

@@ -10,6 +10,7 @@ from hses_tui.protocol import Frame
 from hses_tui.tui.screens.choice import Choice
 from hses_tui.tui.screens.dialogs import Confirm
 from hses_tui.tui.screens.editor import VariableEditor
+from hses_tui.tui.screens.picker import FilePicker
 from tui_helpers import Monitor, monitor
 
 
@@ -175,3 +176,38 @@ async def test_bad_jump_is_cleared_and_keys_say_what_they_did(tmp_path):
         await mon.until(lambda: any(n.startswith("Polling paused") for n in mon.notes()))
         await mon.press("space")
         await mon.until(lambda: any(n == "Polling resumed." for n in mon.notes()))
+
+
+async def test_the_upload_picker_reaches_any_folder_typed_in(tmp_path):
+    elsewhere = tmp_path / "elsewhere" / "jobs"
+    elsewhere.mkdir(parents=True)
+    (elsewhere / "FAR.JBI").write_bytes(b"/JOB\r\n//NAME FAR\r\n//INST\r\nNOP\r\nEND\r\n")
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        await mon.show("files")
+        await mon.until(lambda: mon.app.panel("files").names)
+        await mon.press("u")
+        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
+        picker = mon.app.screen
+        field = picker.query_one("#path", Input)
+        field.focus()
+        await mon.type(str(elsewhere))  # a folder outside the download folder: the tree goes there
+        await mon.press("enter")
+        await mon.until(lambda: picker.query_one("#tree").path == elsewhere)
+        assert field.value == "" and isinstance(mon.app.screen, FilePicker)
+        await mon.type("FAR.JBI")  # now relative to that folder
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        assert "FAR.JBI" in mon.text()
+        await mon.press("escape")
+        assert mon.sim.counters.files == [] or all(f[0] == "save" for f in mon.sim.counters.files)
+
+
+async def test_the_palette_screenshot_makes_its_folder(tmp_path, monkeypatch):
+    home = tmp_path / "home"
+    monkeypatch.setenv("HOME", str(home))  # no ~/Downloads yet
+    monkeypatch.setenv("XDG_CONFIG_HOME", str(home / ".config"))
+    async with monitor(tmp_path) as mon:
+        assert not (home / "Downloads").exists()
+        mon.app.deliver_screenshot()  # what the palette's "Screenshot" calls
+        await mon.until(lambda: list((home / "Downloads").glob("*.svg")), message="no screenshot saved")
+        assert "hses-tui" in next((home / "Downloads").glob("*.svg")).read_text()

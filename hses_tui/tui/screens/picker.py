@@ -1,4 +1,5 @@
-"""Local file picker for uploads: a directory tree, or a path typed in."""
+"""Local file picker for uploads: a directory tree, or a path typed in. A folder typed in (``/``,
+``~/jobs``, ``..``) becomes the tree's folder, so any folder can be reached (issue 11 item 7)."""
 
 from __future__ import annotations
 
@@ -29,12 +30,13 @@ class FilePicker(ModalScreen["Path | None"]):
     def __init__(self, start: Path) -> None:
         super().__init__()
         self.start = start
+        self.folder = start  # the tree's folder: where a relative path is looked for
 
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog", id="picker"):
             yield Label(Text("Upload: choose a local file", style="bold"))
             yield LocalTree(self.start, id="tree")
-            yield SteadyInput(placeholder="or type a path and press Enter", id="path")
+            yield SteadyInput(placeholder="or type a file or folder path and press Enter", id="path")
             yield Label("", id="problem", classes="problem")
             with Horizontal(classes="buttons"):
                 yield Button("Cancel", id="cancel")
@@ -53,7 +55,13 @@ class FilePicker(ModalScreen["Path | None"]):
             return
         path = Path(text).expanduser()
         if not path.is_absolute():
-            path = self.start / path
+            path = self.folder / path
+        if path.is_dir():
+            self.folder = path.resolve()
+            self.query_one("#tree", LocalTree).path = self.folder
+            self.query_one("#path", Input).value = ""
+            self.query_one("#problem", Label).update(Text(f"Showing {self.folder}: choose a file in it."))
+            return
         if not path.is_file():
             self.query_one("#problem", Label).update(Text(f"{path} is not a file."))
             return
