@@ -13,6 +13,7 @@ from textual.widgets import DataTable, Input, Label, Select
 
 from hses_tui.protocol import VarType, io_areas, io_table_known, remote_select_signal
 
+from ..widgets.page_size import page_rows
 from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import set_text, sync_rows
 from .base import Panel
@@ -95,6 +96,22 @@ class IOScreen(Panel):
     def focus_main(self) -> None:
         self.query_one("#io-table", DataTable).focus()
 
+    page = PAGE  # bytes a page reads: as many as the table shows (widgets/page_size.py)
+
+    def on_resize(self) -> None:
+        self.call_after_refresh(self._fit_page)
+
+    def _fit_page(self) -> None:
+        table = self.query_one("#io-table", DataTable)
+        page = page_rows(table)
+        if page != self.page:
+            byte = self.start + (table.cursor_row if table.row_count else 0)
+            self.page = page
+            self.start = self.area.first + (byte - self.area.first) // page * page
+            self._cursor_to = byte - self.start
+            self._label()
+            self.hses.poll_now()
+
     def _example(self) -> str:
         """A signal and a byte of this model's table (§8: #82015 is byte 8201 on DX100/FS100 only)."""
         network = next(a for a in self.areas if a.writable)
@@ -116,7 +133,7 @@ class IOScreen(Panel):
         self._label()
 
     def _label(self) -> None:
-        last = min(self.start + PAGE - 1, self.area.last)
+        last = min(self.start + self.page - 1, self.area.last)
         text = f"{self.start}-{last} of {self.area.first}-{self.area.last}"
         text += " writable" if self.area.writable else " read only"
         if not io_table_known(self.model):
@@ -184,7 +201,7 @@ class IOScreen(Panel):
         event.input.clear()
         self._bit_to = bit
         self.area = area
-        self.start = area.first + (byte - area.first) // PAGE * PAGE
+        self.start = area.first + (byte - area.first) // self.page * self.page
         select = self.query_one("#area", Select)
         with select.prevent(Select.Changed):
             select.value = area.name
@@ -223,7 +240,7 @@ class IOScreen(Panel):
         set_text(label, Text(f"{target} {name or '(no name)'}: {state}"))
 
     def action_page(self, step: int) -> None:
-        start = self.start + step * PAGE
+        start = self.start + step * self.page
         if start > self.area.last or start < self.area.first:
             return
         self.start = start
@@ -232,7 +249,7 @@ class IOScreen(Panel):
 
     async def read(self, client: Any) -> IOPage:
         area, start = self.area, self.start
-        count = min(PAGE, area.last - start + 1)
+        count = min(self.page, area.last - start + 1)
         values = list(await client.read_range(VarType.IO, start, count))  # odd tails: see read_range
         return IOPage(area.name, start, values)
 

@@ -13,6 +13,7 @@ from textual.widgets import DataTable, Input, Label, Select
 
 from hses_tui.protocol import Address, ControllerError, InvalidRequest, VarType, parse_address
 
+from ..widgets.page_size import page_rows
 from ..widgets.steady_input import SteadyInput
 from ..values import UNDEFINED_POSITION, Unavailable, show_value
 from ..widgets.tables import set_text, sync_rows
@@ -143,9 +144,20 @@ class Variables(Panel):
             text.truncate(NAME_WIDTH, overflow="ellipsis")  # the whole name: the editor's title
         return text
 
+    page = PAGE  # rows a page reads: as many as the table shows (widgets/page_size.py)
+
     def on_resize(self) -> None:
         if self._columns() and self.values:
             self._show_values(self.var, self.start)
+        self.call_after_refresh(self._fit_page)
+
+    def _fit_page(self) -> None:
+        table = self.query_one("#var-table", DataTable)
+        page = page_rows(table)
+        if page != self.page:
+            at = self.start + (table.cursor_row if table.row_count else 0)
+            self.page = page
+            self.go(self.var, at)  # the cursor stays on its variable
 
     def focus_main(self) -> None:
         self.query_one("#var-table", DataTable).focus()
@@ -159,7 +171,7 @@ class Variables(Panel):
         return int(counts.get(var, counts.get(var.prefix, var.default_count)))
 
     def _label(self) -> None:
-        last = min(self.start + PAGE, self.count()) - 1
+        last = min(self.start + self.page, self.count()) - 1
         set_text(self.query_one("#var-range", Label), 
             Text(f"{Address(self.var, self.start)}-{Address(self.var, last)} of {self.count()}"))
 
@@ -167,7 +179,7 @@ class Variables(Panel):
         """Show the page holding ``var`` ``index`` with the cursor on it."""
         index = max(0, min(index, self.count(var) - 1))
         self.var = var
-        self.start = index - index % PAGE
+        self.start = index - index % self.page
         select = self.query_one("#var-type", Select)
         if select.value != var:
             with select.prevent(Select.Changed):
@@ -186,7 +198,7 @@ class Variables(Panel):
             self.go(event.value, 0)
 
     def action_page(self, step: int) -> None:
-        start = self.start + step * PAGE
+        start = self.start + step * self.page
         if 0 <= start < self.count():
             self.go(self.var, start)
 
@@ -237,7 +249,7 @@ class Variables(Panel):
 
     async def read(self, client: Any) -> VariablePage:
         var, start = self.var, self.start
-        count = min(PAGE, self.count(var) - start)
+        count = min(self.page, self.count(var) - start)
         try:
             values = list(await client.read_range(var, start, count))
         except ControllerError:
