@@ -67,4 +67,33 @@ def _plain(value: Any) -> Any:
         return value
     if isinstance(value, (list, tuple)):
         return [_plain(v) for v in value]
+    if hasattr(value, "axes") and hasattr(value, "frame") and callable(getattr(value, "values", None)):
+        return _position(value)
     return str(value)
+
+
+def _position(value: Any) -> dict[str, Any]:
+    """A P / BP / EX value as the pendant shows it (mm and degrees, or pulses) beside the raw
+    integers that were sent (PROTOCOL.md §4.2: µm and 0.0001 degrees in a cartesian frame)."""
+    frame = value.frame
+    unit = getattr(value, "unit", None)
+    if unit is not None:
+        units = [unit(axis) for axis in range(len(value.axes))]
+    else:  # BP / EX: no per-axis unit; a cartesian base axis is mm (§4.2)
+        units = ["mm" if getattr(frame, "cartesian", False) else "pulse"] * len(value.axes)
+    out: dict[str, Any] = {"frame": getattr(frame, "name", str(frame)),
+                           "values": [_shown(v, u) for v, u in zip(value.values(), units)],
+                           "raw": [int(a) for a in value.axes]}
+    for key in ("figure", "tool", "user_frame"):
+        if hasattr(value, key):
+            out[key] = int(getattr(value, key))
+    return out
+
+
+def _shown(value: float, unit: str) -> str:
+    """As exact as the controller keeps it: µm (3 decimals of mm), 0.0001 degrees, whole pulses."""
+    if unit == "mm":
+        return f"{value:.3f} mm"
+    if unit == "deg":
+        return f"{value:.4f} deg"
+    return f"{int(value)} {unit}".strip()

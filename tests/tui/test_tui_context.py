@@ -211,3 +211,24 @@ async def test_the_palette_screenshot_makes_its_folder(tmp_path, monkeypatch):
         mon.app.deliver_screenshot()  # what the palette's "Screenshot" calls
         await mon.until(lambda: list((home / "Downloads").glob("*.svg")), message="no screenshot saved")
         assert "hses-tui" in next((home / "Downloads").glob("*.svg")).read_text()
+
+
+async def test_the_audit_writes_positions_in_engineering_units_beside_raw(tmp_path):
+    import json
+
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        await mon.jump("variables", "P001")
+        panel = mon.app.panel("variables")
+        await mon.until(lambda: str(panel.selected()) == "P001" and 1 in panel.values)
+        await mon.press("e")
+        await mon.until(lambda: isinstance(mon.app.screen, VariableEditor))
+        mon.app.screen.query_one("#axis0", Input).value = "812.5"  # X in mm
+        mon.app.screen._submit()
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.click("#ok")
+        await mon.until(lambda: mon.sim.state.p[1][5] == 812500)  # µm on the wire (PROTOCOL.md §4.2)
+        await mon.until(lambda: mon.app.audit.path.exists() and mon.app.audit.path.read_text().strip())
+        [line] = [json.loads(x) for x in mon.app.audit.path.read_text().splitlines()]
+        assert line["target"] == "P001" and line["new"]["frame"] == "ROBOT"
+        assert line["new"]["values"][0] == "812.500 mm" and line["new"]["raw"][0] == 812500
+        assert line["new"]["values"][3].endswith(" deg") and isinstance(line["old"]["raw"][3], int)

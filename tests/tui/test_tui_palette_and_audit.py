@@ -23,8 +23,14 @@ async def test_palette_goes_to_a_screen_and_sets_the_interval(tmp_path):
     async with monitor(tmp_path) as mon:
         await run_command(mon, "Go to System")
         await mon.until(lambda: mon.app.active_id == "system")
-        await run_command(mon, "Set poll interval 2 s")
+        await run_command(mon, "Set poll interval")  # then a list, in value order (issue 11 item 7)
+        await mon.until(lambda: type(mon.app.screen).__name__ == "Choice")
+        choice = mon.app.screen
+        assert [value for _, value in choice.choices] == sorted(value for _, value in choice.choices)
+        choice.query_one("#choices").highlighted = [v for _, v in choice.choices].index(2.0)
+        await mon.press("enter")
         await mon.until(lambda: mon.app.poller.interval == 2.0)
+        assert any(n.startswith("Polling every 2 s") for n in mon.notes())
         await mon.until(lambda: "every 2s" in mon.text().splitlines()[0])
 
 
