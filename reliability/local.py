@@ -153,7 +153,7 @@ async def existing_file(folder: Path, scale: Scale) -> Row:
     f["files"] = files_in(dest)
     ok = "already exists" in f["client"] and f["unchanged"] and f["files"] == ["MASTER.JBI"]
     return Row("existing local file", done,
-               f"client refuses ({f['client'][:60]}...); app asks for the typed name, cancel leaves it; "
+               f"client refuses ({f['client'][:60]}...); app asks yes or no, cancel leaves it; "
                f"file unchanged: {f['unchanged']}, no extra files", ok, f)
 
 
