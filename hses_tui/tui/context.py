@@ -31,6 +31,7 @@ class ScreenContext:
         self.job_name = ""
         self.line: int | None = None
         self.history: list[str] = []  # the jobs seen executing, newest last (the caller of a called job)
+        self.tasks: list[str] = []  # "sub 1 PICK-01": the sub tasks' jobs, read when the job changed
 
     # ------------------------------------------------------------------ where
     def cache(self) -> ControllerFiles | None:
@@ -129,7 +130,23 @@ class ScreenContext:
         if listing is not None or self.job is None:
             self.job = listing
         self.job_note = note
+        self.tasks = await self._sub_tasks()
         self._show_job()
+
+    async def _sub_tasks(self) -> list[str]:
+        """The jobs of the sub tasks that have one (0x73 instances 2.., PROTOCOL.md §5.4): reads,
+        once per job change, until the controller refuses an instance (it has no more tasks)."""
+        from hses_tui.protocol import HSESError
+
+        found = []
+        for task in range(1, 16):
+            try:
+                info = await self.app.client.read_job(task)
+            except HSESError:
+                break  # refused (no such task) or no answer: what was read stands
+            if str(info.name):
+                found.append(f"sub {task} {info.name} L{info.line}")
+        return found
 
     def caller(self) -> str:
         """The job that called the executing one, when the previous job's listing calls it."""
@@ -166,4 +183,5 @@ class ScreenContext:
         self._show_line()
         caller = self.caller()
         for view in self.app.query(JobListingView).filter(".executing"):
-            view.show_job(self.job, self.line, name=self.job_name, note=self.job_note, caller=caller)
+            view.show_job(self.job, self.line, name=self.job_name, note=self.job_note, caller=caller,
+                          tasks=self.tasks)

@@ -70,11 +70,13 @@ async def test_the_job_listing_follows_the_running_job_line(tmp_path):
         state.job.line = 5
         await mon.until(lambda: "> 5 CALL JOB:WELD-A04" in squeezed(mon), message="the listing did not follow")
         # The called job: its own listing, downloaded when it starts, and who called it.
+        state.tasks[1].job, state.tasks[1].line = b"PICK-01", 3  # a sub task (0x73 instance 2)
         state.job.job, state.job.line = b"WELD-A02", 2
         called = mon.sim.state.files.get("WELD-A02.JBI").decode().split("\r\n")
         second = called[called.index("NOP") + 2]
         await mon.until(lambda: f"> 2 {second}" in squeezed(mon), message="the called job's listing not shown")
         assert "JOB WELD-A02 called from MASTER" in squeezed(mon)
+        await mon.until(lambda: "sub 1 PICK-01 L3" in squeezed(mon), message="the sub task's job not shown")
 
 
 async def test_the_job_listing_at_80_columns_keeps_the_instruction_in_the_status_line(tmp_path):

@@ -32,10 +32,12 @@ class JobListingView(Static):
         self._name = ""
         self._note = ""
         self._caller = ""
+        self._tasks: list[str] = []
 
     def show_job(self, listing: Any, line: int | None, *, name: str = "", note: str = "",
-                 caller: str = "") -> None:
+                 caller: str = "", tasks: list[str] | None = None) -> None:
         self._job, self._line, self._name, self._note, self._caller = listing, line, name, note, caller
+        self._tasks = list(tasks or ())
         self._render_job()
 
     def on_resize(self) -> None:
@@ -49,7 +51,7 @@ class JobListingView(Static):
 
     def _rows(self) -> int:
         height = self.size.height or 8
-        return max(1, height - 1)
+        return max(1, height - 1 - (1 if self._tasks else 0))
 
     def _render_job(self) -> None:
         head = Text()
@@ -63,6 +65,8 @@ class JobListingView(Static):
         if self._note:
             head.append(f"  ({self._note})", style="dim")
         out = [head]
+        if self._tasks:  # read when the master task's job changed, not every round
+            out.append(Text("sub tasks (at job change): " + ", ".join(self._tasks), style="dim"))
         if self._job is None:
             out.append(Text("listing not available" if self._name else "no job selected", style="dim"))
         else:
