@@ -109,6 +109,8 @@ class HsesApp(OperatorFlows, App[int]):
         Binding("question_mark,f1", "help", "Keys", key_display="?"),
         Binding("q", "quit", "Quit", show=False),
         Binding("escape", "cancel_transfer", "Cancel transfer", show=False),
+        # HOLD from every screen, not the Dashboard's only (issue 10 item 5: always at hand).
+        Binding("h", "control('hold')", "Hold", show=False),
     ]
 
     def __init__(self, settings: Any, client: HSESClient | None = None, clock: Clock | None = None,

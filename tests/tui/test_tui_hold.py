@@ -115,3 +115,34 @@ async def test_a_command_the_controller_will_refuse_says_so_and_sends_nothing(tm
         await mon.click("#ok")
         await mon.until(lambda: any("refused by the controller" in n for n in mon.notes()))
         assert starts_seen() == 1 and mon.sim.counters.controls == [] and not mon.sim.state.running
+
+
+async def test_esc_cancels_an_upload_and_the_controller_keeps_no_partial_job(tmp_path):
+    from textual.widgets import Input
+
+    from hses_tui.tui.screens.picker import FilePicker
+
+    local = tmp_path / "downloads" / "BIG.JBI"
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0),
+                       prepare=lambda sim: sim.state.set_mode("TEACH", remote=True),  # a YRC1000 loads in TEACH
+                       allow_writes=True, allow_control=True) as mon:
+        local.write_bytes(big_job(200_000))  # about a minute at 16 bytes a block
+        client = mon.app.client
+        await mon.show("files")
+        await mon.until(lambda: mon.app.panel("files").names)
+        await mon.press("u")
+        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
+        mon.app.screen.query_one("#path", Input).focus()
+        await mon.type(local.name)
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.click("#ok")
+        await mon.until(lambda: client.transferring)
+        await mon.press("h")  # HOLD during the upload: at once
+        await mon.until(lambda: mon.sim.state.hold_command)
+        await mon.press("escape")
+        await mon.until(lambda: not client.transferring and not mon.app.busy)
+        await mon.until(lambda: any("cancelled by the operator" in n for n in mon.notes()), message=str(mon.notes()))
+        assert mon.sim.state.files.get("BIG.JBI") is None, mon.notes()
+        assert ("load", "BIG.JBI") not in mon.sim.counters.files
+        assert '"target": "file BIG.JBI"' in mon.app.audit.path.read_text()  # the attempt is audited
