@@ -28,13 +28,19 @@ def _fits(mon) -> None:
     assert table.virtual_size.width <= table.scrollable_content_region.width, (table.virtual_size, table.size)
 
 
+def _row_shows(mon, address: str, value: str) -> bool:
+    """The row of ``address`` shows ``value`` whole (after the controller's name, when it has one)."""
+    return any(re.fullmatch(rf"{address}(?:\s+\S+)?\s+{re.escape(value)}", line.strip())
+               for line in mon.text().splitlines())
+
+
 async def _grows(mon, address: str, start, widest, shown: str) -> None:
     var, index = re.match(r"([A-Z]+)(\d+)", address).groups()
     mon.sim.state.set_variable(var, int(index), start)
     await mon.jump("variables", address)
-    await mon.until(lambda: f"{address}     {start}" in mon.text(), message=f"{address} never shown")
+    await mon.until(lambda: _row_shows(mon, address, str(start)), message=f"{address} never shown")
     mon.sim.state.set_variable(var, int(index), widest)  # from outside the app
-    await mon.until(lambda: f"{address}     {shown}" in mon.text(), message=f"{address} = {shown} not shown whole")
+    await mon.until(lambda: _row_shows(mon, address, shown), message=f"{address} = {shown} not shown whole")
     _fits(mon)
 
 
