@@ -26,6 +26,7 @@ BENCHMARKS = {
     "9": "bench.b9_record",
     "8": "bench.b8_exporter",
     "10": "bench.b10_late_defence",
+    "11": "bench.b11_fleet",
 }
 
 

@@ -31,13 +31,17 @@ from textual.screen import Screen
 from hses_tui.fleet import ALARM, Fleet, Member
 from hses_tui.session import AlarmsRead, Clock, Update
 
-from .app import HsesApp
+from .app import PANELS, HsesApp
 from .screens.dialogs import Confirm
 from .screens.base import Panel
 from .screens.fleet import Overview
 from .screens.help import Help
 from .values import same_value, show_value
 from .widgets.keys_bar import KeysBar
+
+#: Worker groups that work for the controller shown; a switch cancels them (a file list, a name
+#: file or a job listing of one controller must never land on another's screens).
+SWITCH_CANCELS = ("files", "names", "job listing")
 
 #: Seconds between two repaints of the overview at most (ages in it change once a second).
 OVERVIEW_PAINT = 0.5
@@ -204,7 +208,9 @@ class FleetApp(HsesApp):
             self.notify(member.problem or f"{name} is not connected yet", title=name, severity="warning",
                         markup=False)
             return
-        self.workers.cancel_group(self, "files")
+        for group in SWITCH_CANCELS:
+            self.workers.cancel_group(self, group)
+        self._leave_context()
         self._use(member)
         self.fleet.overview(member, False)
         self._switching = True  # its updates reach its screens once they are all there
@@ -212,10 +218,10 @@ class FleetApp(HsesApp):
         self._pending, self._registered, self._owner = {}, set(), {}
         try:
             await self.recompose()  # fresh screens: nothing of the previous controller stays on them
-            panels = list(self.query(Panel))
-            deadline = time.monotonic() + 5.0
-            while not all(p.is_mounted for p in panels) and time.monotonic() < deadline:
-                await asyncio.sleep(0.005)  # each screen's own on_mount runs on its own task
+            # Each screen is composed and mounted by its tab on its own task: wait for all of them.
+            deadline = time.monotonic() + 10.0
+            while not self._screens_ready() and time.monotonic() < deadline:
+                await asyncio.sleep(0.005)
         finally:
             self._switching = False
         self._apply_view()
@@ -228,6 +234,7 @@ class FleetApp(HsesApp):
                 panel.on_detected(info)
         if session.alarms:
             self.panel("alarms").show_active(session.alarms)
+        self._enter_context()
         self._dirty = True
         self._paint_overview()
         self._register_visible()
@@ -235,6 +242,43 @@ class FleetApp(HsesApp):
         self._tick()
         self.call_after_refresh(self._focus_panel, self.active_id)
         session.log("app", "opened from the fleet overview")
+
+    # Timers call these on their own tasks, also while a switch waits for the new screens.
+    def _tick(self) -> None:
+        if not self._switching:
+            super()._tick()
+
+    def _paint_screen_data(self) -> None:
+        if self._switching:
+            self._paint_timer = None
+            return
+        super()._paint_screen_data()
+
+    def _screens_ready(self) -> bool:
+        try:
+            panels = list(self.query(Panel))
+        except NoMatches:
+            return False
+        return len(panels) >= len(PANELS) and all(p.is_mounted for p in panels)
+
+    def _leave_context(self) -> None:
+        """The previous controller's names and job listing (tui/context.py) stop following it."""
+        context = getattr(self, "context", None)
+        listener = getattr(context, "on_update", None)
+        if listener is not None:
+            self.session.unsubscribe(listener)
+
+    def _enter_context(self) -> None:
+        """A fresh context for the controller opened: its own names and job, loaded for it (the
+        cached copy at once); nothing of another controller's is kept."""
+        context = getattr(self, "context", None)
+        if context is None:
+            return
+        self.context = type(context)(self)
+        self.session.subscribe(self.context.on_update)
+        start = getattr(self.context, "start", None)
+        if start is not None:
+            start()
 
     def _fill_bar(self) -> None:
         """The status bar says which controller this is, and all that is known of it now."""
@@ -264,6 +308,9 @@ class FleetApp(HsesApp):
         for key in self._registered:
             self.session.unregister(key)
         self._registered = set()
+        for group in SWITCH_CANCELS:
+            self.workers.cancel_group(self, group)
+        self._leave_context()
         assert self.fleet is not None
         self.fleet.overview(self.fleet.member(self.controller_name), True)
         self.overview_shown = True
