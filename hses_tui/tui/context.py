@@ -101,6 +101,8 @@ class ScreenContext:
 
     def job_seen(self, name: str, line: int) -> None:
         changed = name != self.job_name
+        if not changed and line == self.line:
+            return  # the usual round: nothing to redraw (each redraw is CPU and bytes over SSH)
         self.line = line
         if changed:
             self.job_name = name
