@@ -75,6 +75,7 @@ async def test_alarm_codes_sub_codes_types_and_categories_read_as_on_the_pendant
         await mon.show("alarms")
         await mon.until(lambda: "MINUS VALUE" in mon.text())
         lines = mon.text().splitlines()
+        lines = lines[next(i for i, x in enumerate(lines) if "Active alarms" in x):]  # not the status line
         row = next(x for x in lines if "MINUS VALUE" in x).split()
         assert row[:4] == ["4321", "65535", "[-1]", "number"]  # code and sub code as the CLI prints them
         row = next(x for x in lines if "OUT OF RANGE" in x).split()
