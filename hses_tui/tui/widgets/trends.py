@@ -19,6 +19,7 @@ from hses_tui.protocol import shown
 
 from ..trend_series import Trends
 from .safe_text import one_line
+from .safe_text import safe
 from .tables import set_text
 
 LABEL = 12
@@ -74,6 +75,7 @@ class TrendRow(Horizontal):
 
     _line: Any = None
     _unit = ""
+    _shown = ""
 
     def on_mount(self) -> None:
         self._line, self._value = self.query_one(Trend), self.query_one(".trend-value", Static)
@@ -94,7 +96,11 @@ class TrendRow(Horizontal):
         data, unit = self._data, self._unit
         # One sample is drawn as a full bar by Sparkline; as two it is a flat line, as it should be.
         self._line.data = data * 2 if len(data) == 1 else data
-        set_text(self._value, Text(f"{_number(data[-1] if data else None)}{(' ' + unit) if unit and data else ''}"))
+        value = f"{_number(data[-1] if data else None)}{(' ' + unit) if unit and data else ''}"
+        if value != self._shown:
+            self._shown = value
+            # Its size is fixed (CSS): no layout pass of the whole screen for a new number (bench 5).
+            self._value.update(safe(Text(value)), layout=False)
 
 
 class TrendPanel(Vertical):
