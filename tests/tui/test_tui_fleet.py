@@ -232,3 +232,32 @@ async def test_the_demo_fleet_has_an_alarm_an_offline_one_and_one_in_teach(tmp_p
         assert len(models) == 5
         assert order(mon)[:2] == ["demo-02 YRC1000MICRO", "demo-03 DX200"]
     assert all(m.server is not None for m in app.fleet.members)
+
+
+async def test_a_controller_that_cannot_be_opened_says_why_and_the_palette_opens_the_others(tmp_path):
+    from hses_tui.config import Settings
+
+    async with running_sim(SimConfig(motion=False)) as sim:
+        good = settings_for(sim, tmp_path, name="cell-1")
+        bad = Settings(name="cell-x", host="nosuch.invalid", timeout=0.2, retries=1, interval=0.25,
+                       log_dir=tmp_path / "log", download_dir=tmp_path)
+        app = FleetApp([good, bad])
+        messages: list[Any] = []
+        async with app.run_test(size=(130, 30), message_hook=messages.append) as pilot:
+            mon = Monitor(app, pilot, sim, messages)
+            await mon.until(lambda: "NOT OPENED" in row(mon, "cell-x") and "ONLINE" in row(mon, "cell-1"))
+            assert "cannot open the connection to" in row(mon, "cell-x") and "nosuch.invalid" in mon.text()
+            await open_controller_refused(mon, "cell-x")
+            await mon.press("ctrl+p")
+            await mon.type("Open cell-1")
+            await mon.until(lambda: "Open cell-1" in mon.text())
+            await mon.press("enter")
+            await mon.until(lambda: not app.overview_shown and "cell-1" in mon.bar().splitlines()[0])
+
+
+async def open_controller_refused(mon: Monitor, name: str) -> None:
+    mon.app.overview.highlight(name)
+    mon.app.overview.focus_main()
+    await mon.press("enter")
+    await mon.until(lambda: any("cannot open the connection" in n for n in mon.notes()))
+    assert mon.app.overview_shown
