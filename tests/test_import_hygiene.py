@@ -26,7 +26,7 @@ def loaded_ui_modules(body: str) -> list[str]:
                                      "hses_tui.config", "hses_tui.session", "hses_tui.context",
                                      "hses_tui.export", "hses_tui.record", "hses_tui.cli.record",
                                      "hses_tui.jsonsafe", "hses_tui.fleet", "hses_tui.fleet.demo",
-                                     "hses_tui.cli.fleet"])
+                                     "hses_tui.cli.fleet", "hses_tui.watch_config"])
 def test_core_packages_load_neither_textual_nor_rich(package: str) -> None:
     assert loaded_ui_modules(f"import {package}") == []
 

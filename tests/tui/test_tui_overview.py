@@ -174,3 +174,21 @@ async def test_the_trends_grow_with_each_read_and_the_view_has_a_time_axis(tmp_p
         await mon.until(lambda: isinstance(mon.app.screen, TrendView))
         await mon.until(lambda: "samples" in mon.text() and "now" in mon.text())
         assert mon.app.screen.key == "speed"
+
+
+async def test_a_watch_list_whose_read_fails_is_dimmed_and_says_why(tmp_path):
+    from reliability.freshness import drop_commands, header
+
+    async with monitor(tmp_path, watch=("D010",)) as mon:
+        mon.sim.state.d[10] = 77
+        watch = mon.app.panel("dashboard").query_one("#watch-list")
+        await mon.until(lambda: watch_rows(mon) and watch_rows(mon)[0][2] == "77")
+        await mon.until(lambda: header(mon, "dashboard") == "" and not watch.has_class("-stale-part"))
+        with drop_commands(mon.sim, {VarType.D.value.single}):  # the D read, nothing else
+            await mon.until(lambda: "Watch list" in header(mon, "dashboard"))
+            words = header(mon, "dashboard")
+            assert "STALE" in words and "D010" in words, words
+            assert watch.has_class("-stale-part")
+            assert watch_rows(mon)[0][2] == "77"  # the old value stays, dimmed and marked
+            await mon.until(lambda: watch_rows(mon)[0][3] not in ("<1 s", "-"))  # and its age grows
+        await mon.until(lambda: header(mon, "dashboard") == "" and not watch.has_class("-stale-part"))
