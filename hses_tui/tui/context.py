@@ -10,6 +10,7 @@ broken screen; a failed download keeps the cached copy, marked as such.
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
 from hses_tui.context import ControllerFiles, JobListing, Names, cached_job, cached_names, load_job, load_names
@@ -32,6 +33,8 @@ class ScreenContext:
         self.line: int | None = None
         self.history: list[str] = []  # the jobs seen executing, newest last (the caller of a called job)
         self.tasks: list[str] = []  # "sub 1 PICK-01": the sub tasks' jobs, read when the job changed
+        self._in_transfer = False  # one of ours (a name file, a job) is on the file port now
+        self._again = False  # ours was cut short for the operator's file work: load again after it
 
     # ------------------------------------------------------------------ where
     def cache(self) -> ControllerFiles | None:
@@ -63,14 +66,36 @@ class ScreenContext:
             return
         self.app.run_worker(self._load_names(), group="names", exclusive=True, exit_on_error=False)
 
-    async def _load_names(self) -> None:
+    # ------------------------------------------------------------------ the file port: the operator first
+    def give_way(self) -> None:
+        """The operator starts file work (a list, a transfer, a preview): a name file or job of ours
+        on the file port stops now (nothing of it is kept) and is read again once the port is free."""
         client = self.app.client
+        if self._in_transfer and client is not None and getattr(client, "transferring", False):
+            self._again = True
+            client.cancel_transfer("the operator's file work goes first")
+
+    def _busy(self) -> bool:
+        client = self.app.client
+        return bool(getattr(client, "transferring", False) or self.app.session.slots.held("file"))
+
+    async def _port_free(self) -> None:
+        while self._busy():  # a condition, checked a few times a second: the operator's work is first
+            await asyncio.sleep(0.2)
+
+    async def _load_names(self) -> None:
         local = getattr(self.app.settings, "names_file", None)
-        try:
-            report = await load_names(client, self.cache(), local)
-        except Exception as error:  # a cancelled transfer (Esc), a bug: the old names stay
-            self.app.log_event("names", f"names not loaded: {error}")
-            return
+        while True:
+            self._again = False
+            try:
+                report = await load_names(_Behind(self), self.cache(), local)
+            except Exception as error:  # a bug: the old names stay
+                self.app.log_event("names", f"names not loaded: {error}")
+                return
+            if not self._again:
+                break
+            self._use_names(report)  # what was read meanwhile (the cache for the file cut short)
+            await self._port_free()
         self._use_names(report)
         self.app.log_event("names", f"{len(report.names)} names; {report.summary()}")
         for outcome in report.files:
@@ -121,12 +146,17 @@ class ScreenContext:
         self._show_job()
 
     async def _load_job(self, name: str) -> None:
-        try:
-            listing, outcome = await load_job(self.app.client, self.cache(), name)
-        except Exception as error:
-            listing, note = None, f"not loaded: {error}"
-        else:
+        for _attempt in range(3):  # again after giving way to the operator's file work
+            self._again = False
+            try:
+                listing, outcome = await load_job(_Behind(self), self.cache(), name)
+            except Exception as error:
+                listing, note = None, f"not loaded: {error}"
+                break
             note = "" if outcome.source == "controller" else outcome.detail
+            if not self._again or name != self.job_name:
+                break
+            await self._port_free()
         if name != self.job_name:
             return  # another job runs by now
         if listing is not None or self.job is None:
@@ -187,3 +217,29 @@ class ScreenContext:
         for view in self.app.query(JobListingView).filter(".executing"):
             view.show_job(self.job, self.line, name=self.job_name, note=self.job_note, caller=caller,
                           tasks=self.tasks)
+
+
+class _Behind:
+    """The client as the context's loads see it: each file waits until the operator's file work
+    is done, and is marked as ours while it is read (so ``give_way`` can stop it)."""
+
+    def __init__(self, context: ScreenContext) -> None:
+        self._context = context
+        self._client = context.app.client
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._client, name)
+
+    async def _ours(self, call: Any) -> Any:
+        await self._context._port_free()
+        self._context._in_transfer = True
+        try:
+            return await call()
+        finally:
+            self._context._in_transfer = False
+
+    async def list_files(self, pattern: str = "*.JBI") -> Any:
+        return await self._ours(lambda: self._client.list_files(pattern))
+
+    async def read_file(self, name: str, progress: Any = None) -> bytes:
+        return await self._ours(lambda: self._client.read_file(name, progress))

@@ -56,6 +56,8 @@ class OperatorFlows:
     def _claim(self: "HsesApp", kind: str, what: str) -> bool:
         """Take the slot of ``kind`` ("control", "write", "file"); say who holds it if taken."""
         if self.session.slots.take(kind, what):
+            if kind == "file":
+                self.context.give_way()  # a name file or job being read in the background stops for it
             return True
         self.notify(f"Wait: {self.session.slots.held(kind)} is still in progress.", severity="warning",
                     markup=False)
@@ -275,6 +277,7 @@ class OperatorFlows:
         if self.client is None:
             return
         panel.show_problem(f"reading the list of {pattern} ...")
+        self.context.give_way()  # the operator's list before the background's name files
         try:
             names = await self.client.list_files(pattern)
         except (HSESError, ValueError) as error:

@@ -234,3 +234,23 @@ async def test_the_audit_writes_positions_in_engineering_units_beside_raw(tmp_pa
         assert line["target"] == "P001" and line["new"]["frame"] == "ROBOT"
         assert line["new"]["values"][0] == "812.500 mm" and line["new"]["raw"][0] == 812500
         assert line["new"]["values"][3].endswith(" deg") and isinstance(line["old"]["raw"][3], int)
+
+
+async def test_the_operators_file_list_goes_before_the_name_files(tmp_path):
+    from hses_tui.sim import Faults, SimConfig
+
+    # 16-byte blocks, 5 ms a request: the three name files take seconds to read.
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0)) as mon:
+        def reading(name: str) -> bool:
+            return any(getattr(s, "name", "") == name for s in mon.sim.sim.files.sessions.values())
+
+        await mon.until(lambda: reading("IONAME.DAT"), message="IONAME.DAT was never being read")
+        await mon.show("files")
+        panel = mon.app.panel("files")
+        await mon.until(lambda: panel.names, timeout=30, message="no file list")
+        # The list did not wait for the name file under way: that one was stopped, and is read later.
+        assert ("save", "IONAME.DAT") not in mon.sim.counters.files
+        assert not (mon.app.context.report and mon.app.context.report.fresh)
+        await mon.until(lambda: mon.app.context.report is not None and mon.app.context.report.fresh,
+                        timeout=120, message="the name files were not read again after the list")
+        assert "PART_COUNT" in mon.app.context.names.as_dict()["variables"].values()
