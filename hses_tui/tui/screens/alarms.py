@@ -26,6 +26,7 @@ MERGED_ENTRIES = 10
 #: The history's first choice: every category, newest first (context/alarms.py merge_history).
 ALL = "all"
 CATEGORY_WIDTH = 13  # "user (system)"
+TYPE_FROM = 100  # columns from which the history has a Type column
 AXES = "SLURBTEW"
 #: The history categories of 0x71 as the pendant names them.
 CATEGORY_WORDS = {AlarmCategory.MAJOR: "major", AlarmCategory.MINOR: "minor",
@@ -128,12 +129,19 @@ class Alarms(Panel):
         self._columns(history)
         yield history
 
+    def _with_type(self, table: DataTable) -> bool:
+        """The history shows the Type column from TYPE_FROM columns; narrower, the name gets that
+        room (the active alarms above keep it, and the type is in the CSV's sub-code)."""
+        return table.id != "history" or (table.size.width or self.app.size.width) >= TYPE_FROM
+
     def _name_fits(self, table: DataTable) -> int:
         """The Name column's width: what the terminal leaves (less a vertical scrollbar and one
         cell of padding each side of every column), at most the 32 bytes a name has."""
         history = table.id == "history"
         room = (table.size.width or self.app.size.width) - 2
-        fixed = sum(WIDTHS.values()) + (CATEGORY_WIDTH if history else 0) + 2 * (6 if history else 5)
+        columns = (6 if history else 5) - (0 if self._with_type(table) else 1)
+        fixed = (sum(WIDTHS.values()) - (0 if self._with_type(table) else WIDTHS["type"])
+                 + (CATEGORY_WIDTH if history else 0) + 2 * columns)
         return max(12, min(NAME_BYTES, room - fixed))
 
     def _columns(self, table: DataTable) -> None:
@@ -145,10 +153,11 @@ class Alarms(Panel):
             table.add_column("Category", key="entry", width=CATEGORY_WIDTH)
         table.add_column("Code", key="code", width=WIDTHS["code"])
         table.add_column("Sub", key="sub", width=WIDTHS["sub"])
-        table.add_column("Type", key="type", width=WIDTHS["type"])
+        if self._with_type(table):
+            table.add_column("Type", key="type", width=WIDTHS["type"])
         table.add_column("Time", key="time", width=WIDTHS["time"])
         table.add_column("Name", key="name", width=width)
-        table._hses_name_width = width
+        table._hses_layout = (width, self._with_type(table))
 
     def on_resize(self) -> None:
         for table in self.query(DataTable):
@@ -253,7 +262,9 @@ class Alarms(Panel):
         self.app.notify(f"{len(entries)} alarms exported to {path}", markup=False, timeout=6)
 
     def _show_rows(self, table: DataTable, rows: list[Any]) -> None:
-        if getattr(table, "_hses_name_width", 0) != self._name_fits(table):
+        if getattr(table, "_hses_layout", None) != (self._name_fits(table), self._with_type(table)):
             self._columns(table)
         table._hses_rows = rows
+        if not self._with_type(table):  # the history's Type column is left out (see _with_type)
+            rows = [(key, (*cells[:3], *cells[4:])) for key, cells in rows]
         sync_rows(table, rows)
