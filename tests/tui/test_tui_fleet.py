@@ -261,3 +261,13 @@ async def open_controller_refused(mon: Monitor, name: str) -> None:
     await mon.press("enter")
     await mon.until(lambda: any("cannot open the connection" in n for n in mon.notes()))
     assert mon.app.overview_shown
+
+
+async def test_at_80_columns_the_newest_alarm_is_on_screen(tmp_path):
+    async with fleet_monitor(tmp_path, [SimConfig(motion=False)] * 2, size=(80, 24)) as (mon, sims):
+        sims[1].sim.state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=2)
+        await mon.until(lambda: "4107 OUT OF RANGE" in row(mon, "cell-2"))
+        assert order(mon)[0] == "cell-2"
+        assert all(len(line) <= 80 for line in mon.text().splitlines())
+        await mon.app.run_action("fleet")  # Esc with an empty filter: nothing happens
+        assert mon.app.overview_shown

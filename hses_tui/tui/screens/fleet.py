@@ -29,6 +29,11 @@ from ..widgets.tables import set_text, sync_rows
 #: takes what the terminal leaves, at least ALARM_MIN, at most a code, a 32-byte name and "(+3)".
 WIDTHS = {"Controller": 16, "Link": 14, "Mode": 11, "State": 7, "Servo": 5, "Job": 12, "Line": 4, "Speed": 5}
 ALARM_MIN, ALARM_MAX = 16, 42
+#: Below WIDE columns the newest alarm comes right after the link, in narrower columns, so that
+#: an 80-column terminal shows why a line is on top; mode, state, servo and speed scroll right.
+WIDE = 110
+NARROW = ("Controller", "Job", "Line", "Link", "Newest alarm", "Mode", "State", "Servo", "Speed")
+NARROW_WIDTHS = {**WIDTHS, "Controller": 12, "Job": 10, "Link": 12}
 
 
 class FleetTable(DataTable):
@@ -113,21 +118,32 @@ class Overview(Vertical):
         self._columns()
 
     def on_resize(self) -> None:
-        if self._alarm_width() != getattr(self.table, "_hses_alarm_width", None):
+        if self._layout() != getattr(self.table, "_hses_layout", None):
             self._columns()
             self.show(self._rows, self._armed)
 
-    def _alarm_width(self) -> int:
+    def _layout(self) -> tuple[tuple[str, ...], dict[str, int]]:
+        """The column order and every column's width for the table's width."""
         room = (self.table.size.width or self.app.size.width - 2) - 2  # a vertical scrollbar
-        return max(ALARM_MIN, min(ALARM_MAX, room - sum(WIDTHS.values()) - 2 * len(COLUMNS)))
+        if room + 2 >= WIDE:
+            order, widths = COLUMNS, WIDTHS
+            before = sum(widths.values())
+        else:
+            order, widths = NARROW, NARROW_WIDTHS
+            before = sum(widths[c] for c in order[:order.index("Newest alarm")])
+        shown = order.index("Newest alarm") + 1 if order is NARROW else len(order)
+        alarm = max(ALARM_MIN, min(ALARM_MAX, room - before - 2 * shown))
+        return order, {**widths, "Newest alarm": alarm}
 
     def _columns(self) -> None:
         table = self.table
-        width = self._alarm_width()
+        layout = self._layout()
+        order, widths = layout
         table.clear(columns=True)
-        for title in COLUMNS:
-            table.add_column(title, key=title, width=WIDTHS.get(title, width))
-        table._hses_alarm_width = width  # type: ignore[attr-defined]
+        for title in order:
+            table.add_column(title, key=title, width=widths[title])
+        table._hses_layout = layout  # type: ignore[attr-defined]
+        self._order = order
 
     @property
     def table(self) -> FleetTable:
@@ -151,7 +167,8 @@ class Overview(Vertical):
         table = self.table
         keep = self.highlighted if table.chosen else None
         colours = self._colours()
-        sync_rows(table, [(r.name, _cells(r, colours)) for r in shown])
+        order = getattr(self, "_order", COLUMNS)
+        sync_rows(table, [(r.name, _cells(r, colours, order)) for r in shown])
         if keep is not None and keep in table.rows:
             index = table.get_row_index(keep)
             if index != table.cursor_row:
@@ -222,8 +239,8 @@ class Overview(Vertical):
         return True
 
 
-def _cells(row: OverviewRow, c: dict[str, str]) -> list[Text]:
-    """The row's cells; a stale row dims (its link cell says why in words)."""
+def _cells(row: OverviewRow, c: dict[str, str], order: Sequence[str] = COLUMNS) -> list[Text]:
+    """The row's cells in ``order``; a stale row dims (its link cell says why in words)."""
     dim = "dim" if row.stale else ""
     link_style = {OFFLINE: f"bold {c['error']}", LATE: f"bold {c['warning']}"}.get(row.severity, "")
     if row.stale and not link_style:
@@ -238,4 +255,5 @@ def _cells(row: OverviewRow, c: dict[str, str]) -> list[Text]:
         cells[1] = Text(cells[1].plain, style="dim")
     if row.armed:
         cells[0] = Text(cells[0].plain, style=f"bold {c['warning']}")
-    return cells
+    by_column = dict(zip(COLUMNS, cells))
+    return [by_column[column] for column in order]
