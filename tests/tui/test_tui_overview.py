@@ -9,7 +9,8 @@ from pathlib import Path
 
 from textual.widgets import DataTable, Input
 
-from hses_tui.protocol import VarType
+from hses_tui.context import Signal
+from hses_tui.protocol import Address, VarType
 from hses_tui.tui.screens.dialogs import Confirm, Prompt
 from hses_tui.tui.screens.editor import VariableEditor
 from hses_tui.tui.screens.trends import TrendView
@@ -192,3 +193,12 @@ async def test_a_watch_list_whose_read_fails_is_dimmed_and_says_why(tmp_path):
             assert watch_rows(mon)[0][2] == "77"  # the old value stays, dimmed and marked
             await mon.until(lambda: watch_rows(mon)[0][3] not in ("<1 s", "-"))  # and its age grows
         await mon.until(lambda: header(mon, "dashboard") == "" and not watch.has_class("-stale-part"))
+
+
+async def test_watched_values_carry_the_controllers_own_names(tmp_path):
+    async with monitor(tmp_path, watch=("I000", "#00010", "D099")) as mon:
+        names = await mon.until(lambda: mon.app.context.names, timeout=20, message="no names read")
+        variable, signal = names.name_of(Address(VarType.I, 0)), names.name_of(Signal(10))
+        assert variable and signal  # what the simulator's VARNAME.DAT / IONAME.DAT name
+        await mon.until(lambda: [r[1] for r in watch_rows(mon)[:2]] == [variable, signal])
+        assert watch_rows(mon)[2][1] == ""  # no name: the bare address, nothing made up
