@@ -230,15 +230,17 @@ class _Clock:
     def drive(self, outcome) -> None:
         """Block until ``outcome`` (a transfer's Waiter) is done: read the channel's busy port,
         fire the timers that are due."""
+        port = None  # the port the transfer's exchange is on (looked up again when it is done)
         while not outcome.done():
             when = self._next()
             if when <= _monotonic():
                 timer = heapq.heappop(self._timers)[2]
                 timer.callback(*timer.args)
                 continue
-            busy = [port for port in self.channel.ports if port.in_flight]
-            if busy:
-                busy[0].receive_one(when)
+            if port is None or not port.in_flight:
+                port = next((p for p in self.channel.ports if p.in_flight), None)
+            if port is not None:
+                port.receive_one(when)
             elif when < math.inf:
                 time.sleep(max(0.0, when - _monotonic()))
             else:
