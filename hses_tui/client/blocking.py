@@ -22,6 +22,8 @@ deadline, and nothing else changes:
 
 File transfers (list, download, upload, delete) are ``files.py`` and ``blocks.py`` as they are:
 their timers run on a small clock (``_Clock``) that ``run`` drives while it reads the file port.
+One client is used by one thread at a time (a worker thread may own one; it is not shared).
+Nothing here imports asyncio (the package imports it when first used: ``_aio.py``).
 """
 
 from __future__ import annotations
