@@ -140,10 +140,14 @@ async def existing_file(folder: Path, scale: Scale) -> Row:
                 f["client"] = "overwritten?!"
             except LocalFileError as exc:
                 f["client"] = str(exc)
-        saves_before = len(sim.counters.files)
         async with app_on(sim, folder) as run:
             await run.show("files")
             await run.until(lambda: "MASTER.JBI" in run.text(), 10.0, "file list not shown")
+            # The app reads the name files and the job's listing at start (into its cache, not the
+            # download folder): count only what happens once they are done.
+            await run.until(lambda: not any(w.group in ("names", "job listing") and not w.is_finished
+                                            for w in run.app.workers), 20.0, "context still loading")
+            saves_before = len(sim.counters.files)
             await run.press("d")
             await run.until(lambda: "exists already" in run.text(), 10.0, "no overwrite question")
             await run.press("escape")

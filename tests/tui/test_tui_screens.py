@@ -182,6 +182,8 @@ async def test_works_at_80x24_with_status_bar_visible(tmp_path):
     async with monitor(tmp_path, size=(80, 24), config=SimConfig.demo_preset(motion=False)) as mon:
         for screen in ("dashboard", "alarms", "io", "variables", "files", "system", "log"):
             await mon.show(screen)
+            # The link word is not what this test is about: under load an answer can be late.
+            await mon.until(lambda: "ONLINE" in mon.text().splitlines()[0])
             lines = mon.text().splitlines()
             assert "ONLINE" in lines[0] and "READ-ONLY" in lines[0]
             assert "PLAY REMOTE" in lines[1]
