@@ -13,27 +13,27 @@ import signal
 from pathlib import Path
 from typing import Any
 
-from textual import on, work
+from textual import work
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.widgets import Static, TabbedContent, TabPane
 
 from hses_tui.client import HSESClient
-from hses_tui.session import INTERVALS, Clock, ControllerSession, Event
+from hses_tui.session import Clock, ControllerSession, Event
 
 from .context import ScreenContext
 from .operator import OperatorFlows
 from .updates import ScreenUpdates, _while_shown, freshness_text  # noqa: F401 (replay.py, tests)
 from .values import same_value, show_value
 from .panels import PANELS
+from .navigation import Navigation
 from .palette import Palette
 from .screens.base import Panel
-from .screens.help import Help
 from .widgets.status_bar import StatusBar
 from .widgets.keys_bar import KeysBar
 
 
-class HsesApp(OperatorFlows, ScreenUpdates, Palette, App[int]):
+class HsesApp(OperatorFlows, ScreenUpdates, Navigation, Palette, App[int]):
     """The pendant monitor for one controller.
 
     ``client``: an open-able ``HSESClient`` to use (tests); None = build one from ``settings``
@@ -241,20 +241,6 @@ class HsesApp(OperatorFlows, ScreenUpdates, Palette, App[int]):
             return bool(getattr(self.client.permissions, kind))
         return bool(self.settings.allow_writes if kind == "writes" else self.settings.allow_control)
 
-    def _register_visible(self) -> None:
-        """The session reads what the visible screen shows (and stops reading what it left)."""
-        try:
-            screen_id = self.active_id
-            reads = self.panel(screen_id).reads()
-        except Exception:  # during shutdown the DOM may be gone
-            return
-        for key in self._registered - reads.keys():
-            self.session.unregister(key)
-        for key, read in reads.items():
-            self._owner[key] = screen_id
-            self.session.register(key, read)
-        self._registered = set(reads)
-
     @property
     def busy(self) -> str:
         """The operator action in progress (a write, a transfer...), or "" when there is none."""
@@ -263,70 +249,6 @@ class HsesApp(OperatorFlows, ScreenUpdates, Palette, App[int]):
     def poll_now(self) -> None:
         """Read again now (a page changed, a value was written)."""
         self.session.poll_now()
-
-    # ------------------------------------------------------------------ navigation and keys
-    def action_show(self, screen_id: str) -> None:
-        self.query_one("#panes", TabbedContent).active = screen_id
-
-    @on(TabbedContent.TabActivated)
-    def _tab_activated(self, event: TabbedContent.TabActivated) -> None:
-        screen_id = event.pane.id or ""
-        try:
-            panel = self.panel(screen_id)
-        except Exception:
-            return
-        panel.activated()
-        self.call_after_refresh(self._focus_panel, screen_id)
-        self._register_visible()
-        self.poll_now()
-
-    def _focus_panel(self, screen_id: str) -> None:
-        # Only if still the visible one: focusing a widget in a hidden pane would switch tabs back.
-        if self.active_id == screen_id:
-            self.panel(screen_id).focus_main()
-
-    def action_pause(self) -> None:
-        self.session.pause(not self.session.paused)
-        self._tick()
-        self.notify("Polling paused: the values shown get older (space resumes)." if self._paused
-                    else "Polling resumed.", timeout=3)
-
-    def set_poll_interval(self, seconds: float) -> None:
-        before = self._interval
-        self.session.set_interval(seconds)
-        self._tick()
-        now = self._interval
-        self.notify(f"Polling every {now:g} s" + (f" (was {before:g} s)." if now != before else
-                    " already (the limit: 0.1 s .. 10 s)."), timeout=3)
-
-    def action_faster(self) -> None:
-        smaller = [i for i in INTERVALS if i < self._interval - 1e-9]
-        self.set_poll_interval(smaller[-1] if smaller else INTERVALS[0])
-
-    def action_slower(self) -> None:
-        larger = [i for i in INTERVALS if i > self._interval + 1e-9]
-        self.set_poll_interval(larger[0] if larger else INTERVALS[-1])
-
-    @work(group="choose interval", exit_on_error=False)
-    async def choose_interval(self) -> None:
-        from .screens.choice import Choice
-
-        choices = [(f"every {seconds:g} s", seconds) for seconds in INTERVALS]  # value order
-        seconds = await self.push_screen_wait(Choice("Set poll interval", "How often the controller is read:",
-                                                     choices, current=self._interval))
-        if seconds is not None:
-            self.set_poll_interval(seconds)
-
-    def action_help(self) -> None:
-        panel = self.panel(self.active_id)
-        keys = []
-        for binding in panel.BINDINGS:
-            key, _action, description = (binding if isinstance(binding, tuple)
-                                         else (binding.key_display or binding.key, None, binding.description))
-            keys.append((key, description))
-        keys.append(("w", "Watch: pin the value under the cursor to the Dashboard (asks which when none)"))
-        keys.append(("Esc", "Cancel the file transfer under way (nothing partial is kept)"))
-        self.push_screen(Help(f"{panel.TITLE} screen", keys))
 
     # ------------------------------------------------------------------ log
     def log_event(self, kind: str, text: str) -> None:
