@@ -24,7 +24,7 @@ from .widgets.safe_text import safe
 from .words import explain
 
 if TYPE_CHECKING:
-    from .app import HsesApp
+    from .shell import AppShell  # never app.py: it imports this module
 
 #: Which slot each control command holds (they all use the robot port; files use "file").
 CONTROL_TITLES = {"reset": "alarm reset", "cancel": "error cancel", "hold": "HOLD", "servo": "servo power",
@@ -37,7 +37,8 @@ CONTROL_COMMANDS = {"reset": "0x82 instance 1", "cancel": "0x82 instance 2", "ho
 
 
 class OperatorFlows:
-    """Mixed into HsesApp: the dialogs before the session's actions, and what is said after."""
+    """Mixed into HsesApp (typed against shell.AppShell): the dialogs before the session's
+    actions, and what is said after."""
 
     def notify(self, message: str, *, title: str = "", **options: Any) -> None:
         """Every toast goes through the door every widget's text does (widgets/safe_text.py): a
@@ -45,7 +46,7 @@ class OperatorFlows:
         super().notify(safe(message).plain, title=safe(title).plain, **options)  # type: ignore[misc]
 
     # ------------------------------------------------------------------ helpers
-    def _refuse(self: "HsesApp", kind: str, what: str) -> bool:
+    def _refuse(self: "AppShell", kind: str, what: str) -> bool:
         """True (and say why) when ``kind`` ("writes" / "control") is not armed: nothing is sent."""
         text = self.session.actions.refusal(kind, what)
         if not text:
@@ -53,7 +54,7 @@ class OperatorFlows:
         self.notify(text, title="Not armed", severity="warning", markup=False, timeout=8)
         return True
 
-    def _claim(self: "HsesApp", kind: str, what: str) -> bool:
+    def _claim(self: "AppShell", kind: str, what: str) -> bool:
         """Take the slot of ``kind`` ("control", "write", "file"); say who holds it if taken."""
         if self.session.slots.take(kind, what):
             if kind == "file":
@@ -63,7 +64,7 @@ class OperatorFlows:
                     markup=False)
         return False
 
-    def _said(self: "HsesApp", outcome: Outcome) -> None:
+    def _said(self: "AppShell", outcome: Outcome) -> None:
         """Tell the operator how an action ended (and whether the audit file could be written)."""
         timeout = 10 if outcome.severity != "information" else 5
         self.notify(outcome.text, title=outcome.title, severity=outcome.severity,  # type: ignore[arg-type]
@@ -74,7 +75,7 @@ class OperatorFlows:
 
     # ------------------------------------------------------------------ arming
     @work(group="operator", exit_on_error=False)
-    async def arm(self: "HsesApp", kind: str) -> None:
+    async def arm(self: "AppShell", kind: str) -> None:
         """Arm (after a confirmation) or disarm writes / control for this session."""
         if self.client is None:
             return
@@ -91,19 +92,19 @@ class OperatorFlows:
         self.bar.change(writes=self._perm("writes"), control=self._perm("control"))
 
     # ------------------------------------------------------------------ variables
-    def edit_variable(self: "HsesApp", address: Address, old: Any) -> None:
+    def edit_variable(self: "AppShell", address: Address, old: Any) -> None:
         if self._refuse("writes", f"write {address}") or not self._claim("write", f"editing {address}"):
             return
         self._edit_variable(address, old)
 
     @work(group="operator", exit_on_error=False)
-    async def _edit_variable(self: "HsesApp", address: Address, old: Any) -> None:
+    async def _edit_variable(self: "AppShell", address: Address, old: Any) -> None:
         try:
             await self._edit_flow(address, old)
         finally:
             self.session.slots.give("write")
 
-    async def _edit_flow(self: "HsesApp", address: Address, old: Any) -> None:
+    async def _edit_flow(self: "AppShell", address: Address, old: Any) -> None:
         client = self.client
         assert client is not None
         var, index = address.var, address.index
@@ -124,7 +125,7 @@ class OperatorFlows:
                                  lambda: client.write_variable(var, index, new),
                                  var.normalize(new, s_width, encoding))
 
-    async def write_checked(self: "HsesApp", target: str, old: Any, new: Any,
+    async def write_checked(self: "AppShell", target: str, old: Any, new: Any,
                             read: Callable[[], Awaitable[Any]], write: Callable[[], Awaitable[Any]],
                             expected: Any) -> bool:
         """Compare on confirm, write once, read back (the session's), and say how it went."""
@@ -133,14 +134,14 @@ class OperatorFlows:
         return outcome.done
 
     # ------------------------------------------------------------------ network inputs
-    def toggle_signal(self: "HsesApp", byte: int, bit: int, old: int) -> None:
+    def toggle_signal(self: "AppShell", byte: int, bit: int, old: int) -> None:
         signal = f"#{byte * 10 + bit:05d}"
         if self._refuse("writes", f"toggle {signal}") or not self._claim("write", f"toggling {signal}"):
             return
         self._toggle_signal(byte, bit, old)
 
     @work(group="operator", exit_on_error=False)
-    async def _toggle_signal(self: "HsesApp", byte: int, bit: int, old: int) -> None:
+    async def _toggle_signal(self: "AppShell", byte: int, bit: int, old: int) -> None:
         try:
             client = self.client
             assert client is not None
@@ -158,7 +159,7 @@ class OperatorFlows:
             self.session.slots.give("write")
 
     # ------------------------------------------------------------------ control commands
-    def action_control(self: "HsesApp", name: str) -> None:
+    def action_control(self: "AppShell", name: str) -> None:
         what = CONTROL_TITLES.get(name, name)
         if self._refuse("control", what):
             return
@@ -171,20 +172,20 @@ class OperatorFlows:
         self._control(name, what)
 
     @work(group="stop", exit_on_error=False)
-    async def _hold_now(self: "HsesApp") -> None:
+    async def _hold_now(self: "AppShell") -> None:
         """HOLD ON, sent once at once (issue 10 item 5); releasing it asks first (_control_flow)."""
         client = self.client
         assert client is not None
         self._said(await self.session.actions.control("HOLD", lambda: client.set_hold(True), "OFF", "ON"))
 
     @work(group="operator", exit_on_error=False)
-    async def _control(self: "HsesApp", name: str, what: str) -> None:
+    async def _control(self: "AppShell", name: str, what: str) -> None:
         try:
             await self._control_flow(name, what)
         finally:
             self.session.slots.give("control")
 
-    async def _control_flow(self: "HsesApp", name: str, what: str) -> None:
+    async def _control_flow(self: "AppShell", name: str, what: str) -> None:
         client = self.client
         assert client is not None
         status = self.status
@@ -259,7 +260,7 @@ class OperatorFlows:
             return
         self._said(await self.session.actions.control(what, call, old, new, command=CONTROL_COMMANDS[name]))
 
-    async def _job_names(self: "HsesApp", client: Any) -> list[str] | None:
+    async def _job_names(self: "AppShell", client: Any) -> list[str] | None:
         """The controller's jobs (a file list: a read), ``.JBI`` stripped, in name order; None
         (and said) when the list cannot be read."""
         try:
@@ -272,7 +273,7 @@ class OperatorFlows:
 
     # ------------------------------------------------------------------ files (the file port)
     @work(group="files", exclusive=True, exit_on_error=False)
-    async def list_files(self: "HsesApp", pattern: str) -> None:
+    async def list_files(self: "AppShell", pattern: str) -> None:
         panel = self.panel("files")
         if self.client is None:
             return
@@ -290,19 +291,19 @@ class OperatorFlows:
                         + ", ".join(refused[:5]), severity="warning", markup=False)
             self.log_event("file", f"unsafe file names refused: {', '.join(refused)}")
 
-    def action_cancel_transfer(self: "HsesApp") -> None:
+    def action_cancel_transfer(self: "AppShell") -> None:
         """Esc: end the file transfer under way; nothing partial is kept (client/blocks.py)."""
         client = self.client
         if client is not None and getattr(client, "transferring", False):
             if client.cancel_transfer("cancelled by the operator"):
                 self.log_event("file", f"{self.session.slots.held('file') or 'transfer'}: cancelled by the operator")
 
-    def download_file(self: "HsesApp", name: str) -> None:
+    def download_file(self: "AppShell", name: str) -> None:
         if self._claim("file", f"download {name}"):
             self._download(name)
 
     @work(group="transfer", exit_on_error=False)
-    async def _download(self: "HsesApp", name: str) -> None:
+    async def _download(self: "AppShell", name: str) -> None:
         panel = self.panel("files")
         try:
             folder = self.download_dir
@@ -326,19 +327,19 @@ class OperatorFlows:
         finally:
             self.session.slots.give("file")
 
-    def upload_file(self: "HsesApp") -> None:
+    def upload_file(self: "AppShell") -> None:
         if self._refuse("writes", "upload") or not self._claim("file", "upload"):
             return
         self._upload()
 
     @work(group="transfer", exit_on_error=False)
-    async def _upload(self: "HsesApp") -> None:
+    async def _upload(self: "AppShell") -> None:
         try:
             await self._upload_flow()
         finally:
             self.session.slots.give("file")
 
-    async def _upload_flow(self: "HsesApp") -> None:
+    async def _upload_flow(self: "AppShell") -> None:
         panel = self.panel("files")
         path = await self.push_screen_wait(FilePicker(self.download_dir))
         if path is None:
@@ -367,13 +368,13 @@ class OperatorFlows:
         if outcome.done:
             self.list_files(panel.pattern)
 
-    def delete_file(self: "HsesApp", name: str) -> None:
+    def delete_file(self: "AppShell", name: str) -> None:
         if self._refuse("writes", f"delete {name}") or not self._claim("file", f"delete {name}"):
             return
         self._delete(name)
 
     @work(group="operator", exit_on_error=False)
-    async def _delete(self: "HsesApp", name: str) -> None:
+    async def _delete(self: "AppShell", name: str) -> None:
         try:
             body = Text(f"Delete {name} from {self.controller_name}? This cannot be undone.")
             if not await self.push_screen_wait(TypedConfirm(f"Delete {name}?", body, name, "Delete")):

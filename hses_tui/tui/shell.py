@@ -4,7 +4,7 @@ never import app.py (which imports them). The data itself is the session's."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Awaitable, Callable, Protocol
 
 from hses_tui.protocol import Address
 from hses_tui.session import AuditTrail, Clock, ControllerSession, Event
@@ -93,6 +93,35 @@ class AppShell(Shell, Protocol):
     def _tick(self) -> None: ...
 
     def _terminal_gone(self) -> None: ...
+
+    # What the pieces call on one another (operator.py, updates.py, navigation.py, palette.py).
+    _refuse: Callable[[str, str], bool]
+    _claim: Callable[[str, str], bool]
+    _said: Callable[[Any], None]
+    write_checked: Callable[..., Awaitable[bool]]
+    arm: Callable[[str], Any]
+    action_control: Callable[[str], None]
+    action_show: Callable[[str], None]
+    action_pause: Callable[[], None]
+    set_poll_interval: Callable[[float], None]
+    choose_interval: Callable[[], Any]
+    _register_visible: Callable[[], None]
+    _focus_panel: Callable[[str], None]
+    _paint_screen_data: Callable[[], None]
+    _show_freshness: Callable[[], None]
+    _visible_parts: Callable[[], list[str]]
+    # operator.py's own steps (workers and flows), called on self
+    _edit_variable: Callable[..., Any]
+    _edit_flow: Callable[..., Awaitable[None]]
+    _toggle_signal: Callable[..., Any]
+    _hold_now: Callable[[], Any]
+    _control: Callable[[str, str], Any]
+    _control_flow: Callable[[str, str], Awaitable[None]]
+    _job_names: Callable[[Any], Awaitable[list[str] | None]]
+    _download: Callable[[str], Any]
+    _upload: Callable[[], Any]
+    _upload_flow: Callable[[], Awaitable[None]]
+    _delete: Callable[[str], Any]
 
     # Textual's App, as far as the pieces use it.
     def notify(self, message: str, *, title: str = "", **options: Any) -> None: ...
