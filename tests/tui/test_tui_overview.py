@@ -202,3 +202,21 @@ async def test_watched_values_carry_the_controllers_own_names(tmp_path):
         assert variable and signal  # what the simulator's VARNAME.DAT / IONAME.DAT name
         await mon.until(lambda: [r[1] for r in watch_rows(mon)[:2]] == [variable, signal])
         assert watch_rows(mon)[2][1] == ""  # no name: the bare address, nothing made up
+
+
+async def test_a_trend_whose_read_fails_stops_growing_and_dims(tmp_path):
+    from reliability.freshness import drop_commands
+
+    async with monitor(tmp_path, size=(120, 40)) as mon:
+        dashboard = mon.app.panel("dashboard")
+        rows = lambda: {r.key: r for r in dashboard.query("TrendRow")}  # noqa: E731
+        await mon.until(lambda: "torque 0" in rows() and "speed" in rows())
+        with drop_commands(mon.sim, {0x77}):  # torque only
+            torque = rows()["torque 0"]
+            await mon.until(lambda: torque.has_class("-stale-part"))
+            before = len(dashboard.trends.get("torque 0").samples)
+            speed = len(dashboard.trends.get("speed").samples)
+            await mon.until(lambda: len(dashboard.trends.get("speed").samples) > speed, timeout=20)
+            assert len(dashboard.trends.get("torque 0").samples) == before  # nothing carried over the gap
+            assert not rows()["speed"].has_class("-stale-part")
+        await mon.until(lambda: not torque.has_class("-stale-part"))

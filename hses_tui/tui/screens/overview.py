@@ -28,6 +28,9 @@ from ..widgets.alarm_banner import AlarmBanner
 from ..widgets.trends import TrendPanel
 from ..widgets.watch_list import WatchList
 
+#: The part whose reads each kind of trend samples.
+TREND_PART = {"speed": "job", "torque": "torque", "watch": "watch"}
+
 #: At least this many columns: the side column beside the axes.
 WIDE = 118
 #: At least this many rows: the trends two rows high; three from TALLER.
@@ -118,6 +121,9 @@ class Overview:
         if rows_change or painted - self._trend_paint >= SPACING:  # a trend gains at most a sample so often
             self._trend_paint = painted
             self._paint_trends(now)
+        # A trend's latest value is as old as its part's read: it dims with it (issue 10 item 2).
+        for row in self._part(TrendPanel).rows().values():
+            row.set_class(bool(notes.get(TREND_PART.get(row.key.split(" ")[0], ""))), "-stale-part")
 
     # ------------------------------------------------------------------ the watch list
     async def read_watch(self, client: Any) -> dict[str, Any]:
