@@ -23,9 +23,10 @@ BIG = "BIG.JBI"
 def big_job(size: int = 24_000) -> bytes:
     """A loadable job (/JOB, NOP, END) of about ``size`` bytes: many blocks at 64 bytes a block."""
     lines = [b"/JOB", b"//NAME BIG", b"NOP"]
-    n = 0
-    while sum(len(x) + 2 for x in lines) < size:
+    n, total = 0, sum(len(x) + 2 for x in lines)
+    while total < size:
         lines.append(b"MOVJ C%05d VJ=10.00" % n)
+        total += len(lines[-1]) + 2
         n += 1
     lines.append(b"END")
     return b"\r\n".join(lines) + b"\r\n"

@@ -126,7 +126,7 @@ async def test_esc_cancels_an_upload_and_the_controller_keeps_no_partial_job(tmp
     async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0),
                        prepare=lambda sim: sim.state.set_mode("TEACH", remote=True),  # a YRC1000 loads in TEACH
                        allow_writes=True, allow_control=True) as mon:
-        local.write_bytes(big_job(200_000))  # about a minute at 16 bytes a block
+        local.write_bytes(big_job(2_000_000))  # 4,000+ blocks of 479 bytes: 20 s or more at 5 ms a block
         client = mon.app.client
         await mon.show("files")
         await mon.until(lambda: mon.app.panel("files").names)
