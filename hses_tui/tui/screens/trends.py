@@ -99,7 +99,9 @@ class TrendView(Screen):
         unit = f" {series.unit}" if series and series.unit else ""
         if samples:
             lo, hi = min(values), max(values)
-            head = f"max {hi:g}{unit}   min {lo:g}{unit}   latest {values[-1]:g}{unit}   {len(values)} samples"
+            old = now - samples[-1][0]  # no new sample while its part is not read: say how old the latest is
+            head = (f"max {hi:g}{unit}   min {lo:g}{unit}   latest {values[-1]:g}{unit} "
+                    f"({'just read' if old < 3 else f'{old:.0f} s old: not read since'})   {len(values)} samples")
             axis = time_axis(self.query_one("#trend-axis").size.width, samples[0][0], samples[-1][0], now)
         else:
             head = "no samples in this time span (values are sampled while the Dashboard is read)"
