@@ -241,6 +241,19 @@ class HsesApp(OperatorFlows, ScreenUpdates, Navigation, Palette, App[int]):
             return bool(getattr(self.client.permissions, kind))
         return bool(self.settings.allow_writes if kind == "writes" else self.settings.allow_control)
 
+    # ------------------------------------------------------------------ seams (tui/fleet.py, tui/replay.py)
+    def show_session(self, session: ControllerSession, settings: Any, name: str, client: HSESClient | None) -> None:
+        """Show another controller's session from now on (a fleet's member): its client, settings
+        and name. Call ``forget_screens`` first, while the previous session is still shown."""
+        self.session, self.settings, self.controller_name, self._given_client = session, settings, name, client
+
+    def forget_screens(self) -> None:
+        """The shown session stops reading the screens' parts, and nothing read for them before
+        is painted: the screens are about to show another session, or none."""
+        for key in self._registered:
+            self.session.unregister(key)
+        self._pending, self._registered, self._owner = {}, set(), {}
+
     @property
     def busy(self) -> str:
         """The operator action in progress (a write, a transfer...), or "" when there is none."""

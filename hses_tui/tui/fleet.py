@@ -158,10 +158,7 @@ class FleetApp(HsesApp):
             super()._register_visible()
 
     def _use(self, member: Member) -> None:
-        self.session = member.session
-        self.settings = member.settings
-        self.controller_name = member.name
-        self._given_client = member.client
+        self.show_session(member.session, member.settings, member.name, member.client)
 
     # ------------------------------------------------------------------ the overview
     def _paint_overview(self) -> None:
@@ -210,12 +207,12 @@ class FleetApp(HsesApp):
             return
         for group in SWITCH_CANCELS:
             self.workers.cancel_group(self, group)
+        self.forget_screens()
         self._leave_context()
         self._use(member)
         self.fleet.overview(member, False)
         self._switching = True  # its updates reach its screens once they are all there
         self.overview_shown = False
-        self._pending, self._registered, self._owner = {}, set(), {}
         try:
             await self.recompose()  # fresh screens: nothing of the previous controller stays on them
             # Each screen is composed and mounted by its tab on its own task: wait for all of them.
@@ -243,16 +240,11 @@ class FleetApp(HsesApp):
         self.call_after_refresh(self._focus_panel, self.active_id)
         session.log("app", "opened from the fleet overview")
 
-    # Timers call these on their own tasks, also while a switch waits for the new screens.
-    def _tick(self) -> None:
-        if not self._switching:
-            super()._tick()
-
-    def _paint_screen_data(self) -> None:
-        if self._switching:
-            self._paint_timer = None
-            return
-        super()._paint_screen_data()
+    @property
+    def painting(self) -> bool:
+        """The shell's tick and paint (timers, on their own tasks) wait while a switch waits for
+        the new screens (tui/updates.py)."""
+        return not self._switching
 
     def _screens_ready(self) -> bool:
         try:
@@ -305,9 +297,7 @@ class FleetApp(HsesApp):
             self.notify(f"Wait: {busy} is still in progress on {self.controller_name}.", severity="warning",
                         markup=False)
             return
-        for key in self._registered:
-            self.session.unregister(key)
-        self._registered = set()
+        self.forget_screens()
         for group in SWITCH_CANCELS:
             self.workers.cancel_group(self, group)
         self._leave_context()

@@ -32,7 +32,8 @@ from hses_tui.record.timeline import Event, next_alarm, next_change, timeline
 from hses_tui.session import AlarmsRead, Clock, PanelRead, ReadFailed, StatusRead
 from hses_tui.session import LinkChanged as LinkUpdate
 
-from .app import HsesApp, _while_shown
+from .app import HsesApp
+from .updates import _while_shown
 from .screens.dashboard import DashboardData
 from .screens.dialogs import Prompt
 
@@ -272,10 +273,10 @@ class ReplayApp(HsesApp):
         self.speed = next((s for s in reversed(SPEEDS) if s < self.speed), SPEEDS[0])
         self._show_cursor()
 
-    @_while_shown  # the timer may fire while the app shuts down (widgets gone)
-    def _tick(self) -> None:
-        super()._tick()
-        self.bar.change(paused=not self.playing)
+    @property
+    def paused_shown(self) -> bool:
+        """The status bar's PAUSED is the playback's (tui/updates.py), not the session's polling."""
+        return not self.playing
 
     def jump_to_time(self, text: str) -> str:
         """Move to the time ``text`` (03:12, 03:12:05, ISO, +90s); "" or what is wrong."""

@@ -84,7 +84,10 @@ class StatusBar(Widget):
         return {k: getattr(theme, k, None) or v for k, v in fallback.items()}
 
     def on_resize(self) -> None:
+        # Composed again at the laid-out width, and painted: a state that stops changing after
+        # the first layout (a paused replay) must not keep the text fitted to width 0 ("REPLAY …").
         self._shown = self._compose_text()
+        self.refresh()
 
     def render(self) -> Text:
         if self._shown is None:
