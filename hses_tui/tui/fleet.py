@@ -153,9 +153,10 @@ class FleetApp(HsesApp):
         else:
             super()._focus_panel(screen_id)
 
-    def _register_visible(self) -> None:
-        if not self.overview_shown:  # in the overview no controller's screen is read
-            super()._register_visible()
+    @property
+    def screens_shown(self) -> bool:
+        """In the overview no controller's screen is read (tui/navigation.py)."""
+        return not self.overview_shown
 
     def _use(self, member: Member) -> None:
         self.show_session(member.session, member.settings, member.name, member.client)

@@ -82,8 +82,13 @@ class Navigation:
         keys.append(("Esc", "Cancel the file transfer under way (nothing partial is kept)"))
         self.push_screen(Help(f"{panel.TITLE} screen", keys))
 
+    #: False while another view covers the screens (a fleet's overview): none of them is read.
+    screens_shown = True
+
     def _register_visible(self: "AppShell") -> None:
         """The session reads what the visible screen shows (and stops reading what it left)."""
+        if not self.screens_shown:
+            return
         try:
             screen_id = self.active_id
             reads = self.panel(screen_id).reads()

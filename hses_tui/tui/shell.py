@@ -76,6 +76,9 @@ class AppShell(Shell, Protocol):
     def painting(self) -> bool: ...
 
     @property
+    def screens_shown(self) -> bool: ...
+
+    @property
     def paused_shown(self) -> bool: ...
 
     @property
