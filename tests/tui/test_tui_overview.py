@@ -220,3 +220,21 @@ async def test_a_trend_whose_read_fails_stops_growing_and_dims(tmp_path):
             assert len(dashboard.trends.get("torque 0").samples) == before  # nothing carried over the gap
             assert not rows()["speed"].has_class("-stale-part")
         await mon.until(lambda: not torque.has_class("-stale-part"))
+
+
+async def test_another_session_shown_leaves_nothing_of_the_previous_one(tmp_path):
+    """A fleet shows another member's session in the same screens (tui/fleet.py): the trends and
+    watched values of the previous one must not stay on screen as if they were the new one's."""
+    from hses_tui.session import ControllerSession
+
+    async with monitor(tmp_path, watch=("D010",)) as mon:
+        mon.sim.state.d[10] = 4711
+        dashboard = mon.app.panel("dashboard")
+        await mon.until(lambda: watch_rows(mon) and watch_rows(mon)[0][2] == "4711")
+        await mon.until(lambda: dashboard.trends.get("watch D010") is not None)
+        mon.app.workers.cancel_group(mon.app, "poller")  # the first session stops being read
+        mon.app.session = ControllerSession("other", clock=mon.app.clock)
+        dashboard.show_freshness({})
+        await mon.until(lambda: watch_rows(mon)[0][2] == "not read yet")
+        assert dashboard.trends.series == {}
+        await mon.until(lambda: not dashboard.query("TrendRow"))

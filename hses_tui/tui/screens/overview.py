@@ -68,9 +68,19 @@ class Overview:
         yield TrendPanel(id="trends")
 
     def overview_mount(self) -> None:
+        self._follow_session()
+
+    def _follow_session(self) -> None:
+        """Trends, watched values and the watch list belong to one session: when the app shows
+        another one (a fleet's member, tui/fleet.py), nothing of the previous one stays on screen."""
+        session = self.hses.session  # type: ignore[attr-defined]
+        if getattr(self, "_session_seen", None) is session:
+            return
+        self._session_seen = session
         self.trends = Trends()
         self._trend_paint = -1.0
         watch = self._part(WatchList)
+        watch.values, watch.read_at = {}, {}
         settings = getattr(self.app, "settings", None)  # type: ignore[attr-defined]
         items, problems = parse_items(getattr(settings, "watch", ()) or ())
         watch.items = items
@@ -80,7 +90,7 @@ class Overview:
         for problem in problems:
             self.app.notify(f"watch list in the config file: {problem}", severity="warning",  # type: ignore
                             markup=False, timeout=8)
-        self.show_alarms([])
+        self.show_alarms(list(session.alarms))
 
     def on_resize(self) -> None:
         self.set_class(self.app.size.width >= WIDE, "-wide")  # type: ignore[attr-defined]
@@ -113,6 +123,7 @@ class Overview:
         return parts
 
     def show_freshness(self, notes: dict[str, str]) -> None:
+        self._follow_session()
         super().show_freshness(notes)  # type: ignore[misc]
         now = self.hses.session.clock.monotonic()  # type: ignore[attr-defined]
         self._part(WatchList).refresh_rows(now)  # type: ignore[attr-defined]
@@ -132,6 +143,7 @@ class Overview:
 
     def overview_read(self, key: str, data: Any) -> bool:
         """Take what the Dashboard's reads brought for the trends; True when ``key`` was the watch list's."""
+        self._follow_session()
         session = self.hses.session  # type: ignore[attr-defined]
         at = session.reading(key).at
         if at is None:
