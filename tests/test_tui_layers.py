@@ -16,7 +16,8 @@ TUI = Path(hses_tui.tui.__file__).parent
 #: The modules that build an App out of the rest: importing one from below is a cycle.
 APPS = {"hses_tui.tui.app", "hses_tui.tui.fleet", "hses_tui.tui.replay"}
 #: The shell's pieces, mixed into HsesApp or used by it, typed against shell.py.
-PIECES = ("shell.py", "operator.py", "updates.py", "navigation.py", "palette.py", "panels.py", "context.py")
+PIECES = ("shell.py", "operator.py", "file_flows.py", "updates.py", "navigation.py", "palette.py", "panels.py",
+          "context.py")
 
 
 def module_name(path: Path) -> str:

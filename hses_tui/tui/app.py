@@ -22,6 +22,7 @@ from hses_tui.client import HSESClient
 from hses_tui.session import Clock, ControllerSession, Event
 
 from .context import ScreenContext
+from .file_flows import FileFlows
 from .operator import OperatorFlows
 from .updates import ScreenUpdates, _while_shown, freshness_text  # noqa: F401 (replay.py, tests)
 from .values import same_value, show_value
@@ -33,7 +34,7 @@ from .widgets.status_bar import StatusBar
 from .widgets.keys_bar import KeysBar
 
 
-class HsesApp(OperatorFlows, ScreenUpdates, Navigation, Palette, App[int]):
+class HsesApp(OperatorFlows, FileFlows, ScreenUpdates, Navigation, Palette, App[int]):
     """The pendant monitor for one controller.
 
     ``client``: an open-able ``HSESClient`` to use (tests); None = build one from ``settings``

@@ -44,9 +44,9 @@ class Shell(Protocol):
 
 
 class AppShell(Shell, Protocol):
-    """The whole shell, as its own pieces (operator.py, updates.py, keys.py, palette.py) see it:
-    what a screen may use, plus the App's own (notify, dialogs, the DOM) and the shell's state.
-    They type ``self`` against this, never against HsesApp (app.py imports them)."""
+    """The whole shell, as its own pieces (operator.py, file_flows.py, updates.py, navigation.py,
+    palette.py) see it: what a screen may use, plus the App's own (notify, dialogs, the DOM) and
+    the shell's state. They type ``self`` against this, never HsesApp (app.py imports them)."""
 
     settings: Any
     controller_name: str
@@ -97,7 +97,7 @@ class AppShell(Shell, Protocol):
 
     def _terminal_gone(self) -> None: ...
 
-    # What the pieces call on one another (operator.py, updates.py, navigation.py, palette.py).
+    # What the pieces call on one another (operator.py, file_flows.py, updates.py, navigation.py, palette.py).
     _refuse: Callable[[str, str], bool]
     _claim: Callable[[str, str], bool]
     _said: Callable[[Any], None]
@@ -113,7 +113,7 @@ class AppShell(Shell, Protocol):
     _paint_screen_data: Callable[[], None]
     _show_freshness: Callable[[], None]
     _visible_parts: Callable[[], list[str]]
-    # operator.py's own steps (workers and flows), called on self
+    # operator.py's and file_flows.py's own steps (workers and flows), called on self
     _edit_variable: Callable[..., Any]
     _edit_flow: Callable[..., Awaitable[None]]
     _toggle_signal: Callable[..., Any]

@@ -1,0 +1,140 @@
+"""The operator's file work on the file port: the list, download, upload, delete, and Esc to
+cancel a transfer. The app asks (a yes/no for a local copy, a typed name to replace or delete a
+controller's file); the session does it (hses_tui/session/actions.py: one attempt, never resent,
+an audit line); nothing partial is kept (client/blocks.py). Mixed into HsesApp, typed against
+shell.AppShell; the background's name files and job give way first (tui/context.py)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from rich.text import Text
+from textual import work
+
+from hses_tui.protocol import HSESError, InvalidRequest, check_file_name
+from hses_tui.session import Outcome
+
+from .screens.dialogs import Confirm, TypedConfirm
+from .screens.picker import FilePicker
+from .words import explain
+
+if TYPE_CHECKING:
+    from .shell import AppShell  # never app.py: it imports this module
+
+
+class FileFlows:
+    """The Files screen's actions and the palette's upload (see the module's docstring)."""
+
+    @work(group="files", exclusive=True, exit_on_error=False)
+    async def list_files(self: "AppShell", pattern: str) -> None:
+        panel = self.panel("files")
+        if self.client is None:
+            return
+        panel.show_problem(f"reading the list of {pattern} ...")
+        self.context.give_way()  # the operator's list before the background's name files
+        try:
+            names = await self.client.list_files(pattern)
+        except (HSESError, ValueError) as error:
+            panel.show_problem(explain(error, f"file list {pattern}"))
+            return
+        panel.show_names(list(names), pattern)
+        refused = getattr(names, "refused", ())
+        if refused:
+            self.notify(f"{len(refused)} file name(s) from the controller were unsafe and are not shown: "
+                        + ", ".join(refused[:5]), severity="warning", markup=False)
+            self.log_event("file", f"unsafe file names refused: {', '.join(refused)}")
+
+    def action_cancel_transfer(self: "AppShell") -> None:
+        """Esc: end the file transfer under way; nothing partial is kept (client/blocks.py)."""
+        client = self.client
+        if client is not None and getattr(client, "transferring", False):
+            if client.cancel_transfer("cancelled by the operator"):
+                self.log_event("file", f"{self.session.slots.held('file') or 'transfer'}: cancelled by the operator")
+
+    def download_file(self: "AppShell", name: str) -> None:
+        if self._claim("file", f"download {name}"):
+            self._download(name)
+
+    @work(group="transfer", exit_on_error=False)
+    async def _download(self: "AppShell", name: str) -> None:
+        panel = self.panel("files")
+        try:
+            folder = self.download_dir
+            try:
+                target = folder / check_file_name(name)
+            except InvalidRequest as error:
+                self._said(Outcome.failed(error, f"download {name}"))
+                return
+            overwrite = False
+            if target.exists():
+                body = Text(f"{target} exists already. Replace it with {name} from the controller?")
+                # A local copy is ours to replace: yes / no (typed names stay for the controller's files).
+                if not await self.push_screen_wait(Confirm("Overwrite local file?", body, "Overwrite")):
+                    return
+                overwrite = True
+            panel.transfer_started(f"download {name} (Esc cancels)", None)
+            outcome = await self.session.actions.download(name, folder, panel.transfer_progress, overwrite)
+            panel.transfer_finished(f"downloaded {name} -> {outcome.value}" if outcome.done
+                                    else f"download {name}: failed")
+            self._said(outcome)
+        finally:
+            self.session.slots.give("file")
+
+    def upload_file(self: "AppShell") -> None:
+        if self._refuse("writes", "upload") or not self._claim("file", "upload"):
+            return
+        self._upload()
+
+    @work(group="transfer", exit_on_error=False)
+    async def _upload(self: "AppShell") -> None:
+        try:
+            await self._upload_flow()
+        finally:
+            self.session.slots.give("file")
+
+    async def _upload_flow(self: "AppShell") -> None:
+        panel = self.panel("files")
+        path = await self.push_screen_wait(FilePicker(self.download_dir))
+        if path is None:
+            return
+        try:
+            name = check_file_name(path.name)
+            size = path.stat().st_size
+        except (InvalidRequest, OSError) as error:
+            self._said(Outcome.failed(error, f"upload {path.name}"))
+            return
+        exists = any(n.upper() == name.upper() for n in panel.all_names or panel.names)  # unfiltered
+        body = Text(f"Load {path} ({size} bytes) into the controller as {name}.")
+        if exists:
+            body.append(f"\n{name} exists on the controller and will be replaced.")
+            confirmed = await self.push_screen_wait(TypedConfirm("Overwrite controller file?", body, name,
+                                                                 "Overwrite"))
+        else:
+            confirmed = await self.push_screen_wait(Confirm(f"Upload {name}?", body, "Upload"))
+        if not confirmed:
+            return
+        panel.transfer_started(f"upload {name} (Esc cancels)", size)
+        outcome = await self.session.actions.upload(path, name, panel.transfer_progress, exists)
+        panel.transfer_finished(f"uploaded {path.name} -> {outcome.value}" if outcome.done
+                                else f"upload {name}: failed")
+        self._said(outcome)
+        if outcome.done:
+            self.list_files(panel.pattern)
+
+    def delete_file(self: "AppShell", name: str) -> None:
+        if self._refuse("writes", f"delete {name}") or not self._claim("file", f"delete {name}"):
+            return
+        self._delete(name)
+
+    @work(group="operator", exit_on_error=False)
+    async def _delete(self: "AppShell", name: str) -> None:
+        try:
+            body = Text(f"Delete {name} from {self.controller_name}? This cannot be undone.")
+            if not await self.push_screen_wait(TypedConfirm(f"Delete {name}?", body, name, "Delete")):
+                return
+            outcome = await self.session.actions.delete(name)
+            self._said(outcome)
+            if outcome.done:
+                self.list_files(self.panel("files").pattern)
+        finally:
+            self.session.slots.give("file")
