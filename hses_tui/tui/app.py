@@ -1,9 +1,11 @@
 """HsesApp: the pendant monitor, a thin shell over one ``ControllerSession`` (hses_tui/session/).
 
 The session owns the client, the poll loop, the latest data with its ages, the link state, the
-audit trail and the operator's actions; the app lays out the screens, navigates, offers the
-palette and turns the session's updates into coalescing messages. The dialogs around the
-operator's actions live in ``operator.py``, the screens in ``screens/`` (typed against shell.py).
+audit trail and the operator's actions. Here: the layout, the session's start and end, and what
+screens see of it. The rest is one piece per idea, mixed in and typed against shell.AppShell:
+updates.py (the session's updates on screen), navigation.py (screens, focus, poll rate keys),
+palette.py (ctrl+p), operator.py and file_flows.py (the dialogs before the operator's actions).
+The screens live in ``screens/`` (typed against shell.Shell, never importing this module).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from hses_tui.session import Clock, ControllerSession, Event
 from .context import ScreenContext
 from .file_flows import FileFlows
 from .operator import OperatorFlows
-from .updates import ScreenUpdates, _while_shown, freshness_text  # noqa: F401 (replay.py, tests)
+from .updates import ScreenUpdates
 from .values import same_value, show_value
 from .panels import PANELS
 from .navigation import Navigation
