@@ -238,3 +238,12 @@ async def test_another_session_shown_leaves_nothing_of_the_previous_one(tmp_path
         await mon.until(lambda: watch_rows(mon)[0][2] == "not read yet")
         assert dashboard.trends.series == {}
         await mon.until(lambda: not dashboard.query("TrendRow"))
+
+
+async def test_pinning_what_the_exporter_cannot_export_says_so_when_saved(tmp_path):
+    path = config_file(tmp_path)
+    async with monitor(tmp_path, profile="cell-test", config_file=path, watch=("B000",)) as mon:
+        await pin(mon, "#20010")
+        await mon.until(lambda: any("will refuse #20010" in n for n in mon.notes()), message=str(mon.notes()))
+        assert 'watch = ["B000", "#20010"]' in path.read_text(encoding="utf-8")
+        assert not any("will refuse B000" in n for n in mon.notes())

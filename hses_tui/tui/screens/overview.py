@@ -195,6 +195,21 @@ class Overview:
         except ConfigError as error:
             self.app.notify(f"The watch list was not saved: {error}", severity="warning",  # type: ignore
                             markup=False, timeout=8)
+            return
+        # The exporter reads the same key and refuses what it cannot export: say so now, not when
+        # `hses-tui export` next fails to start for this profile.
+        from hses_tui.export.watch import parse_watch
+
+        refused = []
+        for text in texts:
+            try:
+                parse_watch([text])
+            except InvalidRequest:
+                refused.append(text)
+        if refused:
+            self.app.notify(f"Saved in [controllers.{profile}] watch. Note: `hses-tui export` exports "  # type: ignore
+                            f"only B, I, D, R, M and IO addresses and will refuse {', '.join(refused)} "
+                            "there.", severity="warning", markup=False, timeout=8)
 
     def action_watch_edit(self) -> None:
         self._part(WatchList).edit_selected()  # type: ignore[attr-defined]
