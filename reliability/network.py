@@ -343,9 +343,11 @@ async def app_outage(sim: RunningSimulator, folder: Path, scale: Scale) -> dict[
         sim.silent = False
         t1 = time.monotonic()
         # Recovered: answers again (ONLINE, or TIMING OUT while a lossy link still drops some:
-        # client/link.py's hysteresis) and the data is fresh.
-        await run.until(lambda: ("ONLINE" in run.bar() or "TIMING OUT" in run.bar()) and "STALE" not in run.bar(),
-                        20.0, "never recovered")
+        # client/link.py's hysteresis) and the status is fresh. The bar's STALE follows the oldest
+        # visible panel, which under heavy loss (60 %) may honestly stay stale: not a failure.
+        # (The app's clock is time.monotonic here.)
+        await run.until(lambda: ("ONLINE" in run.bar() or "TIMING OUT" in run.bar())
+                        and (run.app.session.reading("status").at or 0.0) >= t1, 20.0, "never recovered")
         out["t_recover"] = time.monotonic() - t1
         out["app ok"] = True
     return out
