@@ -33,8 +33,8 @@ class ScreenContext:
         self.line: int | None = None
         self.history: list[str] = []  # the jobs seen executing, newest last (the caller of a called job)
         self.tasks: list[str] = []  # "sub 1 PICK-01": the sub tasks' jobs, read when the job changed
-        self._in_transfer = False  # one of ours (a name file, a job) is on the file port now
-        self._again = False  # ours was cut short for the operator's file work: load again after it
+        self._in_transfer = ""  # which of ours ("names", "job") is on the file port now
+        self._again: set[str] = set()  # ours cut short for the operator's file work: load again after it
 
     # ------------------------------------------------------------------ where
     def cache(self) -> ControllerFiles | None:
@@ -72,7 +72,7 @@ class ScreenContext:
         on the file port stops now (nothing of it is kept) and is read again once the port is free."""
         client = self.app.client
         if self._in_transfer and client is not None and getattr(client, "transferring", False):
-            self._again = True
+            self._again.add(self._in_transfer)
             client.cancel_transfer("the operator's file work goes first")
 
     def _busy(self) -> bool:
@@ -86,13 +86,13 @@ class ScreenContext:
     async def _load_names(self) -> None:
         local = getattr(self.app.settings, "names_file", None)
         while True:
-            self._again = False
+            self._again.discard("names")
             try:
-                report = await load_names(_Behind(self), self.cache(), local)
+                report = await load_names(_Behind(self, "names"), self.cache(), local)
             except Exception as error:  # a bug: the old names stay
                 self.app.log_event("names", f"names not loaded: {error}")
                 return
-            if not self._again:
+            if "names" not in self._again:
                 break
             self._use_names(report)  # what was read meanwhile (the cache for the file cut short)
             await self._port_free()
@@ -147,14 +147,14 @@ class ScreenContext:
 
     async def _load_job(self, name: str) -> None:
         for _attempt in range(3):  # again after giving way to the operator's file work
-            self._again = False
+            self._again.discard("job")
             try:
-                listing, outcome = await load_job(_Behind(self), self.cache(), name)
+                listing, outcome = await load_job(_Behind(self, "job"), self.cache(), name)
             except Exception as error:
                 listing, note = None, f"not loaded: {error}"
                 break
             note = "" if outcome.source == "controller" else outcome.detail
-            if not self._again or name != self.job_name:
+            if "job" not in self._again or name != self.job_name:
                 break
             await self._port_free()
         if name != self.job_name:
@@ -223,8 +223,9 @@ class _Behind:
     """The client as the context's loads see it: each file waits until the operator's file work
     is done, and is marked as ours while it is read (so ``give_way`` can stop it)."""
 
-    def __init__(self, context: ScreenContext) -> None:
+    def __init__(self, context: ScreenContext, owner: str) -> None:
         self._context = context
+        self._owner = owner
         self._client = context.app.client
 
     def __getattr__(self, name: str) -> Any:
@@ -232,11 +233,11 @@ class _Behind:
 
     async def _ours(self, call: Any) -> Any:
         await self._context._port_free()
-        self._context._in_transfer = True
+        self._context._in_transfer = self._owner
         try:
             return await call()
         finally:
-            self._context._in_transfer = False
+            self._context._in_transfer = ""
 
     async def list_files(self, pattern: str = "*.JBI") -> Any:
         return await self._ours(lambda: self._client.list_files(pattern))

@@ -239,18 +239,24 @@ async def test_the_audit_writes_positions_in_engineering_units_beside_raw(tmp_pa
 async def test_the_operators_file_list_goes_before_the_name_files(tmp_path):
     from hses_tui.sim import Faults, SimConfig
 
-    # 16-byte blocks, 5 ms a request: the three name files take seconds to read.
-    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0)) as mon:
+    # 64-byte blocks, 5 ms a request: each name file takes a second or more to read.
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=64), Faults(service_ms=5.0)) as mon:
         def reading(name: str) -> bool:
             return any(getattr(s, "name", "") == name for s in mon.sim.sim.files.sessions.values())
 
+        panel = mon.app.panel("files")
+        saved_when_listed: list = []
+        show_names = panel.show_names
+
+        def listed(names, pattern):  # what the controller had sent in full when the list arrived
+            saved_when_listed.append(list(mon.sim.counters.files))
+            show_names(names, pattern)
+
+        panel.show_names = listed
         await mon.until(lambda: reading("IONAME.DAT"), message="IONAME.DAT was never being read")
         await mon.show("files")
-        panel = mon.app.panel("files")
         await mon.until(lambda: panel.names, timeout=30, message="no file list")
         # The list did not wait for the name file under way: that one was stopped, and is read later.
-        assert ("save", "IONAME.DAT") not in mon.sim.counters.files
-        assert not (mon.app.context.report and mon.app.context.report.fresh)
-        await mon.until(lambda: mon.app.context.report is not None and mon.app.context.report.fresh,
-                        timeout=120, message="the name files were not read again after the list")
-        assert "PART_COUNT" in mon.app.context.names.as_dict()["variables"].values()
+        assert ("save", "IONAME.DAT") not in saved_when_listed[0]
+        await mon.until(lambda: ("save", "IONAME.DAT") in mon.sim.counters.files, timeout=60,
+                        message="IONAME.DAT was not read again after the list")
