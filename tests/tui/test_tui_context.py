@@ -151,6 +151,7 @@ async def test_select_job_from_the_controller_list_and_cycle_from_a_list(tmp_pat
         choice = mon.app.screen
         labels = [label for label, _ in choice.choices]
         assert "WELD-A01" in labels and not any(label.upper().endswith(".JBI") for label in labels)
+        await mon.until(lambda: choice.query_one("#choices").option_count == len(choice.choices))
         field = choice.query_one("#choice-filter", Input)
         field.focus()
         await mon.type("a03")

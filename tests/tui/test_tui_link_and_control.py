@@ -75,6 +75,7 @@ async def test_hold_select_and_cycle_from_the_dashboard(tmp_path):
         await mon.press("y")  # cycle from a list, nothing to type wrong (issue 11 item 4)
         await mon.until(lambda: isinstance(mon.app.screen, Choice))
         assert [label for label, _ in mon.app.screen.choices] == ["STEP", "1 CYCLE", "AUTO"]
+        await mon.until(lambda: mon.app.screen.query_one("#choices").option_count == 3)  # listed
         mon.app.screen.query_one("#choices").highlighted = 0
         await mon.press("enter")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))

@@ -26,6 +26,7 @@ async def test_palette_goes_to_a_screen_and_sets_the_interval(tmp_path):
         await run_command(mon, "Set poll interval")  # then a list, in value order (issue 11 item 7)
         await mon.until(lambda: type(mon.app.screen).__name__ == "Choice")
         choice = mon.app.screen
+        await mon.until(lambda: choice.query_one("#choices").option_count == len(choice.choices))  # listed
         assert [value for _, value in choice.choices] == sorted(value for _, value in choice.choices)
         choice.query_one("#choices").highlighted = [v for _, v in choice.choices].index(2.0)
         await mon.press("enter")
