@@ -32,6 +32,7 @@ from hses_tui.fleet import ALARM, Fleet, Member
 from hses_tui.session import AlarmsRead, Clock, Update
 
 from .app import PANELS, HsesApp
+from .operator import ARMED_WORDS
 from .screens.dialogs import Confirm
 from .screens.base import Panel
 from .screens.fleet import Overview
@@ -340,7 +341,7 @@ class FleetApp(HsesApp):
                     else "alarm reset, hold, servo, cycle, job select and start, pendant message")
             others = [(m, w) for m, w in self.fleet.armed() if m.session is not self.session]
             text = (f"This allows {what} on {self.controller_name} ({self.address_label}) only.\n"
-                    "Each one still asks for confirmation and is sent once.")
+                    + ARMED_WORDS[kind])
             if others:
                 text += ("\n\nOne controller at a time: this disarms "
                          + ", ".join(f"{w.lower().replace('+', ' and ')} on {m.name}" for m, w in others) + ".")

@@ -33,6 +33,11 @@ CONTROL_TITLES = {"reset": "alarm reset", "cancel": "error cancel", "hold": "HOL
 CONTROL_COMMANDS = {"reset": "0x82 instance 1", "cancel": "0x82 instance 2", "hold": "0x83 instance 1",
                     "servo": "0x83 instance 2", "cycle": "0x84", "select": "0x87", "start": "0x86",
                     "message": "0x85"}
+#: What arming promises (the arming dialog, the fleet's too): armed, h holds at once, with no
+#: dialog (a stop must not wait, issue 10 item 5); everything else asks first.
+ARMED_WORDS = {"writes": "Each one still asks for confirmation and is sent once.",
+               "control": "HOLD goes out at once (a stop needs no dialog); every other one still "
+                          "asks for confirmation and is sent once."}
 
 
 class OperatorFlows:
@@ -84,7 +89,7 @@ class OperatorFlows:
             what = ("variable, network-input and file writes" if kind == "writes"
                     else "alarm reset, hold, servo, cycle, job select and start, pendant message")
             body = Text(f"This allows {what} on {self.controller_name} ({self.address_label}).\n"
-                        "Each one still asks for confirmation and is sent once.")
+                        + ARMED_WORDS[kind])
             if not await self.push_screen_wait(Confirm(f"Arm {kind}?", body, f"Arm {kind}")):
                 return
             self.session.actions.arm(kind, True)

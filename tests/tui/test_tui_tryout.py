@@ -39,3 +39,64 @@ async def test_a_replay_leaves_its_empty_files_screen_for_system(tmp_path):
         await r.press("6")
         await r.until(lambda: app.active_id == "system" and focused_in(app, "system"),
                       "System was not kept")
+
+
+async def _arm_dialog(mon, kind: str):
+    from hses_tui.tui.screens.dialogs import Confirm
+
+    await mon.press("ctrl+p")
+    await mon.type(f"Arm {kind}")
+    await mon.until(lambda: f"Arm {kind}" in mon.text())
+    await mon.press("enter")
+    return await mon.until(lambda: isinstance(mon.app.screen, Confirm) and mon.app.screen)
+
+
+def _says_hold_goes_at_once(body: str) -> bool:
+    flat = " ".join(body.split())
+    return "HOLD goes out at once" in flat and "Each one still asks" not in flat
+
+
+async def test_arming_control_says_hold_goes_out_without_a_dialog(tmp_path):
+    # Armed, h holds at once (a stop needs no dialog, issue 10 item 5); the arming dialog said
+    # "Each one still asks for confirmation", which is not what h then does.
+    async with monitor(tmp_path) as mon:
+        dialog = await _arm_dialog(mon, "control")
+        assert _says_hold_goes_at_once(dialog.body.plain), dialog.body.plain
+        await mon.press("escape")
+        dialog = await _arm_dialog(mon, "writes")  # every write still asks first
+        assert "Each one still asks for confirmation" in " ".join(dialog.body.plain.split())
+
+
+async def test_arming_control_in_the_fleet_says_hold_goes_out_without_a_dialog(tmp_path):
+    from hses_tui.sim import SimConfig
+    from test_tui_fleet import fleet_monitor, open_controller, row
+
+    async with fleet_monitor(tmp_path, [SimConfig(motion=False)] * 2) as (mon, _sims):
+        await mon.until(lambda: "ONLINE" in row(mon, "cell-1"))
+        await open_controller(mon, "cell-1")
+        dialog = await _arm_dialog(mon, "control")
+        assert _says_hold_goes_at_once(dialog.body.plain), dialog.body.plain
+
+
+async def test_the_help_says_hold_goes_out_without_a_dialog(tmp_path):
+    async with monitor(tmp_path, size=(100, 60)) as mon:
+        await mon.press("question_mark")
+        await mon.until(lambda: "Writes and control commands are off unless armed" in " ".join(mon.text().split()))
+        assert "HOLD goes out at once" in " ".join(mon.text().split())
+
+
+async def test_a_paint_that_comes_while_the_screens_are_taken_down_is_dropped(tmp_path):
+    # Quitting (q) or the end of a test: the Dashboard's widgets go while a paint of the last
+    # poll round is still queued; that paint raised NoMatches ('#job') and the app ended on a
+    # traceback instead of quietly (seen once in five runs of a pilot test).
+    from hses_tui.tui.messages import ScreenData
+
+    async with monitor(tmp_path) as mon:
+        app = mon.app
+        await mon.until(lambda: "JOB   MASTER" in mon.text())
+        job = next(m for m in reversed(mon.messages)
+                   if isinstance(m, ScreenData) and m.screen_id == "dashboard" and m.key == "job")
+        await app.panel("dashboard").query_one("#job").remove()  # as the shutdown takes it away
+        app.post_message(ScreenData("dashboard", job.data, "job"))
+        await mon.until(lambda: not app._pending and app._paint_timer is None)
+        assert app.is_running and app._exception is None

@@ -43,7 +43,7 @@ class Help(ModalScreen[None]):
             table.add_row(key, what)
         table.add_row("", "")
         table.add_row("", Text("Writes and control commands are off unless armed (badge top right); "
-                               "each asks for confirmation and is never repeated automatically.",
+                               "HOLD goes out at once, the others ask first; none is repeated automatically.",
                                style="dim"))
         with VerticalScroll(classes="dialog", id="help"):
             yield Static(table)
