@@ -143,6 +143,7 @@ class ScreenUpdates:
                 self._paint_timer = True
                 self.call_later(self._paint_screen_data)
 
+    @_while_shown  # a paint still queued while the app quits finds widgets gone: dropped
     def _paint_screen_data(self: "AppShell") -> None:
         self._paint_timer = None
         if not self.painting:
