@@ -82,7 +82,8 @@ class TrendRow(Horizontal):
         self._draw()
 
     def columns(self) -> int:
-        width = self._line.size.width if self._line is not None else 0
+        # outer_size: the padding that right-aligns a short history (_draw) is part of the room.
+        width = self._line.outer_size.width if self._line is not None else 0
         return max(1, width or self.app.size.width - LABEL - VALUE - 4)
 
     def show(self, values: Sequence[float], unit: str) -> None:
@@ -95,7 +96,14 @@ class TrendRow(Horizontal):
     def _draw(self) -> None:
         data, unit = self._data, self._unit
         # One sample is drawn as a full bar by Sparkline; as two it is a flat line, as it should be.
-        self._line.data = data * 2 if len(data) == 1 else data
+        points = data * 2 if len(data) == 1 else data
+        # Sparkline stretches a short history over its whole width (one sample 15 cells wide):
+        # pad it on the left instead, so a column is a sample and the newest stays on the right.
+        room = self._line.outer_size.width
+        pad = max(0, room - len(points)) if room else 0
+        if self._line.styles.padding.left != pad:
+            self._line.styles.padding = (0, 0, 0, pad)
+        self._line.data = points
         value = f"{_number(data[-1] if data else None)}{(' ' + unit) if unit and data else ''}"
         if value != self._shown:
             self._shown = value
