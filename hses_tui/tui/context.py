@@ -135,12 +135,15 @@ class ScreenContext:
                 self.history = [*self.history, name][-8:]
             self.job, self.job_note = None, ""
             if name:
+                online = self.app.client is not None  # a replay has none: nothing is downloaded
                 try:
                     self.job = cached_job(self.cache(), name, self._encoding)
-                    self.job_note = "cached copy; checking the controller" if self.job else "downloading"
+                    self.job_note = (("cached copy; checking the controller" if online else "cached copy")
+                                     if self.job else "downloading" if online
+                                     else "no connection")
                 except Exception:
                     self.job = None
-                if self.app.client is not None:
+                if online:
                     self.app.run_worker(self._load_job(name), group="job listing", exclusive=True,
                                         exit_on_error=False)
         self._show_job()

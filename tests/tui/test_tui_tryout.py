@@ -100,3 +100,16 @@ async def test_a_paint_that_comes_while_the_screens_are_taken_down_is_dropped(tm
         app.post_message(ScreenData("dashboard", job.data, "job"))
         await mon.until(lambda: not app._pending and app._paint_timer is None)
         assert app.is_running and app._exception is None
+
+
+async def test_a_replay_never_says_it_is_downloading_the_job(tmp_path):
+    # A replay has no connection, so nothing is downloaded: the job listing's note said
+    # "(downloading)" for the whole replay.
+    path = tmp_path / "cell3.hsesrec"
+    await record_a_job_with_an_alarm(path)
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(120, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("REPLAY", "JOB   WELD", "LINE  1 "))
+        await r.until(lambda: r.shows("(no connection)"), "the listing's note is not shown")
+        assert "downloading" not in r.text()
