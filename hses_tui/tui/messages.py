@@ -45,8 +45,11 @@ class ScreenData(Message):
         self.key = key or screen_id
 
     def can_replace(self, message: Message) -> bool:
+        # Textual asks the older message whether the newer one supersedes it. None is a screen's
+        # "nothing new this round" (the alarm history read once, the System screen between its
+        # reads): it never supersedes a result still waiting to be shown.
         return (isinstance(message, ScreenData) and message.screen_id == self.screen_id
-                and message.key == self.key)
+                and message.key == self.key and (message.data is not None or self.data is None))
 
 
 class LinkChanged(Message):

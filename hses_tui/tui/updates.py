@@ -134,7 +134,10 @@ class ScreenUpdates:
     def on_screen_data(self: "AppShell", message: ScreenData) -> None:
         # Paint at most UI_RATE times a second whatever the poll rate: the newest data wins
         # (guides/textual.md §3.5: fewer repaints = less CPU and fewer bytes over SSH).
-        self._pending[(message.screen_id, message.key)] = message.data
+        key = (message.screen_id, message.key)
+        if message.data is None and self._pending.get(key) is not None:
+            return  # "nothing new" (messages.ScreenData): the result waiting is still the newest
+        self._pending[key] = message.data
         if self._paint_timer is None:
             delay = self._next_paint - time.monotonic()
             if delay > 0.001:
