@@ -261,3 +261,62 @@ async def test_the_operators_file_list_goes_before_the_name_files(tmp_path):
         assert ("save", "IONAME.DAT") not in saved_when_listed[0]
         await mon.until(lambda: ("save", "IONAME.DAT") in mon.sim.counters.files, timeout=60,
                         message="IONAME.DAT was not read again after the list")
+
+
+async def _filter(mon: Monitor, screen_id: str, text: str) -> None:
+    """/ on a paged screen, then type part of a name (the list follows each key)."""
+    await mon.show(screen_id)
+    await mon.press("slash")
+    await mon.type(text)
+
+
+async def test_variables_filter_by_name_lists_only_the_named_ones_with_live_values(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.until(lambda: _names_loaded(mon), message="the name files were never loaded")
+        state = mon.sim.state
+        state.b[10], state.d[0] = 42, 123456
+        panel = mon.app.panel("variables")
+        await mon.show("variables")
+        await mon.press("question_mark")  # the help names the key
+        await mon.until(lambda: "/ Filter by name" in squeezed(mon), message="the help does not name /")
+        await mon.press("escape")
+        await _filter(mon, "variables", "part")  # PART_COUNT (B010) and PARTS_MADE (D000)
+        await mon.until(lambda: [str(a) for a in panel.filtered] == ["B010", "D000"],
+                        message="the filter did not list B010 and D000")
+        await mon.until(lambda: "B010 PART_COUNT 42 D000 PARTS_MADE 123456" in squeezed(mon),
+                        message="no values beside the names")
+        assert "B000" not in mon.text() and "B011" not in mon.text()  # only what matches
+        state.b[10] = 43  # read as usual: the new value comes
+        await mon.until(lambda: "B010 PART_COUNT 43" in squeezed(mon), message="the filtered values are not live")
+        await mon.press("ctrl+u")  # emptied: the pages again
+        await mon.until(lambda: 0 in panel.values and "B000     CYCLE_MODE" in mon.text())
+        await mon.type("nosuchname")
+        await mon.until(lambda: "no name has 'nosuchname'" in mon.text(), message="no word for nothing found")
+        assert panel.filtered == {} and "PART_COUNT" not in mon.text()
+        await mon.press("escape")  # back to the pages of B
+        await mon.until(lambda: "B000     CYCLE_MODE" in mon.text() and not panel.filter)
+        assert panel.query_one("#jump", Input).display and not panel.query_one("#var-filter", Input).display
+
+
+async def test_io_filter_by_name_lists_the_bytes_of_any_area_with_the_name(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.until(lambda: _names_loaded(mon), message="the name files were never loaded")
+        panel = mon.app.panel("io")
+        output = next(a for a in panel.areas if a.name == "general output").first
+        mon.sim.state.io[output] = 0x01  # CLAMP (the first output) on
+        await _filter(mon, "io", "clamp")  # CLAMP CLOSED (#00011) and CLAMP (the first output)
+        await mon.until(lambda: list(panel.values) == [1, output], message="the filter did not list bytes 1 and the output")
+        await mon.until(lambda: panel.values[output] == 0x01, message="the output byte is not read")
+        shown = mon.text()
+        assert "0 WORK PRESENT · 1 CLAMP" in shown and "0 CLAMP · 1 TORCH" in shown and "#00010-17" in shown
+        assert f"#{output * 10:05d}" in shown and "#00020-27" not in shown
+        await mon.press("enter")  # to the table, the filter stays
+        await mon.until(lambda: mon.app.focused is panel.query_one("#io-table"))
+        await mon.press("down", "right", "right", "right")  # bit 0 of the output byte
+        await mon.until(lambda: f"#{output * 10:05d} CLAMP: ON" in mon.text(), message="no signal line for the found byte")
+        await mon.press("slash", "ctrl+u")
+        await mon.type("no such signal")
+        await mon.until(lambda: "no name has 'no such signal'" in mon.text())
+        assert panel.values == {}
+        await mon.press("escape")
+        await mon.until(lambda: not panel.filter and list(panel.values)[:1] == [panel.area.first])

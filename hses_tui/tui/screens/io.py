@@ -1,4 +1,8 @@
-"""Screen 3, I/O: the groups of PROTOCOL.md §8, each byte as 8 signals with their pendant numbers."""
+"""Screen 3, I/O: the groups of PROTOCOL.md §8, each byte as 8 signals with their pendant numbers.
+
+``/`` filters by the controller's names (IONAME.DAT, EXIONAME.DAT; issue 11 item 2): only the bytes
+with a signal whose name has the text are listed (any area, byte order), read as usual; Esc
+returns to the area's pages."""
 
 from __future__ import annotations
 
@@ -46,6 +50,29 @@ class IOPage:
     values: list[int]
 
 
+@dataclass
+class FilteredBytes:
+    """A page of the I/O bytes a name filter found, as read."""
+
+    text: str
+    start: int
+    bytes: list[int]
+    values: list[int]
+
+
+async def read_bytes(client: Any, found: list[int]) -> list[int]:
+    """The values of scattered I/O bytes: one plural read per run of consecutive bytes."""
+    values: list[int] = []
+    i = 0
+    while i < len(found):
+        j = i + 1
+        while j < len(found) and found[j] == found[j - 1] + 1:
+            j += 1
+        values += list(await client.read_range(VarType.IO, found[i], j - i))
+        i = j
+    return values
+
+
 class IOScreen(Panel):
     """One I/O area, a page of bytes at a time; network inputs toggle when writes are armed."""
 
@@ -57,6 +84,9 @@ class IOScreen(Panel):
         Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True),
         ("t", "toggle", "Toggle input"),
         ("g", "jump", "Jump to"),
+        Binding("slash", "filter", "Filter by name", key_display="/", show=False),
+        Binding("escape", "leave_filter", "Leave the name filter (the area's pages)", key_display="Esc",
+                show=False),
         Binding("n", "reload_names", "Reload names", show=False),
     ]
 
@@ -68,6 +98,9 @@ class IOScreen(Panel):
         self.start = self.area.first
         self.values: dict[int, int] = {}
         self.names: Any = None  # hses_tui.context.Names of this controller (tui/context.py)
+        self.filter = ""  # the name filter's text; "" = the pages of one area
+        self.matches: list[int] = []  # every byte with a signal the filter found
+        self.match_start = 0  # the first of them on the page shown
 
     def compose(self) -> ComposeResult:
         with Horizontal(classes="bar"):
@@ -76,6 +109,9 @@ class IOScreen(Panel):
                          id="area", compact=True, classes="narrow")
             yield SteadyInput(placeholder=self._example(), id="io-jump", max_length=40, compact=True,
                               classes="narrow")
+            # In the jump field's place while filtering (an 80-column bar has no room for both).
+            yield SteadyInput(placeholder="filter: part of a name", id="io-filter", max_length=40,
+                              compact=True, classes="narrow")
             yield Label("", id="io-range")
         table = DataTable(id="io-table", cursor_type="cell")
         table.add_column("Signals", key="signals", width=13)
@@ -88,6 +124,7 @@ class IOScreen(Panel):
         yield Label("", id="io-signal")
 
     def on_mount(self) -> None:
+        self.query_one("#io-filter", Input).display = False
         self._label()
         info = getattr(self.app, "info", None)  # detected before this screen was first shown
         if info is not None:
@@ -104,7 +141,11 @@ class IOScreen(Panel):
     def _fit_page(self) -> None:
         table = self.query_one("#io-table", DataTable)
         page = page_rows(table)
-        if page != self.page:
+        if page != self.page and self.filter:
+            self.page = page
+            self.match_start -= self.match_start % page
+            self._find(self.filter, keep_page=True)
+        elif page != self.page:
             byte = self.start + (table.cursor_row if table.row_count else 0)
             self.page = page
             self.start = self.area.first + (byte - self.area.first) // page * page
@@ -133,6 +174,9 @@ class IOScreen(Panel):
         self._label()
 
     def _label(self) -> None:
+        if self.filter:
+            set_text(self.query_one("#io-range", Label), Text(self._filter_note()))
+            return
         last = min(self.start + self.page - 1, self.area.last)
         text = f"{self.start}-{last} of {self.area.first}-{self.area.last}"
         text += " writable" if self.area.writable else " read only"
@@ -143,13 +187,87 @@ class IOScreen(Panel):
     def on_select_changed(self, event: Select.Changed) -> None:
         for area in self.areas:
             if area.name == event.value and area is not self.area:
+                self._close_filter()
                 self.area = area
                 self.start = area.first
                 self._label()
                 self.hses.poll_now()
 
     def action_jump(self) -> None:
+        if self.filter or self.query_one("#io-filter", Input).display:
+            self.action_leave_filter()  # a jump goes to a page: the filter ends
         self.query_one("#io-jump", Input).focus()
+
+    # ------------------------------------------------------------------ the name filter
+    def action_filter(self) -> None:
+        self.query_one("#io-jump", Input).display = False
+        field = self.query_one("#io-filter", Input)
+        field.display = True
+        field.focus()
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action == "leave_filter":  # Esc: only while filtering (else it cancels a transfer)
+            return bool(self.is_mounted and self.query_one("#io-filter", Input).display)
+        return True
+
+    def action_leave_filter(self) -> None:
+        self._close_filter()
+        self._to_pages()
+        self.focus_main()
+
+    def _close_filter(self) -> None:
+        field = self.query_one("#io-filter", Input)
+        if field.display or self.filter:
+            with field.prevent(Input.Changed):
+                field.value = ""
+            field.display = False
+            self.query_one("#io-jump", Input).display = True
+        self.filter, self.matches, self.match_start = "", [], 0
+
+    def _to_pages(self) -> None:
+        """The area's page shown before the filter, read again."""
+        self.values = {}
+        self.query_one("#io-table", DataTable).clear()
+        self._label()
+        self.hses.poll_now()
+
+    def on_input_changed(self, event: Input.Changed) -> None:
+        if event.input.id != "io-filter":
+            return
+        text = event.value.strip()
+        if text:
+            self._find(text)
+        elif self.filter:  # emptied: the pages again, the filter field stays for more typing
+            self.filter, self.matches, self.match_start = "", [], 0
+            self._to_pages()
+
+    def _find(self, text: str, keep_page: bool = False) -> None:
+        """Show the bytes with a signal whose controller name has ``text`` (read as usual)."""
+        from hses_tui.context import Signal
+
+        names = self.names
+        found = sorted({t.byte for t, _ in names.search(text) if isinstance(t, Signal)
+                        and self._area_of(t.byte) is not None}) if names else []
+        if not keep_page or text != self.filter:
+            self.match_start = 0
+        self.filter, self.matches = text, found
+        self.match_start = min(self.match_start, max(0, len(found) - 1) // self.page * self.page)
+        self.values = {}
+        self.query_one("#io-table", DataTable).clear()
+        self._label()
+        self._show_signal()
+        self.hses.poll_now()
+
+    def _filter_note(self) -> str:
+        if not self.names:
+            return "no names loaded (n reads them)"
+        if not self.matches:
+            return f"no name has {self.filter!r}"
+        last = min(self.match_start + self.page, len(self.matches))
+        return f"{self.match_start + 1}-{last} of {len(self.matches)} bytes named *{self.filter}*"
+
+    def _area_of(self, byte: int) -> Any:
+        return next((a for a in self.areas if byte in a), None)
 
     def action_reload_names(self) -> None:
         self.hses.context.reload_names()
@@ -158,7 +276,9 @@ class IOScreen(Panel):
 
     def on_names(self, names: Any) -> None:
         self.names = names
-        if self.values:
+        if self.filter:
+            self._find(self.filter, keep_page=True)  # the new names may find other bytes
+        elif self.values:
             self.show(IOPage(self.area.name, self.start, [self.values[b] for b in sorted(self.values)]))
 
     def _by_name(self, text: str) -> tuple[int, int] | None:
@@ -180,6 +300,12 @@ class IOScreen(Panel):
         return found[0].byte, found[0].bit
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
+        if event.input.id == "io-filter":
+            if not event.value.strip():
+                self.action_leave_filter()
+            else:
+                self.focus_main()  # the filter stays: move, toggle, watch
+            return
         if event.input.id != "io-jump":
             return
         byte = parse_io(event.value)
@@ -199,6 +325,7 @@ class IOScreen(Panel):
             self.focus_main()
             return
         event.input.clear()
+        self._close_filter()
         self._bit_to = bit
         self.area = area
         self.start = area.first + (byte - area.first) // self.page * self.page
@@ -240,6 +367,12 @@ class IOScreen(Panel):
         set_text(label, Text(f"{target} {name or '(no name)'}: {state}"))
 
     def action_page(self, step: int) -> None:
+        if self.filter:
+            start = self.match_start + step * self.page
+            if 0 <= start < len(self.matches):
+                self.match_start = start
+                self._find(self.filter, keep_page=True)
+            return
         start = self.start + step * self.page
         if start > self.area.last or start < self.area.first:
             return
@@ -247,16 +380,25 @@ class IOScreen(Panel):
         self._label()
         self.hses.poll_now()
 
-    async def read(self, client: Any) -> IOPage:
+    async def read(self, client: Any) -> IOPage | FilteredBytes:
+        if self.filter:
+            text, start = self.filter, self.match_start
+            shown = self.matches[start:start + self.page]
+            return FilteredBytes(text, start, shown, await read_bytes(client, shown))
         area, start = self.area, self.start
         count = min(self.page, area.last - start + 1)
         values = list(await client.read_range(VarType.IO, start, count))  # odd tails: see read_range
         return IOPage(area.name, start, values)
 
-    def show(self, data: IOPage) -> None:
-        if data.area != self.area.name or data.start != self.start:
+    def show(self, data: IOPage | FilteredBytes) -> None:
+        if isinstance(data, FilteredBytes):
+            if data.text != self.filter or data.start != self.match_start:
+                return  # an answer for a filter or page the operator has left
+            self.values = dict(zip(data.bytes, data.values))
+        elif self.filter or data.area != self.area.name or data.start != self.start:
             return  # an answer for a page the operator has already left
-        self.values = {data.start + i: v for i, v in enumerate(data.values)}
+        else:
+            self.values = {data.start + i: v for i, v in enumerate(data.values)}
         rows = []
         for byte, value in self.values.items():
             first = byte * 10
@@ -286,8 +428,8 @@ class IOScreen(Panel):
         bit = column - 3
         if not 0 <= bit <= 7:
             return None
-        byte = self.start + row
-        return (byte, bit) if byte in self.values else None
+        shown = list(self.values)  # the rows in order: the page, or the filter's finds
+        return (shown[row], bit) if row < len(shown) else None
 
     def watch_target(self) -> Any:
         """w: the signal under the cursor (#20010), or its byte (IO2001) from the first columns."""
@@ -298,8 +440,9 @@ class IOScreen(Panel):
         if signal is not None:
             return Signal(signal[0] * 10 + signal[1])
         table = self.query_one("#io-table", DataTable)
-        byte = self.start + table.cursor_row if table.row_count else None
-        return Address(VarType.IO, byte) if byte in self.values else None
+        shown = list(self.values)
+        byte = shown[table.cursor_row] if table.row_count and table.cursor_row < len(shown) else None
+        return Address(VarType.IO, byte) if byte is not None else None
 
     def action_toggle(self) -> None:
         signal = self.selected_signal()
@@ -307,13 +450,16 @@ class IOScreen(Panel):
             self.app.notify("Put the cursor on a signal (columns 0-7) first.", severity="warning")
             return
         byte, bit = signal
-        if not self.area.writable:
+        area = self._area_of(byte) or self.area  # a filter lists bytes of any area
+        if not area.writable:
             self.app.notify(
-                f"#{byte * 10 + bit:05d} is in the {self.area.name} area: only network inputs can be "
+                f"#{byte * 10 + bit:05d} is in the {area.name} area: only network inputs can be "
                 "written over HSES.", severity="warning", markup=False)
             return
         self.hses.toggle_signal(byte, bit, self.values[byte])
 
     def on_data_table_cell_selected(self, event: DataTable.CellSelected) -> None:
-        if self.area.writable:
+        signal = self.selected_signal()
+        area = self._area_of(signal[0]) if signal else self.area
+        if area is not None and area.writable:
             self.action_toggle()
