@@ -111,7 +111,8 @@ async def test_merged_history_newest_first_filtered_and_exported_as_csv(tmp_path
 
 async def test_a_pinned_value_shows_what_the_controller_holds_and_is_saved_in_the_profile(tmp_path):
     path = config_file(tmp_path)
-    async with monitor(tmp_path, profile="cell-test", config_file=path, watch=("B000",)) as mon:
+    # 120x40: the watch list beside the axes, on screen (d, e and shift+arrows act only there)
+    async with monitor(tmp_path, size=(120, 40), profile="cell-test", config_file=path, watch=("B000",)) as mon:
         mon.sim.state.b[0] = 17
         await mon.until(lambda: watch_rows(mon) and watch_rows(mon)[0][2] == "17")
         await pin(mon, "D010")
@@ -136,7 +137,7 @@ async def test_a_pinned_value_shows_what_the_controller_holds_and_is_saved_in_th
 
 
 async def test_a_watched_value_edited_in_the_panel_is_written_once_after_the_confirmation(tmp_path):
-    async with monitor(tmp_path, allow_writes=True, watch=("D010",)) as mon:
+    async with monitor(tmp_path, size=(120, 40), allow_writes=True, watch=("D010",)) as mon:  # on screen
         mon.sim.state.d[10] = 5
         await mon.until(lambda: watch_rows(mon) and watch_rows(mon)[0][2] == "5")
         mon.app.panel("dashboard").query_one("#watch-table").focus()

@@ -113,3 +113,31 @@ async def test_a_replay_never_says_it_is_downloading_the_job(tmp_path):
         await r.until(lambda: r.shows("REPLAY", "JOB   WELD", "LINE  1 "))
         await r.until(lambda: r.shows("(no connection)"), "the listing's note is not shown")
         assert "downloading" not in r.text()
+
+
+async def test_the_dashboards_keys_leave_a_watch_list_below_the_screen_alone(tmp_path):
+    # At 80x24 the watch list is below the Dashboard's foot (the status, job and positions come
+    # first) and cannot be scrolled to, but it had the keyboard: d removed a watched value the
+    # operator could not see, e opened its editor.
+    from hses_tui.tui.widgets.watch_list import WatchList
+
+    async with monitor(tmp_path, size=(80, 24), watch=("D010", "B000")) as mon:
+        watch = mon.app.panel("dashboard").query_one(WatchList)
+        await mon.until(lambda: "Figure" in mon.text() and len(watch.items) == 2)
+        await mon.press("d")
+        await mon.until(lambda: any("watch list is below" in n for n in mon.notes()),
+                        message="d did not say why nothing was removed")
+        assert [str(i) for i in watch.items] == ["D010", "B000"]
+        await mon.press("e")
+        await mon.pilot.pause()
+        assert mon.app.screen is mon.app.screen_stack[0]  # no editor for a value not on screen
+
+
+async def test_where_the_watch_list_is_on_screen_d_removes_the_watched_value(tmp_path):
+    from hses_tui.tui.widgets.watch_list import WatchList
+
+    async with monitor(tmp_path, size=(120, 40), watch=("D010", "B000")) as mon:  # beside the axes
+        watch = mon.app.panel("dashboard").query_one(WatchList)
+        await mon.until(lambda: "Figure" in mon.text() and len(watch.items) == 2)
+        await mon.press("d")
+        await mon.until(lambda: [str(i) for i in watch.items] == ["B000"], message="d removed nothing")

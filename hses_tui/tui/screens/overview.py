@@ -98,8 +98,27 @@ class Overview:
         self.set_class(self.app.size.height >= TALLER, "-taller")  # type: ignore[attr-defined]
 
     def focus_main(self) -> None:
-        """The keyboard goes to the watch list (its cursor), the Dashboard's keys still work."""
-        self.query_one("#watch-table").focus()  # type: ignore[attr-defined]
+        """The keyboard goes to the watch list (its cursor), the Dashboard's keys still work; to the
+        Dashboard itself where the list is below its foot (80x24: it cannot be scrolled to)."""
+        if self._watch_on_screen():
+            self.query_one("#watch-table").focus()  # type: ignore[attr-defined]
+        else:
+            self.focus()  # type: ignore[attr-defined]
+
+    def _watch_on_screen(self) -> bool:
+        """The watch list's cursor row lies inside the Dashboard (the regions are not clipped)."""
+        table = self.query_one("#watch-table")  # type: ignore[attr-defined]
+        row = table.region.y + 1 + table.cursor_row - round(table.scroll_y)  # under its header
+        return table.region.height > 0 and row < self.region.bottom  # type: ignore[attr-defined]
+
+    def _watch_hidden(self) -> bool:
+        """True (and says so) where e, d and shift+arrows would act on a row the operator cannot see."""
+        if self._watch_on_screen():
+            return False
+        width, height = self.app.size  # type: ignore[attr-defined]
+        self.app.notify(f"The watch list is below the foot of the Dashboard at {width}x{height}: make "  # type: ignore
+                        "the terminal taller to see it. Nothing was changed.", severity="warning", timeout=5)
+        return True
 
     # ------------------------------------------------------------------ alarms first
     def show_alarms(self, alarms: list[Any]) -> None:
@@ -212,13 +231,16 @@ class Overview:
                             "there.", severity="warning", markup=False, timeout=8)
 
     def action_watch_edit(self) -> None:
-        self._part(WatchList).edit_selected()  # type: ignore[attr-defined]
+        if not self._watch_hidden():
+            self._part(WatchList).edit_selected()  # type: ignore[attr-defined]
 
     def action_watch_remove(self) -> None:
-        self._part(WatchList).remove_selected()  # type: ignore[attr-defined]
+        if not self._watch_hidden():
+            self._part(WatchList).remove_selected()  # type: ignore[attr-defined]
 
     def action_watch_move(self, step: int) -> None:
-        self._part(WatchList).move_selected(step)  # type: ignore[attr-defined]
+        if not self._watch_hidden():
+            self._part(WatchList).move_selected(step)  # type: ignore[attr-defined]
 
     def on_data_table_row_selected(self, event: Any) -> None:
         if event.data_table.id == "watch-table":
