@@ -76,6 +76,7 @@ class Settings:
     download_dir: Path = field(default_factory=Path.cwd)
     log_dir: Path = field(default_factory=_default_log_dir)
     names_file: Path | None = None  # names where the controller has none: a file or folder (FILES.md format)
+    names_refresh: float = 600.0  # seconds between the app's re-reads of the name files (edited on the pendant)
     watch: tuple[str, ...] = ()
     record: str = ""  # a recording of every poll round (strftime codes allowed), "" = none
     profile: str = ""  # the [controllers.NAME] table in use, "" = none (the app saves its watch list there)
@@ -233,6 +234,7 @@ PARSERS: dict[str, Callable[[Any], Any]] = {
     "encoding": _encoding, "theme": _text, "allow_writes": _bool, "allow_control": _bool,
     "no_mouse": _bool, "demo": _bool, "max_in_flight": _in_flight, "download_dir": _path,
     "log_dir": _path, "watch": _watch, "names_file": _names_file, "record": _text,
+    "names_refresh": _positive_float,
 }
 # Settings only the command line may give (see module docstring).
 FLAG_ONLY = {"allow_writes", "allow_control", "demo"}

@@ -5,7 +5,9 @@ When a session starts, the name files come over the file port through hses_tui/c
 the executing job changes, its JBI is downloaded and cached by name. Both are reads on the file
 port only, in workers: the robot port and the UI never wait for them (the client's file lock keeps
 them behind any transfer the operator started). A parse problem is a warning in the Log, never a
-broken screen; a failed download keeps the cached copy, marked as such.
+broken screen; a failed download keeps the cached copy, marked as such. The name files are read
+again every ``names_refresh`` seconds (someone may edit them on the pendant), only while the file
+port is free; the screens change only when the content did (the loader compares hashes).
 """
 
 from __future__ import annotations
@@ -35,6 +37,8 @@ class ScreenContext:
         self.tasks: list[str] = []  # "sub 1 PICK-01": the sub tasks' jobs, read when the job changed
         self._in_transfer = ""  # which of ours ("names", "job") is on the file port now
         self._again: set[str] = set()  # ours cut short for the operator's file work: load again after it
+        self._names_loading = False
+        self._names_read_at: float | None = None  # app clock, when the last load of the names ended
 
     # ------------------------------------------------------------------ where
     def cache(self) -> ControllerFiles | None:
@@ -61,10 +65,22 @@ class ScreenContext:
             self.app.log_event("names", f"cached names not usable: {error}")
         self.reload_names()
 
-    def reload_names(self) -> None:
+    def reload_names(self, quiet: bool = False) -> None:
+        """Read the name files again (``quiet``: the periodic re-read, shown only if they changed)."""
         if self.app.client is None:
             return
-        self.app.run_worker(self._load_names(), group="names", exclusive=True, exit_on_error=False)
+        self._names_loading = True
+        self.app.run_worker(self._load_names(quiet), group="names", exclusive=True, exit_on_error=False)
+
+    def _refresh_names_when_due(self) -> None:
+        """Once a second: the periodic re-read, when due and the file port is free (the operator's
+        file work first; a load already under way is not started twice)."""
+        period = float(getattr(self.app.settings, "names_refresh", 600.0) or 600.0)
+        read_at = self._names_read_at
+        if self._names_loading or read_at is None or self.app.client is None or self._busy():
+            return
+        if self.app.clock.monotonic() - read_at >= period:
+            self.reload_names(quiet=True)
 
     # ------------------------------------------------------------------ the file port: the operator first
     def give_way(self) -> None:
@@ -83,7 +99,14 @@ class ScreenContext:
         while self._busy():  # a condition, checked a few times a second: the operator's work is first
             await asyncio.sleep(0.2)
 
-    async def _load_names(self) -> None:
+    async def _load_names(self, quiet: bool = False) -> None:
+        try:
+            await self._load_names_now(quiet)
+        finally:
+            self._names_loading = False
+            self._names_read_at = self.app.clock.monotonic()
+
+    async def _load_names_now(self, quiet: bool) -> None:
         local = getattr(self.app.settings, "names_file", None)
         while True:
             self._again.discard("names")
@@ -94,9 +117,16 @@ class ScreenContext:
                 return
             if "names" not in self._again:
                 break
-            self._use_names(report)  # what was read meanwhile (the cache for the file cut short)
+            if not quiet:
+                self._use_names(report)  # what was read meanwhile (the cache for the file cut short)
             await self._port_free()
+        changed = report.changed or report.names.as_dict() != self.names.as_dict()
+        if quiet and not changed:
+            return  # the periodic re-read found the same names: nothing to redraw or to log
         self._use_names(report)
+        if quiet:
+            files = ", ".join(f.file for f in report.files if f.changed) or "a name file"
+            self.app.log_event("names", f"the controller's names changed ({files}): shown now")
         self.app.log_event("names", f"{len(report.names)} names; {report.summary()}")
         for outcome in report.files:
             for warning in outcome.warnings:
@@ -204,8 +234,10 @@ class ScreenContext:
 
     def tick(self) -> None:
         """Once a second: the status line's instruction only while the job read is fresh (the
-        dashboard reads it; elsewhere it would be an old line shown as current)."""
+        dashboard reads it; elsewhere it would be an old line shown as current); the names'
+        periodic re-read."""
         self._show_line()
+        self._refresh_names_when_due()
 
     def _show_line(self) -> None:
         fresh = not self.app.session.stale("job")

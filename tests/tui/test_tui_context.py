@@ -320,3 +320,30 @@ async def test_io_filter_by_name_lists_the_bytes_of_any_area_with_the_name(tmp_p
         assert panel.values == {}
         await mon.press("escape")
         await mon.until(lambda: not panel.filter and list(panel.values)[:1] == [panel.area.first])
+
+
+async def test_the_names_are_read_again_every_few_minutes_and_a_changed_file_is_shown(tmp_path):
+    from hses_tui.tui.clock import FixedClock
+
+    clock = FixedClock()  # the refresh is due when this clock says so: no waiting on real minutes
+    async with monitor(tmp_path, clock=clock, names_refresh=120.0) as mon:
+        def reads() -> int:
+            return mon.sim.counters.files.count(("save", "VARNAME.DAT"))
+
+        await mon.until(lambda: _names_loaded(mon), message="the name files were never loaded")
+        await mon.show("variables")
+        await mon.until(lambda: "B000 CYCLE_MODE" in squeezed(mon), message="no name beside B000")
+        files = mon.sim.state.files
+        files.put("VARNAME.DAT", files.get("VARNAME.DAT").replace(b"0,0,CYCLE_MODE", b"0,0,SHIFT_MODE"))
+        before = reads()
+        clock.advance(60)  # not due yet: a tick of the app comes and goes without a read
+        ticks = mon.app.context.tick
+        seen: list[int] = []
+        mon.app.context.tick = lambda: (seen.append(1), ticks())  # count the app's 1 s ticks
+        await mon.until(lambda: len(seen) >= 2, message="the app's tick never came")
+        assert reads() == before and "B000 CYCLE_MODE" in squeezed(mon)
+        clock.advance(61)  # 121 s since the last read: due
+        await mon.until(lambda: "B000 SHIFT_MODE" in squeezed(mon), timeout=30,
+                        message="the changed VARNAME.DAT was not read again or not shown")
+        assert reads() == before + 1 and "CYCLE_MODE" not in mon.text()
+        assert any(e.kind == "names" and "names changed (VARNAME.DAT)" in e.text for e in mon.app.events)
