@@ -342,7 +342,13 @@ async def test_the_names_are_read_again_every_few_minutes_and_a_changed_file_is_
         mon.app.context.tick = lambda: (seen.append(1), ticks())  # count the app's 1 s ticks
         await mon.until(lambda: len(seen) >= 2, message="the app's tick never came")
         assert reads() == before and "B000 CYCLE_MODE" in squeezed(mon)
-        clock.advance(61)  # 121 s since the last read: due
+        slots = mon.app.session.slots
+        assert slots.take("file", "download MASTER.JBI")  # the operator's file work holds the port
+        clock.advance(61)  # 121 s since the last read: due, but the port is not free
+        seen.clear()
+        await mon.until(lambda: len(seen) >= 2, message="the app's tick never came")
+        assert reads() == before and "B000 CYCLE_MODE" in squeezed(mon)
+        slots.give("file")  # the port is free: the re-read goes
         await mon.until(lambda: "B000 SHIFT_MODE" in squeezed(mon), timeout=30,
                         message="the changed VARNAME.DAT was not read again or not shown")
         assert reads() == before + 1 and "CYCLE_MODE" not in mon.text()
