@@ -353,3 +353,23 @@ async def test_the_names_are_read_again_every_few_minutes_and_a_changed_file_is_
                         message="the changed VARNAME.DAT was not read again or not shown")
         assert reads() == before + 1 and "CYCLE_MODE" not in mon.text()
         assert any(e.kind == "names" and "names changed (VARNAME.DAT)" in e.text for e in mon.app.events)
+
+
+async def test_a_variable_found_by_the_filter_is_edited_at_its_own_address(tmp_path):
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        await mon.until(lambda: _names_loaded(mon), message="the name files were never loaded")
+        panel = mon.app.panel("variables")
+        await _filter(mon, "variables", "shift")  # SHIFT_TOTAL is D001: another type, not row 1 of B
+        await mon.until(lambda: [str(a) for a in panel.filtered] == ["D001"], message="D001 not found")
+        await mon.press("enter")
+        await mon.until(lambda: str(panel.selected()) == "D001")
+        old = panel.filtered[panel.selected()]
+        await mon.press("e")
+        await mon.until(lambda: isinstance(mon.app.screen, VariableEditor))
+        assert "Edit D001 SHIFT_TOTAL" in mon.text()
+        mon.app.screen.query_one("#value", Input).value = str(old + 7)
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.click("#ok")
+        await mon.until(lambda: mon.sim.state.d[1] == old + 7, message="D001 was not written")
+        await mon.until(lambda: f"D001 SHIFT_TOTAL {old + 7}" in squeezed(mon))
