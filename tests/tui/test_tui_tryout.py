@@ -141,3 +141,15 @@ async def test_where_the_watch_list_is_on_screen_d_removes_the_watched_value(tmp
         await mon.until(lambda: "Figure" in mon.text() and len(watch.items) == 2)
         await mon.press("d")
         await mon.until(lambda: [str(i) for i in watch.items] == ["B000"], message="d removed nothing")
+
+
+async def test_enter_on_an_empty_watch_prompt_says_what_to_type(tmp_path):
+    # The prompt's D010 is a placeholder: Enter on it said "'' is not a variable address".
+    from hses_tui.tui.screens.dialogs import Prompt
+
+    async with monitor(tmp_path) as mon:
+        await mon.press("w")
+        await mon.until(lambda: isinstance(mon.app.screen, Prompt))
+        await mon.press("enter")
+        await mon.until(lambda: "Type what to watch" in " ".join(mon.text().split()))
+        assert "''" not in mon.text() and isinstance(mon.app.screen, Prompt)

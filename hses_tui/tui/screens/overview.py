@@ -275,6 +275,8 @@ def add_to_watch(panel: Any) -> None:
         return
 
     def check(text: str) -> str:
+        if not text.strip():  # the D010 shown is a placeholder, not a value
+            return "Type what to watch: a variable (D010), a register (M010), an I/O byte (IO1001) or a signal (#20010)."
         try:
             parse_item(text)
         except InvalidRequest as error:
