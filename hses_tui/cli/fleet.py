@@ -36,6 +36,15 @@ def normalise(args: Any) -> list[str]:
             raise UsageError(f"--demo {count}: give 1 to {MAX_DEMO} simulated controllers")
     else:
         args.demo_count = 1 if count else 0
+    host = getattr(args, "host", None)
+    if isinstance(host, str) and not many:  # one controller given as H:PORT, as the fleet takes it
+        from .export import _split_host
+
+        name, port = _split_host(host)
+        if port is not None:
+            args.host = name
+            if getattr(args, "port", None) is None:  # an explicit --port wins
+                args.port = port
     return many
 
 
