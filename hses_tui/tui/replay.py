@@ -120,9 +120,13 @@ class ReplayApp(HsesApp):
         header = recording.header
         # A file from anywhere: its text reaches the screen only made visible (no raw controls).
         name = value_shown(str(header.get("controller") or header.get("host") or recording.path.name))
+        # The recorded watch list is the Dashboard's (fed from each round's values), not the config's.
+        watched = tuple(str(w["address"]) for w in header.get("watch") or ()
+                        if isinstance(w, dict) and isinstance(w.get("address"), str))
         settings = dataclasses.replace(settings, allow_writes=False, allow_control=False, demo=False,
                                        name=name, host=value_shown(str(header.get("host", ""))),
-                                       interval=float(header.get("interval") or settings.interval))
+                                       interval=float(header.get("interval") or settings.interval),
+                                       watch=watched, profile="", config_file=None)
         self.recording = recording
         self.replay_clock = ReplayClock(recording.start or 0.0)
         super().__init__(settings, clock=self.replay_clock, **kwargs)
@@ -212,6 +216,9 @@ class ReplayApp(HsesApp):
                              torque=axes_in(state.get("torque")), group=self.group)
         for key in self._dashboard_keys():
             apply(PanelRead(key, data, at))
+        values = state.get("values")
+        if isinstance(values, dict):  # the watched values of that round, as the watch list reads them
+            apply(PanelRead("watch", dict(values), at))
 
     def _show_cursor(self) -> None:
         rec = self.recording

@@ -279,3 +279,30 @@ async def test_every_screen_opens_in_a_replay_and_nothing_is_sent(tmp_path) -> N
             if screen != "files":  # (its pattern input takes letters)
                 await r.press("A", "full_stop", "comma")  # the cursor keys work on the screens
         assert app.client is None and app.session.poller is None  # no connection was ever made
+
+
+async def test_a_replay_shows_the_recorded_watch_list_on_the_dashboard(tmp_path) -> None:
+    from tui_helpers import monitor
+
+    path = tmp_path / "watched.hsesrec"
+
+    def prepare(sim) -> None:
+        sim.state.d[10] = 4711
+
+    async with monitor(tmp_path, prepare=prepare, record=str(path), watch=("D010",)) as mon:
+        from hses_tui.record.export import cell
+
+        def recorded() -> bool:
+            try:
+                return any(cell(s, "D010") == 4711 for _, s in Recording.open(path).states())
+            except Exception:
+                return False
+
+        await mon.until(recorded, message="D010 never reached the file")
+    app = ReplayApp(settings(tmp_path), Recording.open(path))
+    async with app.run_test(size=(140, 34)) as pilot:
+        r = Replay(app, pilot)
+        await r.until(lambda: r.shows("REPLAY PAUSED"))
+        await r.until(lambda: any("D010" in line and "4711" in line and "REPLAY" not in line
+                                  for line in r.text().splitlines()),
+                      "the watch list did not show the recorded D010")
