@@ -18,6 +18,7 @@ import types
 from typing import Any, Mapping
 
 from .exits import EXIT_OK, EXIT_UNREACHABLE, EXIT_USAGE, UsageError
+from .hosts import split_host as _split_host
 from .output import error
 
 DEFAULT_INTERVAL = 1.0  # the exporter's own default: Prometheus rarely scrapes faster than 1 s
@@ -68,20 +69,6 @@ def parse_listen(text: str) -> tuple[str, int]:
         raise UsageError(f"--listen {text!r}: give HOST:PORT, e.g. 127.0.0.1:9108 "
                          "(0.0.0.0:9108 to serve on every interface)")
     return host, int(port)
-
-
-def _split_host(text: str) -> tuple[str, int | None]:
-    """``H`` or ``H:PORT`` (``[v6]:PORT``); a bare IPv6 address keeps its colons."""
-    if text.startswith("["):
-        host, _, rest = text[1:].partition("]")
-        port = rest[1:] if rest.startswith(":") else ""
-    elif text.count(":") == 1:
-        host, _, port = text.partition(":")
-    else:
-        host, port = text, ""
-    if port and (not port.isdigit() or not 1 <= int(port) <= 65535):
-        raise UsageError(f"--host {text!r}: the port after ':' must be 1-65535")
-    return host.strip(), int(port) if port else None
 
 
 def _targets(args: Any, environ: Mapping[str, str]) -> list[Any]:

@@ -38,9 +38,9 @@ def normalise(args: Any) -> list[str]:
         args.demo_count = 1 if count else 0
     host = getattr(args, "host", None)
     if isinstance(host, str) and not many:  # one controller given as H:PORT, as the fleet takes it
-        from .export import _split_host
+        from .hosts import split_host
 
-        name, port = _split_host(host)
+        name, port = split_host(host)
         if port is not None:
             args.host = name
             if getattr(args, "port", None) is None:  # an explicit --port wins
@@ -57,7 +57,7 @@ def settings_of(args: Any, hosts: list[str], environ: Mapping[str, str]) -> list
     """One Settings per controller, named after its profile (``--fleet``) or its host."""
     from hses_tui.config import load_fleet, load_settings
 
-    from .export import _split_host
+    from .hosts import split_host as _split_host
 
     for flag in ("allow_writes", "allow_control"):
         if getattr(args, flag, False):

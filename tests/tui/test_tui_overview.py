@@ -248,3 +248,19 @@ async def test_pinning_what_the_exporter_cannot_export_says_so_when_saved(tmp_pa
         await mon.until(lambda: any("will refuse #20010" in n for n in mon.notes()), message=str(mon.notes()))
         assert 'watch = ["B000", "#20010"]' in path.read_text(encoding="utf-8")
         assert not any("will refuse B000" in n for n in mon.notes())
+
+
+async def test_the_trends_view_keeps_the_status_bar_on_screen_and_live(tmp_path):
+    async with monitor(tmp_path, size=(100, 30)) as mon:
+        await mon.until(lambda: "ONLINE" in mon.text().splitlines()[0])
+        await mon.press("v")
+        await mon.until(lambda: isinstance(mon.app.screen, TrendView))
+        top = lambda: mon.text().splitlines()[0]  # noqa: E731
+        await mon.until(lambda: "ONLINE" in top() and "cell-test" in top(), message="no status bar")
+        mon.sim.silent = True  # the link goes while the view is open: the bar says so there
+        await mon.until(lambda: "TIMING OUT" in top() or "OFFLINE" in top(), timeout=20)
+        mon.sim.silent = False
+        await mon.until(lambda: "ONLINE" in top() or "TIMING OUT" in top(), timeout=20)
+        await mon.press("escape")
+        await mon.until(lambda: not isinstance(mon.app.screen, TrendView))
+        assert mon.app.bar.state.link != "" and "cell-test" in mon.text().splitlines()[0]

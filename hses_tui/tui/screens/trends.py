@@ -18,6 +18,7 @@ from textual.widgets import OptionList, Sparkline, Static
 from textual.widgets.option_list import Option
 
 from ..trend_series import Trends, span_words
+from ..widgets.status_bar import StatusBar
 from ..widgets.tables import set_text
 
 SPANS = (60.0, 300.0, 900.0, 3600.0)
@@ -61,6 +62,9 @@ class TrendView(Screen):
         self.key = self.keys[0] if self.keys else ""
 
     def compose(self) -> ComposeResult:
+        # The status bar stays on screen (link, STALE, HOLD): a copy of the one underneath, which
+        # the app keeps up to date, taken every time the view is drawn (once a second).
+        yield StatusBar(id="trend-status-bar")
         yield Static("", id="trend-title")
         with Horizontal(id="trend-body"):
             yield OptionList(*[Option(Text(self.trends.series[k].label), id=k) for k in self.keys],
@@ -69,6 +73,14 @@ class TrendView(Screen):
                 yield Static("", id="trend-range")
                 yield Sparkline([], id="trend-line", summary_function=max)
                 yield Static("", id="trend-axis")
+
+    def _bar_below(self) -> StatusBar | None:
+        stack = self.app.screen_stack
+        below = stack[stack.index(self) - 1] if self in stack and stack.index(self) > 0 else None
+        try:
+            return below.query_one("#status-bar", StatusBar) if below is not None else None
+        except Exception:
+            return None
 
     def on_mount(self) -> None:
         self.set_interval(1.0, self.draw)
@@ -87,6 +99,9 @@ class TrendView(Screen):
         self.dismiss()
 
     def draw(self) -> None:
+        below = self._bar_below()
+        if below is not None:
+            self.query_one(StatusBar).show(below.state)
         now = self.clock.monotonic()
         series = self.trends.get(self.key)
         title = Text(f"Trends: {series.label if series else 'nothing trended yet'}   last "
