@@ -81,6 +81,10 @@ class TrendRow(Horizontal):
         self._line, self._value = self.query_one(Trend), self.query_one(".trend-value", Static)
         self._draw()
 
+    def on_resize(self) -> None:
+        if self._line is not None:  # the room for the history changed: pad it again (_draw)
+            self._draw()
+
     def columns(self) -> int:
         # outer_size: the padding that right-aligns a short history (_draw) is part of the room.
         width = self._line.outer_size.width if self._line is not None else 0
