@@ -24,7 +24,8 @@ async def test_fs100_io_screen_uses_the_fs100_table_and_its_remote_select_number
         line = next(l for l in mon.text().splitlines() if "#82010-17" in l)
         assert "20" in line and line.count("●1") == 1
         await mon.jump("io", "2628")
-        await mon.until(lambda: "2613-2628 of 2501-2628 writable" in mon.text())
+        # The range label and the page's rows are painted apart: wait for the row itself.
+        await mon.until(lambda: "2613-2628 of 2501-2628 writable" in mon.text() and "#26280-87" in mon.text())
         line = next(l for l in mon.text().splitlines() if "#26280-87" in l)
         assert "5A" in line
 
