@@ -254,22 +254,11 @@ class _BlockingChannel(Channel):
 
     def __init__(self, remote: tuple[str, int], family: int, local: tuple, division: int,
                  stats, hold: float, max_ports: int) -> None:
-        # Channel.__init__ wants a running loop for its timer; this channel has neither.
-        self.remote = remote
-        self.family = family
-        self.local = local
-        self.division = division
-        self.stats = stats
-        self.hold = hold
-        self.max_ports = max_ports
-        self.loop = _Clock(self)  # for file transfers' timers (Port copies it)
-        self.ports: list[Port] = []
-        self._current = 0
-        self._timer = self._timer_at = None
-        self.closed = False
-        self.on_send = None
-        self._can_grow_now = True
+        super().__init__(remote, family, local, division, stats, hold, max_ports)
         self.bursts = 0  # > 0 while gather() drives several exchanges
+
+    def _event_loop(self) -> "_Clock":
+        return _Clock(self)  # no event loop: file transfers' timers (Port copies it)
 
     def _socket(self) -> socket.socket:
         sock = socket.socket(self.family, socket.SOCK_DGRAM)

@@ -23,7 +23,7 @@ import ipaddress
 import math
 import socket
 import time
-from typing import Callable
+from typing import Any, Callable
 
 from hses_tui.protocol import AnswerPacket, Division, ProtocolError, decode_answer
 
@@ -234,7 +234,7 @@ class Channel:
         self.stats = stats
         self.hold = hold
         self.max_ports = max_ports
-        self.loop = asyncio.get_running_loop()
+        self.loop = self._event_loop()
         self.ports: list[Port] = []  # in the order they take turns
         self._current = 0
         self._timer: asyncio.TimerHandle | None = None
@@ -242,6 +242,11 @@ class Channel:
         self.closed = False
         self.on_send: Callable[[bytes], None] | None = None
         self._can_grow_now = True  # False where the loop has no reader callbacks (see _attach)
+
+    def _event_loop(self) -> Any:
+        """The loop whose timers and reader callbacks drive this channel (the blocking driver's is
+        a small clock of its own: client/blocking.py)."""
+        return asyncio.get_running_loop()
 
     # -- exchanges ------------------------------------------------------------------------------
     def try_open_exchange(self, service: int | None = None) -> Exchange | None:
