@@ -254,13 +254,16 @@ async def test_the_operators_file_list_goes_before_the_name_files(tmp_path):
             show_names(names, pattern)
 
         panel.show_names = listed
-        await mon.until(lambda: reading("IONAME.DAT"), message="IONAME.DAT was never being read")
+        # Whichever name file is under way (under load the first may be done before we look).
+        files = ("IONAME.DAT", "EXIONAME.DAT", "VARNAME.DAT")
+        busy = await mon.until(lambda: next((f for f in files if reading(f)), None),
+                               message="no name file was ever being read")
         await mon.show("files")
         await mon.until(lambda: panel.names, timeout=30, message="no file list")
         # The list did not wait for the name file under way: that one was stopped, and is read later.
-        assert ("save", "IONAME.DAT") not in saved_when_listed[0]
-        await mon.until(lambda: ("save", "IONAME.DAT") in mon.sim.counters.files, timeout=60,
-                        message="IONAME.DAT was not read again after the list")
+        assert ("save", busy) not in saved_when_listed[0]
+        await mon.until(lambda: ("save", busy) in mon.sim.counters.files, timeout=60,
+                        message=f"{busy} was not read again after the list")
 
 
 async def _filter(mon: Monitor, screen_id: str, text: str) -> None:
