@@ -3,98 +3,84 @@
 Build an :class:`Operation` with a builder (``read_status()``, ``write_variable(VarType.B, 5, 3)``),
 turn it into bytes with ``op.request(request_id).encode()``, and read the answer with
 ``op.result(decode_answer(datagram))``. File transfers are built from the packets in ``files``.
+
+Every name below is importable from here, but a submodule is loaded when one of its names is
+first used (PEP 562): ``hses-tui status`` needs framing and monitoring, not the file packets, the
+motion commands or the variable table, and a frozen dataclass costs about a millisecond to create
+(issue 14, start-up).
 """
 
-from . import codes
-from .control import (
-    CartesianTarget,
-    MoveKind,
-    Speed,
-    SpeedClass,
-    alarm_reset,
-    error_cancel,
-    move_cartesian,
-    move_pulse,
-    select_job,
-    set_cycle,
-    set_hlock,
-    set_hold,
-    set_servo,
-    set_servo_raw,
-    show_message,
-    start_job,
-)
-from .data import plan_plural_reads, read_plural, read_variable, write_plural, write_variable
-from .errors import ControllerError, HSESError, InvalidRequest, ProtocolError, UnknownStatus
-from .files import (
-    MAX_NAME,
-    build_file_list,
-    check_file_name,
-    check_pattern,
-    controller_ack,
-    controller_data,
-    controller_error,
-    encode_name,
-    file_ack,
-    file_data,
-    file_request,
-    parse_file_list,
-    split_blocks,
-)
-from .framing import (
-    HEADER_SIZE,
-    LAST_BLOCK,
-    MAX_DATA,
-    AnswerPacket,
-    Division,
-    RequestPacket,
-    Service,
-    decode_answer,
-    decode_request,
-)
-from .monitoring import (
-    MANAGEMENT_TIMES,
-    SYSTEM_INFOS,
-    read_alarm,
-    read_alarm_code,
-    read_alarm_detail,
-    read_alarm_history,
-    read_alarm_history_detail,
-    read_axis_config,
-    read_converter_temperature,
-    read_encoder_temperature,
-    read_job,
-    read_management_time,
-    read_position,
-    read_position_error,
-    read_regen_power,
-    read_status,
-    read_status_word,
-    read_system_info,
-    read_torque,
-)
-from .operation import Kind, Operation
-from .text import DEFAULT_ENCODING, Shown, Text, shown
-from .values import (
-    Alarm,
-    AlarmCategory,
-    AxisConfig,
-    AxisValues,
-    BasePosition,
-    ControlGroup,
-    ConverterTemperature,
-    Cycle,
-    Figure,
-    Frame,
-    JobInfo,
-    ManagementTime,
-    Mode,
-    Position,
-    RegenPower,
-    Status,
-    SystemInfo,
-)
-from .variables import (IO_AREAS, Address, IOArea, VarType, io_area_of, io_areas, io_signals, io_table_known,
-                        parse_address, parse_range, remote_select_signal)
+from __future__ import annotations
 
-__all__ = [name for name in dir() if not name.startswith("_")]
+import importlib
+from typing import TYPE_CHECKING, Any
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "codes": (),
+    "control": ("CartesianTarget", "MoveKind", "Speed", "SpeedClass", "alarm_reset", "error_cancel",
+                "move_cartesian", "move_pulse", "select_job", "set_cycle", "set_hlock", "set_hold",
+                "set_servo", "set_servo_raw", "show_message", "start_job"),
+    "data": ("plan_plural_reads", "read_plural", "read_variable", "write_plural", "write_variable"),
+    "errors": ("ControllerError", "HSESError", "InvalidRequest", "ProtocolError", "UnknownStatus"),
+    "files": ("MAX_NAME", "build_file_list", "check_file_name", "check_pattern", "controller_ack",
+              "controller_data", "controller_error", "encode_name", "file_ack", "file_data",
+              "file_request", "parse_file_list", "split_blocks"),
+    "framing": ("HEADER_SIZE", "LAST_BLOCK", "MAX_DATA", "AnswerPacket", "Division", "RequestPacket",
+                "Service", "decode_answer", "decode_request"),
+    "monitoring": ("MANAGEMENT_TIMES", "SYSTEM_INFOS", "read_alarm", "read_alarm_code", "read_alarm_detail",
+                   "read_alarm_history", "read_alarm_history_detail", "read_axis_config",
+                   "read_converter_temperature", "read_encoder_temperature", "read_job",
+                   "read_management_time", "read_position", "read_position_error", "read_regen_power",
+                   "read_status", "read_status_word", "read_system_info", "read_torque"),
+    "operation": ("Kind", "Operation"),
+    "text": ("DEFAULT_ENCODING", "Shown", "Text", "shown"),
+    "values": ("Alarm", "AlarmCategory", "AxisConfig", "AxisValues", "BasePosition", "ControlGroup",
+               "ConverterTemperature", "Cycle", "Figure", "Frame", "JobInfo", "ManagementTime", "Mode",
+               "Position", "RegenPower", "Status", "SystemInfo"),
+    "variables": ("IO_AREAS", "Address", "IOArea", "VarType", "io_area_of", "io_areas", "io_signals",
+                  "io_table_known", "parse_address", "parse_range", "remote_select_signal"),
+}
+_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted([*_EXPORTS, *_MODULE_OF])
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:  # a submodule itself (P.codes); importing it binds it here
+        return importlib.import_module(f"{__name__}.{name}")
+    module = _MODULE_OF.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # the next lookup is a plain module attribute
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__
+
+
+if TYPE_CHECKING:  # what a type checker or an editor should see (the same names, eagerly)
+    from . import codes
+    from .control import (CartesianTarget, MoveKind, Speed, SpeedClass, alarm_reset, error_cancel,
+                          move_cartesian, move_pulse, select_job, set_cycle, set_hlock, set_hold,
+                          set_servo, set_servo_raw, show_message, start_job)
+    from .data import plan_plural_reads, read_plural, read_variable, write_plural, write_variable
+    from .errors import ControllerError, HSESError, InvalidRequest, ProtocolError, UnknownStatus
+    from .files import (MAX_NAME, build_file_list, check_file_name, check_pattern, controller_ack,
+                        controller_data, controller_error, encode_name, file_ack, file_data, file_request,
+                        parse_file_list, split_blocks)
+    from .framing import (HEADER_SIZE, LAST_BLOCK, MAX_DATA, AnswerPacket, Division, RequestPacket, Service,
+                          decode_answer, decode_request)
+    from .monitoring import (MANAGEMENT_TIMES, SYSTEM_INFOS, read_alarm, read_alarm_code, read_alarm_detail,
+                             read_alarm_history, read_alarm_history_detail, read_axis_config,
+                             read_converter_temperature, read_encoder_temperature, read_job,
+                             read_management_time, read_position, read_position_error, read_regen_power,
+                             read_status, read_status_word, read_system_info, read_torque)
+    from .operation import Kind, Operation
+    from .text import DEFAULT_ENCODING, Shown, Text, shown
+    from .values import (Alarm, AlarmCategory, AxisConfig, AxisValues, BasePosition, ControlGroup,
+                         ConverterTemperature, Cycle, Figure, Frame, JobInfo, ManagementTime, Mode, Position,
+                         RegenPower, Status, SystemInfo)
+    from .variables import (IO_AREAS, Address, IOArea, VarType, io_area_of, io_areas, io_signals,
+                            io_table_known, parse_address, parse_range, remote_select_signal)
