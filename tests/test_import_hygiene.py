@@ -23,7 +23,8 @@ def loaded_ui_modules(body: str) -> list[str]:
 
 
 @pytest.mark.parametrize("package", ["hses_tui.protocol", "hses_tui.client", "hses_tui.sim",
-                                     "hses_tui.config", "hses_tui.session", "hses_tui.context",
+                                     "hses_tui.config", "hses_tui.session", "hses_tui.session.poll_thread",
+                                     "hses_tui.context",
                                      "hses_tui.export", "hses_tui.record", "hses_tui.cli.record",
                                      "hses_tui.jsonsafe", "hses_tui.fleet", "hses_tui.fleet.demo",
                                      "hses_tui.cli.fleet", "hses_tui.watch_config"])

@@ -9,6 +9,7 @@ to the plain updates of updates.py (after the session has taken them in) and rea
 from __future__ import annotations
 
 import collections
+import os
 from pathlib import Path
 from typing import Any, Callable
 
@@ -24,6 +25,9 @@ __all__ = ["PANELS", "ControllerSession"]
 
 #: The panels whose age a session keeps (plus any panel a consumer registers a read for).
 PANELS = ("status", "job", "positions", "torque", "alarms", "io", "variables", "watch")
+
+#: What can drive a session's poll rounds (``driver=``).
+DRIVERS = ("asyncio", "thread")
 
 #: Lines of the session's log kept in memory (the audit file keeps the writes for good).
 MAX_EVENTS = 2000
@@ -41,8 +45,15 @@ class ControllerSession:
     audit trail goes (None: not written)."""
 
     def __init__(self, name: str, client: Any = None, clock: Clock | None = None, *,
-                 interval: float = 0.5, log_dir: Path | str | None = None, address: str = "") -> None:
+                 interval: float = 0.5, log_dir: Path | str | None = None, address: str = "",
+                 driver: str | None = None) -> None:
         self.name = name
+        #: What drives the poll rounds: "asyncio" (the session's client, on the loop) or "thread"
+        #: (poll_thread.py: a worker thread with its own blocking client; the actions stay on
+        #: the session's client). None: $HSES_TUI_POLL_DRIVER, else "asyncio".
+        self.driver = driver or os.environ.get("HSES_TUI_POLL_DRIVER", "") or "asyncio"
+        if self.driver not in DRIVERS:
+            raise ValueError(f"poll driver {self.driver!r}: one of {', '.join(DRIVERS)}")
         self.clock = clock or Clock()
         self.client: Any = None
         self.poller: Poller | None = None
@@ -71,12 +82,25 @@ class ControllerSession:
         """Use ``client`` (opened by the caller) and build the poller around it."""
         self.client = client
         self.address = self.address or getattr(client, "address", "")
+        if self.driver == "thread":
+            from .poll_thread import ThreadPoller  # the link comes from the thread's own client
+
+            self.poller = ThreadPoller(client.config, self.apply, self.clock, self._interval, twin=client)
+            self.poller.pause(self._paused)
+            return
         self.poller = Poller(client, self.apply, self.clock, self._interval)
         self.poller.pause(self._paused)
         add = getattr(client, "add_link_listener", None)
         if add is not None:
             # Every change as it happens, not sampled once a round (issue 10 item 3).
             add(lambda old, new: self.apply(LinkChanged(str(new))))
+
+    @property
+    def poll_client(self) -> Any:
+        """The client the poll rounds use (its link and counters): the thread's own with the
+        "thread" driver once it runs, else the session's client."""
+        polling = getattr(self.poller, "client", None)
+        return polling if polling is not None else self.client
 
     def subscribe(self, listener: Listener) -> None:
         """``listener(update)`` after every update the session took in."""
@@ -167,7 +191,7 @@ class ControllerSession:
     def refresh_link(self) -> None:
         """Re-evaluate the link's silence rule (client/link.py) without a request."""
         if self.client is not None:
-            state = str(getattr(self.client, "link", self.link))
+            state = str(getattr(self.poll_client, "link", self.link))
             if state != self.link:
                 self.apply(LinkChanged(state))
 
@@ -230,7 +254,7 @@ class ControllerSession:
         self.readings["alarms"] = self.readings["alarms"].good(tuple(self.alarms), update.at)
 
     def _count_retries(self, at: float) -> None:
-        stats = getattr(self.client, "stats", None)
+        stats = getattr(self.poll_client, "stats", None)
         if stats is None:
             return
         self._retries.append((at, int(stats.retries)))
