@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import codecs
 import os
-import tomllib
 import types
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -265,13 +264,19 @@ def config_path(environ: Mapping[str, str] = os.environ) -> Path:
 
 def _read_file(path: Path, explicit: bool) -> dict[str, Any]:
     try:
-        with path.open("rb") as handle:
-            return tomllib.load(handle)
+        handle = path.open("rb")
     except FileNotFoundError:
         if explicit:
             raise ConfigError(f"config file {path} does not exist (check HSES_TUI_CONFIG / "
                               "--config)") from None
         return {}
+    except OSError as exc:
+        raise ConfigError(f"cannot read config file {path}: {exc.strerror or exc}") from None
+    import tomllib  # only when there is a file to read (start-up, issue 14)
+
+    try:
+        with handle:
+            return tomllib.load(handle)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"config file {path} is not valid TOML: {exc}. Fix or remove it.") from None
     except UnicodeDecodeError as exc:

@@ -3,19 +3,19 @@
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import os
-from pathlib import Path
-from typing import Any, Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Iterator, Sequence
 
 from hses_tui import protocol as P
-from hses_tui.client import HSESClient, LocalFileError, TransferError, Unreachable
+from hses_tui.client import LocalFileError, TransferError, Unreachable
 from hses_tui.client._aio import asyncio  # imported when first used (issue 14)
-from hses_tui.config import Settings
 
-from .backup import cmd_backup
 from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, Interrupted, UsageError
 from .output import Output, error, format_value, progress_reporter
+
+if TYPE_CHECKING:
+    from hses_tui.client import HSESClient
+    from hses_tui.config import Settings
 
 
 def _label(var: P.VarType, index: int) -> str:
@@ -259,7 +259,10 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
             for name in listing:
                 out.line(name)
         return EXIT_OK
+    from pathlib import Path  # here: the files commands only (start-up, issue 14)
+
     if action == "get":
+        import hashlib
         dest = Path(args.dest) if args.dest else settings.download_dir
         if args.dest and args.dest.endswith(("/", os.sep)) and not dest.is_dir():
             raise LocalFileError(f"the folder {args.dest} does not exist; nothing was downloaded")
@@ -317,6 +320,12 @@ async def _control(client: HSESClient, args) -> None:
         await client.start_job()
     else:
         await client.show_message(args.text)
+
+
+async def cmd_backup(client: HSESClient, args, out: Output) -> int:
+    from .backup import cmd_backup as backup  # the transfers' module, for this command only
+
+    return await backup(client, args, out)
 
 
 COMMANDS: dict[str, Callable] = {

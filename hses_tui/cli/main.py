@@ -6,7 +6,7 @@ import os
 import sys
 from typing import Sequence
 
-from hses_tui import protocol as P
+from hses_tui import protocol as P  # each protocol module loaded when first used (issue 14)
 from hses_tui.client import (
     LocalFileError,
     NotPermitted,
@@ -16,7 +16,6 @@ from hses_tui.client import (
 )
 from hses_tui.config import ConfigError, Settings, describe, load_settings
 
-from . import names as names_cli
 from .exits import (
     EXIT_INTERNAL,
     EXIT_OK,
@@ -51,6 +50,7 @@ def _precheck(args, settings: Settings) -> None:
                 raise UsageError(f"{address}: position variables are edited in the app, axis by axis")
             address.var.parse_value(raw, settings.encoding, 32)
     if command == "read":
+        from . import names as names_cli
         names_cli.check_read(args.addresses)
     if command in ("record", "watch"):
         from . import record as record_cli
@@ -89,8 +89,18 @@ def _confirm(args, settings: Settings) -> None:
 _ROBOT_PORT_ONLY = frozenset({"status", "alarms", "job", "position", "system", "write", "control"})
 
 
+def _names_cli(args):
+    """cli/names.py when the command reads or shows names (read, names, alarms --csv), else None:
+    the name machinery is no part of ``status``'s start-up."""
+    if args.command not in ("read", "names", "alarms"):
+        return None
+    from . import names as names_cli
+    return names_cli if names_cli.handles(args) else None
+
+
 def _blocking(args) -> bool:
     if args.command == "read":
+        from . import names as names_cli
         return not names_cli.read_needs_files(args)
     if args.command == "alarms" and getattr(args, "csv", False):
         return False
@@ -106,7 +116,8 @@ def _run_blocking(args, settings: Settings, out: Output) -> int:
     except OSError as exc:
         raise Unreachable(f"cannot reach {settings.host}: {exc.strerror or exc}") from None
     try:
-        if names_cli.handles(args):
+        names_cli = _names_cli(args)
+        if names_cli is not None:
             return run(names_cli.run(client, args, out, settings))
         from .commands import COMMANDS
         return run(COMMANDS[args.command](client, args, out))
@@ -130,7 +141,8 @@ async def _run_command(args, settings: Settings, out: Output) -> int:
             return await cmd_files(client, args, out, settings)
         if args.command in ("record", "watch"):
             return await record_cli.run(client, args, settings)
-        if names_cli.handles(args):
+        names_cli = _names_cli(args)
+        if names_cli is not None:
             return await names_cli.run(client, args, out, settings)
         return await COMMANDS[args.command](client, args, out)
     finally:

@@ -9,9 +9,10 @@ imports the real one. Hot paths never look it up per request.
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
-__all__ = ["asyncio"]
+__all__ = ["asyncio", "Later"]
 
 
 class _Asyncio:
@@ -27,3 +28,19 @@ class _Asyncio:
 
 
 asyncio: Any = _Asyncio()
+
+
+class Later:
+    """Any module, imported when one of its attributes is first looked up: the client's file
+    transfers and model detection, which ``hses-tui status`` does not use (issue 14)."""
+
+    __slots__ = ("_name",)
+
+    def __init__(self, name: str) -> None:
+        self._name = name
+
+    def __getattr__(self, attribute: str) -> Any:
+        return getattr(importlib.import_module(self._name), attribute)
+
+    def __repr__(self) -> str:
+        return f"<{self._name}, imported when first used>"

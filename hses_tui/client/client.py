@@ -14,16 +14,17 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Sequence
 
 from hses_tui import protocol as P
-from hses_tui.protocol import Division, Kind, Operation, VarType
+from hses_tui.protocol import Division, Kind, Operation  # P.VarType when used (start-up, issue 14)
 from hses_tui.protocol.text import check_encoding
 
-from . import detect as _detect
-from ._aio import asyncio
-from . import files as _files
+from ._aio import Later, asyncio
 from .gate import Gate
 from .errors import NotPermitted, OutcomeUnknown, Unreachable, known_model
 from .link import Link, LinkState, LinkStats
 from .transport import Channel, open_channel
+
+_detect: Any = Later("hses_tui.client.detect")  # imported when first used: status needs neither
+_files: Any = Later("hses_tui.client.files")
 
 __all__ = ["ClientConfig", "Permissions", "HSESClient"]
 
@@ -97,11 +98,11 @@ class Permissions:
     control: bool = False
 
 
-def _vartype(var: "VarType | str") -> VarType:
-    if isinstance(var, VarType):
+def _vartype(var: "P.VarType | str") -> P.VarType:
+    if isinstance(var, P.VarType):
         return var
     try:
-        return VarType[str(var).upper()]
+        return P.VarType[str(var).upper()]
     except KeyError:
         raise P.InvalidRequest(f"unknown variable type {var!r} (B, I, D, R, S, P, BP, EX, M, IO)") from None
 
@@ -383,26 +384,26 @@ class HSESClient:
         return await self.execute(P.read_position_error(group))
 
     # -- variables, I/O, registers ----------------------------------------------------------------
-    async def read_variable(self, var: "VarType | str", index: int) -> Any:
+    async def read_variable(self, var: "P.VarType | str", index: int) -> Any:
         var = _vartype(var)
         return await self.execute(P.read_variable(var, index, s_width=self.s_width,
                                                   encoding=self.config.encoding,
                                                   limit=self._limit(var)))
 
-    async def write_variable(self, var: "VarType | str", index: int, value: Any) -> None:
+    async def write_variable(self, var: "P.VarType | str", index: int, value: Any) -> None:
         var = _vartype(var)
         self.check_permitted(Kind.WRITE, f"write {var.name}{index}")
         await self.execute(P.write_variable(var, index, value, s_width=self.s_width,
                                             encoding=self.config.encoding,
                                             limit=self._limit(var)))
 
-    async def read_range(self, var: "VarType | str", start: int, count: int) -> list:
+    async def read_range(self, var: "P.VarType | str", start: int, count: int) -> list:
         """``count`` values from ``start``, in the fewest plural requests (PROTOCOL.md §6)."""
         var = _vartype(var)
         s_width, encoding, limit = self.s_width, self.config.encoding, self._limit(var)
         got: dict[int, Any] = {}
         plan = P.plan_plural_reads(var, start, count, limit, s_width=s_width)
-        if var is VarType.IO and count % 2 and count > 1:
+        if var is P.VarType.IO and count % 2 and count > 1:
             # Widening an odd I/O count by a neighbour can run past the end of an I/O area, which
             # a controller refuses (A001, PROTOCOL.md §8), and the areas differ per model: the
             # even part goes in plural reads, the odd last byte alone (single reads always work).
@@ -422,7 +423,7 @@ class HSESClient:
         # A B/IO plan may be widened by one neighbour (even counts, §6): keep only what was asked.
         return [got[i] for i in range(start, start + count)]
 
-    async def write_range(self, var: "VarType | str", start: int, values: Sequence) -> None:
+    async def write_range(self, var: "P.VarType | str", start: int, values: Sequence) -> None:
         """Write consecutive values with plural writes.
 
         B and I/O plural counts must be even (§6): an odd tail element is written with a single
@@ -463,21 +464,21 @@ class HSESClient:
         for op in ops:
             await self.execute(op)
 
-    def _limit(self, var: VarType) -> int | None:
+    def _limit(self, var: P.VarType) -> int | None:
         counts = self.config.variable_counts or {}
         return counts.get(var, counts.get(var.name))
 
     async def read_io(self, byte: int) -> int:
-        return await self.read_variable(VarType.IO, byte)
+        return await self.read_variable(P.VarType.IO, byte)
 
     async def write_io(self, byte: int, value: int) -> None:
-        await self.write_variable(VarType.IO, byte, value)
+        await self.write_variable(P.VarType.IO, byte, value)
 
     async def read_register(self, n: int) -> int:
-        return await self.read_variable(VarType.M, n)
+        return await self.read_variable(P.VarType.M, n)
 
     async def write_register(self, n: int, value: int) -> None:
-        await self.write_variable(VarType.M, n, value)
+        await self.write_variable(P.VarType.M, n, value)
 
     # -- system -----------------------------------------------------------------------------------
     async def read_system_info(self, instance: int = 11) -> P.SystemInfo:
