@@ -136,9 +136,10 @@ class ExportedController:
         self._job_before = job
 
     def _publish(self) -> None:
-        session, client = self.session, self.client
-        stats = client.stats.as_dict()
-        stats["discarded"] = client.stats.discarded
+        session = self.session
+        polling = session.poll_client  # the counters of the client the rounds use (driver)
+        stats = polling.stats.as_dict()
+        stats["discarded"] = polling.stats.discarded
         stats["rtt_last_ms"] = session.rtt_ms
         info = session.info
         self.snapshot = ControllerSnapshot(
