@@ -51,6 +51,9 @@ async def test_an_endless_download_stops_at_the_limit_with_memory_bounded(tmp_pa
     async with connected(SimConfig(motion=False, endless_download=True),
                          max_download_size=cap) as (sim, client):
         sim.state.files.put("BIG.DAT", DATA)  # then the same blocks again, and again
+        # The transfer modules load when first used (client.py): not inside the measured window.
+        assert "BIG.DAT" in await client.list_files("*.DAT")
+        listed = sim.counters.received
         tracemalloc.start()
         try:
             with pytest.raises(TransferTooLarge, match="max_download_size") as caught:
@@ -61,7 +64,7 @@ async def test_an_endless_download_stops_at_the_limit_with_memory_bounded(tmp_pa
         assert "Nothing was saved" in str(caught.value)
         assert peak < 4 * cap  # the blocks kept, and no more: nothing grows past the limit
         # lock-step: the block past the limit is not ACKed, so the controller stops sending
-        acks = sim.counters.received
+        acks = sim.counters.received - listed
         assert acks <= cap // 479 + 2
         assert leftovers(tmp_path) == []
         assert (await client.read_status()) is not None  # the client goes on

@@ -190,6 +190,28 @@ def test_abandoned_after_timeout() -> None:
     assert sim.handle_file(file_ack(SAVE, 1, 2), A) == []  # over 5 s without progress: abandoned
 
 
+def test_each_session_expires_by_its_own_last_progress() -> None:
+    """Expiry looks only at the sessions least recently touched: one older but busy survives a
+    newer idle one, and every idle one goes, however many finished loads wait beside them."""
+    clock = Clock()
+    sim = Simulator(SimConfig(motion=False), clock=clock)
+    sim.state.files.put("BIG.DAT", b"a" * 2000)
+    one(sim, file_request(SAVE, 1, b"BIG.DAT"))  # busy: ACKed below
+    clock.now += 1.0
+    one(sim, file_request(SAVE, 2, b"BIG.DAT"))  # idle from here on
+    for rid in range(3, 40):  # finished loads keep their session (a repeated last block)
+        assert one(sim, file_request(LOAD, rid, b"N%d.JBI" % rid)).ok
+        assert one(sim, file_data(LOAD, rid, 1, JOB, True)).ok
+    clock.now += 3.0
+    assert one(sim, file_ack(SAVE, 1, 1)).block == 2  # id 1 progresses at 104
+    clock.now += 1.5  # 105.5: id 2 idle for 4.5 s, still there
+    assert one(sim, file_ack(SAVE, 2, 1)).block == 2
+    clock.now += 5.1  # 110.6: id 1 idle 6.6 s, id 2 idle 5.1 s, the loads 9.6 s
+    assert sim.handle_file(file_ack(SAVE, 2, 2), A) == []
+    assert sim.handle_file(file_ack(SAVE, 1, 2), A) == []
+    assert sim.files.sessions == {}
+
+
 def test_hostile_names_are_listed_raw() -> None:
     sim = Simulator(SimConfig(motion=False, hostile_names=True))
     raw = fetch(sim, LIST, b"*")

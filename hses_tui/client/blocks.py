@@ -21,13 +21,13 @@ a callback (TransferCancelled); cancelling the awaiting task ends it the same wa
 
 from __future__ import annotations
 
+import logging
+import struct
 import time
 from typing import TYPE_CHECKING, Any, Callable
 
-import logging
-
 from hses_tui.protocol import LAST_BLOCK, AnswerPacket, ControllerError, Service, UnknownStatus, file_ack
-from hses_tui.protocol.framing import ANSWER_STATUSES
+from hses_tui.protocol.framing import ANSWER_STATUSES, HEADER_SIZE
 
 from ._aio import asyncio
 from .errors import RepeatedBlockRefused, TransferCancelled, TransferError, TransferTooLarge, known_model
@@ -42,6 +42,11 @@ __all__ = ["Download", "Upload", "NothingArrived"]
 Progress = Callable[[int, "int | None"], None]
 log = logging.getLogger(__name__)
 OUT_OF_SEQUENCE = 0xE4A1  # §3.2: a block number the controller did not expect
+_BLOCK_MASK = ~LAST_BLOCK
+# An ACK is one header in which only the block number (bytes 12-15, §9.3) changes: packed from the
+# transfer's own first ACK, cut around that field.
+_ACK_OF = struct.Struct("<12sI16s")
+_monotonic = time.monotonic
 
 
 class NothingArrived(Exception):
@@ -49,11 +54,20 @@ class NothingArrived(Exception):
 
 
 class _Transfer:
-    """Common part: the outcome future, the progress timer and the repeat counter."""
+    """Common part: the outcome future, the progress timer and the repeat counter.
+
+    The cost per block is what a lock-step transfer adds to the controller's pace (benchmark 4):
+    one clock reading per block, the timer armed once per transfer (``_check`` re-arms itself
+    from the times the blocks leave), nothing allocated but the ACK or the chunk."""
+
+    __slots__ = ("client", "stats", "exchange", "label", "progress", "loop", "outcome", "timeout",
+                 "block_retries", "stall", "repeats", "last_send", "last_progress", "_timer",
+                 "_send")
 
     def __init__(self, client: "HSESClient", exchange: "Exchange", label: str,
                  progress: Progress | None) -> None:
         self.client = client
+        self.stats = client.stats
         self.exchange = exchange
         self.label = label
         self.progress = progress
@@ -64,7 +78,7 @@ class _Transfer:
         self.block_retries = client.config.block_retries
         self.stall = client.config.transfer_stall
         self.repeats = 0
-        self.last_send = self.last_progress = time.monotonic()
+        self.last_send = self.last_progress = _monotonic()
         self._timer: asyncio.TimerHandle | None = None
         self._send = exchange.channel.send  # once per block: skip the Exchange hop
         exchange.handler = self._on_answer
@@ -89,6 +103,7 @@ class _Transfer:
         finally:
             if self._timer is not None:
                 self._timer.cancel()
+                self._timer = None  # the timer holds _check (us): no cycle left for the collector
             self.exchange.handler = None
             self.exchange.on_abort = None
             if self.client._transfer is self:
@@ -104,7 +119,7 @@ class _Transfer:
 
     def send(self, datagram: bytes) -> None:
         self._send(datagram)
-        self.last_send = time.monotonic()
+        self.last_send = _monotonic()
 
     # -- outcome --------------------------------------------------------------------------------
     def finish(self, result: Any) -> None:
@@ -118,11 +133,11 @@ class _Transfer:
     # -- the socket side ------------------------------------------------------------------------
     def _on_answer(self, answer: AnswerPacket) -> None:
         if self.outcome.done():
-            self.client.stats.discarded_duplicate += 1
+            self.stats.discarded_duplicate += 1
             return
         try:
             if answer.status:  # not answer.ok
-                self.client.stats.answered += 1
+                self.stats.answered += 1
                 # An undefined status is heard, but is neither done nor refused (§3.1, issue 9).
                 self.fail(self.refused(answer) if answer.status in ANSWER_STATUSES
                           else self.unknown_status(answer.status))
@@ -132,8 +147,8 @@ class _Transfer:
             self.fail(error)
 
     def progressed(self) -> None:
-        self.client.stats.answered += 1
-        self.last_progress = time.monotonic()
+        self.stats.answered += 1
+        self.last_progress = _monotonic()
         self.repeats = 0
 
     # -- the timer side -------------------------------------------------------------------------
@@ -145,12 +160,12 @@ class _Transfer:
     def _check(self) -> None:
         if self.outcome.done():
             return
-        now = time.monotonic()
+        now = _monotonic()
         idle = now - max(self.last_progress, self.last_send)
         if idle < self.timeout:
             self._timer = self.loop.call_later(self.timeout - idle, self._check)
             return
-        self.client.stats.timeouts += 1
+        self.stats.timeouts += 1
         if self.under_way() and now - self.last_progress >= max(self.stall, self.timeout):
             self.fail(self.stalled_for(now - self.last_progress))
             return
@@ -161,7 +176,7 @@ class _Transfer:
             return
         if repeat is not None:
             self.repeats += 1
-            self.client.stats.retries += 1
+            self.stats.retries += 1
             try:
                 self.send(repeat)
             except OSError as error:
@@ -206,6 +221,9 @@ class _Transfer:
 class Download(_Transfer):
     """Controller -> PC (file list 0x32, file save 0x16): collect blocks 1..n, ACK each."""
 
+    __slots__ = ("service", "limit", "limit_name", "what", "block_timeout", "chunks",
+                 "done_bytes", "expected", "last_ack", "received_last", "_ack_head", "_ack_tail")
+
     def __init__(self, client: "HSESClient", exchange: "Exchange", service: Service, label: str,
                  progress: Progress | None, first_timeout: float | None = None) -> None:
         super().__init__(client, exchange, label, progress)
@@ -225,31 +243,22 @@ class Download(_Transfer):
         self.expected = 1
         self.last_ack: bytes | None = None
         self.received_last = False
+        ack = file_ack(service, exchange.request_id, 0)
+        self._ack_head, self._ack_tail = ack[:12], ack[16:]
 
     def complete(self) -> bool:
         return self.received_last
 
     def on_answer(self, answer: AnswerPacket) -> None:
-        number = answer.block & ~LAST_BLOCK
-        if number == 0 and answer.last and self.expected == 1:
-            # A bare 0x8000_0000 single answer (moto-hses' mock does this): the whole result in
-            # one packet, nothing to acknowledge.
-            self.progressed()
-            if self.progress:
-                self.progress(len(answer.data), len(answer.data))
-            self.finish(answer.data)
+        block = answer.block
+        if block & _BLOCK_MASK != self.expected:
+            self._out_of_turn(answer)
             return
-        if number < self.expected:
-            # A duplicate, or a resend after our ACK was lost. Not ACKed again: each extra ACK
-            # makes the controller send the next block once more and the copies would multiply.
-            self.client.stats.discarded_duplicate += 1
-            return
-        if number > self.expected:
-            self.client.stats.discarded_malformed += 1  # out of sequence: never leave a gap
-            return
-        if self.done_bytes + len(answer.data) > self.limit:
+        data = answer.data
+        done = self.done_bytes + len(data)
+        if done > self.limit:
             # Not ACKed: a lock-step controller sends nothing more, and memory stays at the limit.
-            self.client.stats.answered += 1
+            self.stats.answered += 1
             self.fail(TransferTooLarge(
                 f"{self.label}: stopped after {self.done_bytes} bytes: the controller kept sending "
                 f"past the {self.limit}-byte limit ({self.limit_name}) without a last block. "
@@ -257,23 +266,42 @@ class Download(_Transfer):
                 f"{self.limit_name}."))
             return
         # The ACK first: the controller waits for it (lock-step), our bookkeeping need not.
-        self.last_ack = file_ack(self.service, self.exchange.request_id, answer.block)
-        self.send(self.last_ack)
-        self.progressed()
+        self.last_ack = ack = _ACK_OF.pack(self._ack_head, block, self._ack_tail)
+        self._send(ack)
+        self.last_send = self.last_progress = _monotonic()  # sent, and progress: one reading
+        self.stats.answered += 1
+        self.repeats = 0
         if self.timeout != self.block_timeout:  # the first block came: back to the block pace
             self.timeout = self.block_timeout
             self._reschedule()
-        self.chunks.append(answer.data)
-        self.done_bytes += len(answer.data)
-        self.received_last = answer.last
-        if answer.last:
+        self.chunks.append(data)
+        self.done_bytes = done
+        if block & LAST_BLOCK:
+            self.received_last = True
             if self.progress:
-                self.progress(self.done_bytes, self.done_bytes)
+                self.progress(done, done)
             self.finish(b"".join(self.chunks))
             return
         self.expected += 1
         if self.progress:
-            self.progress(self.done_bytes, None)
+            self.progress(done, None)
+
+    def _out_of_turn(self, answer: AnswerPacket) -> None:
+        """A block other than the one expected: the bare single answer, a copy, or a gap."""
+        number = answer.block & _BLOCK_MASK
+        if number == 0 and answer.last and self.expected == 1:
+            # A bare 0x8000_0000 single answer (moto-hses' mock does this): the whole result in
+            # one packet, nothing to acknowledge.
+            self.progressed()
+            if self.progress:
+                self.progress(len(answer.data), len(answer.data))
+            self.finish(answer.data)
+        elif number < self.expected:
+            # A duplicate, or a resend after our ACK was lost. Not ACKed again: each extra ACK
+            # makes the controller send the next block once more and the copies would multiply.
+            self.stats.discarded_duplicate += 1
+        else:
+            self.stats.discarded_malformed += 1  # out of sequence: never leave a gap
 
     def under_way(self) -> bool:
         return self.last_ack is not None
@@ -290,43 +318,53 @@ class Download(_Transfer):
 
 
 class Upload(_Transfer):
-    """PC -> controller (file load 0x15): the request, then data blocks, each ACKed (§9.3)."""
+    """PC -> controller (file load 0x15): the request, then data blocks, each ACKed (§9.3).
+
+    ``blocks[i]`` is the block number the ACK of ``datagrams[i]`` must carry; ``datagrams[0]``
+    is the request (its answer: block 0). Two flat lists: no object per block."""
+
+    __slots__ = ("blocks", "datagrams", "index", "done_bytes", "total")
 
     def __init__(self, client: "HSESClient", exchange: "Exchange", label: str,
-                 packets: list[tuple[int, bytes]], sizes: list[int],
+                 blocks: list[int], datagrams: list[bytes], total: int,
                  progress: Progress | None) -> None:
         super().__init__(client, exchange, label, progress)
-        self.packets = packets  # (block number the ACK must carry, datagram); [0] the request
-        self.sizes = sizes
+        self.blocks = blocks
+        self.datagrams = datagrams
         self.index = 0
         self.done_bytes = 0
-        self.total = sum(sizes)
+        self.total = total
 
     def on_answer(self, answer: AnswerPacket) -> None:
-        if self.index == 0 and answer.block in (0, LAST_BLOCK):
+        index = self.index
+        block = answer.block
+        if not index and (block == 0 or block == LAST_BLOCK):
             # The load request's answer: block 0 by §9.2, but bit 31 set is seen too (issue 9).
-            log.info("%s: the load request was answered with block 0x%08X", self.label, answer.block)
-        elif answer.block != self.packets[self.index][0]:
-            self.client.stats.discarded_duplicate += 1  # the ACK of an earlier block, repeated
+            log.info("%s: the load request was answered with block 0x%08X", self.label, block)
+        elif block != self.blocks[index]:
+            self.stats.discarded_duplicate += 1  # the ACK of an earlier block, repeated
             return
-        index = self.index + 1
-        if index < len(self.packets):
-            self.send(self.packets[index][1])  # the next block first: the controller waits for it
-        self.progressed()
-        self.done_bytes += self.sizes[self.index]
-        report = self.index and self.progress
-        self.index = index  # before the callback: a cancel from it must see where we are
-        if report:
-            self.progress(self.done_bytes, self.total)
-        if index == len(self.packets):
+        datagrams = self.datagrams
+        following = index + 1
+        if following < len(datagrams):
+            self._send(datagrams[following])  # the next block first: the controller waits for it
+        self.last_send = self.last_progress = _monotonic()
+        self.stats.answered += 1
+        self.repeats = 0
+        self.index = following  # before the callback: a cancel from it must see where we are
+        if index:
+            self.done_bytes += len(datagrams[index]) - HEADER_SIZE
+            if self.progress:
+                self.progress(self.done_bytes, self.total)
+        if following == len(datagrams):
             self.finish(None)
 
     def complete(self) -> bool:
-        return self.index == len(self.packets)
+        return self.index == len(self.datagrams)
 
     @property
     def last_block_sent(self) -> bool:
-        return self.index == len(self.packets) - 1 and self.index > 0
+        return self.index == len(self.datagrams) - 1 and self.index > 0
 
     def refused(self, answer: AnswerPacket) -> Exception:
         if self.index > 0 and answer.added_status[:1] == (OUT_OF_SEQUENCE,):
@@ -370,4 +408,4 @@ class Upload(_Transfer):
             raise TransferError(
                 f"{self.label}: the controller stopped answering after {self.done_bytes} of "
                 f"{self.total} bytes. The file was not stored; nothing was restarted.")
-        return self.packets[self.index][1]  # the same block again; the controller re-ACKs it
+        return self.datagrams[self.index]  # the same block again; the controller re-ACKs it

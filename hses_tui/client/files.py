@@ -20,10 +20,11 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
-from hses_tui.protocol import (LAST_BLOCK, ControllerError, InvalidRequest, Service, UnknownStatus,
+from hses_tui.protocol import (ControllerError, InvalidRequest, Service, UnknownStatus,
                                check_file_name, encode_name, file_data, file_request,
-                               parse_file_list, split_blocks)
-from hses_tui.protocol.framing import ANSWER_STATUSES
+                               parse_file_list)
+from hses_tui.protocol.framing import ANSWER_STATUSES, LAST_BLOCK, MAX_DATA
+from hses_tui.protocol.text import check_encoding
 
 from ._aio import asyncio
 from .blocks import Download, NothingArrived, Upload
@@ -58,6 +59,19 @@ def _answer_service(service: Service) -> int:
 
 def _name_bytes(client: "HSESClient", name: str, pattern: bool = False) -> bytes:
     return encode_name(name, client.config.encoding, pattern=pattern)
+
+
+def _checked_name_bytes(client: "HSESClient", name: str) -> bytes:
+    """``name``, already through check_file_name, in the pendant encoding (encode_name without
+    checking the name a second time: once per file is enough)."""
+    encoding = client.config.encoding
+    try:
+        return name.encode(encoding)
+    except LookupError:
+        check_encoding(encoding)  # says which encoding is unknown
+        raise
+    except UnicodeEncodeError:
+        return encode_name(name, encoding)  # the same InvalidRequest as everywhere else
 
 
 async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes, label: str,
@@ -113,7 +127,7 @@ async def list_files(client: "HSESClient", pattern: str = "*.JBI") -> FileListin
 
 async def read_file(client: "HSESClient", name: str, progress: Progress | None = None) -> bytes:
     name = check_file_name(name)
-    return await _receive_blocks(client, Service.FILE_SAVE, _name_bytes(client, name),
+    return await _receive_blocks(client, Service.FILE_SAVE, _checked_name_bytes(client, name),
                                  f"download {name}", progress)
 
 
@@ -228,20 +242,25 @@ async def upload(client: "HSESClient", local_path: Path, name: str | None,
     config = client.config
     service = Service.FILE_LOAD
     label = f"upload {name}"
-    name_bytes = _name_bytes(client, name)
+    name_bytes = _checked_name_bytes(client, name)
     exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
     timed_out = False
     try:
         # Every packet is built before the first is sent: a bad name fails with nothing sent.
-        packets = [(0, file_request(service, exchange.request_id, name_bytes))]
-        sizes = [0]
-        for block, chunk in split_blocks(data):
-            packets.append((block, file_data(service, exchange.request_id, block & ~LAST_BLOCK,
-                                             chunk, bool(block & LAST_BLOCK))))
-            sizes.append(len(chunk))
-        transfer = Upload(client, exchange, label, packets, sizes, progress)
+        # Blocks of MAX_DATA bytes numbered from 1, bit 31 on the last; empty data is one empty
+        # block (§9.3, protocol.split_blocks), built here without a list of pairs in between.
+        request_id = exchange.request_id
+        count = max(1, -(-len(data) // MAX_DATA))
+        blocks = [0]
+        datagrams = [file_request(service, request_id, name_bytes)]
+        for number in range(1, count + 1):
+            last = number == count
+            blocks.append(number | LAST_BLOCK if last else number)
+            datagrams.append(file_data(service, request_id, number,
+                                       data[(number - 1) * MAX_DATA:number * MAX_DATA], last))
+        transfer = Upload(client, exchange, label, blocks, datagrams, len(data), progress)
         try:
-            await transfer.run(packets[0][1])
+            await transfer.run(datagrams[0])
         except (TransferError, asyncio.CancelledError):
             timed_out = True  # ACKs for this id may still come: retire it (quarantine)
             raise

@@ -78,6 +78,11 @@ def encode_name(name: str, encoding: str = DEFAULT_ENCODING, *, pattern: bool = 
 
 def file_request(service: Service, request_id: int, data: bytes) -> bytes:
     """The opening request of a transfer: ACK 0, block 0, the name or pattern as data."""
+    if (type(request_id) is int and 0 <= request_id <= 0xFF and 0 <= service <= 0xFF
+            and type(data) is bytes and len(data) <= MAX_DATA):
+        # One per file of every transfer: packed directly, as file_ack (same bytes).
+        return _ACK.pack(IDENTIFIER, HEADER_SIZE, len(data), RESERVE_1, Division.FILE, 0, request_id, 0,
+                         RESERVE_2, 0, 0, 0, service, 0) + data
     return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, data).encode()
 
 

@@ -77,9 +77,21 @@ class FileService:
         self.sessions.clear()
 
     def _expire(self, now: float) -> None:
+        # ``sessions`` is in the order of last touch (``_touch``), so only the oldest are looked
+        # at: a scan of every session per datagram cost the simulator more than the transfer
+        # once thousands of finished loads waited out their timeout (benchmark 4).
         timeout = self.sim.config.file_session_timeout
-        for key in [k for k, s in self.sessions.items() if now - s.touched > timeout]:
-            del self.sessions[key]
+        sessions = self.sessions
+        while sessions:
+            key = next(iter(sessions))
+            if now - sessions[key].touched <= timeout:
+                return
+            del sessions[key]
+
+    def _touch(self, key: tuple[Any, int], session: "Outgoing | Incoming", now: float) -> None:
+        session.touched = now
+        del self.sessions[key]
+        self.sessions[key] = session  # to the end: the newest
 
     @staticmethod
     def _answer(rid: int, service: int, data: bytes = b"", block: int = LAST_BLOCK, status: int = 0,
@@ -114,7 +126,7 @@ class FileService:
             session = self.sessions.get(key)
             if session is None:
                 return []  # nothing in progress for this client and id: a stray packet
-            session.touched = now
+            self._touch(key, session, now)
             if isinstance(session, Outgoing):
                 return self._client_ack(req, key, session)
             return self._client_data(req, key, session)
