@@ -6,6 +6,7 @@ shell.AppShell; the background's name files and job give way first (tui/context.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import TYPE_CHECKING
 
 from rich.text import Text
@@ -22,8 +23,33 @@ if TYPE_CHECKING:
     from .shell import AppShell  # never app.py: it imports this module
 
 
+def transfer_words(kind: str, name: str, outcome: Outcome, cancelled: bool) -> str:
+    """The Files screen's line for a transfer that ended (``cancelled``: by the operator's Esc).
+
+    A cancelled upload whose last block never went out left nothing on the controller (it stores
+    a file only after its last block, PROTOCOL.md §9.3); once that block is out, nobody knows."""
+    if outcome.done:
+        return f"{kind}ed {name} -> {outcome.value}"
+    if outcome.unknown:
+        return (f"{kind} {name}: {'cancelled as the last block went out' if cancelled else 'no answer'}: "
+                "the controller may or may not have stored it; r lists the files to check")
+    if cancelled:
+        return (f"download {name}: cancelled; nothing was saved" if kind == "download"
+                else f"upload {name}: cancelled; nothing was left on the controller")
+    return f"{kind} {name}: failed (nothing was {'saved' if kind == 'download' else 'stored'})"
+
+
 class FileFlows:
     """The Files screen's actions and the palette's upload (see the module's docstring)."""
+
+    #: The operator cancelled the transfer under way (Esc): its end is said as cancelled, not failed.
+    _transfer_cancelled = False
+
+    def _ended(self: "AppShell", kind: str, name: str, outcome: Outcome) -> None:
+        cancelled, self._transfer_cancelled = self._transfer_cancelled and not outcome.done, False
+        self.panel("files").transfer_finished(transfer_words(kind, name, outcome, cancelled))
+        self._said(dataclasses.replace(outcome, title="Cancelled") if cancelled and not outcome.unknown
+                   else outcome)
 
     @work(group="files", exclusive=True, exit_on_error=False)
     async def list_files(self: "AppShell", pattern: str) -> None:
@@ -49,6 +75,7 @@ class FileFlows:
         client = self.client
         if client is not None and getattr(client, "transferring", False):
             if client.cancel_transfer("cancelled by the operator"):
+                self._transfer_cancelled = True
                 self.log_event("file", f"{self.session.slots.held('file') or 'transfer'}: cancelled by the operator")
 
     def download_file(self: "AppShell", name: str) -> None:
@@ -73,10 +100,9 @@ class FileFlows:
                     return
                 overwrite = True
             panel.transfer_started(f"download {name} (Esc cancels)", None)
+            self._transfer_cancelled = False
             outcome = await self.session.actions.download(name, folder, panel.transfer_progress, overwrite)
-            panel.transfer_finished(f"downloaded {name} -> {outcome.value}" if outcome.done
-                                    else f"download {name}: failed")
-            self._said(outcome)
+            self._ended("download", name, outcome)
         finally:
             self.session.slots.give("file")
 
@@ -114,10 +140,9 @@ class FileFlows:
         if not confirmed:
             return
         panel.transfer_started(f"upload {name} (Esc cancels)", size)
+        self._transfer_cancelled = False
         outcome = await self.session.actions.upload(path, name, panel.transfer_progress, exists)
-        panel.transfer_finished(f"uploaded {path.name} -> {outcome.value}" if outcome.done
-                                else f"upload {name}: failed")
-        self._said(outcome)
+        self._ended("upload", path.name if outcome.done else name, outcome)
         if outcome.done:
             self.list_files(panel.pattern)
 

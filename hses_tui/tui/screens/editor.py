@@ -27,6 +27,10 @@ PULSE_LABELS = ("S", "L", "U", "R", "B", "T", "E", "W")
 CARTESIAN_LABELS = ("X mm", "Y mm", "Z mm", "Rx deg", "Ry deg", "Rz deg", "Re deg", "Axis 8")
 #: A cartesian angle is -180..180 degrees (the pendant's range for Rx, Ry, Rz).
 ANGLE = (-180.0, 180.0)
+#: What a scalar field takes, said when it is empty or refused (PROTOCOL.md §4.6 ranges).
+EXPECTED = {VarType.B: "a whole number from 0 to 255", VarType.I: "a whole number from -32768 to 32767",
+            VarType.D: f"a whole number from {INT32[0]} to {INT32[1]}",
+            VarType.M: "a whole number from 0 to 65535", VarType.R: "a number such as 1.5 or -0.25"}
 
 
 def _number(text: str, what: str, *, integer: bool = False, low: float | None = None,
@@ -165,7 +169,16 @@ class VariableEditor(ModalScreen["Any | None"]):
         """The new value, validated; InvalidRequest says what is wrong."""
         var = self.var
         if not var.positional:
-            value = var.parse_value(self.query_one("#value", Input).value, self.encoding, self.s_width)
+            text = self.query_one("#value", Input).value
+            expected = EXPECTED.get(var)
+            if expected and not text.strip():
+                raise InvalidRequest(f"Type {expected}")
+            try:
+                value = var.parse_value(text, self.encoding, self.s_width)
+            except InvalidRequest as error:
+                if expected:  # what is wrong, and what is expected instead
+                    raise InvalidRequest(f"{sentence(error)} Type {expected}") from None
+                raise
             write_variable(var, self.address.index, value, s_width=self.s_width, encoding=self.encoding)
             return value
         frame = Frame(self.query_one("#frame", Select).value)

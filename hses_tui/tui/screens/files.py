@@ -101,6 +101,8 @@ class Files(Panel):
     SCREEN_ID = "files"
     TITLE = "Files"
     POLLED = False
+    # The preview's line wraps in its pane (as wide as its text, it ran off the screen).
+    DEFAULT_CSS = "Files #preview-info { width: 1fr; }"
     BINDINGS = [
         ("r", "reload", "Reload"),
         ("d", "download", "Download"),
@@ -141,7 +143,7 @@ class Files(Panel):
             yield ProgressBar(id="transfer-bar", show_eta=False)
 
     def on_mount(self) -> None:
-        set_text(self.query_one("#transfer-label", Label), Text(f"Downloads go to {self.hses.download_dir}"))
+        self._transfer_line(f"Downloads go to {self.hses.download_dir}")
         self.query_one("#transfer-bar", ProgressBar).display = False
 
     def focus_main(self) -> None:
@@ -178,11 +180,19 @@ class Files(Panel):
         elif self.names:
             info = f"{len(self.names)} of {len(self.all_names)} {pattern} file(s) match {self.wanted}"
         else:
-            info = (f"nothing matches {self.wanted} ({len(self.all_names)} {pattern} file(s) on the "
-                    "controller; / changes the filter)")
-        set_text(self.query_one("#files-info", Label), Text(info))
+            info = f"nothing matches {self.wanted}"  # the whole sentence where there is room: below
+        set_text(self.query_one("#files-info", Label), Text(info, no_wrap=True, overflow="ellipsis"))
         if not self.names:
-            self._preview_text("", Text(""))
+            self.previewed = ""
+            self._preview_text(self._nothing_words(pattern), Text(""))
+
+    def _nothing_words(self, pattern: str) -> str:
+        """What an empty list means, and what to do (in the preview's place: an 80-column bar
+        has no room for it)."""
+        if not self.all_names:
+            return f"The controller has no {pattern} file. r reads the list again."
+        return (f"Nothing matches {self.wanted}: the controller has {len(self.all_names)} {pattern} "
+                "file(s). / changes the filter; an empty filter lists them all.")
 
     # ----------------------------------------------------------------- preview
     def on_data_table_row_highlighted(self, event: DataTable.RowHighlighted) -> None:
@@ -251,13 +261,19 @@ class Files(Panel):
         self.hses.delete_file(name)
 
     # ----------------------------------------------------------------- progress
+    def _transfer_line(self, text: str) -> None:
+        # One line: a long path ends in "…" rather than wrapping out of sight.
+        set_text(self.query_one("#transfer-label", Label), Text(text, no_wrap=True, overflow="ellipsis"))
+
     def transfer_started(self, label: str, total: int | None) -> None:
         self.query_one("#transfer-bar", ProgressBar).display = True
-        set_text(self.query_one("#transfer-label", Label), Text(label))
+        self._transfer_line(label)
         self.query_one("#transfer-bar", ProgressBar).update(total=total, progress=0)
 
     def transfer_progress(self, done: int, total: int | None) -> None:
         self.query_one("#transfer-bar", ProgressBar).update(total=total, progress=done)
 
     def transfer_finished(self, label: str) -> None:
-        set_text(self.query_one("#transfer-label", Label), Text(label))
+        # The bar goes: a cancelled transfer's 7 % beside "cancelled" read as still going.
+        self.query_one("#transfer-bar", ProgressBar).display = False
+        self._transfer_line(label)

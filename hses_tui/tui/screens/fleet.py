@@ -30,7 +30,9 @@ from ..widgets.tables import set_text, sync_rows
 WIDTHS = {"Controller": 16, "Link": 14, "Mode": 11, "State": 7, "Servo": 5, "Job": 12, "Line": 4, "Speed": 5}
 ALARM_MIN, ALARM_MAX = 16, 42
 #: Below WIDE columns the newest alarm comes right after the link, in narrower columns, so that
-#: an 80-column terminal shows why a line is on top; mode, state, servo and speed scroll right.
+#: an 80-column terminal shows why a line is on top; of mode, state, servo and speed, those that
+#: fit follow (the others are on the controller's own screens). Nothing scrolls sideways: a
+#: horizontal scrollbar showed as a stray "▍" under the table, and hid columns without a word.
 WIDE = 110
 NARROW = ("Controller", "Job", "Line", "Link", "Newest alarm", "Mode", "State", "Servo", "Speed")
 NARROW_WIDTHS = {**WIDTHS, "Controller": 12, "Job": 10, "Link": 12}
@@ -127,12 +129,17 @@ class Overview(Vertical):
         room = (self.table.size.width or self.app.size.width - 2) - 2  # a vertical scrollbar
         if room + 2 >= WIDE:
             order, widths = COLUMNS, WIDTHS
-            before = sum(widths.values())
         else:
-            order, widths = NARROW, NARROW_WIDTHS
-            before = sum(widths[c] for c in order[:order.index("Newest alarm")])
-        shown = order.index("Newest alarm") + 1 if order is NARROW else len(order)
-        alarm = max(ALARM_MIN, min(ALARM_MAX, room - before - 2 * shown))
+            widths = NARROW_WIDTHS
+            first = NARROW[:NARROW.index("Newest alarm") + 1]
+            order = first
+            for column in NARROW[len(first):]:
+                wider = order + (column,)
+                if sum(widths[c] for c in wider if c != "Newest alarm") + ALARM_MIN + 2 * len(wider) > room:
+                    break
+                order = wider
+        before = sum(widths[c] for c in order if c != "Newest alarm")
+        alarm = max(ALARM_MIN, min(ALARM_MAX, room - before - 2 * len(order)))
         return order, {**widths, "Newest alarm": alarm}
 
     def _columns(self) -> None:

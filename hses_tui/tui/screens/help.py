@@ -14,7 +14,8 @@ GLOBAL_KEYS = (
     ("1-7", "go to Dashboard, Alarms, I/O, Variables, Files, System, Log"),
     ("space", "pause / resume polling"),
     ("+ / -", "poll faster / slower"),
-    ("ctrl+p", "commands: screens, interval, arm writes or control, files, theme, control"),
+    ("ctrl+p", "commands by name: screens, poll interval, names, arming writes or control, files, "
+               "alarm reset, hold, servo, job, theme, screenshot"),
     ("? / F1", "this help"),
     ("ctrl+q / q", "quit"),
 )

@@ -35,15 +35,17 @@ class FilePicker(ModalScreen["Path | None"]):
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog", id="picker"):
             yield Label(Text("Upload: choose a local file", style="bold"))
+            yield SteadyInput(placeholder="type a file or folder path and press Enter (Tab: the tree)",
+                              id="path")
             yield LocalTree(self.start, id="tree")
-            yield SteadyInput(placeholder="or type a file or folder path and press Enter", id="path")
             yield Label("", id="problem", classes="problem")
             with Horizontal(classes="buttons"):
                 yield Button("Cancel", id="cancel")
                 yield Button("Choose", id="ok", variant="primary")
 
     def on_mount(self) -> None:
-        self.query_one("#tree", LocalTree).focus()
+        # A path can be typed at once (the tryout: the keys went to the tree); Tab reaches the tree.
+        self.query_one("#path", Input).focus()
 
     def on_directory_tree_file_selected(self, event: DirectoryTree.FileSelected) -> None:
         self.query_one("#path", Input).value = str(event.path)

@@ -106,7 +106,7 @@ class StatusBar(Widget):
         parts: list[tuple[int, str, str]] = [(0, s.name or s.address, "bold")]
         if s.name and s.address and s.name != s.address:
             parts.append((4, f" {s.address}", ""))
-        if s.model:
+        if s.model and s.model.casefold() not in s.name.casefold().split():  # "demo-02 YRC1000MICRO": once
             parts.append((3, f" {s.model}", ""))
         if version:
             parts.append((5, f" {version}", ""))

@@ -1,0 +1,123 @@
+"""What a new user met when trying the app in a terminal (issue 11 part 7, the tryout at 80x24):
+each pinned by a pilot test on the real app and simulator, asserting what the screen shows."""
+
+from __future__ import annotations
+
+from textual.widgets import Input
+
+from hses_tui.sim import Faults, SimConfig
+from hses_tui.tui.screens.dialogs import Confirm
+from hses_tui.tui.screens.editor import VariableEditor
+from hses_tui.tui.screens.help import Help
+from hses_tui.tui.screens.picker import FilePicker
+from reliability.controller import big_job
+from tui_helpers import monitor
+
+
+def lines_fit(text: str, width: int) -> bool:
+    return all(len(line) <= width for line in text.splitlines())
+
+
+async def test_at_80_columns_the_files_screen_says_whole_when_nothing_matches(tmp_path):
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        await mon.show("files")
+        panel = mon.app.panel("files")
+        await mon.until(lambda: panel.names)
+        panel.query_one("#pattern", Input).focus()
+        await mon.press("home", "ctrl+k")
+        await mon.type("NOSUCHJOB")
+        await mon.press("enter")
+        await mon.until(lambda: "nothing matches NOSUCHJOB" in mon.text())
+        # The whole sentence, with what to do, is on screen (it ran off the bar at "on the").
+        flat = " ".join(mon.text().split())
+        assert "the controller has 10 *.JBI file(s). / changes the filter" in flat, mon.text()
+        assert lines_fit(mon.text(), 80)
+
+
+async def test_a_cancelled_upload_says_cancelled_and_that_nothing_was_left(tmp_path):
+    local = tmp_path / "downloads" / "BIG.JBI"
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0),
+                       prepare=lambda sim: sim.state.set_mode("TEACH", remote=True),  # a YRC1000 loads in TEACH
+                       allow_writes=True) as mon:
+        local.write_bytes(big_job(2_000_000))  # thousands of blocks: seconds to cancel in
+        client = mon.app.client
+        await mon.show("files")
+        await mon.until(lambda: mon.app.panel("files").names)
+        await mon.press("u")
+        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
+        await mon.type(local.name)
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.click("#ok")
+        await mon.until(lambda: client.transferring)
+        await mon.press("escape")
+        await mon.until(lambda: not client.transferring and not mon.app.busy)
+        await mon.until(lambda: "upload BIG.JBI: cancelled; nothing was left on the controller" in mon.text())
+        assert "failed" not in mon.text()
+        assert mon.sim.state.files.get("BIG.JBI") is None
+
+
+async def test_the_upload_picker_takes_a_typed_path_at_once(tmp_path):
+    job = b"/JOB\r\n//NAME NEWJOB\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\n///ATTR SC,RW\r\nNOP\r\nEND\r\n"
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        (tmp_path / "downloads" / "NEWJOB.JBI").write_bytes(job)
+        await mon.show("files")
+        await mon.until(lambda: mon.app.panel("files").names)
+        await mon.press("u")
+        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
+        await mon.type("NEWJOB.JBI")  # no click, no Tab: the keys go to the path field
+        await mon.press("enter")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm), message="the typed path went elsewhere")
+        assert "NEWJOB.JBI" in mon.text()
+
+
+async def test_enter_on_an_empty_value_says_what_to_type_and_keeps_the_editor(tmp_path):
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        await mon.jump("variables", "I005")
+        panel = mon.app.panel("variables")
+        await mon.until(lambda: str(panel.selected()) == "I005" and 5 in panel.values)
+        await mon.press("e")
+        editor = await mon.until(lambda: isinstance(mon.app.screen, VariableEditor) and mon.app.screen)
+        editor.query_one("#value", Input).value = ""
+        await mon.press("enter")
+        await mon.until(lambda: "Type a whole number from -32768 to 32767" in mon.text(), message="no rule said")
+        assert "''" not in mon.text() and mon.app.screen is editor  # still open, for the value
+        assert mon.sim.counters.writes == []
+
+
+async def test_the_help_names_each_palette_command_once(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.press("question_mark")
+        await mon.until(lambda: isinstance(mon.app.screen, Help))
+        await mon.until(lambda: "ctrl+p" in mon.text())
+        lines = mon.text().splitlines()
+        start = next(i for i, line in enumerate(lines) if "ctrl+p" in line)
+        entry = " ".join(lines[start:start + 3]).split("? / F1")[0]
+        words = [w.strip(",:") for w in entry.split()]
+        assert words.count("control") == 1, entry
+
+
+async def test_the_demo_fleet_at_80_columns_scrolls_nothing_sideways_and_names_a_model_once(tmp_path):
+    from hses_tui.config import Settings
+    from hses_tui.tui.fleet import FleetApp
+    from tui_helpers import Monitor
+
+    settings = Settings(demo=True, interval=0.25, timeout=0.2, retries=1, log_dir=tmp_path / "log",
+                        download_dir=tmp_path)
+    app = FleetApp([settings], demo=3)
+    async with app.run_test(size=(80, 24)) as pilot:
+        mon = Monitor(app, pilot, sim=None)  # type: ignore[arg-type]
+        await mon.until(lambda: "4107" in mon.text() and "OFFLINE" in mon.text())
+        table = app.overview.table
+        # Every column is whole on screen: no horizontal scrollbar (its thumb was a stray "▍").
+        assert table.virtual_size.width <= table.scrollable_content_region.width, table.virtual_size
+        assert "▍" not in mon.text() and lines_fit(mon.text(), 80)
+        header = mon.text().splitlines()[4]
+        assert header.split() == [c for c in app.overview._order for c in c.split()], header
+        app.overview.highlight("demo-02 YRC1000MICRO")
+        await mon.press("enter")
+        await mon.until(lambda: not app.overview_shown and "demo-02" in mon.bar())
+        # The model is detected (the bar would add it now), then painted.
+        await mon.until(lambda: getattr(app.session.info, "family", "?") == "YRC1000micro" and "ONLINE" in mon.bar())
+        await pilot.pause()
+        assert mon.bar().upper().count("YRC1000MICRO") == 1, mon.bar()
