@@ -12,9 +12,12 @@ deadline, and nothing else changes:
   on the loop: ids come from the same ``ids.IdBook`` (held ``id_reuse_age`` after use, ports
   rotated when they run short) and every datagram is sorted by the same ``Port._dispatch`` (late,
   duplicate, foreign and malformed answers are counted, never delivered);
-- the client's coroutines never suspend on a loop: an exchange waiting for its answer yields a
-  marker that ``run`` (one coroutine) or ``gather`` (a burst, up to ``max_in_flight`` at once)
-  answers by blocking on that exchange's socket until its deadline.
+- a request is a plain function (``execute`` returns a ``_Call``, made when ``run`` or ``await``
+  takes it): the rules are the client's functions (``_admit``, ``_send``, ``_refit``,
+  ``_settle``, ``_unanswered``), the waits block on the exchange's socket until its deadline,
+  and no coroutine is made per request; ``gather`` sends up to ``max_in_flight`` at once and
+  takes their answers in turn. A caller that drives coroutines itself (the poll thread, with
+  ``bursts`` set) gets ``HSESClient.execute``, whose waits yield a marker to its driver.
 
     with BlockingClient(ClientConfig("192.168.10.31")) as client:
         status = run(client.read_status())
@@ -28,6 +31,7 @@ Nothing here imports asyncio (the package imports it when first used: ``_aio.py`
 
 from __future__ import annotations
 
+import collections
 import heapq
 import math
 import socket
@@ -36,9 +40,10 @@ import sys
 import time
 from typing import Any, Coroutine, Iterable
 
+from hses_tui import protocol as P
 from hses_tui.protocol import Division, Operation
 
-from .client import HSESClient
+from .client import HSESClient, _Garbled
 from .transport import _RECV_SIZE, Channel, Exchange, Port
 from .waiter import Waiter
 
@@ -68,6 +73,29 @@ class _Answer:
     def wait(self) -> Any:
         """Block on the exchange's socket; its answer, or TimeoutError at the deadline."""
         return self.exchange.channel.wait(self.exchange, self.deadline)
+
+
+class _Call:
+    """A blocking call not made yet, as an awaitable: what the blocking driver's ``execute`` and
+    ``gather`` (and the read conveniences on them) return. Like a coroutine it does nothing
+    until it is awaited or given to ``run`` (a test may make it on one thread and run it on
+    another); then it blocks and returns, with no coroutine per request (bench 1)."""
+
+    __slots__ = ("function", "argument")
+
+    def __init__(self, function: Any, argument: Any) -> None:
+        self.function = function
+        self.argument = argument
+
+    def __await__(self):
+        return self.function(self.argument)
+        yield  # unreachable: makes __await__ a generator that returns at once
+
+    def close(self) -> None:
+        """What a coroutine never awaited offers (nothing was started, nothing to release)."""
+
+
+_RETRY = object()  # an attempt of a read ended without a value: the next attempt may go
 
 
 class _BlockingExchange(Exchange):
@@ -280,7 +308,8 @@ class _BlockingChannel(Channel):
             self._close_idle_ports()
         return port
 
-    async def open_exchange(self, service: int | None = None) -> Exchange:
+    def open_now(self, service: int | None = None) -> Exchange:
+        """``try_open_exchange``, sleeping until an id has aged when every one is too fresh."""
         while True:
             if self.closed:
                 raise ConnectionError("the client is closed")
@@ -290,6 +319,9 @@ class _BlockingChannel(Channel):
             # Every id of every port is too fresh: the rate limit (255 x max_ports per hold).
             ready = min(port.book.ready_at() for port in self.ports)
             time.sleep(max(ready - _monotonic(), 0.001))
+
+    async def open_exchange(self, service: int | None = None) -> Exchange:
+        return self.open_now(service)
 
     def _watch(self, deadline: float) -> None:  # no timer: deadlines are the recv timeouts
         pass
@@ -321,6 +353,8 @@ def _open_channel(host: str, port: int, division: int, stats, hold: float,
 
 def run(coro: Coroutine) -> Any:
     """Run one of a BlockingClient's coroutines to its end, blocking; its result or its error."""
+    if type(coro) is _Call:  # the plain-function path: no coroutine to drive
+        return coro.function(coro.argument)
     value: Any = None
     error: BaseException | None = None
     try:
@@ -376,57 +410,136 @@ class BlockingClient(HSESClient):
         if self._robot is not None:
             self._robot.drain()
 
-    async def gather(self, ops: Iterable[Operation]) -> list[Any]:
-        """Execute several operations, up to ``max_in_flight`` at once (a burst); results in
-        order. Each is ``execute(op)``, interleaved: while one waits for its answer, the next is
-        sent. The first error ends the others (their ids are released) and is raised."""
-        coros = [self.execute(op) for op in ops]
-        results: list[Any] = [None] * len(coros)
-        waiting: dict[int, _Answer] = {}  # index -> what it waits for
-        started = 0
-        limit = self.config.max_in_flight
+    # -- the plain-function path: one set of rules (HSESClient's), waits that block ------------
+    def execute(self, op: Operation) -> Any:
+        """``HSESClient.execute`` as a blocking call (``_Call``: ``run`` or ``await`` it). The
+        decisions are the client's (``_admit``, ``_send``, ``_refit``, ``_settle``,
+        ``_unanswered``); only the waits differ: they block on the socket, with no coroutine
+        per request (bench 1). While a poll thread drives coroutines (``bursts``), the
+        coroutine, as before."""
+        channel = self._robot
+        if channel is not None and channel.bursts:
+            return HSESClient.execute(self, op)
+        return _Call(self._request, op)
 
-        def step(i: int, value: Any = None, error: BaseException | None = None) -> None:
-            try:
-                marker = coros[i].send(value) if error is None else coros[i].throw(error)
-            except StopIteration as done:
-                results[i] = done.value
-                waiting.pop(i, None)
-                return
-            except BaseException:
-                waiting.pop(i, None)
-                raise
-            if type(marker) is not _Answer:
-                raise RuntimeError(f"a BlockingClient coroutine awaited {marker!r}")
-            waiting[i] = marker
+    def _request(self, op: Operation) -> Any:
+        return self._attempts(op, self._admit(op), 0)
 
+    def _attempts(self, op: Operation, attempts: int, first: int) -> Any:
+        """Attempts ``first`` .. ``attempts - 1`` of ``op``, one after the other."""
         channel = self._robot
         if channel is None:
             raise RuntimeError("the client is not open (use 'with client' or open())")
-        channel.bursts += 1
+        timeout = self.config.timeout
+        for attempt in range(first, attempts):
+            if attempt:
+                self.stats.retries += 1
+                run(self._pause(self.config.retry_delay))
+            exchange = channel.try_open_exchange(op.service) or channel.open_now(op.service)
+            try:
+                sent_at = self._send(op, exchange)
+            except BaseException:
+                exchange.close()
+                raise
+            value = self._conclude(op, exchange, sent_at, _monotonic() + timeout,
+                                   attempt == attempts - 1)
+            if value is not _RETRY:
+                return value
+        raise self._unanswered(op, attempts)
+
+    def _conclude(self, op: Operation, exchange: Exchange, sent_at: float, deadline: float,
+                  last: bool) -> Any:
+        """Wait for the answer of one attempt sent on ``exchange`` (until ``deadline``,
+        monotonic) and say what it means: the value, _RETRY, or the error raised. The
+        exchange is closed when this returns."""
         try:
-            while started < len(coros) or waiting:
-                while started < len(coros) and len(waiting) < limit:
-                    started += 1
-                    step(started - 1)
-                if not waiting:
-                    continue
-                # Resume every exchange whose answer is already in; else block for the one
-                # whose deadline comes first.
-                ready = [i for i, m in waiting.items() if m.exchange._inbox]
-                if ready:
-                    for i in ready:
-                        step(i, waiting[i].exchange._inbox.popleft())
-                    continue
-                i = min(waiting, key=lambda k: waiting[k].deadline)
+            answer = exchange.channel.wait(exchange, deadline)
+            if not answer.status:
                 try:
-                    answer = waiting[i].wait()
-                except BaseException as exc:
-                    step(i, error=exc)
-                else:
-                    step(i, answer)
+                    value = op.result(answer)
+                except P.ProtocolError as misfit:
+                    answer, value = self._fitting_now(op, exchange, misfit,
+                                                      sent_at + self.config.timeout)
+                if not answer.status:
+                    exchange.close()
+                    self._link.answered(time.perf_counter() - sent_at)
+                    return value
+        except TimeoutError:
+            exchange.close(timed_out=True)
+            self._link.timed_out()
+            return _RETRY
+        except _Garbled as only:
+            exchange.close(timed_out=True)  # a fitting answer may still be on its way
+            self._link.answered(time.perf_counter() - sent_at)
+            answer, unfit = None, only.error  # already counted (as late)
+        except BaseException:
+            exchange.close()
+            raise
+        else:
+            exchange.close()
+            self._link.answered(time.perf_counter() - sent_at)
+            unfit = None
+        self._settle(op, answer, unfit, last)
+        return _RETRY
+
+    def _fitting_now(self, op: Operation, exchange: Exchange, misfit: P.ProtocolError,
+                     deadline: float) -> tuple[P.AnswerPacket, Any]:
+        """``HSESClient._fitting`` (the answer-fit check) with a blocking wait."""
+        port = exchange.channel
+        while True:
+            self.stats.discarded_late += 1
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0:
+                raise _Garbled(misfit)
+            try:
+                answer = port.wait(exchange, _monotonic() + remaining)
+            except TimeoutError:
+                raise _Garbled(misfit) from None
+            try:
+                return self._refit(op, answer)
+            except P.ProtocolError as again:
+                misfit = again
+
+    def gather(self, ops: Iterable[Operation]) -> Any:
+        return _Call(self._burst, ops)
+
+    def _burst(self, ops: Iterable[Operation]) -> list[Any]:
+        """Execute several operations, up to ``max_in_flight`` at once (a burst); results in
+        order (a ``_Call``, as ``execute``'s). Each operation is sent when
+        a slot is free (permissions first, as ``execute``), and its answer is waited for in
+        turn while the others' answers are sorted into their exchanges; a read whose first
+        attempt fails makes its further attempts one by one. The first error ends the others
+        (their ids are released) and is raised."""
+        ops = list(ops)
+        channel = self._robot
+        if channel is None:
+            raise RuntimeError("the client is not open (use 'with client' or open())")
+        results: list[Any] = [None] * len(ops)
+        limit = self.config.max_in_flight
+        timeout = self.config.timeout
+        window: collections.deque = collections.deque()  # sent, in order: (index, attempts, ...)
+        started = 0
+        try:
+            while started < len(ops) or window:
+                while started < len(ops) and len(window) < limit:
+                    op = ops[started]
+                    attempts = self._admit(op)
+                    exchange = (channel.try_open_exchange(op.service)
+                                or channel.open_now(op.service))
+                    try:
+                        sent_at = self._send(op, exchange)
+                    except BaseException:
+                        exchange.close()
+                        raise
+                    window.append((started, attempts, exchange, sent_at, _monotonic() + timeout))
+                    started += 1
+                i, attempts, exchange, sent_at, deadline = window.popleft()
+                op = ops[i]
+                value = self._conclude(op, exchange, sent_at, deadline, attempts == 1)
+                if value is _RETRY:
+                    value = self._attempts(op, attempts, 1)
+                results[i] = value
         finally:
-            channel.bursts -= 1
-            for coro in coros:
-                coro.close()  # the unfinished ones release their ids and slots
+            for entry in window:
+                entry[2].close()  # the unfinished ones release their ids
         return results

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Awaitable, Callable, Iterable, Sequence
 
 from hses_tui import protocol as P
 from hses_tui.protocol import Division, Kind, Operation  # P.VarType when used (start-up, issue 14)
@@ -214,13 +214,10 @@ class HSESClient:
         OutcomeUnknown (a write or control command got no answer, or one that could not be
         understood; it was sent once and not resent).
         """
-        kind = op.kind
-        if kind is not Kind.READ:
-            self.check_permitted(kind, op.label)
+        attempts = self._admit(op)
         channel = self._robot
         if channel is None:
             raise RuntimeError("the client is not open (use 'async with client' or open())")
-        attempts = 1 + self.config.retries if kind is Kind.READ else 1
         timeout = self.config.timeout
         slots = self._slots
         if not slots.take_now():
@@ -233,24 +230,18 @@ class HSESClient:
                 exchange = (channel.try_open_exchange(op.service)
                             or await channel.open_exchange(op.service))
                 try:
-                    datagram = op.datagram(exchange.request_id)
-                    sent_at = time.perf_counter()
-                    try:
-                        exchange.send(datagram)
-                    except OSError as exc:
-                        exchange.close()
-                        raise Unreachable(f"{op.label}: cannot send to {self.address}: "
-                                          f"{exc.strerror or exc}. Nothing was sent.",
-                                          op.label) from None
+                    sent_at = self._send(op, exchange)
                     answer = await exchange.receive(timeout)
-                    if answer.status == 0:
+                    if not answer.status:
                         try:
                             value = op.result(answer)
                         except P.ProtocolError as misfit:
-                            value = await self._fitting(op, exchange, misfit, sent_at + timeout)
-                        exchange.close()
-                        self._link.answered(time.perf_counter() - sent_at)
-                        return value
+                            answer, value = await self._fitting(op, exchange, misfit,
+                                                                sent_at + timeout)
+                        if not answer.status:
+                            exchange.close()
+                            self._link.answered(time.perf_counter() - sent_at)
+                            return value
                 except TimeoutError:
                     exchange.close(timed_out=True)
                     self._link.timed_out()
@@ -266,44 +257,88 @@ class HSESClient:
                     exchange.close()
                     self._link.answered(time.perf_counter() - sent_at)
                     unfit = None
-                try:
-                    if unfit is not None:
-                        raise unfit
-                    return op.result(answer)  # an error answer: ControllerError, or unknown status
-                except P.ControllerError as refused:
-                    raise refused.for_model(known_model(self))  # the detected model's signal numbers
-                except P.ProtocolError as garbled:
-                    # Right id and service, unreadable content (a corrupted datagram). For a
-                    # read it is one failed attempt; for a write it is no confirmation at all.
-                    if unfit is None:
-                        self.stats.discarded_malformed += 1
-                    if kind is not Kind.READ:
-                        raise OutcomeUnknown(
-                            f"{op.label}: the answer from {self.address} could not be understood "
-                            f"({garbled}). The command may or may not have been executed; it was "
-                            "NOT resent. Check the controller's state before trying again.",
-                            op.label) from None
-                    if attempt == attempts - 1:
-                        raise
-                    continue
+                self._settle(op, answer, unfit, attempt == attempts - 1)
         finally:
             slots.give()
+        raise self._unanswered(op, attempts)
+
+    # The rules of one request, as functions that decide: ``execute`` above and the blocking
+    # driver's plain-function path (blocking.py) share them, each with its own way of waiting.
+    def _admit(self, op: Operation) -> int:
+        """How many attempts ``op`` may have, after its permission check (NotPermitted, nothing
+        sent): a read 1 + ``retries``, each with a new request id; anything else exactly one."""
+        kind = op.kind
+        if kind is Kind.READ:
+            return 1 + self.config.retries
+        self.check_permitted(kind, op.label)
+        return 1
+
+    def _send(self, op: Operation, exchange) -> float:
+        """Send ``op`` on ``exchange``; when it went (perf_counter). Unreachable if the system
+        refused it: the id is released, nothing was sent."""
+        datagram = op.datagram(exchange.request_id)
+        sent_at = time.perf_counter()
+        try:
+            exchange.send(datagram)
+        except OSError as exc:
+            exchange.close()
+            raise Unreachable(f"{op.label}: cannot send to {self.address}: "
+                              f"{exc.strerror or exc}. Nothing was sent.", op.label) from None
+        return sent_at
+
+    def _refit(self, op: Operation, answer: P.AnswerPacket) -> tuple[P.AnswerPacket, Any]:
+        """One more answer during the fit wait: (answer, value) when it fits, (answer, None) for
+        an error answer (it fits any request of its service: ``_settle`` says what it means);
+        ProtocolError when it does not fit either."""
+        if answer.status:
+            return answer, None
+        return answer, op.result(answer)
+
+    def _settle(self, op: Operation, answer: "P.AnswerPacket | None",
+                unfit: "P.ProtocolError | None", last: bool) -> None:
+        """An answer with an error status, or whose content could not be read (``unfit``: only
+        misfits came): raise what it means, or return when a read may try again."""
+        try:
+            if unfit is not None:
+                raise unfit
+            op.result(answer)  # an error answer: ControllerError, or an unknown status
+        except P.ControllerError as refused:
+            raise refused.for_model(known_model(self))  # the detected model's signal numbers
+        except P.ProtocolError as garbled:
+            # Right id and service, unreadable content (a corrupted datagram). For a read it is
+            # one failed attempt; for a write it is no confirmation at all.
+            if unfit is None:
+                self.stats.discarded_malformed += 1
+            if op.kind is not Kind.READ:
+                raise OutcomeUnknown(
+                    f"{op.label}: the answer from {self.address} could not be understood "
+                    f"({garbled}). The command may or may not have been executed; it was "
+                    "NOT resent. Check the controller's state before trying again.",
+                    op.label) from None
+            if last:
+                raise
+
+    def _unanswered(self, op: Operation, attempts: int) -> Exception:
+        """What no answer (on every attempt) means: Unreachable for a read, OutcomeUnknown for
+        anything else."""
+        timeout = self.config.timeout
         if op.kind is Kind.READ:
-            raise Unreachable(
+            return Unreachable(
                 f"{op.label}: no answer from {self.address} after {attempts} attempt(s) of "
                 f"{timeout:g} s. Check the address, the cable and that HSES is enabled.", op.label)
-        raise OutcomeUnknown(
+        return OutcomeUnknown(
             f"{op.label}: no answer from {self.address} within {timeout:g} s. The command may or "
             "may not have been executed; it was NOT resent. Check the controller's state before "
             "trying again.", op.label)
 
     async def _fitting(self, op: Operation, exchange, misfit: P.ProtocolError,
-                       deadline: float) -> Any:
+                       deadline: float) -> tuple[P.AnswerPacket, Any]:
         """The answer-fit check (issue 9, PROTOCOL.md §10): an answer with the right id and
         service whose size or shape does not fit the request (a plural count, a value width) is
         most likely a late copy of another request's answer: it is counted as late, never
         returned, and the request goes on waiting for its own answer until its deadline.
-        ``_Garbled`` when only misfits came (a corrupted answer looks the same)."""
+        ``_refit``'s (answer, value); ``_Garbled`` when only misfits came (a corrupted answer
+        looks the same)."""
         while True:
             self.stats.discarded_late += 1
             remaining = deadline - time.perf_counter()
@@ -313,10 +348,8 @@ class HSESClient:
                 answer = await exchange.receive(remaining)
             except TimeoutError:
                 raise _Garbled(misfit) from None
-            if answer.status != 0:
-                return op.result(answer)  # an error answer fits any request of its service
             try:
-                return op.result(answer)
+                return self._refit(op, answer)
             except P.ProtocolError as again:
                 misfit = again
 
@@ -329,11 +362,11 @@ class HSESClient:
         return list(await asyncio.gather(*(self.execute(op) for op in ops)))
 
     # -- status, alarms, job ----------------------------------------------------------------------
-    async def read_status(self) -> P.Status:
-        return await self.execute(P.read_status())
+    def read_status(self) -> "Awaitable[P.Status]":
+        return self.execute(P.read_status())
 
-    async def read_alarm(self, slot: int) -> P.Alarm:
-        return await self.execute(P.read_alarm(slot, encoding=self.config.encoding))
+    def read_alarm(self, slot: int) -> "Awaitable[P.Alarm]":
+        return self.execute(P.read_alarm(slot, encoding=self.config.encoding))
 
     async def read_active_alarms(self) -> list[P.Alarm]:
         """The active alarms (slots 1-4, newest first); the first empty slot ends the list."""
@@ -367,26 +400,26 @@ class HSESClient:
             alarms.append(alarm)
         return alarms
 
-    async def read_job(self, task: int = 0) -> P.JobInfo:
-        return await self.execute(P.read_job(task, encoding=self.config.encoding))
+    def read_job(self, task: int = 0) -> "Awaitable[P.JobInfo]":
+        return self.execute(P.read_job(task, encoding=self.config.encoding))
 
     # -- axes -------------------------------------------------------------------------------------
-    async def read_axis_config(self, group: str = "R1", cartesian: bool = False) -> P.AxisConfig:
-        return await self.execute(P.read_axis_config(group, cartesian))
+    def read_axis_config(self, group: str = "R1", cartesian: bool = False) -> "Awaitable[P.AxisConfig]":
+        return self.execute(P.read_axis_config(group, cartesian))
 
-    async def read_position(self, group: str = "R1", cartesian: bool = False) -> P.Position:
-        return await self.execute(P.read_position(group, cartesian))
+    def read_position(self, group: str = "R1", cartesian: bool = False) -> "Awaitable[P.Position]":
+        return self.execute(P.read_position(group, cartesian))
 
-    async def read_torque(self, group: str = "R1") -> P.AxisValues:
-        return await self.execute(P.read_torque(group))
+    def read_torque(self, group: str = "R1") -> "Awaitable[P.AxisValues]":
+        return self.execute(P.read_torque(group))
 
-    async def read_position_error(self, group: str = "R1") -> P.AxisValues:
-        return await self.execute(P.read_position_error(group))
+    def read_position_error(self, group: str = "R1") -> "Awaitable[P.AxisValues]":
+        return self.execute(P.read_position_error(group))
 
     # -- variables, I/O, registers ----------------------------------------------------------------
-    async def read_variable(self, var: "P.VarType | str", index: int) -> Any:
+    def read_variable(self, var: "P.VarType | str", index: int) -> "Awaitable[Any]":
         var = _vartype(var)
-        return await self.execute(P.read_variable(var, index, s_width=self.s_width,
+        return self.execute(P.read_variable(var, index, s_width=self.s_width,
                                                   encoding=self.config.encoding,
                                                   limit=self._limit(var)))
 
@@ -397,10 +430,20 @@ class HSESClient:
                                             encoding=self.config.encoding,
                                             limit=self._limit(var)))
 
-    async def read_range(self, var: "P.VarType | str", start: int, count: int) -> list:
+    def read_range(self, var: "P.VarType | str", start: int, count: int) -> "Awaitable[list]":
         """``count`` values from ``start``, in the fewest plural requests (PROTOCOL.md §6)."""
         var = _vartype(var)
-        s_width, encoding, limit = self.s_width, self.config.encoding, self._limit(var)
+        s_width, limit = self.s_width, self._limit(var)
+        if (1 < count <= var.max_plural(s_width) and not (count % 2 and var.even_counts)
+                and 0 <= start and start + count <= (var.default_count if limit is None else limit)):
+            # One datagram, as asked (what plan_plural_reads would say, without the plan).
+            return self.execute(P.read_plural(var, start, count, s_width=s_width,
+                                              encoding=self.config.encoding, limit=limit))
+        return self._read_range(var, start, count, s_width, limit)
+
+    async def _read_range(self, var: "P.VarType", start: int, count: int, s_width: int,
+                          limit: int | None) -> list:
+        encoding = self.config.encoding
         got: dict[int, Any] = {}
         plan = P.plan_plural_reads(var, start, count, limit, s_width=s_width)
         if var is P.VarType.IO and count % 2 and count > 1:
@@ -468,33 +511,33 @@ class HSESClient:
         counts = self.config.variable_counts or {}
         return counts.get(var, counts.get(var.name))
 
-    async def read_io(self, byte: int) -> int:
-        return await self.read_variable(P.VarType.IO, byte)
+    def read_io(self, byte: int) -> "Awaitable[int]":
+        return self.read_variable(P.VarType.IO, byte)
 
     async def write_io(self, byte: int, value: int) -> None:
         await self.write_variable(P.VarType.IO, byte, value)
 
-    async def read_register(self, n: int) -> int:
-        return await self.read_variable(P.VarType.M, n)
+    def read_register(self, n: int) -> "Awaitable[int]":
+        return self.read_variable(P.VarType.M, n)
 
     async def write_register(self, n: int, value: int) -> None:
         await self.write_variable(P.VarType.M, n, value)
 
     # -- system -----------------------------------------------------------------------------------
-    async def read_system_info(self, instance: int = 11) -> P.SystemInfo:
-        return await self.execute(P.read_system_info(instance, encoding=self.config.encoding))
+    def read_system_info(self, instance: int = 11) -> "Awaitable[P.SystemInfo]":
+        return self.execute(P.read_system_info(instance, encoding=self.config.encoding))
 
-    async def read_management_time(self, instance: int = 1) -> P.ManagementTime:
-        return await self.execute(P.read_management_time(instance, encoding=self.config.encoding))
+    def read_management_time(self, instance: int = 1) -> "Awaitable[P.ManagementTime]":
+        return self.execute(P.read_management_time(instance, encoding=self.config.encoding))
 
-    async def read_encoder_temperature(self, group: str = "R1") -> P.AxisValues:
-        return await self.execute(P.read_encoder_temperature(group))
+    def read_encoder_temperature(self, group: str = "R1") -> "Awaitable[P.AxisValues]":
+        return self.execute(P.read_encoder_temperature(group))
 
-    async def read_converter_temperature(self, board: int = 1) -> "P.ConverterTemperature":
-        return await self.execute(P.read_converter_temperature(board))
+    def read_converter_temperature(self, board: int = 1) -> "Awaitable[P.ConverterTemperature]":
+        return self.execute(P.read_converter_temperature(board))
 
-    async def read_regen_power(self) -> P.RegenPower:
-        return await self.execute(P.read_regen_power())
+    def read_regen_power(self) -> "Awaitable[P.RegenPower]":
+        return self.execute(P.read_regen_power())
 
     # -- control (Kind.CONTROL: sent once, never resent) ------------------------------------------
     async def alarm_reset(self) -> None:

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass, field
 from enum import IntEnum
+from typing import NamedTuple
 
-from ._fast import trusted as _trusted
 from .errors import ProtocolError
 
 IDENTIFIER = b"YERC"
@@ -22,6 +21,9 @@ RESERVE_2 = b"99999999"
 # answer: service, status, added-status size, padding, added status 1, added status 2.
 _REQUEST = struct.Struct("<4sHHBBBBI8sHHBBH")
 _ANSWER = struct.Struct("<4sHHBBBBI8sBBBBHH")
+# The answer's fields a decoder looks at (reserve 1, reserve 2 and the padding skipped).
+_ANSWER_FIELDS = struct.Struct("<4sHHxBBBI8xBBBxHH")
+_tuple_new = tuple.__new__
 
 
 class Division(IntEnum):
@@ -56,10 +58,11 @@ def _check_data(data: bytes) -> None:
         raise ValueError(f"data part of {len(data)} bytes exceeds the {MAX_DATA}-byte limit")
 
 
-@dataclass(frozen=True)
-class RequestPacket:
-    """A datagram in the request layout: a client's request, or its ACK / data block in a file transfer."""
-
+# The two packet layouts are named tuples: as immutable as a frozen dataclass, and made in one
+# ``tuple.__new__`` where a frozen dataclass sets each field through ``object.__setattr__`` (an
+# answer is decoded for every request and file block: bench/codec.py). Built by hand they are
+# checked; built by the decoders (fields out of a struct of matching widths) they need no check.
+class _RequestFields(NamedTuple):
     division: int
     request_id: int
     command: int
@@ -70,15 +73,24 @@ class RequestPacket:
     ack: int = 0
     block: int = 0
 
-    def __post_init__(self) -> None:
+
+class RequestPacket(_RequestFields):
+    """A datagram in the request layout: a client's request, or its ACK / data block in a file transfer."""
+
+    __slots__ = ()
+
+    def __new__(cls, division: int, request_id: int, command: int, instance: int, attribute: int,
+                service: int, data: bytes = b"", ack: int = 0, block: int = 0) -> "RequestPacket":
         # One combined test on the hot path; the precise message only when it fails.
-        if not (0 <= self.request_id <= 0xFF and 0 <= self.attribute <= 0xFF and 0 <= self.service <= 0xFF):
-            _check_byte("request id", self.request_id)
-            _check_byte("attribute", self.attribute)
-            _check_byte("service", self.service)
-        if not 0 <= self.command <= 0xFFFF or not 0 <= self.instance <= 0xFFFF:
+        if not (0 <= request_id <= 0xFF and 0 <= attribute <= 0xFF and 0 <= service <= 0xFF):
+            _check_byte("request id", request_id)
+            _check_byte("attribute", attribute)
+            _check_byte("service", service)
+        if not 0 <= command <= 0xFFFF or not 0 <= instance <= 0xFFFF:
             raise ValueError("command and instance must fit in 16 bits")
-        _check_data(self.data)
+        _check_data(data)
+        return _tuple_new(cls, (division, request_id, command, instance, attribute, service, data,
+                                ack, block))
 
     def encode(self) -> bytes:
         data = self.data
@@ -87,29 +99,35 @@ class RequestPacket:
                              self.attribute, self.service, 0) + data
 
 
-@dataclass(frozen=True)
-class AnswerPacket:
-    """A datagram in the answer layout: the controller's answer, data block or ACK (§1.2)."""
-
+class _AnswerFields(NamedTuple):
     division: int
     request_id: int
     service: int
     status: int = 0
-    added_status: tuple[int, ...] = field(default=())
+    added_status: tuple[int, ...] = ()
     data: bytes = b""
     block: int = LAST_BLOCK
     ack: int = 1
 
-    def __post_init__(self) -> None:
+
+class AnswerPacket(_AnswerFields):
+    """A datagram in the answer layout: the controller's answer, data block or ACK (§1.2)."""
+
+    __slots__ = ()
+
+    def __new__(cls, division: int, request_id: int, service: int, status: int = 0,
+                added_status: tuple[int, ...] = (), data: bytes = b"", block: int = LAST_BLOCK,
+                ack: int = 1) -> "AnswerPacket":
         # One combined test on the hot path (the simulator builds every answer here).
-        if not (0 <= self.request_id <= 0xFF and 0 <= self.service <= 0xFF and 0 <= self.status <= 0xFF):
-            _check_byte("request id", self.request_id)
-            _check_byte("service", self.service)
-            _check_byte("status", self.status)
-        added = self.added_status
-        if added and (len(added) > 2 or any(not 0 <= w <= 0xFFFF for w in added)):
+        if not (0 <= request_id <= 0xFF and 0 <= service <= 0xFF and 0 <= status <= 0xFF):
+            _check_byte("request id", request_id)
+            _check_byte("service", service)
+            _check_byte("status", status)
+        if added_status and (len(added_status) > 2 or any(not 0 <= w <= 0xFFFF for w in added_status)):
             raise ValueError("added status is at most two 16-bit words")
-        _check_data(self.data)
+        _check_data(data)
+        return _tuple_new(cls, (division, request_id, service, status, added_status, data, block,
+                                ack))
 
     @property
     def ok(self) -> bool:
@@ -175,19 +193,14 @@ def decode_request(datagram: bytes) -> RequestPacket:
             data_size > MAX_DATA or division not in (1, 2) or ack not in (0, 1):
         _check_common(datagram, ident, header_size, data_size, division, ack)
     # Every field came out of a struct of matching widths: RequestPacket's checks cannot fail.
-    return _trusted(RequestPacket, {"division": division, "request_id": request_id, "command": command,
-                                    "instance": instance, "attribute": attribute, "service": service,
-                                    "data": datagram[HEADER_SIZE:], "ack": ack, "block": block})
+    return _tuple_new(RequestPacket, (division, request_id, command, instance, attribute, service,
+                                      datagram[HEADER_SIZE:], ack, block))
 
 
-def decode_answer(datagram: bytes) -> AnswerPacket:
-    """Parse a datagram laid out as an answer. Raises ProtocolError for anything malformed."""
-    datagram = _as_bytes(datagram)
-    (ident, header_size, data_size, _r1, division, ack, request_id, block, _r2, service, status, size, _pad,
-     word1, word2) = _ANSWER.unpack_from(datagram)
-    if ident != IDENTIFIER or header_size != HEADER_SIZE or data_size != len(datagram) - HEADER_SIZE or \
-            data_size > MAX_DATA or division not in (1, 2) or ack not in (0, 1):
-        _check_common(datagram, ident, header_size, data_size, division, ack)
+def _check_answer(datagram: bytes, ident: bytes, header_size: int, data_size: int, division: int,
+                  ack: int, service: int, status: int, size: int) -> None:
+    """Every check of an answer's header in order, each with its own message (the slow path)."""
+    _check_common(datagram, ident, header_size, data_size, division, ack)
     if ack != 1:
         raise ProtocolError("an answer must have ACK = 1")
     if not service & 0x80:
@@ -200,7 +213,22 @@ def decode_answer(datagram: bytes) -> AnswerPacket:
     # may have been applied: docs/RELIABILITY.md).
     if status == 0 and size:
         raise ProtocolError("a normal answer (status 0) carries an added status")
-    added = () if size == 0 else (word1,) if size == 1 else (word1, word2)
-    return _trusted(AnswerPacket, {"division": division, "request_id": request_id, "service": service,
-                                   "status": status, "added_status": added, "data": datagram[HEADER_SIZE:],
-                                   "block": block, "ack": ack})
+
+
+_NO_WORDS = ()
+
+
+def decode_answer(datagram: bytes) -> AnswerPacket:
+    """Parse a datagram laid out as an answer. Raises ProtocolError for anything malformed."""
+    if type(datagram) is not bytes or len(datagram) < HEADER_SIZE:
+        datagram = _as_bytes(datagram)
+    (ident, header_size, data_size, division, ack, request_id, block, service, status, size,
+     word1, word2) = _ANSWER_FIELDS.unpack_from(datagram)
+    # One comparison of every field on the path of every answer; the messages only when one fails.
+    if ident != IDENTIFIER or header_size != HEADER_SIZE or data_size != len(datagram) - HEADER_SIZE \
+            or data_size > MAX_DATA or ack != 1 or not 0 < division < 3 or not service & 0x80 \
+            or size > (2 if status else 0):
+        _check_answer(datagram, ident, header_size, data_size, division, ack, service, status, size)
+    return _tuple_new(AnswerPacket, (division, request_id, service, status,
+                                     _NO_WORDS if not size else (word1,) if size == 1 else (word1, word2),
+                                     datagram[HEADER_SIZE:], block, ack))

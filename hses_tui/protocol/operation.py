@@ -6,9 +6,8 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Callable, Generic, TypeVar
 
-from ._fast import trusted
 from .errors import ControllerError, ProtocolError, UnknownStatus
-from .framing import ANSWER_STATUSES, MAX_DATA, AnswerPacket, Division, RequestPacket
+from .framing import ANSWER_STATUSES, AnswerPacket, Division, RequestPacket
 
 T = TypeVar("T")
 _REQUEST_ID_OFFSET = 11
@@ -40,14 +39,6 @@ class Operation(Generic[T]):
         return self.kind is Kind.READ
 
     def request(self, request_id: int) -> RequestPacket:
-        # The checks of RequestPacket.__post_init__, inline: this runs for every request sent.
-        if (type(request_id) is int and 0 <= request_id <= 0xFF and 0 <= self.command <= 0xFFFF
-                and 0 <= self.instance <= 0xFFFF and 0 <= self.attribute <= 0xFF and 0 <= self.service <= 0xFF
-                and len(self.payload) <= MAX_DATA):
-            return trusted(RequestPacket, {"division": Division.ROBOT, "request_id": request_id,
-                                           "command": self.command, "instance": self.instance,
-                                           "attribute": self.attribute, "service": self.service,
-                                           "data": self.payload, "ack": 0, "block": 0})
         return RequestPacket(Division.ROBOT, request_id, self.command, self.instance, self.attribute,
                              self.service, self.payload)
 
@@ -58,8 +49,9 @@ class Operation(Generic[T]):
         (offset 11, PROTOCOL.md §1.1), and the dashboard sends the same few operations ten times
         a second: patching that byte costs a fifth of building the packet again.
         """
-        template = self.__dict__.get("_template")
-        if template is None:
+        try:
+            template = self._template
+        except AttributeError:
             template = self.request(0).encode()
             object.__setattr__(self, "_template", template)  # a cache, not a field: frozen stays true
         if type(request_id) is not int or not 0 <= request_id <= 0xFF:
@@ -70,22 +62,26 @@ class Operation(Generic[T]):
 
     def result(self, answer: AnswerPacket) -> T:
         """The value the answer carries; ControllerError for an error answer, ProtocolError for a bad one."""
-        if answer.division != 1:  # Division.ROBOT (a plain int compares faster)
-            raise ProtocolError("answer from the file-control division to a robot-control request")
-        if answer.service != (self.service | 0x80):
-            raise ProtocolError(
-                f"answer service 0x{answer.service:02X} does not match request service 0x{self.service:02X}"
-            )
-        if answer.status != 0:
-            if answer.status not in ANSWER_STATUSES:  # an answer, but neither done nor refused
-                outcome = "" if self.kind is Kind.READ else ": outcome unknown"
-                raise UnknownStatus(f"{self.label}: answered with unknown status 0x{answer.status:02X}"
-                                    f"{outcome} (PROTOCOL.md §3.1 does not define it)", answer.status)
-            raise ControllerError(answer.status, answer.added_status, self.label)
+        if answer.status or answer.division != 1 or answer.service != self.service | 0x80:
+            self._refuse(answer.division, answer.service, answer.status, answer.added_status)
         try:
             return self.decode(answer.data)
         except ProtocolError as exc:
             raise ProtocolError(f"{self.label}: {exc}", exc.code) from None
+
+    def _refuse(self, division: int, service: int, status: int, added: tuple[int, ...]) -> None:
+        """The answer is not this request's value: raise what it is instead, checks in order."""
+        if division != 1:
+            raise ProtocolError("answer from the file-control division to a robot-control request")
+        if service != (self.service | 0x80):
+            raise ProtocolError(
+                f"answer service 0x{service:02X} does not match request service 0x{self.service:02X}"
+            )
+        if status not in ANSWER_STATUSES:  # an answer, but neither done nor refused
+            outcome = "" if self.kind is Kind.READ else ": outcome unknown"
+            raise UnknownStatus(f"{self.label}: answered with unknown status 0x{status:02X}"
+                                f"{outcome} (PROTOCOL.md §3.1 does not define it)", status)
+        raise ControllerError(status, added, self.label)
 
 
 def no_data(data: bytes) -> None:
