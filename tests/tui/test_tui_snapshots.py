@@ -19,11 +19,13 @@ from hses_tui.tui.app import HsesApp
 from hses_tui.tui.clock import FixedClock
 
 FOLDER = Path("/srv/hses-tui")  # shown on screen only; nothing is written in these tests
+#: The Dashboard's watch list: a variable, a named byte and a signal (80x24 shows it under the axes).
+WATCH = ("D010", "B000", "#20010")
 
 
 def demo_app() -> HsesApp:
     settings = Settings(name="cell3", demo=True, interval=0.2, log_dir=FOLDER / "log",
-                        download_dir=FOLDER / "downloads")
+                        download_dir=FOLDER / "downloads", watch=WATCH)
     return HsesApp(settings, clock=FixedClock(), sim_config=SimConfig.demo_preset(motion=False))
 
 
@@ -58,7 +60,8 @@ def table_rows(screen_id: str, table: str, rows: int = 1) -> Callable[[HsesApp],
 
 
 SCREENS = {
-    "dashboard": table_rows("dashboard", "axes", 6),
+    "dashboard": lambda app: table_rows("dashboard", "axes", 6)(app) and set(WATCH) <= set(
+        app.panel("dashboard").query_one("WatchList").read_at),
     "alarms": table_rows("alarms", "history", 5),
     "io": table_rows("io", "io-table", 16),
     "variables": table_rows("variables", "var-table", 16),

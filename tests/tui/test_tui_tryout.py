@@ -116,17 +116,22 @@ async def test_a_replay_never_says_it_is_downloading_the_job(tmp_path):
 
 
 async def test_the_dashboards_keys_leave_a_watch_list_below_the_screen_alone(tmp_path):
-    # At 80x24 the watch list is below the Dashboard's foot (the status, job and positions come
-    # first) and cannot be scrolled to, but it had the keyboard: d removed a watched value the
-    # operator could not see, e opened its editor.
+    # At 80x24 the watch list was below the Dashboard's foot and cannot be scrolled to, but it had
+    # the keyboard: d removed a watched value the operator could not see, e opened its editor.
+    # Now the rows under the positions show one panel at a time (l): with the job listing there,
+    # d shows the watch list and removes nothing (tests/tui/test_tui_watch_narrow.py).
     from hses_tui.tui.widgets.watch_list import WatchList
 
     async with monitor(tmp_path, size=(80, 24), watch=("D010", "B000")) as mon:
         watch = mon.app.panel("dashboard").query_one(WatchList)
         await mon.until(lambda: "Figure" in mon.text() and len(watch.items) == 2)
+        await mon.press("l")
+        await mon.until(lambda: "▸Job" in mon.text())
         await mon.press("d")
-        await mon.until(lambda: any("watch list is below" in n for n in mon.notes()),
+        await mon.until(lambda: any("watch list is shown now" in n for n in mon.notes()),
                         message="d did not say why nothing was removed")
+        await mon.press("l")  # the job listing in its place again
+        await mon.until(lambda: "▸Job" in mon.text())
         assert [str(i) for i in watch.items] == ["D010", "B000"]
         await mon.press("e")
         await mon.pilot.pause()

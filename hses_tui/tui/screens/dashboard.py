@@ -96,6 +96,7 @@ class Dashboard(Overview, Panel):
             with Vertical(id="dash-left"):
                 yield LineTable(AXES_COLUMNS, max_rows=len(DEFAULT_PULSE_AXES), id="axes")
                 yield Static(id="posture")
+                yield from self.compose_switch()  # below 118 columns: which panel is under the positions
                 yield from self.compose_trends()
             with Vertical(id="dash-right"):
                 yield from self.compose_watch()

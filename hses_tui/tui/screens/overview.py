@@ -7,8 +7,11 @@ so that dashboard.py keeps the status bits, job and axes.
   the operator adds (``w`` on any screen), removes or moves one.
 - The trends (widgets/trends.py) take a sample from each good torque, job (speed override) and
   watch read (tui/trend_series.py); ``v`` opens the Trends view (screens/trends.py).
-- Wide terminals (120 columns and more) put the watch list, the trends and the job listing beside
-  the axes instead of under them (class ``-wide``, app.tcss).
+- Wide terminals (118 columns and more) put the watch list, the trends and the job listing beside
+  the axes instead of under them (class ``-wide``, app.tcss). Narrower ones (80x24, 100x32) keep
+  the status, the job and the positions on screen and show one of the three in the rows left,
+  like tabs: ``l`` shows the next one, the panel line (widgets/panel_switch.py) names them
+  (classes ``-narrow`` and ``-lower-trends`` / ``-lower-watch`` / ``-lower-job``).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from hses_tui.protocol import InvalidRequest
 from ..trend_series import SPACING, Trends
 from ..watch_items import Item, numeric, parse_item, parse_items, read_items
 from ..widgets.alarm_banner import AlarmBanner
+from ..widgets.panel_switch import LOWER, PanelSwitch
 from ..widgets.trends import TrendPanel
 from ..widgets.watch_list import WatchList
 
@@ -33,8 +37,9 @@ TREND_PART = {"speed": "job", "torque": "torque", "watch": "watch"}
 
 #: At least this many columns: the side column beside the axes.
 WIDE = 118
-#: At least this many rows: the trends two rows high; three from TALLER.
-TALL, TALLER = 40, 50
+#: At least this many rows: the trends two rows high; three from TALLER. Below SHORT (80x24) the
+#: axes lose their blank line above, for one more row of the panel under them.
+TALL, TALLER, SHORT = 40, 50, 30
 
 
 class Overview:
@@ -46,6 +51,8 @@ class Overview:
         Binding("d,delete", "watch_remove", "Remove it from the watch list", show=False),
         Binding("shift+up", "watch_move(-1)", "Move it up the watch list", show=False),
         Binding("shift+down", "watch_move(1)", "Move it down the watch list", show=False),
+        Binding("l", "lower_next", "Below 118 columns: show the next of trends, watch list, job listing",
+                show=False),
     ]
 
     trends: Trends
@@ -67,6 +74,9 @@ class Overview:
     def compose_trends(self) -> ComposeResult:
         yield TrendPanel(id="trends")
 
+    def compose_switch(self) -> ComposeResult:
+        yield PanelSwitch(id="dash-switch")
+
     def overview_mount(self) -> None:
         self._follow_session()
 
@@ -79,6 +89,7 @@ class Overview:
         self._session_seen = session
         self.trends = Trends()
         self._trend_paint = -1.0
+        self._said = set()
         watch = self._part(WatchList)
         watch.values, watch.read_at = {}, {}
         settings = getattr(self.app, "settings", None)  # type: ignore[attr-defined]
@@ -91,16 +102,49 @@ class Overview:
             self.app.notify(f"watch list in the config file: {problem}", severity="warning",  # type: ignore
                             markup=False, timeout=8)
         self.show_alarms(list(session.alarms))
+        self._show_lower()
 
     def on_resize(self) -> None:
         self.set_class(self.app.size.width >= WIDE, "-wide")  # type: ignore[attr-defined]
+        self.set_class(self.app.size.width < WIDE, "-narrow")  # type: ignore[attr-defined]
+        self.set_class(self.app.size.height < SHORT, "-short")  # type: ignore[attr-defined]
         self.set_class(TALL <= self.app.size.height < TALLER, "-tall")  # type: ignore[attr-defined]
         self.set_class(self.app.size.height >= TALLER, "-taller")  # type: ignore[attr-defined]
+        self._show_lower()
+
+    # ------------------------------------------------------------------ below 118 columns
+    #: The lower panel the operator chose with ``l`` (None: the watch list when it holds values).
+    _lower: str | None = None
+
+    def lower(self) -> str:
+        """The panel shown under the positions below 118 columns: trends, watch or job."""
+        if self._lower is None:
+            return "watch" if self._part(WatchList).items else "trends"
+        return self._lower
+
+    def _narrow(self) -> bool:
+        return self.app.size.width < WIDE  # type: ignore[attr-defined]
+
+    def _show_lower(self) -> None:
+        current, narrow = self.lower(), self._narrow()
+        for key in LOWER:
+            self.set_class(narrow and key == current, f"-lower-{key}")  # type: ignore[attr-defined]
+        if narrow:
+            self._part(PanelSwitch).show(current, len(self._part(WatchList).items))
+
+    def action_lower_next(self) -> None:
+        if not self._narrow():
+            self.app.notify("At this width the trends, the watch list and the job listing are all "  # type: ignore
+                            "shown: l switches between them below 118 columns.", timeout=3)
+            return
+        self._lower = LOWER[(LOWER.index(self.lower()) + 1) % len(LOWER)]
+        self._show_lower()
+        self.focus_main()
 
     def focus_main(self) -> None:
-        """The keyboard goes to the watch list (its cursor), the Dashboard's keys still work; to the
-        Dashboard itself where the list is below its foot (80x24: it cannot be scrolled to)."""
-        if self._watch_on_screen():
+        """The keyboard goes to the watch list (its cursor) where it is shown, the Dashboard's keys
+        still work; to the Dashboard itself where another panel is shown in its place."""
+        if not self._narrow() or self.lower() == "watch":
             self.query_one("#watch-table").focus()  # type: ignore[attr-defined]
         else:
             self.focus()  # type: ignore[attr-defined]
@@ -111,13 +155,22 @@ class Overview:
         row = table.region.y + 1 + table.cursor_row - round(table.scroll_y)  # under its header
         return table.region.height > 0 and row < self.region.bottom  # type: ignore[attr-defined]
 
-    def _watch_hidden(self) -> bool:
-        """True (and says so) where e, d and shift+arrows would act on a row the operator cannot see."""
+    def _watch_hidden(self, key: str) -> bool:
+        """True (and says so) where e, d and shift+arrows would act on a row the operator cannot see;
+        where another panel has its place, the watch list is shown, and the key does nothing yet."""
+        if self._narrow() and self.lower() != "watch":
+            was = "trends" if self.lower() == "trends" else "job listing"
+            self._lower = "watch"
+            self._show_lower()
+            self.focus_main()
+            self.app.notify(f"The watch list is shown now, in place of the {was}: press {key} "  # type: ignore
+                            "again for the value under its cursor. Nothing was changed.", timeout=5)
+            return True
         if self._watch_on_screen():
             return False
         width, height = self.app.size  # type: ignore[attr-defined]
-        self.app.notify(f"The watch list is below the foot of the Dashboard at {width}x{height}: make "  # type: ignore
-                        "the terminal taller to see it. Nothing was changed.", severity="warning", timeout=5)
+        self.app.notify(f"The watch list does not fit at {width}x{height}: make the terminal taller to "  # type: ignore
+                        "see it. Nothing was changed.", severity="warning", timeout=5)
         return True
 
     # ------------------------------------------------------------------ alarms first
@@ -195,18 +248,25 @@ class Overview:
         keys = self.trend_keys()
         self._part(TrendPanel).show(self.trends, keys, now=now)  # type: ignore[attr-defined]
 
-    def _save_watch(self, texts: list[str]) -> None:
+    #: What was said once already (a toast repeated at every add, move or removal is noise).
+    _said: set[str] = set()
+
+    def _save_watch(self, texts: list[str]) -> str:
+        """Save the list in the profile; a note for the toast of the change ("" for none)."""
         self.hses.poll_now()  # type: ignore[attr-defined]
         self.trends.drop(k for k in self.trends.keys("watch ") if k[6:] not in texts)
+        self._show_lower()
         settings = getattr(self.app, "settings", None)  # type: ignore[attr-defined]
         if settings is None:
-            return
+            return ""
         settings.watch = tuple(texts)
+        said = self.__dict__.setdefault("_said", set())
         profile, path = getattr(settings, "profile", ""), getattr(settings, "config_file", None)
         if not profile or path is None:
-            self.app.notify("The watch list is kept for this session only: it is saved in a profile "  # type: ignore
-                            "of the config file (start with --profile NAME).", timeout=4)
-            return
+            if "session only" in said:
+                return ""
+            said.add("session only")
+            return "kept for this session only: start with --profile NAME to save it in the config file"
         from hses_tui.watch_config import save_watch
 
         try:
@@ -214,7 +274,7 @@ class Overview:
         except ConfigError as error:
             self.app.notify(f"The watch list was not saved: {error}", severity="warning",  # type: ignore
                             markup=False, timeout=8)
-            return
+            return ""
         # The exporter reads the same key and refuses what it cannot export: say so now, not when
         # `hses-tui export` next fails to start for this profile.
         from hses_tui.export.watch import parse_watch
@@ -224,30 +284,42 @@ class Overview:
             try:
                 parse_watch([text])
             except InvalidRequest:
-                refused.append(text)
+                if f"refused {text}" not in said:  # once per value, not at every later change
+                    said.add(f"refused {text}")
+                    refused.append(text)
         if refused:
             self.app.notify(f"Saved in [controllers.{profile}] watch. Note: `hses-tui export` exports "  # type: ignore
                             f"only B, I, D, R, M and IO addresses and will refuse {', '.join(refused)} "
                             "there.", severity="warning", markup=False, timeout=8)
+        return ""
 
     def action_watch_edit(self) -> None:
-        if not self._watch_hidden():
+        if not self._watch_hidden("e"):
             self._part(WatchList).edit_selected()  # type: ignore[attr-defined]
 
     def action_watch_remove(self) -> None:
-        if not self._watch_hidden():
-            self._part(WatchList).remove_selected()  # type: ignore[attr-defined]
+        if not self._watch_hidden("d"):
+            self._tell(self._part(WatchList).remove_selected(), 3)
 
     def action_watch_move(self, step: int) -> None:
-        if not self._watch_hidden():
-            self._part(WatchList).move_selected(step)  # type: ignore[attr-defined]
+        if not self._watch_hidden("shift+up" if step < 0 else "shift+down"):
+            self._tell(self._part(WatchList).move_selected(step), 4)  # the move shows: only a note
+
+    def _tell(self, words: str, timeout: float) -> None:
+        """One toast for one change (the change and, once, where the list is kept)."""
+        if words:
+            self.app.notify(words[0].upper() + words[1:], timeout=timeout, markup=False)  # type: ignore
 
     def on_data_table_row_selected(self, event: Any) -> None:
         if event.data_table.id == "watch-table":
             self.action_watch_edit()
 
     def watch(self, item: Item) -> None:
-        self.app.notify(self._part(WatchList).add(item), timeout=3, markup=False)  # type: ignore
+        """``w``: pin ``item``; below 118 columns the watch list is the panel shown from now on."""
+        words = self._part(WatchList).add(item)
+        self._lower = "watch"
+        self._show_lower()
+        self._tell(words, 4)
 
     def on_names(self, names: Any) -> None:
         watch = self._part(WatchList)

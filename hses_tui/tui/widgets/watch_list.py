@@ -43,7 +43,8 @@ class WatchTable(DataTable):
 
 class WatchList(Vertical):
     """``items``: in the operator's order. ``on_change(texts)`` is called after every add, removal
-    or move (the Dashboard saves them in the profile)."""
+    or move (the Dashboard saves them in the profile) and returns a note for the change's toast
+    ("" for none); add, remove and move return the words of that one toast."""
 
     DEFAULT_CSS = """
     WatchList { height: auto; }
@@ -57,7 +58,7 @@ class WatchList(Vertical):
         self.values: dict[str, Any] = {}
         self.read_at: dict[str, float] = {}  # the session clock's time of the read of each item
         self.names: Any = None
-        self.on_change: Callable[[list[str]], None] = lambda texts: None
+        self.on_change: Callable[[list[str]], str] = lambda texts: ""
 
     def compose(self) -> ComposeResult:
         yield Static("", classes="watch-head")
@@ -103,8 +104,7 @@ class WatchList(Vertical):
         if len(self.items) >= MAX_ITEMS:
             return f"the watch list holds {MAX_ITEMS} items (each is one read a round): remove one first"
         self.items.append(item)
-        self._changed()
-        return f"{item} added to the watch list"
+        return self._said(f"{item} added to the watch list", self._changed())
 
     def selected(self) -> Item | None:
         table = self.query_one(WatchTable)
@@ -112,30 +112,36 @@ class WatchList(Vertical):
             return None
         return self.items[min(table.cursor_row, len(self.items) - 1)]
 
-    def remove_selected(self) -> None:
+    def remove_selected(self) -> str:
         item = self.selected()
         if item is None:
-            return
+            return ""
         self.items.remove(item)
-        self._changed()
-        self.app.notify(f"{item} removed from the watch list", timeout=2)
+        return self._said(f"{item} removed from the watch list", self._changed())
 
-    def move_selected(self, step: int) -> None:
+    def move_selected(self, step: int) -> str:
+        """Only a note from the save: the move itself shows in the list."""
         item = self.selected()
         if item is None:
-            return
+            return ""
         at = self.items.index(item)
         to = max(0, min(len(self.items) - 1, at + step))
-        if to != at:
-            self.items.insert(to, self.items.pop(at))
-            self._changed()
-            table = self.query_one(WatchTable)
-            table.call_after_refresh(table.move_cursor, row=to, animate=False)
+        if to == at:
+            return ""
+        self.items.insert(to, self.items.pop(at))
+        note = self._changed()
+        table = self.query_one(WatchTable)
+        table.call_after_refresh(table.move_cursor, row=to, animate=False)
+        return f"the watch list is {note}" if note else ""
 
-    def _changed(self) -> None:
+    def _changed(self) -> str:
         self._head()
         self.refresh_rows(None)
-        self.on_change(self.texts)
+        return self.on_change(self.texts) or ""
+
+    @staticmethod
+    def _said(words: str, note: str) -> str:
+        return f"{words} ({note})" if note else words
 
     # ------------------------------------------------------------------ values
     def show_values(self, values: dict[str, Any], at: float, now: float) -> None:
