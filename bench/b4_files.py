@@ -5,8 +5,10 @@ Every downloaded byte is compared with what the simulator was seeded with.
 
 Issue 14 adds the peer, yrcom 0.3.1's ``HsesFileClient`` (``read_file`` / ``write_file``, its
 success path), taking turns with the others, and a second simulator with a controller's service
-time (15 ms per datagram, ``service_ms``): there every contender is lock-step and the figures are
-wall times per transfer. Goal: ours >= the best peer and >= 0.9x the lock-step loop.
+time (15 ms per datagram, ``service_ms``; 64 KiB and 50 job files, 5 rounds): there every
+contender is lock-step and the figures are wall times per transfer. Goal: ours >= the best peer
+and >= 0.9x the lock-step loop. Each figure is the median of its rounds (15 at 0 ms), the
+contenders' order turning every round; ``range_s`` gives each one's fastest and slowest round.
 """
 
 from __future__ import annotations
@@ -93,6 +95,12 @@ def median_pair(samples: list[tuple[float, float]]) -> tuple[float, float]:
     return statistics.median(w for w, _ in samples), statistics.median(c for _, c in samples)
 
 
+def spread(samples: list[tuple[float, float]]) -> str:
+    """The wall times' range over the rounds, in seconds (the medians are the figures)."""
+    walls = [w for w, _ in samples]
+    return f"{min(walls):.3g}-{max(walls):.3g}"
+
+
 def _peer(file_port: int):
     try:
         import yrcom
@@ -113,12 +121,15 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
 def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
     served = f" ({service_ms:g} ms service)" if service_ms else ""
     if service_ms:  # about 2 service times per block: 1 MiB is a minute per transfer
+        # Several rounds of a smaller file rather than one of a large one: at a controller's pace
+        # every contender waits the same 15 ms per datagram, and the spread between rounds (the
+        # machine's load) is what a single round would report as a difference.
         jobs = 10 if quick else 50
-        repeats = 1
-        big_size = (64 if quick else 256) * 1024
+        repeats = 1 if quick else 5
+        big_size = 64 * 1024
     else:
         jobs = 3 if smoke else 20 if quick else SMALL_JOBS
-        repeats = 1 if smoke else 2 if quick else 9
+        repeats = 1 if smoke else 3 if quick else 15
         big_size = len(big_file())
     big_name = f"BIG{big_size // 1024}.BIN" if service_ms else BIG_FILE
     big_label = f"{big_size // 1024} KiB" if service_ms else "1 MiB"
@@ -209,14 +220,19 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
                           peer_up_big, blk_up_big),
                          ("upload small", base_up_small, up_small, peer_up_small, blk_up_small))
                 # Baseline, peer and ours take turns, each case several times: the median of each
-                # resists the other load of a shared machine.
-                for _ in range(repeats):
+                # resists the other load of a shared machine. The order turns every round, so no
+                # contender always follows the same one (the simulator's state and the caches
+                # each leaves behind).
+                for round_ in range(repeats):
                     for what, base, ours, theirs, blk in cases:
-                        samples.setdefault("base " + what, []).append(timed(base))
-                        if peer is not None:
-                            samples.setdefault("peer " + what, []).append(timed(theirs))
-                        samples.setdefault("ours " + what, []).append(await atimed(ours()))
-                        samples.setdefault("blocking " + what, []).append(timed(blk))
+                        turns = [("base", base, False), ("peer", theirs, False),
+                                 ("ours", ours, True), ("blocking", blk, False)]
+                        if peer is None:
+                            del turns[1]
+                        shift = round_ % len(turns)
+                        for who, fn, is_async in turns[shift:] + turns[:shift]:
+                            sample = await atimed(fn()) if is_async else timed(fn)
+                            samples.setdefault(f"{who} {what}", []).append(sample)
                 # What `hses-tui files get` / backup do: to disk, atomically (temp file, fsync, rename).
                 for n in range(repeats if not service_ms else 0):
                     samples.setdefault("ours download 1 MiB to disk", []).append(
@@ -237,7 +253,9 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
         (o_wall, o_cpu), (b_wall, b_cpu) = results["ours " + what], results["base " + what]
         label = what.replace("small", f"{jobs} job files").replace("1 MiB", big_label) + served
         extra = {"bytes": size, "cpu_s": o_cpu, "baseline_cpu_s": b_cpu, "seconds": o_wall,
-                 "baseline_seconds": b_wall, "repeats": repeats}
+                 "baseline_seconds": b_wall, "repeats": repeats,
+                 "range_s": spread(samples["ours " + what]),
+                 "baseline_range_s": spread(samples["base " + what])}
         rows.append(Row(NAME, f"{label}, asyncio client: MB/s", size / o_wall / 1e6, "MB/s",
                         size / b_wall / 1e6, "lock-step socket loop", ">= 0.9x",
                         size / o_wall >= 0.9 * size / b_wall, extra))
@@ -245,7 +263,8 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
         rows.append(Row(NAME, f"{label}, blocking driver: MB/s", size / k_wall / 1e6, "MB/s",
                         size / b_wall / 1e6, "lock-step socket loop", ">= 0.9x",
                         size / k_wall >= 0.9 * size / b_wall,
-                        {"cpu_s": k_cpu, "baseline_cpu_s": b_cpu, "seconds": k_wall}))
+                        {"cpu_s": k_cpu, "baseline_cpu_s": b_cpu, "seconds": k_wall,
+                         "range_s": spread(samples["blocking " + what])}))
         if "peer " + what in results:
             p_wall, p_cpu = results["peer " + what]
             # 2 % of noise allowed: at 15 ms service every contender waits the same lock-step
@@ -254,7 +273,7 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
                                 size / p_wall / 1e6, "yrcom 0.3.1", ">= 1.0x (2 % noise)",
                                 wall_s <= p_wall * 1.02,
                                 {"peer_seconds": p_wall, "peer_cpu_s": p_cpu, "seconds": wall_s,
-                                 "cpu_s": cpu_s}))
+                                 "cpu_s": cpu_s, "peer_range_s": spread(samples["peer " + what])}))
     if not service_ms:
         o_wall, _ = results["ours download 1 MiB to disk"]
         b_wall, _ = results["base download 1 MiB"]

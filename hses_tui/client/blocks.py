@@ -22,6 +22,7 @@ a callback (TransferCancelled); cancelling the awaiting task ends it the same wa
 from __future__ import annotations
 
 import logging
+import math
 import struct
 import time
 from typing import TYPE_CHECKING, Any, Callable
@@ -62,7 +63,7 @@ class _Transfer:
 
     __slots__ = ("client", "stats", "exchange", "label", "progress", "loop", "outcome", "timeout",
                  "block_retries", "stall", "repeats", "last_send", "last_progress", "_timer",
-                 "_send")
+                 "_look_at", "_send")
 
     def __init__(self, client: "HSESClient", exchange: "Exchange", label: str,
                  progress: Progress | None) -> None:
@@ -80,6 +81,7 @@ class _Transfer:
         self.repeats = 0
         self.last_send = self.last_progress = _monotonic()
         self._timer: asyncio.TimerHandle | None = None
+        self._look_at = math.inf  # the blocking driver's next progress check (_run_blocking)
         self._send = exchange.channel.send  # once per block: skip the Exchange hop
         exchange.handler = self._on_answer
         exchange.on_abort = self.fail
@@ -93,6 +95,9 @@ class _Transfer:
         self.client._transfer = self
         try:
             self.send(first)
+            receive_one = getattr(self.exchange.channel, "receive_one", None)
+            if receive_one is not None:  # the blocking driver's port (blocking.py)
+                return self._run_blocking(receive_one)
             self._timer = self.loop.call_later(self.timeout, self._check)
             try:
                 return await self.outcome
@@ -108,6 +113,17 @@ class _Transfer:
             self.exchange.on_abort = None
             if self.client._transfer is self:
                 self.client._transfer = None
+
+    def _run_blocking(self, receive_one: Callable[[float], bool]) -> Any:
+        """On a blocking port: read it until the outcome, and look at the progress whenever the
+        time for it comes (what the timer does on a loop, as the reads' deadline): no timer
+        object, no wake-up through a waiting coroutine, per block one comparison."""
+        outcome = self.outcome
+        self._look_at = _monotonic() + self.timeout
+        while not outcome.done():
+            if not receive_one(self._look_at):  # nothing came by then
+                self._look_at = self._look(_monotonic())
+        return outcome.result()
 
     def cancel(self, reason: str) -> bool:
         """End the transfer now with TransferCancelled; False if it had already ended (or its
@@ -153,27 +169,38 @@ class _Transfer:
 
     # -- the timer side -------------------------------------------------------------------------
     def _reschedule(self) -> None:
+        """The first block came: the next look is one block timeout from now."""
+        self._look_at = _monotonic() + self.timeout
         if self._timer is not None:
             self._timer.cancel()
-        self._timer = self.loop.call_later(self.timeout, self._check)
+            self._timer = self.loop.call_later(self.timeout, self._check)
 
     def _check(self) -> None:
+        """The loop's timer: look, and come back when the next look is due."""
+        self._timer = None
         if self.outcome.done():
             return
         now = _monotonic()
+        at = self._look(now)
+        if not self.outcome.done():
+            self._timer = self.loop.call_later(at - now, self._check)
+
+    def _look(self, now: float) -> float:
+        """The progress check: nothing for ``file_timeout`` repeats the last datagram (up to
+        ``block_retries`` times, ``stalled``), no progress for ``transfer_stall`` ends the
+        transfer. Returns when to look next (after the end: never)."""
         idle = now - max(self.last_progress, self.last_send)
         if idle < self.timeout:
-            self._timer = self.loop.call_later(self.timeout - idle, self._check)
-            return
+            return now + self.timeout - idle
         self.stats.timeouts += 1
         if self.under_way() and now - self.last_progress >= max(self.stall, self.timeout):
             self.fail(self.stalled_for(now - self.last_progress))
-            return
+            return math.inf
         try:
             repeat = self.stalled()
         except BaseException as error:
             self.fail(error)
-            return
+            return math.inf
         if repeat is not None:
             self.repeats += 1
             self.stats.retries += 1
@@ -181,8 +208,8 @@ class _Transfer:
                 self.send(repeat)
             except OSError as error:
                 self.fail(error)
-                return
-        self._timer = self.loop.call_later(self.timeout, self._check)
+                return math.inf
+        return now + self.timeout
 
     # -- per direction --------------------------------------------------------------------------
     def complete(self) -> bool:

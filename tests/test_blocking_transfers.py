@@ -1,0 +1,115 @@
+"""File transfers on the blocking driver keep the transfers' rules (client/blocks.py).
+
+There a transfer reads its port with the progress check as the reads' deadline instead of a
+timer (``_Transfer._run_blocking``): what is checked here is that the same rules hold as on the
+asyncio client (tests/test_client_transfers.py, tests/test_client_files.py): repeats only as
+configured, the stall limit, a download that gets nothing asks again with a new id, an upload is
+never restarted, a cancel from the progress callback leaves nothing. Real UDP on loopback; the
+simulator serves from the test's loop, the blocking client runs in a worker thread.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import random
+from pathlib import Path
+
+import pytest
+
+from hses_tui.client import (ClientConfig, Permissions, TransferCancelled, TransferError,
+                             Unreachable)
+from hses_tui.client.blocking import BlockingClient, run
+from hses_tui.sim import SimConfig
+
+from sim_helpers import LOOPBACK, running_sim
+
+DATA = random.Random(12).randbytes(100_000)  # 209 blocks
+
+
+def blocking(sim, **config) -> BlockingClient:
+    config.setdefault("timeout", 0.2)
+    return BlockingClient(ClientConfig(LOOPBACK, robot_port=sim.robot_address[1],
+                                       file_port=sim.file_address[1], **config),
+                          Permissions(writes=True))
+
+
+def leftovers(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir())
+
+
+async def test_a_download_without_progress_ends_at_the_stall_deadline(tmp_path: Path) -> None:
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.files.put("BIG.DAT", DATA)
+
+        def cut(done: int, total: int | None) -> None:
+            if done >= 10 * 479:
+                sim.faults.file_port_silent = True
+
+        with blocking(sim, file_timeout=0.05, block_retries=1000, transfer_stall=0.5) as client:
+            with pytest.raises(TransferError, match="transfer_stall"):
+                await asyncio.to_thread(run, client.download("BIG.DAT", tmp_path, cut))
+            stats = client.stats
+    assert 3 < stats.retries < 1000  # ACKs repeated, then ended by the deadline, not the repeats
+    assert leftovers(tmp_path) == []
+
+
+async def test_a_download_stopped_midway_repeats_its_ack_as_configured(tmp_path: Path) -> None:
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.files.put("BIG.DAT", DATA)
+
+        def cut(done: int, total: int | None) -> None:
+            if done >= 5 * 479:
+                sim.faults.file_port_silent = True
+
+        with blocking(sim, file_timeout=0.05, block_retries=3) as client:
+            with pytest.raises(TransferError, match="stopped sending"):
+                await asyncio.to_thread(run, client.download("BIG.DAT", tmp_path, cut))
+    assert sim.faults.stats["silent_drop"] == 1 + 3  # the last ACK, then 3 repeats, nothing else
+    assert leftovers(tmp_path) == []
+
+
+async def test_a_download_that_gets_nothing_asks_again_then_is_unreachable() -> None:
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.faults.file_port_silent = True
+        with blocking(sim, file_timeout=0.05, retries=2) as client:
+            with pytest.raises(Unreachable, match="3 attempt"):
+                await asyncio.to_thread(run, client.read_file("MASTER.JBI"))
+            stats = client.stats
+    assert sim.faults.stats["silent_drop"] == 3  # three requests, each with its own id, no ACK
+    assert stats.retries == 2
+
+
+async def test_an_upload_stalled_midway_is_not_restarted(tmp_path: Path) -> None:
+    source = tmp_path / "BIG.DAT"
+    source.write_bytes(DATA)
+    async with running_sim(SimConfig(motion=False)) as sim:
+
+        def cut(done: int, total: int | None) -> None:
+            if done >= 3 * 479:
+                sim.faults.file_port_silent = True
+
+        with blocking(sim, file_timeout=0.05, block_retries=2) as client:
+            with pytest.raises(TransferError) as caught:
+                await asyncio.to_thread(run, client.upload(source, progress=cut))
+    assert not caught.value.outcome_unknown and "not stored" in str(caught.value)
+    assert sim.faults.stats["silent_drop"] == 1 + 2  # one block and its repeats: never a new request
+    assert "BIG.DAT" not in sim.state.files
+
+
+async def test_a_cancel_from_the_progress_callback_leaves_nothing(tmp_path: Path) -> None:
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.files.put("BIG.DAT", DATA)
+        with blocking(sim) as client:
+            def cancel(done: int, total: int | None) -> None:
+                if done >= 20 * 479:
+                    client.cancel_transfer("cancelled by the operator")
+
+            def both() -> tuple[BaseException, bytes]:
+                with pytest.raises(TransferCancelled) as caught:
+                    run(client.download("BIG.DAT", tmp_path, cancel))
+                return caught.value, run(client.read_file("BIG.DAT"))  # the client goes on
+
+            error, again = await asyncio.to_thread(both)
+            assert not client.transferring
+    assert "Nothing was saved" in str(error) and again == DATA
+    assert leftovers(tmp_path) == []
