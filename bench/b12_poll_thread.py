@@ -1,7 +1,8 @@
 """Benchmark 12, the session's poll driver: CPU per controller per round at 10 Hz, the asyncio
 poller (session/poller.py on the event loop) against the poll thread (session/poll_thread.py:
 a worker thread per session with the blocking driver, one hand-over per round), N = 1 and 64
-controllers in one process, the two drivers taking turns in the same run.
+controllers in one process, the two drivers taking turns in the same run. (A pool of a few
+threads shared by many sessions: bench/experiments/poll_pool.py.)
 
 Each session reads what the Dashboard reads (status, the job, pulse and cartesian position,
 torque and position error: bench 6's six requests) through ControllerSession itself, so the
@@ -18,6 +19,7 @@ import asyncio
 import statistics
 import sys
 import time
+from typing import Any
 
 from hses_tui.client import ClientConfig, HSESClient
 from hses_tui.session import ControllerSession
@@ -37,8 +39,10 @@ async def _torque(client):
     return (await client.read_torque("R1"), await client.read_position_error("R1"))
 
 
-async def window(addresses: list[tuple[int, int]], driver: str, seconds: float) -> dict:
-    """One measuring window: N sessions polling at 10 Hz with ``driver``."""
+async def window(addresses: list[tuple[int, int]], driver: str, seconds: float,
+                 make_session: Any = None) -> dict:
+    """One measuring window: N sessions polling at 10 Hz with ``driver`` (``make_session``:
+    changes each session before it runs; bench/experiments/poll_pool.py)."""
     clients = [HSESClient(ClientConfig(LOOPBACK, robot_port=r, file_port=f, timeout=1.0))
                for r, f in addresses]
     sessions = []
@@ -48,6 +52,8 @@ async def window(addresses: list[tuple[int, int]], driver: str, seconds: float) 
         session.register("job", lambda c: c.read_job())
         session.register("positions", _positions)
         session.register("torque", _torque)
+        if make_session is not None:
+            make_session(session)
         sessions.append(session)
     tasks = []
     try:
@@ -95,7 +101,7 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
                   for d in DRIVERS}
         for driver in DRIVERS:
             m = med[driver]
-            base = med["asyncio"]["cpu_us_per_round"] if driver == "thread" else None
+            base = med["asyncio"]["cpu_us_per_round"] if driver != "asyncio" else None
             rows.append(Row(NAME, f"N = {n}, {driver} poller: CPU per controller per round", m["cpu_us_per_round"],
                             "µs", base, "asyncio poller" if base else "", "< asyncio" if base else "",
                             (m["cpu_us_per_round"] < base) if base else None,

@@ -180,28 +180,44 @@ class ThreadPoller(Poller):
             self._hand_over()
         # else: evaluated from the loop (session.refresh_link), which applies it itself
 
+    def _open(self) -> None:
+        """On the polling thread: make and open its client (OSError if the host does not resolve)."""
+        client = PollClient(self.config, self._stop)
+        self.client = client
+        _drive(client.open(), self._stop)
+        # Burst mode: every exchange yields what it waits for to _drive (stop looked at).
+        client._robot.bursts += 1
+        client.add_link_listener(self._link_changed)
+
+    def _one_round(self) -> bool:
+        """On the polling thread: one round, its updates collected; False if stopped meanwhile."""
+        self._wake.clear()
+        started = self.clock.monotonic()
+        try:
+            _drive(self.round(), self._stop)
+        except _Stopped:
+            return False
+        self.next_round_at = started + self.interval
+        return True
+
+    def _close(self) -> None:
+        client = self.client
+        if client is not None:
+            try:
+                _drive(client.close(), self._stop)
+            except Exception:
+                pass
+
     def _work(self, ended: asyncio.Future) -> None:
         stop, clock = self._stop, self.clock
-        client = PollClient(self.config, stop)
         try:
-            _drive(client.open(), stop)
-            # Burst mode: every exchange yields what it waits for to _drive (stop looked at).
-            client._robot.bursts += 1
-            client.add_link_listener(self._link_changed)
-            self.client = client
-            if stop.is_set():
-                return
+            self._open()
             while not stop.is_set():
                 if not self._running.is_set():
                     self._wake.wait()
                     continue
-                self._wake.clear()
-                started = clock.monotonic()
-                try:
-                    _drive(self.round(), stop)
-                except _Stopped:
+                if not self._one_round():
                     return
-                self.next_round_at = started + self.interval
                 self._hand_over()
                 self._wake.wait(max(0.0, self.next_round_at - clock.monotonic()))
         except _Stopped:
@@ -210,16 +226,16 @@ class ThreadPoller(Poller):
             self._collect(Problem(explain(error, "opening the poll thread's connection")))
             self._hand_over()
         finally:
-            try:
-                _drive(client.close(), stop)
-            except Exception:
-                pass
-            loop = self._loop
-            if loop is not None:
-                try:
-                    loop.call_soon_threadsafe(_finish, ended)
-                except RuntimeError:
-                    pass
+            self._close()
+            _finished(self._loop, ended)
+
+
+def _finished(loop: asyncio.AbstractEventLoop | None, ended: asyncio.Future) -> None:
+    if loop is not None:
+        try:
+            loop.call_soon_threadsafe(_finish, ended)
+        except RuntimeError:  # the loop is closed: nobody waits any more
+            pass
 
 
 def _finish(ended: asyncio.Future) -> None:
