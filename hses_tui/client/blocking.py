@@ -10,7 +10,7 @@ deadline, and nothing else changes:
   no answer is OutcomeUnknown and never resent, and the answer-fit check applies;
 - its channel is ``transport.Channel``'s, with ports and exchanges that block instead of waiting
   on the loop: ids come from the same ``ids.IdBook`` (held ``id_reuse_age`` after use, ports
-  rotated when they run short) and every datagram is sorted by the same ``Port._dispatch`` (late,
+  rotated when they run short) and every datagram is sorted by the same ``Port._sort`` (late,
   duplicate, foreign and malformed answers are counted, never delivered);
 - a request is a plain function (``execute`` returns a ``_Call``, made when ``run`` or ``await``
   takes it): the rules are the client's functions (``_admit``, ``_send``, ``_refit``,
@@ -44,7 +44,7 @@ from hses_tui import protocol as P
 from hses_tui.protocol import Division, Operation
 
 from .client import HSESClient, _Garbled
-from .transport import _RECV_SIZE, Channel, Exchange, Port
+from .transport import _RECV_SIZE, INBOX_LIMIT, Channel, Exchange, Port
 from .waiter import Waiter
 
 __all__ = ["BlockingClient", "run"]
@@ -101,6 +101,20 @@ _RETRY = object()  # an attempt of a read ended without a value: the next attemp
 class _BlockingExchange(Exchange):
     __slots__ = ()
 
+    def _deliver(self, answer, now: bool = False) -> None:
+        # Nobody waits on a Waiter here: an answer goes to the handler (a file transfer's
+        # blocks) or the inbox, which the blocking wait reads.
+        if self.handler is not None:
+            self.handler(answer)
+            return
+        inbox = self._inbox
+        if inbox is None:
+            self._inbox = collections.deque((answer,))
+        elif len(inbox) < INBOX_LIMIT:
+            inbox.append(answer)
+        else:
+            self.channel.stats.discarded_duplicate += 1
+
     async def receive(self, timeout: float):
         inbox = self._inbox
         if inbox:
@@ -128,11 +142,11 @@ class _BlockingPort(Port):
         hold = owner.hold
         self._drain_after = min(_DRAIN_AFTER_S, hold / 10) if hold > 0 else math.inf
 
-    def open(self, request_id: int, service: int | None) -> Exchange:
+    def open(self, request_id: int, service: int | None, now: float = 0.0) -> Exchange:
         # Nobody reads a blocking socket between two waits. A late copy that arrived meanwhile
         # still lies in it, and after ``hold`` its id may be handed out again: read and count
         # what is there before the id goes out (an asyncio port reads all the time).
-        if _monotonic() - self._read_at > self._drain_after:
+        if (now or _monotonic()) - self._read_at > self._drain_after:
             self.drain()
         exchange = _BlockingExchange(self, request_id, None if service is None else service | 0x80)
         self.in_flight[request_id] = exchange
@@ -161,25 +175,40 @@ class _BlockingPort(Port):
         self._armed = seconds
 
     def wait(self, exchange: Exchange, deadline: float):
-        """Read this port until ``exchange`` has an answer (others' answers go to their inboxes,
-        strays are counted by ``_dispatch``); TimeoutError once ``deadline`` has passed with
-        nothing left to read."""
+        """Read this port until ``exchange`` has an answer (others' answers go to their
+        exchanges, strays are counted by ``_sort``); TimeoutError once ``deadline`` has passed
+        with nothing left to read."""
         while True:
             inbox = exchange._inbox
             if inbox:
                 return inbox.popleft()
-            if not self.receive_one(deadline):
+            found = self._next(deadline)
+            if found:
+                if found[0] is exchange and exchange.handler is None:
+                    return found[1]  # its own answer, nothing before it: no inbox on the way
+                found[0]._deliver(found[1])
+            elif found is False:
                 raise TimeoutError()
 
     def receive_one(self, deadline: float) -> bool:
-        """Read and sort one datagram (``_dispatch``: to its exchange's inbox or handler, or
-        counted); False when ``deadline`` has passed with nothing left to read."""
+        """Read and sort one datagram (to its exchange's inbox or handler, or counted); False
+        when ``deadline`` has passed with nothing left to read."""
+        found = self._next(deadline)
+        if found:
+            found[0]._deliver(found[1])
+        return found is not False
+
+    def _next(self, deadline: float):
+        """The next datagram, sorted (``Port._sort``: an (exchange, answer) pair, or None for a
+        stray, counted); False when ``deadline`` has passed with nothing left to read."""
         recvfrom = self.sock.recvfrom
         while True:
             if self.closed:
                 raise ConnectionError("the client was closed")
             now = _monotonic()
-            left = min(deadline - now, _LONGEST_WAIT_S)
+            left = deadline - now
+            if left > _LONGEST_WAIT_S:
+                left = _LONGEST_WAIT_S
             self._read_at = now
             try:
                 if left > 0:
@@ -205,8 +234,7 @@ class _BlockingPort(Port):
                 if deadline <= _monotonic():
                     return False
                 continue
-            self._dispatch(data, addr, False)
-            return True
+            return self._sort(data, addr)
 
 
 def _timeval(seconds: float) -> bytes:
@@ -338,7 +366,10 @@ def _open_channel(host: str, port: int, division: int, stats, hold: float,
 
     if max_ports < 1 or hold < 0 or hold != hold:
         raise ValueError("max_ports must be >= 1 and hold >= 0")
-    family, _, _, _, sockaddr = socket.getaddrinfo(host, port, type=socket.SOCK_DGRAM)[0]
+    # An ASCII name as bytes: a str is encoded with the "idna" codec first, whose import (with
+    # stringprep and unicodedata) was 1-2 ms of `hses-tui status` (issue 14, start-up).
+    name = host.encode("ascii") if host.isascii() else host
+    family, _, _, _, sockaddr = socket.getaddrinfo(name, port, type=socket.SOCK_DGRAM)[0]
     ip = sockaddr[0]
     loopback = ipaddress.ip_address(ip.split("%")[0]).is_loopback
     if family == socket.AF_INET6:
@@ -422,11 +453,11 @@ class BlockingClient(HSESClient):
             return HSESClient.execute(self, op)
         return _Call(self._request, op)
 
-    def _request(self, op: Operation) -> Any:
-        return self._attempts(op, self._admit(op), 0)
-
-    def _attempts(self, op: Operation, attempts: int, first: int) -> Any:
-        """Attempts ``first`` .. ``attempts - 1`` of ``op``, one after the other."""
+    def _request(self, op: Operation, attempts: int = 0, first: int = 0) -> Any:
+        """``op``'s attempts ``first`` .. ``attempts - 1`` (all it may have: ``_admit``), one
+        after the other."""
+        if not attempts:
+            attempts = self._admit(op)
         channel = self._robot
         if channel is None:
             raise RuntimeError("the client is not open (use 'with client' or open())")
@@ -510,36 +541,34 @@ class BlockingClient(HSESClient):
         turn while the others' answers are sorted into their exchanges; a read whose first
         attempt fails makes its further attempts one by one. The first error ends the others
         (their ids are released) and is raised."""
-        ops = list(ops)
         channel = self._robot
         if channel is None:
             raise RuntimeError("the client is not open (use 'with client' or open())")
-        results: list[Any] = [None] * len(ops)
         limit = self.config.max_in_flight
         timeout = self.config.timeout
-        window: collections.deque = collections.deque()  # sent, in order: (index, attempts, ...)
-        started = 0
+        results: list[Any] = []  # the answers are taken in the order sent: results in order
+        waiting: collections.deque = collections.deque()  # sent: (op, attempts, exchange, ...)
         try:
-            while started < len(ops) or window:
-                while started < len(ops) and len(window) < limit:
-                    op = ops[started]
-                    attempts = self._admit(op)
-                    exchange = (channel.try_open_exchange(op.service)
-                                or channel.open_now(op.service))
-                    try:
-                        sent_at = self._send(op, exchange)
-                    except BaseException:
-                        exchange.close()
-                        raise
-                    window.append((started, attempts, exchange, sent_at, _monotonic() + timeout))
-                    started += 1
-                i, attempts, exchange, sent_at, deadline = window.popleft()
-                op = ops[i]
-                value = self._conclude(op, exchange, sent_at, deadline, attempts == 1)
-                if value is _RETRY:
-                    value = self._attempts(op, attempts, 1)
-                results[i] = value
+            for op in ops:
+                if len(waiting) >= limit:
+                    results.append(self._first_answer(*waiting.popleft()))
+                attempts = self._admit(op)
+                exchange = channel.try_open_exchange(op.service) or channel.open_now(op.service)
+                try:
+                    sent_at = self._send(op, exchange)
+                except BaseException:
+                    exchange.close()
+                    raise
+                waiting.append((op, attempts, exchange, sent_at, _monotonic() + timeout))
+            while waiting:
+                results.append(self._first_answer(*waiting.popleft()))
         finally:
-            for entry in window:
+            for entry in waiting:
                 entry[2].close()  # the unfinished ones release their ids
         return results
+
+    def _first_answer(self, op: Operation, attempts: int, exchange: Exchange, sent_at: float,
+                      deadline: float) -> Any:
+        """A burst's first attempt of ``op`` concluded; the others, if it needs them."""
+        value = self._conclude(op, exchange, sent_at, deadline, attempts == 1)
+        return self._request(op, attempts, 1) if value is _RETRY else value

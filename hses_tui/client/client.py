@@ -279,7 +279,7 @@ class HSESClient:
         datagram = op.datagram(exchange.request_id)
         sent_at = time.perf_counter()
         try:
-            exchange.send(datagram)
+            exchange.channel.send(datagram)  # Exchange.send, one call less
         except OSError as exc:
             exchange.close()
             raise Unreachable(f"{op.label}: cannot send to {self.address}: "

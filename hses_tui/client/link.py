@@ -69,6 +69,8 @@ class LinkStats:
 
 
 Listener = Callable[[LinkState, LinkState], None]
+_ONLINE = LinkState.ONLINE
+_monotonic = time.monotonic
 
 
 class Link:
@@ -113,17 +115,14 @@ class Link:
     def answered(self, rtt_s: float) -> None:
         stats = self.stats
         stats.answered += 1
-        rtt_ms = rtt_s * 1000.0
-        stats.rtt_last_ms = rtt_ms
-        if stats.rtt_avg_ms is None:
-            stats.rtt_avg_ms = rtt_ms
-        else:
-            stats.rtt_avg_ms += self.RTT_WEIGHT * (rtt_ms - stats.rtt_avg_ms)
-        now = stats.last_ok = time.monotonic()
+        rtt_ms = stats.rtt_last_ms = rtt_s * 1000.0
+        average = stats.rtt_avg_ms
+        stats.rtt_avg_ms = rtt_ms if average is None else average + self.RTT_WEIGHT * (rtt_ms - average)
+        now = stats.last_ok = _monotonic()
         self.consecutive_failures = 0
         self.consecutive_answers += 1
         self._first_failure = None
-        if self._state is LinkState.ONLINE:
+        if self._state is _ONLINE:  # every answer of a healthy link ends here
             return
         steady = (self._last_failure is None
                   or (self.consecutive_answers >= self.online_after and now - self._last_failure >= self.settle))

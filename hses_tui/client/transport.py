@@ -40,6 +40,7 @@ INBOX_LIMIT = 64
 _RECV_SIZE = 65535  # the largest UDP payload: a longer datagram would be cut, not refused
 # A timer may fire a hair before its time; a deadline this close counts as reached.
 _TIMER_SLACK_S = 0.001
+_monotonic = time.monotonic
 
 
 class Exchange:
@@ -97,7 +98,11 @@ class Exchange:
         """Release the id; it stays unused for ``hold`` and any answer still coming is discarded."""
         if not self._closed:
             self._closed = True
-            self.channel._release(self, timed_out)
+            port = self.channel
+            request_id = self.request_id
+            if port.in_flight.get(request_id) is self:
+                del port.in_flight[request_id]
+            port.book.give_back(request_id, _monotonic(), timed_out)
 
     def __enter__(self) -> "Exchange":
         return self
@@ -153,25 +158,35 @@ class Port:
         self._dispatch(data, addr, False)
 
     def _dispatch(self, data: bytes, addr: tuple, now: bool) -> None:
-        stats = self.stats
-        if (addr[0], addr[1]) != self.remote:
-            stats.discarded_foreign += 1
-            return
+        """Sort one datagram (``_sort``); an answer goes to its exchange."""
+        found = self._sort(data, addr)
+        if found is not None:
+            found[0]._deliver(found[1], now)
+
+    def _sort(self, data: bytes, addr: tuple) -> "tuple[Exchange, AnswerPacket] | None":
+        """The exchange in flight that ``data`` answers, with the answer; None for anything
+        else, counted (foreign: another source, division or command; malformed; late;
+        duplicate). Every datagram of every driver is sorted here."""
+        remote = self.remote
+        if addr[1] != remote[1] or addr[0] != remote[0]:
+            self.stats.discarded_foreign += 1
+            return None
         try:
             answer = decode_answer(data)
         except ProtocolError:
-            stats.discarded_malformed += 1
-            return
+            self.stats.discarded_malformed += 1
+            return None
         if answer.division != self.division:
-            stats.discarded_foreign += 1
-            return
+            self.stats.discarded_foreign += 1
+            return None
         exchange = self.in_flight.get(answer.request_id)
         if exchange is not None:
-            if exchange.service is not None and answer.service != exchange.service:
-                stats.discarded_foreign += 1  # right id, wrong command: not our answer
-                return
-            exchange._deliver(answer, now)
-            return
+            service = exchange.service
+            if service is not None and answer.service != service:
+                self.stats.discarded_foreign += 1  # right id, wrong command: not our answer
+                return None
+            return exchange, answer
+        stats = self.stats
         kind = self.book.classify(answer.request_id)
         if kind is LATE:
             stats.discarded_late += 1
@@ -179,18 +194,14 @@ class Port:
             stats.discarded_duplicate += 1
         else:
             stats.discarded_foreign += 1
+        return None
 
     # -- ids ------------------------------------------------------------------------------------
-    def open(self, request_id: int, service: int | None) -> Exchange:
+    def open(self, request_id: int, service: int | None, now: float = 0.0) -> Exchange:
+        """An exchange on ``request_id`` (just taken from the book at ``now``), in flight."""
         exchange = Exchange(self, request_id, None if service is None else service | 0x80)
         self.in_flight[request_id] = exchange
         return exchange
-
-    def _release(self, exchange: Exchange, timed_out: bool) -> None:
-        request_id = exchange.request_id
-        if self.in_flight.get(request_id) is exchange:
-            del self.in_flight[request_id]
-        self.book.give_back(request_id, time.monotonic(), timed_out)
 
     def send(self, datagram: bytes) -> None:
         """Send one datagram now. OSError (BlockingIOError when the send buffer is full) means
@@ -198,10 +209,10 @@ class Port:
         if self.closed:
             raise ConnectionError("the client is closed")
         self._sendto(datagram, self.remote)
-        owner = self.owner
-        owner.stats.sent += 1
-        if owner.on_send is not None:
-            owner.on_send(datagram)
+        self.stats.sent += 1
+        on_send = self.owner.on_send
+        if on_send is not None:
+            on_send(datagram)
 
     @property
     def sockname(self) -> tuple:
@@ -254,14 +265,14 @@ class Channel:
         ``service | 0x80`` are delivered); None when every id of every port is too fresh and no
         port can be added now."""
         port = self.ports[self._current]
-        now = time.monotonic()
+        now = _monotonic()
         request_id = port.book.take(now)
         if request_id is None:
             port = self._turn(now)
             if port is None:
                 return None
             request_id = port.book.take(now)
-        return port.open(request_id, service)
+        return port.open(request_id, service, now)
 
     async def open_exchange(self, service: int | None = None) -> Exchange:
         """``try_open_exchange``, waiting for a port to open or an id to age when needed."""
