@@ -8,7 +8,8 @@ success path), taking turns with the others, and a second simulator with a contr
 time (15 ms per datagram, ``service_ms``; 64 KiB and 50 job files, 5 rounds): there every
 contender is lock-step and the figures are wall times per transfer. Goal: ours >= the best peer
 and >= 0.9x the lock-step loop. Each figure is the median of its rounds (15 at 0 ms), the
-contenders' order turning every round; ``range_s`` gives each one's fastest and slowest round.
+contenders' order turning every round, the small files done in slices of 10 with the contenders
+taking turns slice by slice; ``range_s`` gives each one's fastest and slowest round.
 """
 
 from __future__ import annotations
@@ -148,33 +149,34 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
         loop = LockStep(file_port)
         peer = _peer(file_port)
 
-        def base_dl_big():
+        # Each case takes the names to do (the small files come in slices, see below).
+        def base_dl_big(names):
             assert loop.download(big_name) == big
 
-        def peer_dl_big():
+        def peer_dl_big(names):
             assert peer.read_file(big_name) == big
 
-        def peer_dl_small():
-            for name, data in small.items():
-                assert peer.read_file(name) == data
+        def peer_dl_small(names):
+            for name in names:
+                assert peer.read_file(name) == small[name]
 
-        def peer_up_big():
+        def peer_up_big(names):
             peer.write_file("PEERBIG.BIN", (folder / "UPBIG.BIN").read_bytes())
 
-        def peer_up_small():
-            for name in small:
+        def peer_up_small(names):
+            for name in names:
                 peer.write_file("P" + name[1:], (folder / ("U" + name[1:])).read_bytes())
 
-        def base_dl_small():
-            for name, data in small.items():
-                assert loop.download(name) == data
+        def base_dl_small(names):
+            for name in names:
+                assert loop.download(name) == small[name]
 
-        def base_up_big():
+        def base_up_big(names):
             # Like ours, the loop uploads what is on disk (read at the start of each upload).
             loop.upload("BASEBIG.BIN", (folder / "UPBIG.BIN").read_bytes())
 
-        def base_up_small():
-            for name in small:
+        def base_up_small(names):
+            for name in names:
                 loop.upload("B" + name[1:], (folder / ("U" + name[1:])).read_bytes())
 
         async def measure() -> None:
@@ -189,49 +191,60 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
                 loop.download("HOME.JBI")  # warm-up of both
                 await client.read_file("HOME.JBI")
 
-                async def dl_big():
+                async def dl_big(names):
                     assert await client.read_file(big_name) == big
 
-                async def dl_small():
-                    for name, data in small.items():
-                        assert await client.read_file(name) == data
+                async def dl_small(names):
+                    for name in names:
+                        assert await client.read_file(name) == small[name]
 
-                async def up_small():
-                    for name in small:
+                async def up_big(names):
+                    await client.upload(folder / "UPBIG.BIN")
+
+                async def up_small(names):
+                    for name in names:
                         await client.upload(folder / ("U" + name[1:]))
 
-                def blk_dl_big():
+                def blk_dl_big(names):
                     assert run_blocking(blocking.read_file(big_name)) == big
 
-                def blk_dl_small():
-                    for name, data in small.items():
-                        assert run_blocking(blocking.read_file(name)) == data
+                def blk_dl_small(names):
+                    for name in names:
+                        assert run_blocking(blocking.read_file(name)) == small[name]
 
-                def blk_up_big():
+                def blk_up_big(names):
                     run_blocking(blocking.upload(folder / "UPBIG.BIN", "BLKBIG.BIN"))
 
-                def blk_up_small():
-                    for name in small:
+                def blk_up_small(names):
+                    for name in names:
                         run_blocking(blocking.upload(folder / ("U" + name[1:]), "K" + name[1:]))
 
-                cases = (("download 1 MiB", base_dl_big, dl_big, peer_dl_big, blk_dl_big),
-                         ("download small", base_dl_small, dl_small, peer_dl_small, blk_dl_small),
-                         ("upload 1 MiB", base_up_big, lambda: client.upload(folder / "UPBIG.BIN"),
-                          peer_up_big, blk_up_big),
-                         ("upload small", base_up_small, up_small, peer_up_small, blk_up_small))
+                everything = [list(small)]
+                # The small files in slices of 10, the contenders taking turns slice by slice: a
+                # burst of other load on the machine then falls on all of them alike.
+                slices = [list(small)[i:i + 10] for i in range(0, len(small), 10)]
+                cases = (("download 1 MiB", base_dl_big, dl_big, peer_dl_big, blk_dl_big, everything),
+                         ("download small", base_dl_small, dl_small, peer_dl_small, blk_dl_small, slices),
+                         ("upload 1 MiB", base_up_big, up_big, peer_up_big, blk_up_big, everything),
+                         ("upload small", base_up_small, up_small, peer_up_small, blk_up_small, slices))
                 # Baseline, peer and ours take turns, each case several times: the median of each
-                # resists the other load of a shared machine. The order turns every round, so no
-                # contender always follows the same one (the simulator's state and the caches
-                # each leaves behind).
+                # resists the other load of a shared machine. The order turns every round (and
+                # every slice), so no contender always follows the same one.
+                turn = 0
                 for round_ in range(repeats):
-                    for what, base, ours, theirs, blk in cases:
+                    for what, base, ours, theirs, blk, parts in cases:
                         turns = [("base", base, False), ("peer", theirs, False),
                                  ("ours", ours, True), ("blocking", blk, False)]
                         if peer is None:
                             del turns[1]
-                        shift = round_ % len(turns)
-                        for who, fn, is_async in turns[shift:] + turns[:shift]:
-                            sample = await atimed(fn()) if is_async else timed(fn)
+                        spent = {who: (0.0, 0.0) for who, _, _ in turns}
+                        for names in parts:
+                            shift = turn % len(turns)
+                            turn += 1
+                            for who, fn, is_async in turns[shift:] + turns[:shift]:
+                                wall, cpu = await atimed(fn(names)) if is_async else timed(lambda: fn(names))
+                                spent[who] = (spent[who][0] + wall, spent[who][1] + cpu)
+                        for who, sample in spent.items():
                             samples.setdefault(f"{who} {what}", []).append(sample)
                 # What `hses-tui files get` / backup do: to disk, atomically (temp file, fsync, rename).
                 for n in range(repeats if not service_ms else 0):

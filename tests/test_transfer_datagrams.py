@@ -129,3 +129,20 @@ async def test_a_finished_transfer_leaves_no_cycle_for_the_collector(tmp_path: P
             gc.enable()
     assert left <= 1  # the last one's cancelled timer may still hold it until the next wait
     assert left_async <= 1
+
+
+def _refused_everywhere(name: str, bad) -> str | None:
+    """protocol.files._refused_character without its ASCII shortcut: every pattern searched."""
+    from hses_tui.protocol.files import _LOOK_ALIKES
+    from hses_tui.protocol.text import unsafe_character
+
+    found = bad.search(name) or _LOOK_ALIKES.search(name)
+    return found.group() if found else unsafe_character(name)
+
+
+@given(st.one_of(st.text(max_size=40), st.text(st.characters(max_codepoint=127), max_size=40)))
+def test_the_name_checks_ascii_shortcut_refuses_what_the_full_check_refuses(name: str) -> None:
+    from hses_tui.protocol.files import _BAD_NAME, _BAD_PATTERN, _refused_character
+
+    for bad in (_BAD_NAME, _BAD_PATTERN):
+        assert _refused_character(name, bad) == _refused_everywhere(name, bad)

@@ -86,15 +86,17 @@ class _Transfer:
         exchange.handler = self._on_answer
         exchange.on_abort = self.fail
 
-    async def run(self, first: bytes) -> Any:
-        """Send ``first`` and wait for the transfer's outcome.
+    async def run(self, first: bytes | None = None) -> Any:
+        """Send ``first`` (None: the caller sent the opening request already, just before making
+        this transfer, so that the controller starts on it meanwhile) and wait for the outcome.
 
         A cancelled task gets a CancelledError whose argument is the TransferCancelled that says
         what became of the transfer (the CLI prints it after ctrl-c).
         """
         self.client._transfer = self
         try:
-            self.send(first)
+            if first is not None:
+                self.send(first)
             receive_one = getattr(self.exchange.channel, "receive_one", None)
             if receive_one is not None:  # the blocking driver's port (blocking.py)
                 return self._run_blocking(receive_one)

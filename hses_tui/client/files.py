@@ -87,9 +87,12 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
         exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
         timed_out = False
         try:
-            transfer = Download(client, exchange, service, label, progress, first_timeout)
             try:
-                return await transfer.run(file_request(service, exchange.request_id, payload))
+                # The request first: the transfer is set up while the controller works on it
+                # (nothing is read before the transfer takes its answers).
+                exchange.send(file_request(service, exchange.request_id, payload))
+                transfer = Download(client, exchange, service, label, progress, first_timeout)
+                return await transfer.run()
             except NothingArrived:
                 timed_out = True  # nothing came: start again with a new id (a list/save only reads)
             except (TransferError, UnknownStatus, asyncio.CancelledError):
@@ -246,21 +249,24 @@ async def upload(client: "HSESClient", local_path: Path, name: str | None,
     exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
     timed_out = False
     try:
-        # Every packet is built before the first is sent: a bad name fails with nothing sent.
-        # Blocks of MAX_DATA bytes numbered from 1, bit 31 on the last; empty data is one empty
-        # block (§9.3, protocol.split_blocks), built here without a list of pairs in between.
-        request_id = exchange.request_id
-        count = max(1, -(-len(data) // MAX_DATA))
-        blocks = [0]
-        datagrams = [file_request(service, request_id, name_bytes)]
-        for number in range(1, count + 1):
-            last = number == count
-            blocks.append(number | LAST_BLOCK if last else number)
-            datagrams.append(file_data(service, request_id, number,
-                                       data[(number - 1) * MAX_DATA:number * MAX_DATA], last))
-        transfer = Upload(client, exchange, label, blocks, datagrams, len(data), progress)
         try:
-            await transfer.run(datagrams[0])
+            # The name was checked and encoded above: a bad one fails with nothing sent. The
+            # request goes first, and the data blocks are built while the controller answers it
+            # (nothing is read before the transfer takes its answers): blocks of MAX_DATA bytes
+            # numbered from 1, bit 31 on the last, empty data one empty block (§9.3, as
+            # protocol.split_blocks, without its list of pairs).
+            request_id = exchange.request_id
+            datagrams = [file_request(service, request_id, name_bytes)]
+            exchange.send(datagrams[0])
+            count = max(1, -(-len(data) // MAX_DATA))
+            blocks = [0]
+            for number in range(1, count + 1):
+                last = number == count
+                blocks.append(number | LAST_BLOCK if last else number)
+                datagrams.append(file_data(service, request_id, number,
+                                           data[(number - 1) * MAX_DATA:number * MAX_DATA], last))
+            transfer = Upload(client, exchange, label, blocks, datagrams, len(data), progress)
+            await transfer.run()
         except (TransferError, asyncio.CancelledError):
             timed_out = True  # ACKs for this id may still come: retire it (quarantine)
             raise

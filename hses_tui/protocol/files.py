@@ -30,7 +30,10 @@ _LOOK_ALIKES = re.compile("[\u2024\u2025\u2026\ufe52\uff0e\u2215\u2044\u2216\u29
 def _refused_character(name: str, bad: "re.Pattern[str]") -> str | None:
     """The first character a file name or pattern cannot have: a path or wildcard character, a
     control, bidi, zero-width or separator character (text.py), or a separator look-alike."""
-    found = bad.search(name) or _LOOK_ALIKES.search(name)
+    found = bad.search(name)
+    if found is None and name.isascii():
+        return None  # the look-alikes and text.py's unsafe set are non-ASCII but C0 and DEL (in bad)
+    found = found or _LOOK_ALIKES.search(name)
     return found.group() if found else unsafe_character(name)
 
 
