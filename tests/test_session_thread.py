@@ -214,6 +214,42 @@ async def test_the_operators_hold_goes_out_while_a_round_is_under_way() -> None:
     assert any(isinstance(e, Event) and e.kind == "control" for e in session.events)
 
 
+class _CountedEvent(threading.Event):
+    """Counts the waits without a timeout: the paused thread's."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.waits = 0
+
+    def wait(self, timeout=None):
+        if timeout is None:
+            self.waits += 1
+        return super().wait(timeout)
+
+
+async def test_a_paused_thread_waits_without_spinning_when_woken() -> None:
+    async with running_sim(SimConfig(motion=False)) as sim:
+        async with _client(sim) as client:
+            session = ControllerSession("cell", client, interval=0.1, driver="thread")
+            session.poller._wake = wake = _CountedEvent()
+            task = asyncio.create_task(session.run())
+            try:
+                await wait_until(lambda: session.reading("status").ok)
+                session.pause(True)
+                await wait_until(lambda: wake.waits > 0)  # the thread waits, paused
+                rounds, waits = session.poller.rounds, wake.waits
+                # A wake-up while paused (registering a read does one) is taken and cleared: no
+                # round, and the thread waits again instead of looping on an Event left set.
+                session.register("variables", lambda c: c.read_range(VarType.B, 0, 4))
+                await wait_until(lambda: wake.waits > waits)
+                assert not wake.is_set()
+                assert session.poller.rounds == rounds and not session.reading("variables").ok
+                session.pause(False)
+                await wait_until(lambda: session.reading("variables").ok, timeout=3.0)
+            finally:
+                await _stop(task)
+
+
 def test_an_unknown_driver_is_refused() -> None:
     with pytest.raises(ValueError, match="poll driver"):
         ControllerSession("cell", driver="fibres")

@@ -215,6 +215,7 @@ class ThreadPoller(Poller):
             while not stop.is_set():
                 if not self._running.is_set():
                     self._wake.wait()
+                    self._wake.clear()  # a wake-up while paused (a read registered) is no round
                     continue
                 if not self._one_round():
                     return
