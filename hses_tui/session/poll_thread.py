@@ -19,7 +19,8 @@ unchanged: they are coroutines over the client API, which the blocking driver ru
 - **Stopping is prompt.** Between rounds the thread waits on an Event (interval as timeout);
   in a request it waits through ``_wait`` below, which looks at the stop flag after every
   datagram, and ``stop()`` sends one datagram to the thread's sockets to wake it: no wait of an
-  interval or of a timeout.
+  interval or of a timeout. (This uses the blocking channel's burst mode: with ``bursts`` > 0
+  an exchange yields an ``_Answer`` to its driver instead of blocking by itself.)
 
 The registered reads run on the thread: they must not touch a UI (tui screens' reads that look
 at widgets are for the asyncio poller; docs/ARCHITECTURE.md "session").
