@@ -213,3 +213,28 @@ async def test_the_plain_path_does_not_take_an_answer_that_does_not_fit() -> Non
             assert sim.state.d[10:13] == [5, 6, 7]
             assert [w for w in sim.counters.writes if w[0] == "D010"] == [("D010", 5)]
             assert client.stats.discarded_late == 2
+
+
+async def test_a_read_asked_again_is_read_again_with_the_operation_of_its_arguments() -> None:
+    """The client keeps the Operation of a repeated read (client._reads), never its value: a
+    changed variable reads changed, and an S variable read after the width is known (0x8C, 32
+    bytes) is not the 16-byte read kept from before."""
+    async with running_sim(SimConfig(motion=False)) as sim:
+        seed_all(sim)
+        config = ClientConfig(LOOPBACK, robot_port=sim.robot_address[1],
+                              file_port=sim.file_address[1], timeout=1.0)
+        with BlockingClient(config) as client:
+            def reads() -> list:
+                got = [run(client.read_range("B", 0, 10)), run(client.read_variable("D", 4))]
+                sim.state.set_variable("B", 3, 201)
+                sim.state.set_variable("D", 4, -77)
+                got += [run(client.read_range("B", 0, 10)), run(client.read_variable("D", 4))]
+                short = run(client.read_variable("S", 2))
+                client._s_width = 32  # what probe_s_width finds on a controller with 0x8C
+                return got + [short, run(client.read_variable("S", 2)), client.stats.as_dict()]
+            first_b, first_d, then_b, then_d, s16, s32, stats = await asyncio.to_thread(reads)
+    assert first_b[3] != 201 and then_b[3] == 201 and first_d != -77 and then_d == -77
+    assert then_b[:3] + then_b[4:] == first_b[:3] + first_b[4:]
+    assert sim.counters.executed[(0x8C, 0x0E)] == 1 and sim.counters.executed[(0x7E, 0x0E)] == 1
+    assert s16.raw == s32.raw == b"S002-074", (s16, s32)  # the same text, read both ways
+    assert stats["sent"] == 6 and stats["answered"] == 6

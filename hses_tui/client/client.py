@@ -133,6 +133,9 @@ class HSESClient:
         self._file: Channel | None = None
         self._slots = Gate(config.max_in_flight)
         self._transfer: Any = None  # the file transfer under way (blocks._Transfer), if any
+        # The operation of a read asked again and again (a watch list, a poll): by its arguments
+        # as given and the S width, so the next time costs one dict lookup (bench 3).
+        self._reads: dict[tuple, Operation] = {}
 
     @property
     def _file_lock(self) -> "asyncio.Lock":
@@ -418,8 +421,12 @@ class HSESClient:
 
     # -- variables, I/O, registers ----------------------------------------------------------------
     def read_variable(self, var: "P.VarType | str", index: int) -> "Awaitable[Any]":
+        key = ("variable", var, index, self.s_width)
+        op = self._known(key) if type(index) is int else None
+        if op is not None:
+            return self.execute(op)
         var = _vartype(var)
-        return self.execute(P.read_variable(var, index, s_width=self.s_width,
+        return self._remember(key, P.read_variable(var, index, s_width=self.s_width,
                                                   encoding=self.config.encoding,
                                                   limit=self._limit(var)))
 
@@ -432,14 +439,36 @@ class HSESClient:
 
     def read_range(self, var: "P.VarType | str", start: int, count: int) -> "Awaitable[list]":
         """``count`` values from ``start``, in the fewest plural requests (PROTOCOL.md §6)."""
+        s_width = self.s_width
+        key = ("range", var, start, count, s_width)
+        op = self._known(key) if type(start) is type(count) is int else None
+        if op is not None:
+            return self.execute(op)
         var = _vartype(var)
-        s_width, limit = self.s_width, self._limit(var)
+        limit = self._limit(var)
         if (1 < count <= var.max_plural(s_width) and not (count % 2 and var.even_counts)
                 and 0 <= start and start + count <= (var.default_count if limit is None else limit)):
             # One datagram, as asked (what plan_plural_reads would say, without the plan).
-            return self.execute(P.read_plural(var, start, count, s_width=s_width,
-                                              encoding=self.config.encoding, limit=limit))
+            return self._remember(key, P.read_plural(var, start, count, s_width=s_width,
+                                                     encoding=self.config.encoding, limit=limit))
         return self._read_range(var, start, count, s_width, limit)
+
+    def _known(self, key: tuple) -> Operation | None:
+        try:
+            return self._reads.get(key)
+        except TypeError:  # an unhashable argument: refused where the read is built
+            return None
+
+    def _remember(self, key: tuple, op: Operation) -> Any:
+        """``execute(op)``, ``op`` kept as the read of ``key`` (a few hundred at most)."""
+        reads = self._reads
+        if len(reads) >= 512:
+            reads.clear()
+        try:
+            reads[key] = op
+        except TypeError:  # an unhashable argument: not kept
+            pass
+        return self.execute(op)
 
     async def _read_range(self, var: "P.VarType", start: int, count: int, s_width: int,
                           limit: int | None) -> list:
@@ -508,7 +537,9 @@ class HSESClient:
             await self.execute(op)
 
     def _limit(self, var: P.VarType) -> int | None:
-        counts = self.config.variable_counts or {}
+        counts = self.config.variable_counts
+        if not counts:
+            return None
         return counts.get(var, counts.get(var.name))
 
     def read_io(self, byte: int) -> "Awaitable[int]":
