@@ -56,9 +56,21 @@ class Panel(Vertical):
         for key, selector in self.parts().items():
             dim[selector] = dim.get(selector, False) or bool(notes.get(key))
         for selector, stale in dim.items():
-            targets = [self] if not selector else list(self.query(selector))
-            for widget in targets:
+            for widget in self._part_widgets(selector):
                 widget.set_class(stale, "-stale-part")
+
+    def _part_widgets(self, selector: str) -> list[Any]:
+        """The widgets ``selector`` names (ids composed once), looked up once: this runs several
+        times a second, and each query walks the screen's whole tree (bench 5)."""
+        if not selector:
+            return [self]
+        found = self.__dict__.setdefault("_part_targets", {})
+        if selector not in found:
+            widgets = list(self.query(selector))
+            if not widgets:
+                return widgets  # not composed yet: looked up again next time
+            found[selector] = widgets
+        return found[selector]
 
     @property
     def hses(self) -> Shell:

@@ -27,6 +27,8 @@ STATUS_BITS = (
     ("hold_pendant", "HOLD PENDANT"), ("hold_external", "HOLD EXTERN"), ("hold_command", "HOLD COMMAND"),
     ("alarm", "ALARM"), ("error", "ERROR"), ("servo_on", "SERVO ON"),
 )
+#: The job box's lines: name, line and step, speed override.
+JOB_LINES = ("job-name", "job-step", "job-speed")
 DEFAULT_PULSE_AXES = ("S", "L", "U", "R", "B", "T", "E", "W")
 DEFAULT_CART_AXES = ("X", "Y", "Z", "Rx", "Ry", "Rz", "Re", "")
 #: The axes lines: the group's pulse and cartesian positions side by side, then torque and position error.
@@ -90,7 +92,9 @@ class Dashboard(Overview, Panel):
         yield from self.compose_banner()  # alarms first, at every size (issue 11 §1)
         with Horizontal(id="dash-top"):
             yield Static(id="bits")
-            yield Static(id="job")
+            with Vertical(id="job"):  # a line each: LINE and STEP change without repainting the rest
+                for line in JOB_LINES:
+                    yield Static(id=line, classes="job-line")
         yield Static(id="hold-note")
         with Horizontal(id="dash-body"):  # side by side from 120 columns (overview.py)
             with Vertical(id="dash-left"):
@@ -104,7 +108,7 @@ class Dashboard(Overview, Panel):
 
     def on_mount(self) -> None:
         set_text(self.query_one("#bits", Static), self._bits_text(None))
-        set_text(self.query_one("#job", Static), Text("JOB   -"))
+        self._show_job(Text("JOB   -"))
         set_text(self.query_one("#posture", Static), Text(""))
         self.overview_mount()
 
@@ -184,7 +188,7 @@ class Dashboard(Overview, Panel):
     def on_status(self, status: Any) -> None:
         if status != self._status:
             self._status = status
-            set_text(self.query_one("#bits", Static), self._bits_text(status))
+            set_text(self.query_one("#bits", Static), self._bits_text(status), layout=False)  # 58x4 (app.tcss)
         self._hold_note(status)
         self.overview_status(status)
 
@@ -208,6 +212,14 @@ class Dashboard(Overview, Panel):
         if str(note.content) != text:
             set_text(note, Text(text, style="bold"))
         note.display = bool(lines)
+
+    def _show_job(self, job: Text) -> None:
+        lines = list(job.split("\n", allow_blank=True))
+        for index, line_id in enumerate(JOB_LINES):
+            widget = self.query_one(f"#{line_id}", Static)
+            text = lines[index] if index < len(lines) else Text("")
+            # LINE / STEP and SPEED are one short line each: no layout pass for a new number (T2).
+            set_text(widget, text, layout=line_id == "job-name")
 
     def _bits_text(self, status: Any) -> Text:
         out = Text()
@@ -235,7 +247,7 @@ class Dashboard(Overview, Panel):
             job.append(f"\nSPEED {data.job.speed_override_percent:.2f} %")
         else:
             job.append("JOB   not available")
-        set_text(self.query_one("#job", Static), job)
+        self._show_job(job)
 
         rows = []
         present = len([n for n in pulse_names if n])

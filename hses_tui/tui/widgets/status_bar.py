@@ -6,15 +6,20 @@ only a second signal, never the only one.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 from rich.text import Text
+from textual.geometry import Region
 from textual.widget import Widget
 
 from .safe_text import safe
 
 OK = "bold $success"
+#: The round trip shown is the last attempt's, taken at most once a second: at 10 Hz it changes
+#: 0 / 1 / 2 ms from one read to the next, and each change is a repaint of the line (bench 5).
+RTT_EVERY = 1.0
 
 
 @dataclass(frozen=True)
@@ -64,16 +69,38 @@ class StatusBar(Widget):
         super().__init__(id=id)
         self.state = BarState()
         self._shown: Text | None = None
+        self._rtt: float | None = None  # the round trip shown (RTT_EVERY)
+        self._rtt_at = float("-inf")
+        self.clock = time.monotonic  # the real time (a test's fixed session clock stands still)
+
+    def _rtt_shown(self, rtt: float | None) -> float | None:
+        """The last attempt's round trip, taken again at most once a second."""
+        if rtt != self._rtt and (self._rtt is None or rtt is None
+                                 or self.clock() - self._rtt_at >= RTT_EVERY):
+            self._rtt, self._rtt_at = rtt, self.clock()
+        return self._rtt
 
     def show(self, state: BarState) -> None:
-        if state != self.state:
-            self.state = state
-            # Repaint only when what it shows changed (an RTT of 0.4 vs 0.6 ms is the same "0ms"):
-            # every repaint is bytes over the operator's SSH link.
-            text = self._compose_text()
-            if self._shown is None or text.plain != self._shown.plain or text.spans != self._shown.spans:
-                self._shown = text
-                self.refresh()
+        rtt = self._rtt_shown(state.rtt_ms)
+        if state == self.state and rtt == self._shown_rtt:
+            return
+        self.state, self._shown_rtt = state, rtt
+        # Repaint only the line whose text changed (an RTT of 0.4 vs 0.6 ms is the same "0ms"):
+        # every repaint is bytes over the operator's SSH link.
+        text = self._compose_text()
+        old = self._shown
+        if old is not None and text.plain == old.plain and text.spans == old.spans:
+            return
+        self._shown = text
+        lines, was = text.split("\n", allow_blank=True), old.split("\n", allow_blank=True) if old else None
+        if was is None or len(was) != len(lines):
+            self.refresh()
+            return
+        for y, (line, before) in enumerate(zip(lines, was)):
+            if line.plain != before.plain or line.spans != before.spans:
+                self.refresh(Region(0, y, self.size.width, 1))
+
+    _shown_rtt: float | None = None
 
     def change(self, **changes: Any) -> None:
         self.show(replace(self.state, **changes))
@@ -111,8 +138,8 @@ class StatusBar(Widget):
         if version:
             parts.append((5, f" {version}", ""))
         parts += [(0, "  ", ""), (0, f" {s.link} ", f"bold reverse {link_style}")]
-        if s.link == "ONLINE" and s.rtt_ms is not None:
-            parts.append((2, f" {s.rtt_ms:.0f}ms", ""))
+        if s.link == "ONLINE" and self._rtt is not None:
+            parts.append((2, f" {self._rtt:.0f}ms", ""))
         if s.retries and s.link != "OFFLINE":
             parts.append((3, f"  {s.retries} retr{'y' if s.retries == 1 else 'ies'} in the last minute", ""))
         parts += [(0, "  ", ""), (0, _age(s.age_s), f"bold {warn}" if s.stale else "")]

@@ -16,13 +16,14 @@ def cell(value: Any) -> Text:
     return one_line(value)
 
 
-def set_text(widget: Any, text: Text) -> None:
-    """Update a Static only when its text really changed (unchanged text costs a repaint)."""
+def set_text(widget: Any, text: Text, layout: bool = True) -> None:
+    """Update a Static only when its text really changed (unchanged text costs a repaint).
+    ``layout=False`` where its size cannot change: no layout pass of the screen (bench 5, T2)."""
     text = safe(text)
     last = getattr(widget, "_hses_text", None)
     if last is None or last.plain != text.plain or last.spans != text.spans:
         widget._hses_text = text
-        widget.update(text)
+        widget.update(text, layout=layout)
 
 
 def _lines(table: DataTable, column: Any, value: Text) -> int:

@@ -34,20 +34,35 @@ def _number(value: float | None) -> str:
 
 class _Merged:
     """A renderable's segments with neighbours of one style merged: Textual's Sparkline yields one
-    segment a cell, and each costs an escape sequence over SSH (bench 5)."""
+    segment a cell, and each costs an escape sequence over SSH (bench 5). ``pad`` blank cells on
+    the left of each line: a short history keeps a column a sample, the newest on the right."""
 
-    def __init__(self, renderable: Any) -> None:
-        self.renderable = renderable
+    def __init__(self, renderable: Any, pad: int = 0) -> None:
+        self.renderable, self.pad = renderable, pad
 
     def __rich_console__(self, console: Any, options: Any) -> Any:
-        yield from Segment.simplify(console.render(self.renderable, options))
+        lines = list(Segment.split_lines(console.render(self.renderable, options)))
+        for index, line in enumerate(lines):
+            if self.pad:
+                yield Segment(" " * self.pad)
+            yield from Segment.simplify(line)
+            if index < len(lines) - 1:
+                yield Segment.line()
 
 
 class Trend(Sparkline):
-    """Textual's Sparkline, its output merged (see _Merged)."""
+    """Textual's Sparkline, its output merged (see _Merged). Sparkline stretches a short history
+    over its whole width (one sample 15 cells wide): it is drawn as wide as it is instead, padded
+    on the left, here in the drawing rather than by a padding style (a style change is a layout
+    pass of the screen at every sample, bench 5)."""
 
     def render(self) -> Any:
-        return _Merged(super().render())
+        sparkline = super().render()
+        width = self.size.width
+        pad = max(0, width - len(self.data or ())) if self.data and width else 0
+        if pad:
+            sparkline.width = width - pad
+        return _Merged(sparkline, pad)
 
 
 class TrendRow(Horizontal):
@@ -86,7 +101,7 @@ class TrendRow(Horizontal):
             self._draw()
 
     def columns(self) -> int:
-        # outer_size: the padding that right-aligns a short history (_draw) is part of the room.
+        # The sparkline's whole width: a short history is padded on the left inside it (Trend.render).
         width = self._line.outer_size.width if self._line is not None else 0
         return max(1, width or self.app.size.width - LABEL - VALUE - 4)
 
@@ -100,14 +115,8 @@ class TrendRow(Horizontal):
     def _draw(self) -> None:
         data, unit = self._data, self._unit
         # One sample is drawn as a full bar by Sparkline; as two it is a flat line, as it should be.
-        points = data * 2 if len(data) == 1 else data
-        # Sparkline stretches a short history over its whole width (one sample 15 cells wide):
-        # pad it on the left instead, so a column is a sample and the newest stays on the right.
-        room = self._line.outer_size.width
-        pad = max(0, room - len(points)) if room else 0
-        if self._line.styles.padding.left != pad:
-            self._line.styles.padding = (0, 0, 0, pad)
-        self._line.data = points
+        # A short history is padded on the left when drawn (Trend.render).
+        self._line.data = data * 2 if len(data) == 1 else data
         value = f"{_number(data[-1] if data else None)}{(' ' + unit) if unit and data else ''}"
         if value != self._shown:
             self._shown = value
@@ -128,22 +137,27 @@ class TrendPanel(Vertical):
 
     keys: list[str] = []  # the rows shown, in order
     _head = ""
+    _rows: dict[str, TrendRow] | None = None  # kept here: a query each paint walks the screen's tree
 
     def rows(self) -> dict[str, TrendRow]:
-        return {row.key: row for row in self.query(TrendRow)}
+        if self._rows is None:
+            self._rows = {row.key: row for row in self.query(TrendRow)}
+        return dict(self._rows)
 
     def show(self, trends: Trends, keys: Sequence[str], labels: dict[str, str] | None = None,
              now: float | None = None) -> None:
         rows = self.rows()
         self.keys = list(keys)
-        for key, row in rows.items():
+        for key, row in list(rows.items()):
             if key not in keys:
                 row.remove()
+                del rows[key]
         for key in keys:
             if key not in rows:
                 label = (labels or {}).get(key) or trends.series[key].label
                 rows[key] = TrendRow(key, label)
                 self.mount(rows[key])
+        self._rows = dict(rows)
         for key in keys:
             series, row = trends.series[key], rows[key]
             row.show(series.values(row.columns()), series.unit)
