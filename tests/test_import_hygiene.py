@@ -32,6 +32,14 @@ def test_core_packages_load_neither_textual_nor_rich(package: str) -> None:
     assert loaded_ui_modules(f"import {package}") == []
 
 
+@pytest.mark.parametrize("package", ["hses_tui.protocol", "hses_tui.client", "hses_tui.protocol.values"])
+def test_every_lazily_exported_name_loads_neither_textual_nor_rich(package: str) -> None:
+    # These packages load a module when one of its names is first used (PEP 562, issue 14):
+    # importing the package alone would check nothing, so every name is looked up.
+    body = f"import {package} as p\nfor name in p.__all__:\n    getattr(p, name)"
+    assert loaded_ui_modules(body) == []
+
+
 def test_probe_can_see_a_ui_import() -> None:
     # The probe itself works: importing rich is seen.
     assert "rich" in loaded_ui_modules("import rich.table")

@@ -287,3 +287,25 @@ def test_upload_blocks_packed_directly_match_the_request_layout(request_id, bloc
     built = p.RequestPacket(p.Division.FILE, request_id, 0, 0, 0, p.Service.FILE_LOAD, chunk, ack=1,
                             block=block | p.LAST_BLOCK if last else block).encode()
     assert p.file_data(p.Service.FILE_LOAD, request_id, block, chunk, last) == built
+
+
+def test_the_lazy_exports_are_the_modules_own_objects() -> None:
+    # protocol/__init__.py and protocol/values.py load a module when one of its names is first
+    # used (issue 14, start-up): every exported name is there, and is the defining module's object.
+    import importlib
+
+    import hses_tui.protocol as P
+    from hses_tui.protocol import values
+
+    for name in P.__all__:
+        obj = getattr(P, name)
+        home = getattr(obj, "__module__", None)
+        if home is not None and not hasattr(obj, "__file__"):
+            assert getattr(importlib.import_module(home), name) is obj, name
+    for name in values.__all__:
+        assert getattr(values, name) is getattr(P, name)
+    namespace: dict = {}
+    exec("from hses_tui.protocol import *", namespace)
+    assert {n for n in namespace if not n.startswith("__")} == set(P.__all__)
+    with pytest.raises(AttributeError):
+        P.no_such_name  # noqa: B018

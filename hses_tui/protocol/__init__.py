@@ -34,9 +34,13 @@ _EXPORTS: dict[str, tuple[str, ...]] = {
                    "read_status", "read_status_word", "read_system_info", "read_torque"),
     "operation": ("Kind", "Operation"),
     "text": ("DEFAULT_ENCODING", "Shown", "Text", "shown"),
-    "values": ("Alarm", "AlarmCategory", "AxisConfig", "AxisValues", "BasePosition", "ControlGroup",
-               "ConverterTemperature", "Cycle", "Figure", "Frame", "JobInfo", "ManagementTime", "Mode",
-               "Position", "RegenPower", "Status", "SystemInfo"),
+    "status": ("Cycle", "Mode", "Status"),
+    "alarms": ("Alarm", "AlarmCategory"),
+    "job": ("JobInfo",),
+    "axes": ("AxisConfig", "AxisValues", "ControlGroup"),
+    "positions": ("BasePosition", "Figure", "Frame", "Position"),
+    "system": ("ConverterTemperature", "ManagementTime", "RegenPower", "SystemInfo"),
+    "values": (),  # the values' modules above, all importable from there too
     "variables": ("IO_AREAS", "Address", "IOArea", "VarType", "io_area_of", "io_areas", "io_signals",
                   "io_table_known", "parse_address", "parse_range", "remote_select_signal"),
 }
@@ -61,7 +65,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # what a type checker or an editor should see (the same names, eagerly)
-    from . import codes
+    from . import codes, control, data, errors, files, framing, monitoring, operation, text, variables
     from .control import (CartesianTarget, MoveKind, Speed, SpeedClass, alarm_reset, error_cancel,
                           move_cartesian, move_pulse, select_job, set_cycle, set_hlock, set_hold,
                           set_servo, set_servo_raw, show_message, start_job)
@@ -79,8 +83,12 @@ if TYPE_CHECKING:  # what a type checker or an editor should see (the same names
                              read_status, read_status_word, read_system_info, read_torque)
     from .operation import Kind, Operation
     from .text import DEFAULT_ENCODING, Shown, Text, shown
-    from .values import (Alarm, AlarmCategory, AxisConfig, AxisValues, BasePosition, ControlGroup,
-                         ConverterTemperature, Cycle, Figure, Frame, JobInfo, ManagementTime, Mode, Position,
-                         RegenPower, Status, SystemInfo)
+    from . import values
+    from .alarms import Alarm, AlarmCategory
+    from .axes import AxisConfig, AxisValues, ControlGroup
+    from .job import JobInfo
+    from .positions import BasePosition, Figure, Frame, Position
+    from .status import Cycle, Mode, Status
+    from .system import ConverterTemperature, ManagementTime, RegenPower, SystemInfo
     from .variables import (IO_AREAS, Address, IOArea, VarType, io_area_of, io_areas, io_signals,
                             io_table_known, parse_address, parse_range, remote_select_signal)

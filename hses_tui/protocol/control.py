@@ -11,8 +11,9 @@ from typing import Sequence
 from .errors import InvalidRequest
 from .framing import Service
 from .operation import Kind, Operation, no_data
+from .positions import Figure, Frame
+from .status import Cycle
 from .text import DEFAULT_ENCODING, Text, check_encoding
-from .values import Cycle, Figure, Frame
 
 
 def _control(command: int, instance: int, payload: bytes, label: str, attribute: int = 1,

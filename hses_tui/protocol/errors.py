@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from . import codes
-
 
 class HSESError(Exception):
     """Base of every error the HSES core raises on purpose."""
@@ -42,6 +40,8 @@ class ControllerError(HSESError):
         self.status = status
         self.added_status = tuple(added_status)
         self.label = label
+        from . import codes  # the sentences and hints, loaded with the first refusal (start-up)
+
         self.meaning = codes.describe(status, self.added_status)
         self.hint = codes.hint(self.code, label, model)
         super().__init__(self._line())
@@ -50,6 +50,8 @@ class ControllerError(HSESError):
         """The hint for ``model`` only (its CMD REMOTE SEL number, §8), once the client knows the
         model (the codec that raised this does not); unchanged for None. Returns self."""
         if model is not None:
+            from . import codes
+
             self.hint = codes.hint(self.code, self.label, model)
             self.args = (self._line(),)
         return self

@@ -4,25 +4,22 @@ from __future__ import annotations
 
 import struct
 from functools import lru_cache, partial, wraps
+from typing import TYPE_CHECKING
 
 from .errors import InvalidRequest
 from .framing import Service
 from .operation import Kind, Operation
 from .text import DEFAULT_ENCODING, check_encoding
-from .values import (
-    Alarm,
-    AlarmCategory,
-    AxisConfig,
-    AxisValues,
-    ControlGroup,
-    ConverterTemperature,
-    JobInfo,
-    ManagementTime,
-    Position,
-    RegenPower,
-    Status,
-    SystemInfo,
-)
+from . import values  # each value's module loaded when a builder first needs it (values.py)
+from .status import Status
+from .values import _need
+
+if TYPE_CHECKING:
+    from .alarms import Alarm, AlarmCategory
+    from .axes import AxisConfig, AxisValues, ControlGroup
+    from .job import JobInfo
+    from .positions import Position
+    from .system import ConverterTemperature, ManagementTime, RegenPower, SystemInfo
 
 
 def _reused(builder):
@@ -60,7 +57,6 @@ def read_status_word(word: int) -> Operation[int]:
 
 
 def _uint32(data: bytes) -> int:
-    from .values import _need  # local: the size check lives with the values
     return struct.unpack("<I", _need(data, 4, "one element"))[0]
 
 
@@ -73,13 +69,14 @@ def _slot(slot: int) -> int:
 def _history_instance(category: AlarmCategory, entry: int) -> int:
     if not 1 <= entry <= 100:
         raise InvalidRequest("alarm history entries are 1-100 (1 = most recent)")
-    return AlarmCategory(category).value + entry
+    return values.AlarmCategory(category).value + entry
 
 
 @_reused
 def read_alarm(slot: int, encoding: str = DEFAULT_ENCODING) -> Operation[Alarm]:
     """0x70: active alarm ``slot`` (1 = latest of the four the pendant shows); code 0 = empty slot."""
-    return _read(0x70, _slot(slot), f"read alarm {slot}", partial(Alarm.decode, encoding=check_encoding(encoding)))
+    return _read(0x70, _slot(slot), f"read alarm {slot}",
+                 partial(values.Alarm.decode, encoding=check_encoding(encoding)))
 
 
 @_reused
@@ -91,22 +88,22 @@ def read_alarm_code(slot: int) -> Operation[int]:
 def read_alarm_history(category: AlarmCategory, entry: int, encoding: str = DEFAULT_ENCODING) -> Operation[Alarm]:
     """0x71: alarm history ``entry`` (1 = most recent) of ``category``."""
     instance = _history_instance(category, entry)
-    return _read(0x71, instance, f"read alarm history {AlarmCategory(category).label} {entry}",
-                 partial(Alarm.decode, encoding=check_encoding(encoding)))
+    return _read(0x71, instance, f"read alarm history {values.AlarmCategory(category).label} {entry}",
+                 partial(values.Alarm.decode, encoding=check_encoding(encoding)))
 
 
 def read_alarm_detail(slot: int, encoding: str = DEFAULT_ENCODING) -> Operation[Alarm]:
     """0x30A: active alarm with its sub-code strings (e.g. ``[SV#1]``)."""
     return _read(0x30A, _slot(slot), f"read alarm {slot} detail",
-                 partial(Alarm.decode, encoding=check_encoding(encoding)))
+                 partial(values.Alarm.decode, encoding=check_encoding(encoding)))
 
 
 def read_alarm_history_detail(category: AlarmCategory, entry: int,
                               encoding: str = DEFAULT_ENCODING) -> Operation[Alarm]:
     """0x30B: alarm history entry with its sub-code strings."""
     instance = _history_instance(category, entry)
-    return _read(0x30B, instance, f"read alarm history {AlarmCategory(category).label} {entry} detail",
-                 partial(Alarm.decode, encoding=check_encoding(encoding)))
+    return _read(0x30B, instance, f"read alarm history {values.AlarmCategory(category).label} {entry} detail",
+                 partial(values.Alarm.decode, encoding=check_encoding(encoding)))
 
 
 @_reused
@@ -115,40 +112,40 @@ def read_job(task: int = 0, encoding: str = DEFAULT_ENCODING) -> Operation[JobIn
     if not 0 <= task <= 15:
         raise InvalidRequest("tasks are 0 (master) to 15")
     label = "read executing job" + (f" (sub task {task})" if task else "")
-    return _read(0x73, task + 1, label, partial(JobInfo.decode, encoding=check_encoding(encoding)))
+    return _read(0x73, task + 1, label, partial(values.JobInfo.decode, encoding=check_encoding(encoding)))
 
 
 @_reused
 def read_axis_config(group: "str | ControlGroup" = "R1", cartesian: bool = False) -> Operation[AxisConfig]:
     """0x74: axis names of a control group (pulse: S L U R B T ...; cartesian: X Y Z Rx Ry Rz)."""
-    g = ControlGroup.parse(group)
+    g = values.ControlGroup.parse(group)
     instance = g.cartesian_instance if cartesian else g.pulse_instance
-    return _read(0x74, instance, f"read axis configuration {g}", AxisConfig.decode)
+    return _read(0x74, instance, f"read axis configuration {g}", values.AxisConfig.decode)
 
 
 @_reused
 def read_position(group: "str | ControlGroup" = "R1", cartesian: bool = False) -> Operation[Position]:
     """0x75: current position, in pulses or cartesian (base frame only, §5.6)."""
-    g = ControlGroup.parse(group)
+    g = values.ControlGroup.parse(group)
     if cartesian and g.kind != "R":
         raise InvalidRequest("only robots (R1-R8) have a cartesian current position")
     instance = g.cartesian_instance if cartesian else g.pulse_instance
     frame = "cartesian" if cartesian else "pulse"
-    return _read(0x75, instance, f"read {g} {frame} position", Position.decode)
+    return _read(0x75, instance, f"read {g} {frame} position", values.Position.decode)
 
 
 @_reused
 def read_position_error(group: "str | ControlGroup" = "R1") -> Operation[AxisValues]:
     """0x76: following error per axis, pulses."""
-    g = ControlGroup.parse(group)
-    return _read(0x76, g.pulse_instance, f"read {g} position error", AxisValues.decode)
+    g = values.ControlGroup.parse(group)
+    return _read(0x76, g.pulse_instance, f"read {g} position error", values.AxisValues.decode)
 
 
 @_reused
 def read_torque(group: "str | ControlGroup" = "R1") -> Operation[AxisValues]:
     """0x77: torque per axis, % of rated torque (signed)."""
-    g = ControlGroup.parse(group)
-    return _read(0x77, g.pulse_instance, f"read {g} torque", AxisValues.decode)
+    g = values.ControlGroup.parse(group)
+    return _read(0x77, g.pulse_instance, f"read {g} torque", values.AxisValues.decode)
 
 
 #: Management-time instances (0x88, §5.20) with their pendant names.
@@ -169,7 +166,7 @@ def read_management_time(instance: int, encoding: str = DEFAULT_ENCODING) -> Ope
     if instance not in MANAGEMENT_TIMES:
         raise InvalidRequest(f"{instance} is not a management-time instance")
     return _read(0x88, instance, f"read management time: {MANAGEMENT_TIMES[instance]}",
-                 partial(ManagementTime.decode, encoding=check_encoding(encoding)))
+                 partial(values.ManagementTime.decode, encoding=check_encoding(encoding)))
 
 
 #: System-information instances (0x89, §5.21).
@@ -185,20 +182,20 @@ def read_system_info(instance: int = 11, encoding: str = DEFAULT_ENCODING) -> Op
     if instance not in SYSTEM_INFOS:
         raise InvalidRequest(f"{instance} is not a system-information instance (11-18, 21-44, 101-108)")
     return _read(0x89, instance, f"read system information: {SYSTEM_INFOS[instance]}",
-                 partial(SystemInfo.decode, encoding=check_encoding(encoding)))
+                 partial(values.SystemInfo.decode, encoding=check_encoding(encoding)))
 
 
 def read_encoder_temperature(group: "str | ControlGroup" = "R1", single: bool = False) -> Operation[AxisValues]:
     """0x0411 (YRC1000 family): encoder temperature per axis, °C. Both services are accepted (§2)."""
-    g = ControlGroup.parse(group)
+    g = values.ControlGroup.parse(group)
     service = Service.GET_SINGLE if single else Service.GET_ALL
-    decode = AxisValues.decode_single if single else AxisValues.decode  # one element or all (§5.25)
+    decode = values.AxisValues.decode_single if single else values.AxisValues.decode  # one element or all (§5.25)
     return _read(0x0411, g.pulse_instance, f"read {g} encoder temperature", decode, 1, service)
 
 
 def read_regen_power() -> Operation[RegenPower]:
     """0x0412 (YRC1000 YAS4.90+): regenerative power per servo board."""
-    return _read(0x0412, 1, "read regenerative power", RegenPower.decode, 1)
+    return _read(0x0412, 1, "read regenerative power", values.RegenPower.decode, 1)
 
 
 def read_converter_temperature(board: int = 1, single: bool = False) -> Operation[ConverterTemperature]:
@@ -206,5 +203,5 @@ def read_converter_temperature(board: int = 1, single: bool = False) -> Operatio
     if not 1 <= board <= 8:
         raise InvalidRequest("servo boards are 1-8")
     service = Service.GET_SINGLE if single else Service.GET_ALL
-    decode = ConverterTemperature.decode_single if single else ConverterTemperature.decode
+    decode = values.ConverterTemperature.decode_single if single else values.ConverterTemperature.decode
     return _read(0x0413, board, f"read converter temperature (board {board})", decode, 1, service)

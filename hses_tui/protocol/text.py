@@ -63,6 +63,8 @@ def unsafe_character(text: str) -> str | None:
 
 def check_encoding(encoding: str) -> str:
     """Return the canonical codec name, or raise InvalidRequest for an unknown one."""
+    if encoding == DEFAULT_ENCODING:  # already its codec's name: no lookup, which would import
+        return encoding               # the codec even where no text is read (`hses-tui status`)
     try:
         codec = codecs.lookup(encoding)
     except LookupError:

@@ -10,8 +10,8 @@ from enum import Enum
 from typing import Any
 
 from .errors import InvalidRequest, ProtocolError
+from .positions import BasePosition, Position
 from .text import DEFAULT_ENCODING, Text, as_text
-from .values import BasePosition, Position
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,34 @@
+"""The executing job (0x73, PROTOCOL.md §5.4)."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+
+from .text import DEFAULT_ENCODING, Text
+from .values import _need
+
+
+@dataclass(frozen=True)
+class JobInfo:
+    """Executing job: name, line, step and speed override (0.01 % units)."""
+
+    name: Text
+    line: int
+    step: int
+    speed_override_raw: int
+
+    SIZE = 44
+
+    @property
+    def speed_override_percent(self) -> float:
+        return self.speed_override_raw / 100
+
+    @classmethod
+    def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "JobInfo":
+        data = _need(data, 44, "job information")
+        line, step, speed = struct.unpack_from("<III", data, 32)
+        return cls(Text.from_field(data[:32], encoding), line, step, speed)
+
+    def encode(self) -> bytes:
+        return self.name.field(32) + struct.pack("<III", self.line, self.step, self.speed_override_raw)

@@ -1,0 +1,113 @@
+"""The status words (0x72, PROTOCOL.md §5.3): mode, cycle, running, holds, alarm, servo."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from enum import Enum, IntEnum
+
+from ._fast import trusted
+from .text import DEFAULT_ENCODING
+from .values import _need
+
+_TWO_WORDS = struct.Struct("<II")
+
+
+class Cycle(IntEnum):
+    """STEP / 1 CYCLE / AUTO (continuous); the values are those of command 0x84."""
+
+    STEP = 1
+    ONE_CYCLE = 2
+    AUTO = 3
+
+    @property
+    def label(self) -> str:
+        return {1: "STEP", 2: "1 CYCLE", 3: "AUTO"}[self.value]
+
+
+class Mode(Enum):
+    TEACH = "TEACH"
+    PLAY = "PLAY"
+    UNKNOWN = "?"
+
+
+_DATA1 = ("step", "one_cycle", "auto_continuous", "running", "speed_limited", "teach", "play", "command_remote")
+_DATA2 = (None, "hold_pendant", "hold_external", "hold_command", "alarm", "error", "servo_on", None)
+
+
+@dataclass(frozen=True)
+class Status:
+    """Status information (0x72): two data words of named bits."""
+
+    data1: int
+    data2: int
+
+    SIZE = 8
+
+    @classmethod
+    def from_flags(cls, **flags: bool) -> "Status":
+        d1 = d2 = 0
+        for name, on in flags.items():
+            if name in _DATA1:
+                d1 |= bool(on) << _DATA1.index(name)
+            elif name in _DATA2:
+                d2 |= bool(on) << _DATA2.index(name)
+            else:
+                raise TypeError(f"unknown status bit {name!r}")
+        return cls(d1, d2)
+
+    @classmethod
+    def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "Status":
+        d1, d2 = _TWO_WORDS.unpack(_need(data, 8, "status"))
+        return trusted(cls, {"data1": d1, "data2": d2})
+
+    def encode(self) -> bytes:
+        return struct.pack("<II", self.data1, self.data2)
+
+    def _bit(self, word: int, index: int) -> bool:
+        return bool(word >> index & 1)
+
+    step = property(lambda s: s._bit(s.data1, 0))
+    one_cycle = property(lambda s: s._bit(s.data1, 1))
+    auto_continuous = property(lambda s: s._bit(s.data1, 2))
+    running = property(lambda s: s._bit(s.data1, 3))
+    #: "in-guard safe operation" on DX100/FS100, "speed limited" on YRC1000: the same bit (§0.1)
+    speed_limited = property(lambda s: s._bit(s.data1, 4))
+    teach = property(lambda s: s._bit(s.data1, 5))
+    play = property(lambda s: s._bit(s.data1, 6))
+    command_remote = property(lambda s: s._bit(s.data1, 7))
+    hold_pendant = property(lambda s: s._bit(s.data2, 1))
+    hold_external = property(lambda s: s._bit(s.data2, 2))
+    hold_command = property(lambda s: s._bit(s.data2, 3))
+    alarm = property(lambda s: s._bit(s.data2, 4))
+    error = property(lambda s: s._bit(s.data2, 5))
+    servo_on = property(lambda s: s._bit(s.data2, 6))
+
+    @property
+    def cycle(self) -> Cycle | None:
+        for cycle, on in ((Cycle.STEP, self.step), (Cycle.ONE_CYCLE, self.one_cycle), (Cycle.AUTO, self.auto_continuous)):
+            if on:
+                return cycle
+        return None
+
+    @property
+    def mode(self) -> Mode:
+        if self.play and not self.teach:
+            return Mode.PLAY
+        if self.teach and not self.play:
+            return Mode.TEACH
+        return Mode.UNKNOWN
+
+    @property
+    def hold(self) -> bool:
+        return self.hold_pendant or self.hold_external or self.hold_command
+
+    @property
+    def hold_sources(self) -> tuple[str, ...]:
+        """Where the hold comes from, in the pendant's words."""
+        names = (("pendant", self.hold_pendant), ("external", self.hold_external), ("command", self.hold_command))
+        return tuple(name for name, on in names if on)
+
+    def bits(self) -> dict[str, bool]:
+        """Every defined bit by name (for tables and --json)."""
+        return {name: getattr(self, name) for name in _DATA1 + tuple(n for n in _DATA2 if n)}
