@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import codecs
 import os
+import sys
 import types
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -44,7 +45,27 @@ class ConfigError(Exception):
     exit_code = 2
 
 
+def _xdg(variable: str, default: str) -> Path | None:
+    """What platformdirs answers on Linux for an XDG folder of ours, without importing it: it
+    and the tempfile module it loads were a tenth of ``hses-tui status``'s start-up (issue 14).
+    ``$variable`` when it is an absolute path, else ``$HOME/default`` with an absolute $HOME.
+    None anywhere else (another platform, no usable $HOME): then platformdirs decides.
+    tests/test_config.py checks both agree."""
+    if sys.platform != "linux" or "ANDROID_DATA" in os.environ:
+        return None
+    base = os.environ.get(variable, "")
+    if not os.path.isabs(base):
+        home = os.environ.get("HOME", "")
+        if not os.path.isabs(home):
+            return None
+        base = os.path.join(home, default)
+    return Path(base, APP_NAME)
+
+
 def _default_log_dir() -> Path:
+    state = _xdg("XDG_STATE_HOME", ".local/state")
+    if state is not None:
+        return state / "log"
     import platformdirs
     return platformdirs.user_log_path(APP_NAME)
 
@@ -258,8 +279,11 @@ def config_path(environ: Mapping[str, str] = os.environ) -> Path:
     override = environ.get(ENV_PREFIX + "CONFIG")
     if override:
         return Path(override).expanduser()
-    import platformdirs
-    return platformdirs.user_config_path(APP_NAME) / "config.toml"
+    folder = _xdg("XDG_CONFIG_HOME", ".config")
+    if folder is None:
+        import platformdirs
+        folder = platformdirs.user_config_path(APP_NAME)
+    return folder / "config.toml"
 
 
 def _read_file(path: Path, explicit: bool) -> dict[str, Any]:

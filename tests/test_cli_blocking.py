@@ -109,3 +109,32 @@ def test_status_json_as_a_process_loads_no_ui_and_no_event_loop(sim) -> None:
     facts = json.loads(done.stderr.strip().splitlines()[-1])
     assert facts == {"rc": 0, "textual": False, "rich": False, "record": False, "asyncio": False}, done.stderr
     assert json.loads(done.stdout)["mode"] == "TEACH"
+
+
+# What `hses-tui status --json` does not need, and must not load (issue 14, start-up): the event
+# loop and the UI, the file transfers and their tempfile/logging, the protocol modules of other
+# answers and of writes, the name machinery, the config file reader when there is no config
+# file, platformdirs (config.py knows its paths on Linux), the idna codec (an ASCII host is
+# resolved as bytes), argparse's shutil (with zlib, bz2, lzma), the sentences of refusals.
+NOT_FOR_STATUS = [
+    "asyncio", "textual", "rich", "hses_tui.record", "hses_tui.sim", "hses_tui.session",
+    "hses_tui.client.files", "hses_tui.client.blocks", "hses_tui.client.detect", "tempfile", "logging",
+    "hashlib", "hses_tui.protocol.control", "hses_tui.protocol.data", "hses_tui.protocol.files",
+    "hses_tui.protocol.variables", "hses_tui.protocol.alarms", "hses_tui.protocol.job",
+    "hses_tui.protocol.axes", "hses_tui.protocol.positions", "hses_tui.protocol.system",
+    "hses_tui.protocol.codes", "hses_tui.cli.names", "hses_tui.cli.backup", "hses_tui.cli.record",
+    "hses_tui.cli.export", "hses_tui.context", "tomllib", "platformdirs", "shutil", "threading",
+    "encodings.cp932", "encodings.idna",
+]
+
+
+def test_status_json_loads_only_what_it_uses(sim, tmp_path: Path) -> None:
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("HSES_TUI_", "XDG_"))}
+    env.update(XDG_CONFIG_HOME=str(tmp_path / "no-config"), XDG_STATE_HOME=str(tmp_path / "state"),
+               HOME=str(tmp_path))
+    body = ("import sys, json\nfrom hses_tui.cli import main\nrc = main(sys.argv[1:])\n"
+            f"print(json.dumps([rc, [m for m in {NOT_FOR_STATUS!r} if m in sys.modules]]), file=sys.stderr)\n")
+    done = subprocess.run([sys.executable, "-c", body, "status", "--json", *sim.args()], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60, env=env)
+    assert json.loads(done.stderr.strip().splitlines()[-1]) == [0, []], done.stderr
+    assert json.loads(done.stdout)["mode"] == "TEACH"

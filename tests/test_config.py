@@ -140,3 +140,24 @@ def test_describe_lists_every_setting() -> None:
     text = describe(load_settings(args("--host", "h"), {}))
     names = {line.split("=")[0].strip() for line in text.splitlines()}
     assert names == {f for f in Settings.__dataclass_fields__ if f != "sources"}
+
+
+@pytest.mark.parametrize("env", [
+    {"HOME": "/home/op"},
+    {"HOME": "/home/op/", "XDG_CONFIG_HOME": "/etc/op-config", "XDG_STATE_HOME": "/var/op-state"},
+    {"HOME": "/home/op", "XDG_CONFIG_HOME": "relative/config", "XDG_STATE_HOME": ""},
+    {"HOME": "relative/home"},
+    {},
+])
+def test_the_config_file_and_log_folder_are_where_platformdirs_puts_them(env, monkeypatch) -> None:
+    # config.py finds them without importing platformdirs on Linux (issue 14, start-up).
+    import platformdirs
+
+    from hses_tui.config import config_path
+
+    for name in ("HOME", "XDG_CONFIG_HOME", "XDG_STATE_HOME", "HSES_TUI_CONFIG"):
+        monkeypatch.delenv(name, raising=False)
+    for name, value in env.items():
+        monkeypatch.setenv(name, value)
+    assert config_path({}) == platformdirs.user_config_path("hses-tui") / "config.toml"
+    assert Settings().log_dir == platformdirs.user_log_path("hses-tui")

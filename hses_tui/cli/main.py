@@ -168,11 +168,13 @@ class _hangup_is_an_interrupt:
     def __enter__(self) -> None:
         import signal
         self._saved = {}
-        if threading_is_main():
-            for name in ("SIGHUP", "SIGTERM"):
-                number = getattr(signal, name, None)
-                if number is not None:
+        for name in ("SIGHUP", "SIGTERM"):
+            number = getattr(signal, name, None)
+            if number is not None:
+                try:
                     self._saved[number] = signal.signal(number, self._interrupt)
+                except ValueError:  # main() called from another thread: its signals stay as they are
+                    break
 
     @staticmethod
     def _interrupt(signum, frame) -> None:
@@ -182,11 +184,6 @@ class _hangup_is_an_interrupt:
         import signal
         for number, handler in self._saved.items():
             signal.signal(number, handler)
-
-
-def threading_is_main() -> bool:
-    import threading
-    return threading.current_thread() is threading.main_thread()
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -18,6 +18,11 @@ def jsonable(value: Any) -> Any:
     """Protocol values as plain JSON: Text as its exact decoded text (JSON escapes control
     characters), enums by name, positions with units. NaN and infinities become flagged nulls
     in ``Output.json`` (hses_tui/jsonsafe.py), never the invalid JSON ``NaN``."""
+    kind = type(value)
+    if kind in _PLAIN or value is None:  # before the protocol types: `status` loads no others
+        return value
+    if kind is dict or kind is list:
+        return {str(k): jsonable(v) for k, v in value.items()} if kind is dict else [jsonable(v) for v in value]
     if isinstance(value, P.Text):
         return getattr(value, "decoded", value.text)
     if isinstance(value, Enum):
@@ -45,6 +50,9 @@ def jsonable(value: Any) -> Any:
     if isinstance(value, Path):
         return str(value)
     return value
+
+
+_PLAIN = (str, int, float, bool)  # exactly these types: an IntEnum, a Figure or a Shown is not plain
 
 
 def _known(values: list, received: int) -> list:

@@ -3,9 +3,45 @@
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 from typing import Any, Callable, Sequence
 
 from .exits import PROG
+
+
+def terminal_columns() -> int:
+    """``shutil.get_terminal_size().columns``: $COLUMNS when a positive number, else the width of
+    the terminal on stdout, else 80."""
+    try:
+        columns = int(os.environ["COLUMNS"])
+    except (KeyError, ValueError):
+        columns = 0
+    if columns > 0:
+        return columns
+    try:
+        return os.get_terminal_size(sys.__stdout__.fileno()).columns or 80
+    except (AttributeError, ValueError, OSError):
+        return 80
+
+
+class _Formatter(argparse.HelpFormatter):
+    """argparse's own layout at the width argparse would take, found without importing shutil:
+    argparse makes a formatter for every option it adds, and its first one imports shutil with
+    zlib, bz2 and lzma, 2 ms of ``hses-tui status`` (issue 14)."""
+
+    def __init__(self, prog: str, indent_increment: int = 2, max_help_position: int = 24,
+                 width: int | None = None) -> None:
+        super().__init__(prog, indent_increment, max_help_position,
+                         terminal_columns() - 2 if width is None else width)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser with ``_Formatter``; its subparsers are ``_Parser`` too (argparse
+    makes them of the parent's class)."""
+
+    def __init__(self, *args: Any, formatter_class: Any = _Formatter, **kwargs: Any) -> None:
+        super().__init__(*args, formatter_class=formatter_class, **kwargs)
 
 
 class _Hosts(argparse.Action):
@@ -188,7 +224,7 @@ def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
     (``only_command``), only that subcommand is built: every subcommand's options were a tenth
     of ``hses-tui status``'s start-up (issue 14). Otherwise (--help, the monitor, anything
     ambiguous) every subcommand is."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=PROG, description="Terminal pendant monitor and scripting tool for Yaskawa Motoman "
         "controllers over HSES (UDP 10040/10041). Without a subcommand it opens the monitor.")
     _connection_options(parser, None)
