@@ -253,3 +253,21 @@ async def test_a_paused_thread_waits_without_spinning_when_woken() -> None:
 def test_an_unknown_driver_is_refused() -> None:
     with pytest.raises(ValueError, match="poll driver"):
         ControllerSession("cell", driver="fibres")
+
+
+async def test_a_poll_connection_that_cannot_be_made_is_a_problem_not_a_crash() -> None:
+    # The thread makes its own client: a name that does not resolve is said, the session keeps
+    # running (no value, every panel "not read yet") until it is stopped.
+    from types import SimpleNamespace
+
+    twin = SimpleNamespace(config=ClientConfig(host="no-such-host.invalid"), info=None,
+                           address="no-such-host.invalid:10040")
+    session = ControllerSession("cell", twin, interval=0.1, driver="thread")
+    task = asyncio.create_task(session.run())
+    try:
+        await wait_until(lambda: session.problem, timeout=30.0)
+        assert "opening the poll thread's connection" in session.problem
+        assert not task.done() and session.freshness("status") == "NOT READ YET"
+    finally:
+        await _stop(task)
+    assert not _poll_threads()

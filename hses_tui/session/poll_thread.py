@@ -211,8 +211,10 @@ class ThreadPoller(Poller):
 
     def _work(self, ended: asyncio.Future) -> None:
         stop, clock = self._stop, self.clock
+        doing = "opening the poll thread's connection"
         try:
             self._open()
+            doing = "the poll thread"
             while not stop.is_set():
                 if not self._running.is_set():
                     self._wake.wait()
@@ -224,8 +226,8 @@ class ThreadPoller(Poller):
                 self._wake.wait(max(0.0, self.next_round_at - clock.monotonic()))
         except _Stopped:
             pass
-        except Exception as error:  # the socket could not be made: say so, the data goes stale
-            self._collect(Problem(explain(error, "opening the poll thread's connection")))
+        except Exception as error:  # no socket (or a bug): say so; the data goes visibly stale
+            self._collect(Problem(explain(error, doing)))
             self._hand_over()
         finally:
             self._close()
