@@ -6,6 +6,7 @@ import struct
 from dataclasses import dataclass, field
 from enum import IntEnum
 
+from ._fast import trusted
 from .errors import ProtocolError
 from .text import DEFAULT_ENCODING, Text
 
@@ -61,10 +62,14 @@ class Alarm:
         code, sub, kind = struct.unpack_from("<III", data)
         time = Text.from_field(data[12:28], encoding)
         name = Text.from_field(data[28:60], encoding)
+        # Fields already checked: no frozen __init__ (the dashboard reads an alarm slot each round).
         if len(data) == cls.SIZE:
-            return cls(code, sub, kind, time, name)
-        return cls(code, sub, kind, time, name, Text.from_field(data[60:76], encoding),
-                   Text.from_field(data[76:172], encoding), Text.from_field(data[172:268], encoding))
+            return trusted(cls, {"code": code, "data": sub, "type": kind, "time": time, "name": name,
+                                 "sub_code_info": None, "sub_code_data": None, "sub_code_reverse": None})
+        return trusted(cls, {"code": code, "data": sub, "type": kind, "time": time, "name": name,
+                             "sub_code_info": Text.from_field(data[60:76], encoding),
+                             "sub_code_data": Text.from_field(data[76:172], encoding),
+                             "sub_code_reverse": Text.from_field(data[172:268], encoding)})
 
     def encode(self) -> bytes:
         out = struct.pack("<III", self.code, self.data, self.type) + self.time.field(16) + self.name.field(32)

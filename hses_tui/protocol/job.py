@@ -5,6 +5,7 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass
 
+from ._fast import trusted
 from .text import DEFAULT_ENCODING, Text
 from .values import _need
 
@@ -28,7 +29,9 @@ class JobInfo:
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "JobInfo":
         data = _need(data, 44, "job information")
         line, step, speed = struct.unpack_from("<III", data, 32)
-        return cls(Text.from_field(data[:32], encoding), line, step, speed)
+        # Fields already checked (sizes, a struct of matching widths): no frozen __init__ (bench 2).
+        return trusted(cls, {"name": Text.from_field(data[:32], encoding), "line": line, "step": step,
+                             "speed_override_raw": speed})
 
     def encode(self) -> bytes:
         return self.name.field(32) + struct.pack("<III", self.line, self.step, self.speed_override_raw)

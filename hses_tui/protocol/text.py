@@ -10,6 +10,7 @@ import codecs
 import re
 from dataclasses import dataclass
 
+from ._fast import trusted
 from .errors import InvalidRequest
 
 DEFAULT_ENCODING = "cp932"  # Shift-JIS as Windows and the pendant use it (superset of shift_jis)
@@ -86,7 +87,8 @@ class Text:
         """Cut a NUL-padded fixed-width field at its first NUL (readers cut there, §4.1)."""
         field = bytes(field)
         end = field.find(b"\x00")
-        return cls(field if end < 0 else field[:end], encoding)
+        # No frozen __init__ on the path of every job and alarm read (bench 2): nothing to check.
+        return trusted(cls, {"raw": field if end < 0 else field[:end], "encoding": encoding})
 
     @classmethod
     def of(cls, text: str, encoding: str = DEFAULT_ENCODING) -> "Text":
