@@ -271,3 +271,25 @@ async def test_a_poll_connection_that_cannot_be_made_is_a_problem_not_a_crash() 
     finally:
         await _stop(task)
     assert not _poll_threads()
+
+
+async def test_hold_is_not_queued_behind_a_poll_read_waiting_on_a_silent_controller() -> None:
+    # Every request is lost: the poller's status read waits out 3 attempts of 2 s. The operator's
+    # HOLD goes out on the session's own client at once. (With driver="asyncio" this fails: one
+    # client, one request in flight (max_in_flight 1), HOLD waits for the poller's read to give up.)
+    faults = Faults(request_loss=1.0)
+    async with running_sim(SimConfig(motion=False), faults) as sim:
+        async with _client(sim, timeout=2.0, retries=2, control=True) as client:
+            session = ControllerSession("cell", client, interval=0.1, driver="thread")
+            task = asyncio.create_task(session.run())
+            try:
+                await wait_until(lambda: faults.stats["lost_request"] >= 1)  # the poll read is out
+                sent = client.stats.sent
+                hold = asyncio.create_task(session.actions.control("HOLD", lambda: client.set_hold(True)))
+                await wait_until(lambda: client.stats.sent > sent, timeout=1.5,
+                                 message="HOLD waited behind the poller's read")
+                outcome = await hold
+                assert outcome.unknown and not outcome.done  # lost: outcome unknown, not resent
+                assert client.stats.sent == sent + 1
+            finally:
+                await _stop(task)
