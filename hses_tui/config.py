@@ -30,8 +30,6 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from hses_tui.protocol.text import shown
-
 __all__ = ["Settings", "ConfigError", "load_settings", "load_fleet", "config_path", "describe",
            "ENV_PREFIX"]
 
@@ -407,6 +405,8 @@ def load_settings(args: Any = None, environ: Mapping[str, str] = os.environ) -> 
 
 def describe(settings: Settings) -> str:
     """One line per setting with where it came from (``hses-tui --print-config``)."""
+    from hses_tui.protocol.text import shown  # here: the Text value is no part of `status`'s start-up
+
     rows = []
     for f in fields(Settings):
         if f.name == "sources":

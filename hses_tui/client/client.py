@@ -15,7 +15,7 @@ from typing import Any, Awaitable, Callable, Iterable, Sequence
 
 from hses_tui import protocol as P
 from hses_tui.protocol import Division, Kind, Operation  # P.VarType when used (start-up, issue 14)
-from hses_tui.protocol.text import check_encoding
+from hses_tui.protocol.encoding import check_encoding  # not text.py: no Text value for status
 
 from ._aio import Later, asyncio
 from .gate import Gate
@@ -51,6 +51,9 @@ class ClientConfig:
     (PROTOCOL.md §10; 12 s covers copies 0.1-10 s late). ``local_ports``: how many local UDP
     ports a port's traffic may rotate through when ids run short; the two together cap one
     client at 255 x local_ports / id_reuse_age requests per second (1,360 by default).
+    ``stop_wait``: seconds a stop (HOLD ON, servo OFF) waits for the request in flight before it
+    goes out beside it (a controller answers within ~20 ms; one that is still busy may refuse
+    the stop as busy, shown as such and never resent: docs/ARCHITECTURE.md, "A stop goes first").
     """
 
     host: str
@@ -70,6 +73,7 @@ class ClientConfig:
     offline_after: int = 3
     id_reuse_age: float = 12.0
     local_ports: int = 64
+    stop_wait: float = 0.1
 
     def __post_init__(self) -> None:
         if self.timeout <= 0 or self.file_timeout <= 0:
@@ -209,8 +213,11 @@ class HSESClient:
                                "start with --allow-control or arm control first. Nothing was sent.",
                                label)
 
-    async def execute(self, op: Operation) -> Any:
+    async def execute(self, op: Operation, urgent: bool = False) -> Any:
         """Send ``op`` on the robot port and return its decoded result.
+
+        ``urgent``: a command that stops the robot (HOLD ON, servo OFF) takes the next free slot
+        before any queued request, or goes out beside the one in flight after ``stop_wait``.
 
         Raises NotPermitted (nothing sent), ControllerError (refused), ProtocolError (a read's
         answer was garbled on every attempt), Unreachable (a read timed out on every attempt) or
@@ -223,13 +230,15 @@ class HSESClient:
             raise RuntimeError("the client is not open (use 'async with client' or open())")
         timeout = self.config.timeout
         slots = self._slots
-        if not slots.take_now():
-            await slots.take()
-        try:
-            for attempt in range(attempts):
-                if attempt:
-                    self.stats.retries += 1
-                    await self._pause(self.config.retry_delay)
+        for attempt in range(attempts):
+            if attempt:
+                self.stats.retries += 1
+                await self._pause(self.config.retry_delay)
+            # Each attempt is a pass through the gate: a stop queued meanwhile goes out before
+            # a read's retry, not after all of them (gate.py).
+            if not slots.take_now(urgent):
+                await slots.take(urgent, self.config.stop_wait)
+            try:
                 exchange = (channel.try_open_exchange(op.service)
                             or await channel.open_exchange(op.service))
                 try:
@@ -261,8 +270,8 @@ class HSESClient:
                     self._link.answered(time.perf_counter() - sent_at)
                     unfit = None
                 self._settle(op, answer, unfit, attempt == attempts - 1)
-        finally:
-            slots.give()
+            finally:
+                slots.give()
         raise self._unanswered(op, attempts)
 
     # The rules of one request, as functions that decide: ``execute`` above and the blocking
@@ -578,10 +587,10 @@ class HSESClient:
         await self.execute(P.error_cancel())
 
     async def set_hold(self, on: bool) -> None:
-        await self.execute(P.set_hold(on))
+        await self.execute(P.set_hold(on), urgent=on)  # a stop; its release waits its turn
 
     async def set_servo(self, on: bool) -> None:
-        await self.execute(P.set_servo(on))
+        await self.execute(P.set_servo(on), urgent=not on)  # servo OFF stops the robot too
 
     async def set_cycle(self, cycle: "P.Cycle | int | str") -> None:
         """STEP / 1 CYCLE / AUTO; also accepts "step", "one", "auto"."""

@@ -33,7 +33,8 @@ _EXPORTS: dict[str, tuple[str, ...]] = {
                    "read_management_time", "read_position", "read_position_error", "read_regen_power",
                    "read_status", "read_status_word", "read_system_info", "read_torque"),
     "operation": ("Kind", "Operation"),
-    "text": ("DEFAULT_ENCODING", "Shown", "Text", "shown"),
+    "encoding": ("DEFAULT_ENCODING",),
+    "text": ("Shown", "Text", "shown"),
     "status": ("Cycle", "Mode", "Status"),
     "alarms": ("Alarm", "AlarmCategory"),
     "job": ("JobInfo",),
@@ -65,7 +66,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # what a type checker or an editor should see (the same names, eagerly)
-    from . import codes, control, data, errors, files, framing, monitoring, operation, text, variables
+    from . import codes, control, data, encoding, errors, files, framing, monitoring, operation, text, variables
     from .control import (CartesianTarget, MoveKind, Speed, SpeedClass, alarm_reset, error_cancel,
                           move_cartesian, move_pulse, select_job, set_cycle, set_hlock, set_hold,
                           set_servo, set_servo_raw, show_message, start_job)
@@ -82,7 +83,8 @@ if TYPE_CHECKING:  # what a type checker or an editor should see (the same names
                              read_management_time, read_position, read_position_error, read_regen_power,
                              read_status, read_status_word, read_system_info, read_torque)
     from .operation import Kind, Operation
-    from .text import DEFAULT_ENCODING, Shown, Text, shown
+    from .encoding import DEFAULT_ENCODING
+    from .text import Shown, Text, shown
     from . import values
     from .alarms import Alarm, AlarmCategory
     from .axes import AxisConfig, AxisValues, ControlGroup

@@ -6,10 +6,10 @@ import struct
 from functools import lru_cache, partial, wraps
 from typing import TYPE_CHECKING
 
+from .encoding import DEFAULT_ENCODING, check_encoding
 from .errors import InvalidRequest
 from .framing import Service
 from .operation import Kind, Operation
-from .text import DEFAULT_ENCODING, check_encoding
 from . import values  # each value's module loaded when a builder first needs it (values.py)
 from .status import Status
 from .values import _need

@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 from enum import IntEnum
 
 from ._fast import trusted
+from .encoding import DEFAULT_ENCODING
 from .errors import InvalidRequest, ProtocolError
-from .text import DEFAULT_ENCODING
 from .values import _need
 
 _POSITION = struct.Struct("<13i")

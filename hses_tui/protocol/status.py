@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from enum import Enum, IntEnum
 
 from ._fast import trusted
-from .text import DEFAULT_ENCODING
+from .encoding import DEFAULT_ENCODING
 from .values import _need
 
 _TWO_WORDS = struct.Struct("<II")

@@ -6,14 +6,14 @@ We never re-encode what the controller sent: the raw bytes travel with the decod
 
 from __future__ import annotations
 
-import codecs
 import re
 from dataclasses import dataclass
 
 from ._fast import trusted
+from .encoding import DEFAULT_ENCODING, check_encoding
 from .errors import InvalidRequest
 
-DEFAULT_ENCODING = "cp932"  # Shift-JIS as Windows and the pendant use it (superset of shift_jis)
+__all__ = ["DEFAULT_ENCODING", "Shown", "Text", "as_text", "check_encoding", "shown", "unsafe_character"]
 
 # Controller text must never act on a terminal: an ESC sequence in an alarm name could retitle, clear
 # or reset the operator's terminal, a bidi override could make "MASTER" read as another name, a line
@@ -60,19 +60,6 @@ def unsafe_character(text: str) -> str | None:
     """The first character of ``text`` that ``shown()`` would replace, or None."""
     found = _UNSAFE.search(text)
     return found.group() if found else None
-
-
-def check_encoding(encoding: str) -> str:
-    """Return the canonical codec name, or raise InvalidRequest for an unknown one."""
-    if encoding == DEFAULT_ENCODING:  # already its codec's name: no lookup, which would import
-        return encoding               # the codec even where no text is read (`hses-tui status`)
-    try:
-        codec = codecs.lookup(encoding)
-    except LookupError:
-        raise InvalidRequest(f"unknown text encoding {encoding!r} (try cp932, ascii, latin-1, utf-8)") from None
-    if not getattr(codec, "_is_text_encoding", True):  # rot13, base64, zlib: bytes<->bytes codecs
-        raise InvalidRequest(f"{encoding!r} is not a text encoding (try cp932, ascii, latin-1, utf-8)")
-    return codec.name
 
 
 @dataclass(frozen=True)
