@@ -238,3 +238,35 @@ async def test_a_read_asked_again_is_read_again_with_the_operation_of_its_argume
     assert sim.counters.executed[(0x8C, 0x0E)] == 1 and sim.counters.executed[(0x7E, 0x0E)] == 1
     assert s16.raw == s32.raw == b"S002-074", (s16, s32)  # the same text, read both ways
     assert stats["sent"] == 6 and stats["answered"] == 6
+
+
+class _Stop(Exception):
+    pass
+
+
+async def test_a_blocked_wait_ends_at_its_channels_interrupt_and_releases_its_id() -> None:
+    """What a poll thread needs to use the plain path: a read waiting on a silent controller
+    ends when the channel's ``interrupt`` raises, woken by one datagram to its port, long
+    before its timeout; nothing is resent, the id is released, the client stays usable."""
+    async with running_sim(SimConfig(motion=False), Faults(robot_port_silent=True)) as sim:
+        config = ClientConfig(LOOPBACK, robot_port=sim.robot_address[1],
+                              file_port=sim.file_address[1], timeout=30.0, retries=3)
+        with BlockingClient(config) as client:
+            stopping = []
+
+            def interrupt() -> None:
+                if stopping:
+                    raise _Stop()
+
+            client._robot.interrupt = interrupt
+            job = asyncio.ensure_future(asyncio.to_thread(run, client.read_status()))
+            await wait_until(lambda: client._robot._in_flight, message="no request in flight")
+            stopping.append(True)
+            poke = await asyncio.get_running_loop().create_datagram_endpoint(
+                asyncio.DatagramProtocol, local_addr=(LOOPBACK, 0))
+            poke[0].sendto(b"", client._robot.sockname[:2])
+            with pytest.raises(_Stop):
+                await asyncio.wait_for(job, 10.0)  # the read's own timeout is 30 s
+            poke[0].close()
+            assert not client._robot._in_flight and client.stats.sent == 1
+            assert client.stats.retries == 0 and client.stats.timeouts == 0

@@ -38,7 +38,7 @@ import socket
 import struct
 import sys
 import time
-from typing import Any, Coroutine, Iterable
+from typing import Any, Callable, Coroutine, Iterable
 
 from hses_tui import protocol as P
 from hses_tui.protocol import Division, Operation
@@ -178,10 +178,13 @@ class _BlockingPort(Port):
         """Read this port until ``exchange`` has an answer (others' answers go to their
         exchanges, strays are counted by ``_sort``); TimeoutError once ``deadline`` has passed
         with nothing left to read."""
+        interrupt = self.owner.interrupt
         while True:
             inbox = exchange._inbox
             if inbox:
                 return inbox.popleft()
+            if interrupt is not None:
+                interrupt()  # may raise: the wait ends there (its exchange is closed by its caller)
             found = self._next(deadline)
             if found:
                 if found[0] is exchange and exchange.handler is None:
@@ -311,7 +314,10 @@ class _BlockingChannel(Channel):
     def __init__(self, remote: tuple[str, int], family: int, local: tuple, division: int,
                  stats, hold: float, max_ports: int) -> None:
         super().__init__(remote, family, local, division, stats, hold, max_ports)
-        self.bursts = 0  # > 0 while gather() drives several exchanges
+        self.bursts = 0  # > 0: execute is the coroutine, its waits yield to their driver
+        # Called before each datagram a request's wait reads; it may raise to end the wait (a
+        # poll thread's stop: a datagram sent to the port wakes a blocked recvfrom).
+        self.interrupt: Callable[[], None] | None = None
 
     def _event_loop(self) -> "_Clock":
         return _Clock(self)  # no event loop: file transfers' timers (Port copies it)
