@@ -17,7 +17,7 @@ from hses_tui.session import Outcome, expected_refusal
 from .screens.choice import Choice
 from .screens.dialogs import Confirm, Prompt
 from .screens.editor import VariableEditor
-from .screens.variables import read_one
+from .screens.page_reads import read_one
 from .values import show_value
 from .widgets.safe_text import safe
 from .words import explain

@@ -4,6 +4,8 @@ The simulator drops one command (reliability/freshness.py: drop_commands) while 
 
 from __future__ import annotations
 
+import re
+
 from tui_helpers import monitor
 
 from reliability.freshness import drop_commands, header
@@ -14,10 +16,11 @@ async def test_a_variables_page_whose_read_fails_is_dimmed_and_says_why(tmp_path
         mon.sim.state.set_variable("B", 3, 42)
         await mon.show("variables")
         panel = mon.app.panel("variables")
-        await mon.until(lambda: len(panel.values) == 16 and panel.values[3] == 42)
+        await mon.until(lambda: len(panel.values) == panel.page and panel.values[3] == 42)
         assert header(mon, "variables") == "" and not panel.has_class("-stale-part")
         with drop_commands(mon.sim, {0x302}) as dropped:  # the plural B read, nothing else
-            await mon.until(lambda: "no answer to the B000-B015 read" in header(mon, "variables"))
+            # A page is as tall as the table (named_pages.py): the STALE line above it takes a row.
+            await mon.until(lambda: re.search(r"no answer to the B000-B0\d\d read", header(mon, "variables")))
             assert header(mon, "variables").startswith("STALE")
             assert panel.has_class("-stale-part")
             assert "42" in mon.text()  # the old values stay, dimmed and marked, not blanked

@@ -3,6 +3,8 @@ each pinned by a pilot test on the real app and simulator, asserting what the sc
 
 from __future__ import annotations
 
+import re
+
 from textual.widgets import Input
 
 from hses_tui.sim import Faults, SimConfig
@@ -51,7 +53,8 @@ async def test_a_cancelled_upload_says_cancelled_and_that_nothing_was_left(tmp_p
         await mon.click("#ok")
         await mon.until(lambda: client.transferring)
         await mon.press("escape")
-        await mon.until(lambda: not client.transferring and not mon.app.busy)
+        # The operator's transfer is over (the background's name files may start theirs now).
+        await mon.until(lambda: not mon.app.busy)
         await mon.until(lambda: "upload BIG.JBI: cancelled; nothing was left on the controller" in mon.text())
         assert "failed" not in mon.text()
         assert mon.sim.state.files.get("BIG.JBI") is None
@@ -121,3 +124,48 @@ async def test_the_demo_fleet_at_80_columns_scrolls_nothing_sideways_and_names_a
         await mon.until(lambda: getattr(app.session.info, "family", "?") == "YRC1000micro" and "ONLINE" in mon.bar())
         await pilot.pause()
         assert mon.bar().upper().count("YRC1000MICRO") == 1, mon.bar()
+
+
+def _table_rows_on_screen(mon, first: str) -> int:
+    """How many table rows the screen shows, from the header line that starts with ``first``."""
+    lines = mon.text().splitlines()
+    top = next(i for i, line in enumerate(lines) if line.strip().startswith(first))
+    rows = 0
+    for line in lines[top + 1:]:
+        if not re.match(r"(#\d{5}-\d\d|[A-Z]{1,2}\d{3})\s", line.strip()):
+            break
+        rows += 1
+    return rows
+
+
+async def test_the_io_page_fills_the_height_with_whole_rows_and_its_header_fits(tmp_path):
+    # 80x24: the page read 16 bytes and showed 14 (a horizontal scrollbar and the signal line
+    # took the rest), the Names column and "writable" ran off the right edge.
+    for size in ((80, 24), (100, 30), (120, 40)):
+        async with monitor(tmp_path, size=size) as mon:
+            await mon.jump("io", "2701")
+            io = mon.app.panel("io")
+            await mon.until(lambda: f"2701-{2700 + io.page} of 2701-2956" in mon.text()
+                            and len(io.values) == io.page and f"#{(2700 + io.page) * 10:05d}" in mon.text(),
+                            message=f"{size}: the page is not all on screen")
+            table = io.query_one("#io-table")
+            assert table.virtual_size.width <= table.scrollable_content_region.width, size  # nothing sideways
+            assert table.virtual_size.height <= table.scrollable_content_region.height, size  # all rows whole
+            assert _table_rows_on_screen(mon, "Signals") == io.page, size
+            assert table.scrollable_content_region.height - io.page <= 1, size  # no empty rows left (header)
+            assert "network input, writable" in mon.text() and "Names" in mon.text()
+            assert lines_fit(mon.text(), size[0])
+
+
+async def test_the_variables_page_fills_the_height_with_whole_rows(tmp_path):
+    for size in ((80, 24), (100, 30), (120, 40)):
+        async with monitor(tmp_path, size=size) as mon:
+            await mon.show("variables")
+            panel = mon.app.panel("variables")
+            table = panel.query_one("#var-table")
+            await mon.until(lambda: len(panel.values) == panel.page
+                            and f"B{panel.page - 1:03d}" in mon.text()
+                            and table.scrollable_content_region.height - panel.page <= 1,
+                            message=f"{size}: the page does not fill the table")
+            assert _table_rows_on_screen(mon, "Address") == panel.page, size
+            assert f"B000-B{panel.page - 1:03d} of 100" in mon.text()

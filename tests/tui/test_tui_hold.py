@@ -56,7 +56,9 @@ async def test_hold_alarm_reset_and_reads_go_on_during_a_download_and_esc_cancel
         assert not any("still in progress" in n for n in mon.notes())
         # Esc ends the transfer: nothing partial in the download folder.
         await mon.press("escape")
-        await mon.until(lambda: not client.transferring and not mon.app.busy)
+        # The operator's transfer is over; not client.transferring: under load the name files
+        # (IONAME.DAT ..., 16-byte blocks here) can still be waiting for the port, and go now.
+        await mon.until(lambda: not mon.app.busy)
         await mon.until(lambda: any("cancelled by the operator" in n for n in mon.notes()))
         assert list((tmp_path / "downloads").iterdir()) == []
         assert [c[0] for c in mon.sim.counters.controls] == ["hold", "reset"]
@@ -141,7 +143,9 @@ async def test_esc_cancels_an_upload_and_the_controller_keeps_no_partial_job(tmp
         await mon.press("h")  # HOLD during the upload: at once
         await mon.until(lambda: mon.sim.state.hold_command)
         await mon.press("escape")
-        await mon.until(lambda: not client.transferring and not mon.app.busy)
+        # The operator's transfer is over; not client.transferring: under load the name files
+        # (IONAME.DAT ..., 16-byte blocks here) can still be waiting for the port, and go now.
+        await mon.until(lambda: not mon.app.busy)
         await mon.until(lambda: any("cancelled by the operator" in n for n in mon.notes()), message=str(mon.notes()))
         assert mon.sim.state.files.get("BIG.JBI") is None, mon.notes()
         assert ("load", "BIG.JBI") not in mon.sim.counters.files

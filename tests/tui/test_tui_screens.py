@@ -109,7 +109,8 @@ async def test_variables_screen_pages_types_and_jump(tmp_path):
         b3 = mon.sim.state.b[3]
         await mon.until(lambda: f"B003 {b3}" in " ".join(mon.text().split()))  # a Name column may sit between
         await mon.press("pagedown")
-        await mon.until(lambda: "B016" in mon.text())
+        variables = mon.app.panel("variables")  # a page is as tall as the table (named_pages.py)
+        await mon.until(lambda: f"B{variables.page:03d}" in mon.text() and "B000" not in mon.text())
         await mon.jump("variables", "D012")
         d12 = mon.sim.state.d[12]
         await mon.until(lambda: f"D012 {d12}" in " ".join(mon.text().split()))
@@ -199,6 +200,9 @@ async def test_io_last_page_with_an_odd_number_of_bytes_and_jump(tmp_path):
         await mon.until(lambda: "#79990-97" in mon.text())
         line = next(l for l in mon.text().splitlines() if "#79990-97" in l)
         assert "81" in line and line.count("●1") == 2
-        assert "7993-7999 of 7001-7999 read only" in mon.text()
-        table = mon.app.panel("io").query_one("#io-table")
-        await mon.until(lambda: table.cursor_row == 6)
+        io = mon.app.panel("io")  # a page is as tall as the table (named_pages.py)
+        start = lambda: 7001 + 998 // io.page * io.page  # noqa: E731
+        await mon.until(lambda: f"{start()}-7999 of 7001-7999" in mon.text())
+        assert "auxiliary relay, read only" in mon.text()
+        table = io.query_one("#io-table")
+        await mon.until(lambda: table.cursor_row == 7999 - start())

@@ -1,28 +1,26 @@
 """Screen 4, Variables: B, I, D, R, S, P, BP, EX and registers M, a page at a time (plural reads).
 
 ``/`` filters by the controller's names (VARNAME.DAT, issue 11 item 2): only the variables whose
-name has the text are listed (any type, address order), read as usual; Esc returns to the pages."""
+name has the text are listed (any type, address order); the pages, the jump field and the filter
+are the I/O screen's too (named_pages.py)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 from rich.text import Text
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.widgets import DataTable, Input, Label, Select
+from textual.widgets import DataTable, Label, Select
 
 from hses_tui.protocol import Address, ControllerError, InvalidRequest, VarType, parse_address
 
-from ..widgets.page_size import page_rows
+from ..values import Unavailable, show_value
 from ..widgets.steady_input import SteadyInput
-from ..values import UNDEFINED_POSITION, Unavailable, show_value
 from ..widgets.tables import set_text, sync_rows
-from .base import Panel
+from .named_pages import PAGE_KEYS, NamedPages, filter_keys
+from .page_reads import FoundPage, VariablePage, read_one, read_variables
 
-PAGE = 16
 TYPES = (VarType.B, VarType.I, VarType.D, VarType.R, VarType.S, VarType.P, VarType.BP, VarType.EX, VarType.M)
 ADDRESS_WIDTH = 7
 #: The widest value each scalar type can hold, as shown (PROTOCOL.md §4.6): the Value column is
@@ -45,101 +43,38 @@ def widest(var: VarType, s_width: int) -> int:
     return max(len(show_value(v)) for v in EXTREMES[var])
 
 
-async def read_one(client: Any, var: VarType, index: int) -> Any:
-    """One variable, or Unavailable when the controller refuses it (undefined position...)."""
-    try:
-        return await client.read_variable(var, index)
-    except ControllerError as error:
-        return Unavailable(error.meaning, undefined=error.code == UNDEFINED_POSITION)
-
-
-@dataclass
-class VariablePage:
-    """One page of values as read."""
-
-    var: VarType
-    start: int
-    values: list[Any]
-
-
-@dataclass
-class FilteredPage:
-    """A page of the variables a name filter found, as read."""
-
-    text: str
-    start: int
-    addresses: list[Address]
-    values: list[Any]
-
-
-def runs(addresses: list[Address]) -> list[list[Address]]:
-    """Consecutive addresses of one type together: each run is one plural read."""
-    grouped: list[list[Address]] = []
-    for address in addresses:
-        last = grouped[-1][-1] if grouped else None
-        if last is not None and last.var is address.var and last.index + 1 == address.index:
-            grouped[-1].append(address)
-        else:
-            grouped.append([address])
-    return grouped
-
-
-async def read_these(client: Any, addresses: list[Address]) -> list[Any]:
-    """The values of scattered variables, a plural read per run (one by one where refused)."""
-    values: list[Any] = []
-    for run in runs(addresses):
-        var, first = run[0].var, run[0].index
-        try:
-            values += list(await client.read_range(var, first, len(run)))
-        except ControllerError:
-            values += [await read_one(client, var, a.index) for a in run]
-    return values
-
-
-class Variables(Panel):
+class Variables(NamedPages):
     """A paged list of one variable type; Enter edits the selected variable."""
 
     SCREEN_ID = "variables"
     TITLE = "Variables"
-    BINDINGS = [
-        Binding("pageup,left_square_bracket", "page(-1)", "Previous page", key_display="PgUp", priority=True,
-                show=False),
-        Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True),
-        ("e", "edit", "Edit"),
-        ("g", "jump", "Jump to"),
-        Binding("slash", "filter", "Filter by name", key_display="/", show=False),
-        Binding("escape", "leave_filter", "Leave the name filter (all variables)", key_display="Esc",
-                show=False),
-        Binding("n", "reload_names", "Reload names", show=False),
-    ]
+    TABLE_ID, JUMP_ID, FILTER_ID = "var-table", "jump", "var-filter"
+    BINDINGS = [*PAGE_KEYS, ("e", "edit", "Edit"), *filter_keys("all variables")]
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.var = VarType.B
         self.start = 0
-        self.values: dict[int, Any] = {}
-        self.filter = ""  # the name filter's text; "" = the pages of one type
-        self.matches: list[Address] = []  # every variable the filter found
-        self.match_start = 0  # the first of them on the page shown
-        self.filtered: dict[Address, Any] = {}  # that page's values, as read
+        self.values: dict[int, Any] = {}  # the page's values: index -> value
+        self.filtered: dict[Address, Any] = {}  # the filter's page of finds, as read
 
     def compose(self) -> ComposeResult:
         with Horizontal(classes="bar"):
             yield Select([(f"{t.prefix}  {t.description}", t) for t in TYPES], value=VarType.B,
                          allow_blank=False, id="var-type", compact=True)
-            yield SteadyInput(placeholder="jump: 25, D010 or a name", id="jump", max_length=40, compact=True)
-            # In the jump field's place while filtering (an 80-column bar has no room for both).
+            yield SteadyInput(placeholder="jump: D010 or name", id="jump", max_length=40, compact=True)
             yield SteadyInput(placeholder="filter: part of a name", id="var-filter", max_length=40,
                               compact=True)
             yield Label("", id="var-range")
         yield DataTable(id="var-table", cursor_type="row")
 
     def on_mount(self) -> None:
-        self.query_one("#var-filter", Input).display = False
         self._label()
         self._columns()
 
+    # ------------------------------------------------------------------ columns
     _value_width = 0
+    _named = False
 
     def _wanted_width(self) -> int:
         """The Value column: as wide as the type's widest value, or the room there is (positions,
@@ -147,11 +82,8 @@ class Variables(Panel):
         table = self.query_one("#var-table", DataTable)
         room = (table.size.width or self.app.size.width) - AROUND - self._name_width()
         s_width = getattr(self.hses.client, "s_width", 16) if self.hses.client is not None else 16
-        types = {a.var for a in self.matches} if self.filter and self.matches else {self.var}
+        types = {a.var for a in self.found.matches} if self.found.matches else {self.var}
         return max(12, min(max(widest(t, s_width) for t in types), room))
-
-    names: Any = None  # hses_tui.context.Names of this controller (tui/context.py)
-    _named = False
 
     def _name_width(self) -> int:
         """The Name column's width: none while this type has no names (the bare address)."""
@@ -177,6 +109,13 @@ class Variables(Panel):
         table.add_column("Value", key="value", width=width)
         return True
 
+    def _name_cell(self, address: Address) -> Text:
+        name = self.names.name_of(address) if self.names else None
+        text = Text(name or "", no_wrap=True, overflow="ellipsis")
+        if text.cell_len > NAME_WIDTH:
+            text.truncate(NAME_WIDTH, overflow="ellipsis")  # the whole name: the editor's title
+        return text
+
     def on_names(self, names: Any) -> None:
         self.names = names
         if self.filter:
@@ -186,40 +125,11 @@ class Variables(Panel):
         if self.values:
             self._show_values()
 
-    def action_reload_names(self) -> None:
-        self.hses.context.reload_names()
-        self.app.notify("Reading the controller's names again (IONAME.DAT, EXIONAME.DAT, VARNAME.DAT).",
-                        timeout=3)
-
-    def _name_cell(self, address: Address) -> Text:
-        name = self.names.name_of(address) if self.names else None
-        text = Text(name or "", no_wrap=True, overflow="ellipsis")
-        if text.cell_len > NAME_WIDTH:
-            text.truncate(NAME_WIDTH, overflow="ellipsis")  # the whole name: the editor's title
-        return text
-
-    page = PAGE  # rows a page reads: as many as the table shows (widgets/page_size.py)
-
     def on_resize(self) -> None:
         if self._columns() and (self.values or self.filtered):
             self._show_values()
-        self.call_after_refresh(self._fit_page)
 
-    def _fit_page(self) -> None:
-        table = self.query_one("#var-table", DataTable)
-        page = page_rows(table)
-        if page != self.page and self.filter:
-            self.page = page
-            self.match_start -= self.match_start % page
-            self._find(self.filter, keep_page=True)
-        elif page != self.page:
-            at = self.start + (table.cursor_row if table.row_count else 0)
-            self.page = page
-            self.go(self.var, at)  # the cursor stays on its variable
-
-    def focus_main(self) -> None:
-        self.query_one("#var-table", DataTable).focus()
-
+    # ------------------------------------------------------------------ pages
     def count(self, var: VarType | None = None) -> int:
         """How many of this type the controller has: the configured count (variable-extension
         option, PROTOCOL.md §7) or the standard one."""
@@ -230,11 +140,11 @@ class Variables(Panel):
 
     def _label(self) -> None:
         if self.filter:
-            set_text(self.query_one("#var-range", Label), Text(self._filter_note()))
-            return
-        last = min(self.start + self.page, self.count()) - 1
-        set_text(self.query_one("#var-range", Label), 
-            Text(f"{Address(self.var, self.start)}-{Address(self.var, last)} of {self.count()}"))
+            text = self._filter_note()
+        else:
+            last = min(self.start + self.page, self.count()) - 1
+            text = f"{Address(self.var, self.start)}-{Address(self.var, last)} of {self.count()}"
+        set_text(self.query_one("#var-range", Label), Text(text, no_wrap=True, overflow="ellipsis"))
 
     def go(self, var: VarType, index: int) -> None:
         """Show the page holding ``var`` ``index`` with the cursor on it."""
@@ -247,149 +157,71 @@ class Variables(Panel):
             with select.prevent(Select.Changed):
                 select.value = var
         self._cursor_to = index - self.start
-        self.values = {}
-        self.query_one("#var-table", DataTable).clear()
-        self._columns()  # the new type's widest value
+        self._to_pages()
+
+    _cursor_to = 0
+
+    def fit_page(self, page: int) -> None:
+        table = self.query_one("#var-table", DataTable)
+        at = self.start + (table.cursor_row if table.row_count else 0)
+        self.page = page
+        self.start = at - at % page
+        self._cursor_to = at - self.start  # the cursor stays on its variable
         self._label()
         self.hses.poll_now()
 
-    _cursor_to = 0
+    def turn_page(self, step: int) -> None:
+        start = self.start + step * self.page
+        if 0 <= start < self.count():
+            self.go(self.var, start)
 
     def on_select_changed(self, event: Select.Changed) -> None:
         if event.control.id == "var-type" and event.value is not Select.NULL and event.value != self.var:
             self.go(event.value, 0)
 
-    def action_page(self, step: int) -> None:
-        if self.filter:
-            start = self.match_start + step * self.page
-            if 0 <= start < len(self.matches):
-                self.match_start = start
-                self._find(self.filter, keep_page=True)
-            return
-        start = self.start + step * self.page
-        if 0 <= start < self.count():
-            self.go(self.var, start)
+    def jump_to(self, text: str) -> None:
+        if text.isdigit():
+            address = Address(self.var, int(text))
+        else:
+            try:
+                address = parse_address(text)
+            except InvalidRequest:
+                address = self._by_name(text)
+            if address.var not in TYPES:
+                raise InvalidRequest(f"{text}: use the I/O screen for I/O bytes")
+        if address.index >= self.count(address.var):
+            raise InvalidRequest(f"{address} does not exist (0-{self.count(address.var) - 1})")
+        self.go(address.var, address.index)
 
-    def action_jump(self) -> None:
-        if self.filter or self.query_one("#var-filter", Input).display:
-            self.go(self.var, self.start)  # a jump goes to a page: the filter ends
-        self.query_one("#jump", Input).focus()
+    def _by_name(self, text: str) -> Address:
+        if not self.names:
+            raise InvalidRequest(f"{text!r} is no address (25, D010), and this controller's names are not "
+                                 "loaded (n reads them again)")
+        found = self.first_named(text, Address, "variables")
+        if found is None:
+            raise InvalidRequest(f"no variable is named {text!r} or has it in its name")
+        return found
 
-    # ------------------------------------------------------------------ the name filter
-    def action_filter(self) -> None:
-        self.query_one("#jump", Input).display = False
-        field = self.query_one("#var-filter", Input)
-        field.display = True
-        field.focus()
+    # ------------------------------------------------------------------ the name filter's parts
+    def search(self, text: str) -> list[Address]:
+        return [t for t, _ in self.names.search(text) if isinstance(t, Address) and t.var in TYPES
+                and t.index < self.count(t.var)]
 
-    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        if action == "leave_filter":  # Esc: only while filtering (else it cancels a transfer)
-            return bool(self.is_mounted and self.query_one("#var-filter", Input).display)
-        return True
-
-    def action_leave_filter(self) -> None:
-        self.go(self.var, self.start)  # the page shown before the filter
-        self.focus_main()
-
-    def _close_filter(self) -> None:
-        field = self.query_one("#var-filter", Input)
-        if field.display or self.filter:
-            with field.prevent(Input.Changed):
-                field.value = ""
-            field.display = False
-            self.query_one("#jump", Input).display = True
-        self.filter, self.matches, self.match_start, self.filtered = "", [], 0, {}
-
-    def on_input_changed(self, event: Input.Changed) -> None:
-        if event.input.id != "var-filter":
-            return
-        text = event.value.strip()
-        if text:
-            self._find(text)
-        elif self.filter:  # emptied: the pages again, the filter field stays for more typing
-            self.filter, self.matches, self.match_start, self.filtered = "", [], 0, {}
-            self.values = {}
-            self.query_one("#var-table", DataTable).clear()
-            self._columns()
-            self._label()
-            self.hses.poll_now()
-
-    def _find(self, text: str, keep_page: bool = False) -> None:
-        """Show the variables whose controller name has ``text`` (a page of them, read as usual)."""
-        names = self.names
-        found = [t for t, _ in names.search(text) if isinstance(t, Address) and t.var in TYPES
-                 and t.index < self.count(t.var)] if names else []
-        if not keep_page or text != self.filter:
-            self.match_start = 0
-        self.filter, self.matches = text, found
-        self.match_start = min(self.match_start, max(0, len(found) - 1) // self.page * self.page)
-        self.filtered = {}
+    def _to_pages(self) -> None:
+        self.values, self.filtered = {}, {}
         self.query_one("#var-table", DataTable).clear()
-        self._columns()
+        self._columns()  # the type's widest value
         self._label()
         self.hses.poll_now()
 
-    def _filter_note(self) -> str:
-        if not self.names:
-            return "no names loaded (n reads them)"
-        if not self.matches:
-            return f"no name has {self.filter!r}"
-        last = min(self.match_start + self.page, len(self.matches))
-        return f"{self.match_start + 1}-{last} of {len(self.matches)} named *{self.filter}*"
+    _found_changed = _to_pages  # the finds' page: the same steps (the filter is in self.found)
 
-    def _by_name(self, text: str) -> Address:
-        """The variable named ``text`` (exactly, any case), else the first whose name contains it."""
-        names = self.names
-        if not names:
-            raise InvalidRequest(f"{text!r} is no address (25, D010), and this controller's names are not "
-                                 "loaded (n reads them again)")
-        exact = [t for t in names.find(text) if isinstance(t, Address)]
-        found = exact or [t for t, _ in names.search(text) if isinstance(t, Address)]
-        if not found:
-            raise InvalidRequest(f"no variable is named {text!r} or has it in its name")
-        if len(found) > 1:
-            more = ", ".join(names.label(t) for t in found[1:6])
-            self.app.notify(f"{len(found)} variables match {text!r}; showing {names.label(found[0])}. "
-                            f"Also: {more}{' ...' if len(found) > 6 else ''}", markup=False, timeout=8)
-        return found[0]
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        if event.input.id == "var-filter":
-            if not event.value.strip():
-                self.action_leave_filter()
-            else:
-                self.focus_main()  # the filter stays: pick a row, edit, page
-            return
-        if event.input.id != "jump":
-            return
-        text = event.value.strip()
-        try:
-            if text.isdigit():
-                address = Address(self.var, int(text))
-            else:
-                try:
-                    address = parse_address(text)
-                except InvalidRequest:
-                    address = self._by_name(text)
-                if address.var not in TYPES:
-                    raise InvalidRequest(f"{text}: use the I/O screen for I/O bytes")
-            if address.index >= self.count(address.var):
-                raise InvalidRequest(f"{address} does not exist (0-{self.count(address.var) - 1})")
-        except InvalidRequest as error:
-            self.app.notify(str(error), severity="warning", markup=False)
-            # A bad entry does not stay to be corrected by accident (issue 11 item 7).
-            event.input.clear()
-            self.focus_main()
-            return
-        event.input.clear()
-        self.go(address.var, address.index)
-        self.focus_main()
-
-    async def read(self, client: Any) -> VariablePage | FilteredPage:
+    # ------------------------------------------------------------------ read and show
+    async def read(self, client: Any) -> VariablePage | FoundPage:
         if self.filter:
-            text, start = self.filter, self.match_start
-            shown = self.matches[start:start + self.page]
-            return FilteredPage(text, start, shown, await read_these(client, shown))
+            text, start = self.filter, self.found.start
+            shown = self.found.shown(self.page)
+            return FoundPage(text, start, shown, await read_variables(client, shown))
         var, start = self.var, self.start
         count = min(self.page, self.count(var) - start)
         try:
@@ -399,11 +231,11 @@ class Variables(Panel):
             values = [await read_one(client, var, i) for i in range(start, start + count)]
         return VariablePage(var, start, values)
 
-    def show(self, data: VariablePage | FilteredPage) -> None:
-        if isinstance(data, FilteredPage):
-            if data.text != self.filter or data.start != self.match_start:
+    def show(self, data: VariablePage | FoundPage) -> None:
+        if isinstance(data, FoundPage):
+            if data.text != self.filter or data.start != self.found.start:
                 return  # answer for a filter or page the operator has left
-            self.filtered = dict(zip(data.addresses, data.values))
+            self.filtered = dict(zip(data.found, data.values))
         elif self.filter or data.var is not self.var or data.start != self.start:
             return  # answer for a page the operator has left
         else:
