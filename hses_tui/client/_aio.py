@@ -34,13 +34,17 @@ class Later:
     """Any module, imported when one of its attributes is first looked up: the client's file
     transfers and model detection, which ``hses-tui status`` does not use (issue 14)."""
 
-    __slots__ = ("_name",)
+    __slots__ = ("_name", "_module")
 
     def __init__(self, name: str) -> None:
         self._name = name
+        self._module: Any = None
 
-    def __getattr__(self, attribute: str) -> Any:
-        return getattr(importlib.import_module(self._name), attribute)
+    def __getattr__(self, attribute: str) -> Any:  # only for names not in __slots__
+        module = self._module
+        if module is None:
+            module = self._module = importlib.import_module(self._name)
+        return getattr(module, attribute)
 
     def __repr__(self) -> str:
         return f"<{self._name}, imported when first used>"
