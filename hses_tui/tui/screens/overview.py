@@ -7,11 +7,8 @@ so that dashboard.py keeps the status bits, job and axes.
   the operator adds (``w`` on any screen), removes or moves one.
 - The trends (widgets/trends.py) take a sample from each good torque, job (speed override) and
   watch read (tui/trend_series.py); ``v`` opens the Trends view (screens/trends.py).
-- Wide terminals (118 columns and more) put the watch list, the trends and the job listing beside
-  the axes instead of under them (class ``-wide``, app.tcss). Narrower ones (80x24, 100x32) keep
-  the status, the job and the positions on screen and show one of the three in the rows left,
-  like tabs: ``l`` shows the next one, the panel line (widgets/panel_switch.py) names them
-  (classes ``-narrow`` and ``-lower-trends`` / ``-lower-watch`` / ``-lower-job``).
+- Which of them show at each size (beside the axes from 118 columns, one at a time under them
+  below that, ``l``): screens/dashboard_layout.py.
 """
 
 from __future__ import annotations
@@ -28,22 +25,18 @@ from hses_tui.protocol import InvalidRequest
 from ..trend_series import SPACING, Trends
 from ..watch_items import Item, numeric, parse_item, parse_items, read_items
 from ..widgets.alarm_banner import AlarmBanner
-from ..widgets.panel_switch import LOWER, PanelSwitch
+from ..widgets.panel_switch import PanelSwitch
 from ..widgets.trends import TrendPanel
 from ..widgets.watch_list import WatchList
+from .dashboard_layout import SizeLayout
 
 #: The part whose reads each kind of trend samples.
 TREND_PART = {"speed": "job", "torque": "torque", "watch": "watch"}
 
-#: At least this many columns: the side column beside the axes.
-WIDE = 118
-#: At least this many rows: the trends two rows high; three from TALLER. Below SHORT (80x24) the
-#: axes lose their blank line above, for one more row of the panel under them.
-TALL, TALLER, SHORT = 40, 50, 30
 
 
-class Overview:
-    """Mixed into the Dashboard (before Panel)."""
+class Overview(SizeLayout):
+    """Mixed into the Dashboard (before Panel); which panels show at each size: SizeLayout."""
 
     OVERVIEW_BINDINGS = [
         Binding("v", "trends", "Trends"),
@@ -103,75 +96,6 @@ class Overview:
                             markup=False, timeout=8)
         self.show_alarms(list(session.alarms))
         self._show_lower()
-
-    def on_resize(self) -> None:
-        self.set_class(self.app.size.width >= WIDE, "-wide")  # type: ignore[attr-defined]
-        self.set_class(self.app.size.width < WIDE, "-narrow")  # type: ignore[attr-defined]
-        self.set_class(self.app.size.height < SHORT, "-short")  # type: ignore[attr-defined]
-        self.set_class(TALL <= self.app.size.height < TALLER, "-tall")  # type: ignore[attr-defined]
-        self.set_class(self.app.size.height >= TALLER, "-taller")  # type: ignore[attr-defined]
-        self._show_lower()
-
-    # ------------------------------------------------------------------ below 118 columns
-    #: The lower panel the operator chose with ``l`` (None: the watch list when it holds values).
-    _lower: str | None = None
-
-    def lower(self) -> str:
-        """The panel shown under the positions below 118 columns: trends, watch or job."""
-        if self._lower is None:
-            return "watch" if self._part(WatchList).items else "trends"
-        return self._lower
-
-    def _narrow(self) -> bool:
-        return self.app.size.width < WIDE  # type: ignore[attr-defined]
-
-    def _show_lower(self) -> None:
-        current, narrow = self.lower(), self._narrow()
-        for key in LOWER:
-            self.set_class(narrow and key == current, f"-lower-{key}")  # type: ignore[attr-defined]
-        if narrow:
-            self._part(PanelSwitch).show(current, len(self._part(WatchList).items))
-
-    def action_lower_next(self) -> None:
-        if not self._narrow():
-            self.app.notify("At this width the trends, the watch list and the job listing are all "  # type: ignore
-                            "shown: l switches between them below 118 columns.", timeout=3)
-            return
-        self._lower = LOWER[(LOWER.index(self.lower()) + 1) % len(LOWER)]
-        self._show_lower()
-        self.focus_main()
-
-    def focus_main(self) -> None:
-        """The keyboard goes to the watch list (its cursor) where it is shown, the Dashboard's keys
-        still work; to the Dashboard itself where another panel is shown in its place."""
-        if not self._narrow() or self.lower() == "watch":
-            self.query_one("#watch-table").focus()  # type: ignore[attr-defined]
-        else:
-            self.focus()  # type: ignore[attr-defined]
-
-    def _watch_on_screen(self) -> bool:
-        """The watch list's cursor row lies inside the Dashboard (the regions are not clipped)."""
-        table = self.query_one("#watch-table")  # type: ignore[attr-defined]
-        row = table.region.y + 1 + table.cursor_row - round(table.scroll_y)  # under its header
-        return table.region.height > 0 and row < self.region.bottom  # type: ignore[attr-defined]
-
-    def _watch_hidden(self, key: str) -> bool:
-        """True (and says so) where e, d and shift+arrows would act on a row the operator cannot see;
-        where another panel has its place, the watch list is shown, and the key does nothing yet."""
-        if self._narrow() and self.lower() != "watch":
-            was = "trends" if self.lower() == "trends" else "job listing"
-            self._lower = "watch"
-            self._show_lower()
-            self.focus_main()
-            self.app.notify(f"The watch list is shown now, in place of the {was}: press {key} "  # type: ignore
-                            "again for the value under its cursor. Nothing was changed.", timeout=5)
-            return True
-        if self._watch_on_screen():
-            return False
-        width, height = self.app.size  # type: ignore[attr-defined]
-        self.app.notify(f"The watch list does not fit at {width}x{height}: make the terminal taller to "  # type: ignore
-                        "see it. Nothing was changed.", severity="warning", timeout=5)
-        return True
 
     # ------------------------------------------------------------------ alarms first
     def show_alarms(self, alarms: list[Any]) -> None:
