@@ -142,3 +142,14 @@ async def test_each_change_of_the_watch_list_says_so_once(tmp_path):
             "D010 removed from the watch list",
             "I003 added to the watch list",
         ], notes
+
+
+async def test_narrowed_with_the_keyboard_on_a_watch_list_that_goes_the_dashboards_keys_still_work(tmp_path):
+    async with monitor(tmp_path, size=(120, 40)) as mon:  # an empty watch list: trends first below 118
+        dashboard = mon.app.panel("dashboard")
+        dashboard.focus_main()
+        await mon.until(lambda: mon.app.focused is dashboard.query_one("#watch-table"))
+        await mon.pilot.resize_terminal(80, 24)
+        await mon.until(lambda: "▸Trends" in mon.text())
+        await mon.press("g")  # a Dashboard key: it reaches the Dashboard, not a hidden table
+        await mon.until(lambda: any("Dashboard shows R1" in n for n in mon.notes()), message=str(mon.notes()))

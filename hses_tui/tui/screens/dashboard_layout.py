@@ -58,6 +58,11 @@ class SizeLayout:
             self.set_class(narrow and key == current, f"-lower-{key}")  # type: ignore[attr-defined]
         if narrow:
             self._part(PanelSwitch).show(current, len(self._part(WatchList).items))
+        # A focused table that is hidden (narrowed, or another panel shown) would take the keys
+        # with it: no Dashboard key would work any more.
+        focused = getattr(self.app, "focused", None)  # type: ignore[attr-defined]
+        if narrow and current != "watch" and focused is not None and focused.id == "watch-table":
+            self.focus()  # type: ignore[attr-defined]
 
     def action_lower_next(self) -> None:
         if not self._narrow():
