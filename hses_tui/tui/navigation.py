@@ -75,8 +75,11 @@ class Navigation:
         panel = self.panel(self.active_id)
         keys = []
         for binding in panel.BINDINGS:
+            if not isinstance(binding, tuple) and binding.system:
+                continue  # said by another key's line (PgUp with PgUp/PgDn)
             key, _action, description = (binding if isinstance(binding, tuple)
-                                         else (binding.key_display or binding.key, None, binding.description))
+                                         else (binding.key_display or binding.key, None,
+                                               binding.tooltip or binding.description))
             keys.append((key, description))
         keys.append(("w", "Watch: pin the value under the cursor to the Dashboard (asks which when none)"))
         keys.append(("Esc", "Cancel the file transfer under way (nothing partial is kept)"))

@@ -169,3 +169,12 @@ async def test_the_variables_page_fills_the_height_with_whole_rows(tmp_path):
                             message=f"{size}: the page does not fill the table")
             assert _table_rows_on_screen(mon, "Address") == panel.page, size
             assert f"B000-B{panel.page - 1:03d} of 100" in mon.text()
+
+
+async def test_the_help_says_the_page_keys_once(tmp_path):
+    async with monitor(tmp_path, size=(100, 40)) as mon:
+        await mon.show("variables")
+        await mon.press("question_mark")
+        await mon.until(lambda: isinstance(mon.app.screen, Help) and "Variables screen" in mon.text())
+        page_lines = [line for line in mon.text().splitlines()[:-1] if "PgUp" in line]  # not the footer
+        assert len(page_lines) == 1 and "previous / next page" in page_lines[0], page_lines

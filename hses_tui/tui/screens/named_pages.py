@@ -33,10 +33,12 @@ def page_rows(table: DataTable) -> int:
     return max(LEAST, min(MOST, height - 1))
 
 
+#: The footer says "PgUp/PgDn Page"; the help says it once, in whole (``system``: no line of its own).
 PAGE_KEYS = [
     Binding("pageup,left_square_bracket", "page(-1)", "Previous page", key_display="PgUp", priority=True,
-            show=False),
-    Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True),
+            show=False, system=True),
+    Binding("pagedown,right_square_bracket", "page(1)", "Page", key_display="PgUp/PgDn", priority=True,
+            tooltip="previous / next page (also [ and ])"),
 ]
 
 
