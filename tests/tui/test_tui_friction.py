@@ -178,3 +178,12 @@ async def test_the_help_says_the_page_keys_once(tmp_path):
         await mon.until(lambda: isinstance(mon.app.screen, Help) and "Variables screen" in mon.text())
         page_lines = [line for line in mon.text().splitlines()[:-1] if "PgUp" in line]  # not the footer
         assert len(page_lines) == 1 and "previous / next page" in page_lines[0], page_lines
+
+
+async def test_the_trends_view_at_80_columns_says_how_to_leave_and_counts_its_samples(tmp_path):
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        await mon.show("dashboard")
+        await mon.press("v")
+        await mon.until(lambda: "Trends:" in mon.text() and "samples" in mon.text(), message="no samples")
+        flat = " ".join(mon.text().split())
+        assert "Esc: back" in flat and lines_fit(mon.text(), 80), mon.text()

@@ -44,13 +44,15 @@ def time_axis(width: int, oldest: float, newest: float, now: float) -> str:
 class TrendView(Screen):
     BINDINGS = [Binding("escape,v,q", "close", "Back"), Binding("z", "span", "Time span")]
 
+    # The title and the range line wrap where they are longer than the screen (80 columns cut
+    # "Esc: back" and the sample count off).
     DEFAULT_CSS = """
     TrendView { layout: vertical; }
-    TrendView #trend-title { height: 1; text-style: bold; padding: 0 1; }
+    TrendView #trend-title { height: auto; text-style: bold; padding: 0 1; }
     TrendView #trend-body { height: 1fr; }
     TrendView #trend-keys { width: 24; height: 1fr; }
     TrendView #trend-plot { width: 1fr; padding: 0 1; }
-    TrendView #trend-range { height: 1; }
+    TrendView #trend-range { height: auto; }
     TrendView #trend-line { height: 1fr; }
     TrendView #trend-axis { height: 1; color: $text-muted; }
     """
