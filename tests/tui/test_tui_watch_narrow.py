@@ -153,3 +153,16 @@ async def test_narrowed_with_the_keyboard_on_a_watch_list_that_goes_the_dashboar
         await mon.until(lambda: "▸Trends" in mon.text())
         await mon.press("g")  # a Dashboard key: it reaches the Dashboard, not a hidden table
         await mon.until(lambda: any("Dashboard shows R1" in n for n in mon.notes()), message=str(mon.notes()))
+
+
+async def test_at_80x24_four_active_alarms_leave_the_positions_on_screen(tmp_path):
+    # Each alarm with what to check took two or three rows: four pushed the axes off the screen.
+    async with monitor(tmp_path, size=(80, 24), watch=("D010",)) as mon:
+        for code, name in ((1377, "ENCODER DISCONNECTION"), (4107, "OUT OF RANGE (ABSO DATA)"),
+                           (1220, "LAN PARAMETER ERROR"), (4460, "DIVIDE BY ZERO")):
+            mon.sim.state.raise_alarm(code, name, data=1)
+        await mon.until(lambda: all(f"ALARM  {c}" in mon.text() for c in (1377, 4107, 1220, 4460))
+                        and not missing(mon), message=f"not shown: {missing(mon)}")
+        assert "check 4460: " in mon.text()  # what to check, for the newest, on one line
+        await mon.pilot.resize_terminal(120, 40)  # room: what to check for each, in full
+        await mon.until(lambda: "check: Check the encoder cable" in mon.text())

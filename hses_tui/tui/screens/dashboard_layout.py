@@ -8,6 +8,7 @@ Dashboard through screens/overview.py.
   tabs: ``l`` shows the next, the panel line (widgets/panel_switch.py) names them and the shown
   one's keys (classes ``-narrow``, ``-lower-trends`` / ``-lower-watch`` / ``-lower-job``). The
   watch list is the one shown when it holds values, and after ``w``.
+- Below 30 rows the alarms' banner is compact (widgets/alarm_banner.py): a line an alarm.
 - e, d and shift+arrows act only on a watch list on screen: with another panel in its place they
   show it and change nothing; where even that does not fit, they say so.
 """
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..widgets.alarm_banner import AlarmBanner
 from ..widgets.panel_switch import LOWER, PanelSwitch
 from ..widgets.watch_list import WatchList
 
@@ -37,6 +39,10 @@ class SizeLayout:
         self.set_class(self.app.size.height < SHORT, "-short")  # type: ignore[attr-defined]
         self.set_class(TALL <= self.app.size.height < TALLER, "-tall")  # type: ignore[attr-defined]
         self.set_class(self.app.size.height >= TALLER, "-taller")  # type: ignore[attr-defined]
+        banner = self._part(AlarmBanner)
+        if banner.compact != (self.app.size.height < SHORT):  # type: ignore[attr-defined]
+            banner.compact = not banner.compact
+            self.show_alarms(list(self.hses.session.alarms))  # type: ignore[attr-defined]
         self._show_lower()
 
     # ------------------------------------------------------------------ below 118 columns

@@ -59,6 +59,11 @@ class AlarmBanner(Static):
     AlarmBanner.-quiet { color: $text-muted; }
     """
 
+    #: Below 30 rows (80x24), with more than one alarm: a line an alarm, and what to check only for
+    #: the newest, cut to one line, so that the positions stay on screen with four alarms active
+    #: (issue 11 §6). One alarm keeps what to check in full (three rows at most).
+    compact = False
+
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("", **kwargs)
         self._shown: tuple = ()
@@ -67,19 +72,22 @@ class AlarmBanner(Static):
         """``sub_code(alarm)``: the sub-code as the Alarms screen writes it (its ``sub_code``)."""
         present = [a for a in alarms if not getattr(a, "empty", False)]
         flags = (bool(getattr(status, "alarm", False)), bool(getattr(status, "error", False)))
-        key = (tuple((a.code, a.data, str(a.time), str(a.name)) for a in present), flags)
+        key = (tuple((a.code, a.data, str(a.time), str(a.name)) for a in present), flags, self.compact)
         if key == self._shown:
             return  # unchanged: no repaint, no bytes over SSH
         self._shown = key
         bad = getattr(self.app.current_theme, "error", None) or "red"
-        text = Text()
+        compact = self.compact and len(present) > 1
+        text = Text(no_wrap=compact, overflow="ellipsis")
+        checked = False
         for alarm in present:
             if text:
                 text.append("\n")
             text.append_text(alarm_line(alarm, sub_code(alarm), bad))
             remedy = remedy_for(alarm.code)
-            if remedy is not None:
-                text.append(f"\n   check: {remedy.check}")
+            if remedy is not None and not (compact and checked):
+                checked = True
+                text.append(f"\n   check{f' {alarm.code}' if compact else ''}: {remedy.check}")
         if not present and any(flags):
             what = " and ".join(w for w, on in zip(("ALARM", "ERROR"), flags) if on)
             text.append(f" {what} ", style=f"bold reverse {bad}")
