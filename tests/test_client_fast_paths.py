@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import asyncio
+import socket
 import struct
 import sys
 from pathlib import Path
@@ -262,11 +263,9 @@ async def test_a_blocked_wait_ends_at_its_channels_interrupt_and_releases_its_id
             job = asyncio.ensure_future(asyncio.to_thread(run, client.read_status()))
             await wait_until(lambda: client._robot._in_flight, message="no request in flight")
             stopping.append(True)
-            poke = await asyncio.get_running_loop().create_datagram_endpoint(
-                asyncio.DatagramProtocol, local_addr=(LOOPBACK, 0))
-            poke[0].sendto(b"", client._robot.sockname[:2])
-            with pytest.raises(_Stop):
-                await asyncio.wait_for(job, 10.0)  # the read's own timeout is 30 s
-            poke[0].close()
+            with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as poke:
+                poke.sendto(b"", client._robot.sockname[:2])  # (asyncio would not send it empty)
+                with pytest.raises(_Stop):
+                    await asyncio.wait_for(job, 10.0)  # the read's own timeout is 30 s
             assert not client._robot._in_flight and client.stats.sent == 1
             assert client.stats.retries == 0 and client.stats.timeouts == 0

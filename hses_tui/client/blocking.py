@@ -75,24 +75,24 @@ class _Answer:
         return self.exchange.channel.wait(self.exchange, self.deadline)
 
 
-class _Call:
-    """A blocking call not made yet, as an awaitable: what the blocking driver's ``execute`` and
-    ``gather`` (and the read conveniences on them) return. Like a coroutine it does nothing
-    until it is awaited or given to ``run`` (a test may make it on one thread and run it on
-    another); then it blocks and returns, with no coroutine per request (bench 1)."""
+class _Call(tuple):
+    """A blocking call not made yet, (function, argument), as an awaitable: what the blocking
+    driver's ``execute`` and ``gather`` (and the read conveniences on them) return. Like a
+    coroutine it does nothing until it is awaited or given to ``run`` (a test may make it on one
+    thread and run it on another); then it blocks and returns, with no coroutine per request
+    (bench 1). A tuple: made in one ``tuple.__new__``, no ``__init__`` to run."""
 
-    __slots__ = ("function", "argument")
-
-    def __init__(self, function: Any, argument: Any) -> None:
-        self.function = function
-        self.argument = argument
+    __slots__ = ()
 
     def __await__(self):
-        return self.function(self.argument)
+        return self[0](self[1])
         yield  # unreachable: makes __await__ a generator that returns at once
 
     def close(self) -> None:
         """What a coroutine never awaited offers (nothing was started, nothing to release)."""
+
+
+_call = tuple.__new__
 
 
 _RETRY = object()  # an attempt of a read ended without a value: the next attempt may go
@@ -391,7 +391,7 @@ def _open_channel(host: str, port: int, division: int, stats, hold: float,
 def run(coro: Coroutine) -> Any:
     """Run one of a BlockingClient's coroutines to its end, blocking; its result or its error."""
     if type(coro) is _Call:  # the plain-function path: no coroutine to drive
-        return coro.function(coro.argument)
+        return coro[0](coro[1])
     value: Any = None
     error: BaseException | None = None
     try:
@@ -457,7 +457,7 @@ class BlockingClient(HSESClient):
         channel = self._robot
         if channel is not None and channel.bursts:
             return HSESClient.execute(self, op)
-        return _Call(self._request, op)
+        return _call(_Call, (self._request, op))
 
     def _request(self, op: Operation, attempts: int = 0, first: int = 0) -> Any:
         """``op``'s attempts ``first`` .. ``attempts - 1`` (all it may have: ``_admit``), one
@@ -538,7 +538,7 @@ class BlockingClient(HSESClient):
                 misfit = again
 
     def gather(self, ops: Iterable[Operation]) -> Any:
-        return _Call(self._burst, ops)
+        return _call(_Call, (self._burst, ops))
 
     def _burst(self, ops: Iterable[Operation]) -> list[Any]:
         """Execute several operations, up to ``max_in_flight`` at once (a burst); results in

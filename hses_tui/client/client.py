@@ -18,7 +18,7 @@ from hses_tui.protocol import Division, Kind, Operation  # P.VarType when used (
 from hses_tui.protocol.encoding import check_encoding  # not text.py: no Text value for status
 
 from ._aio import Later, asyncio
-from .gate import Gate
+from .gate import NEW, RETRY, STOP, Gate
 from .errors import NotPermitted, OutcomeUnknown, Unreachable, known_model
 from .link import Link, LinkState, LinkStats
 from .transport import Channel, open_channel
@@ -29,6 +29,7 @@ _files: Any = Later("hses_tui.client.files")
 __all__ = ["ClientConfig", "Permissions", "HSESClient"]
 
 Progress = Callable[[int, "int | None"], None]
+_STATUS = ("status",)  # the status read's key in HSESClient._reads
 
 
 @dataclass(frozen=True)
@@ -109,6 +110,20 @@ def _vartype(var: "P.VarType | str") -> P.VarType:
         return P.VarType[str(var).upper()]
     except KeyError:
         raise P.InvalidRequest(f"unknown variable type {var!r} (B, I, D, R, S, P, BP, EX, M, IO)") from None
+
+
+_STOPS: set[tuple[int, bytes]] = set()  # (instance, data) of 0x83 that stop: made when first needed
+
+
+def stops_robot(op: Operation) -> bool:
+    """HOLD ON or servo OFF (0x83 instance 1 / 2, PROTOCOL.md §5.15): a stop goes before any
+    queued request (gate.py). HOLD OFF, servo ON, START and the others set the robot going or
+    change its set-up: they wait their turn, as the operator confirmed them."""
+    if op.command != 0x83:
+        return False
+    if not _STOPS:
+        _STOPS.update((stop.instance, stop.payload) for stop in (P.set_hold(True), P.set_servo(False)))
+    return (op.instance, op.payload) in _STOPS
 
 
 class _Garbled(Exception):
@@ -213,11 +228,11 @@ class HSESClient:
                                "start with --allow-control or arm control first. Nothing was sent.",
                                label)
 
-    async def execute(self, op: Operation, urgent: bool = False) -> Any:
+    async def execute(self, op: Operation) -> Any:
         """Send ``op`` on the robot port and return its decoded result.
 
-        ``urgent``: a command that stops the robot (HOLD ON, servo OFF) takes the next free slot
-        before any queued request, or goes out beside the one in flight after ``stop_wait``.
+        A stop (HOLD ON, servo OFF: ``stops_robot``) takes the next free slot before any queued
+        request, or goes out beside the one in flight after ``stop_wait``.
 
         Raises NotPermitted (nothing sent), ControllerError (refused), ProtocolError (a read's
         answer was garbled on every attempt), Unreachable (a read timed out on every attempt) or
@@ -230,15 +245,20 @@ class HSESClient:
             raise RuntimeError("the client is not open (use 'async with client' or open())")
         timeout = self.config.timeout
         slots = self._slots
-        for attempt in range(attempts):
-            if attempt:
-                self.stats.retries += 1
-                await self._pause(self.config.retry_delay)
-            # Each attempt is a pass through the gate: a stop queued meanwhile goes out before
-            # a read's retry, not after all of them (gate.py).
-            if not slots.take_now(urgent):
-                await slots.take(urgent, self.config.stop_wait)
-            try:
+        if not slots.take_now():
+            await slots.take(STOP if op.kind is Kind.CONTROL and stops_robot(op) else NEW,
+                             self.config.stop_wait)
+        held = True
+        try:
+            for attempt in range(attempts):
+                if attempt:
+                    self.stats.retries += 1
+                    if slots.stop_waits():  # it goes out before this retry, not after all (gate.py)
+                        held = False
+                        slots.give()
+                        await slots.take(RETRY)
+                        held = True
+                    await self._pause(self.config.retry_delay)
                 exchange = (channel.try_open_exchange(op.service)
                             or await channel.open_exchange(op.service))
                 try:
@@ -270,7 +290,8 @@ class HSESClient:
                     self._link.answered(time.perf_counter() - sent_at)
                     unfit = None
                 self._settle(op, answer, unfit, attempt == attempts - 1)
-            finally:
+        finally:
+            if held:
                 slots.give()
         raise self._unanswered(op, attempts)
 
@@ -375,7 +396,10 @@ class HSESClient:
 
     # -- status, alarms, job ----------------------------------------------------------------------
     def read_status(self) -> "Awaitable[P.Status]":
-        return self.execute(P.read_status())
+        op = self._reads.get(_STATUS)
+        if op is None:
+            op = self._reads[_STATUS] = P.read_status()
+        return self.execute(op)
 
     def read_alarm(self, slot: int) -> "Awaitable[P.Alarm]":
         return self.execute(P.read_alarm(slot, encoding=self.config.encoding))
@@ -587,10 +611,10 @@ class HSESClient:
         await self.execute(P.error_cancel())
 
     async def set_hold(self, on: bool) -> None:
-        await self.execute(P.set_hold(on), urgent=on)  # a stop; its release waits its turn
+        await self.execute(P.set_hold(on))
 
     async def set_servo(self, on: bool) -> None:
-        await self.execute(P.set_servo(on), urgent=not on)  # servo OFF stops the robot too
+        await self.execute(P.set_servo(on))
 
     async def set_cycle(self, cycle: "P.Cycle | int | str") -> None:
         """STEP / 1 CYCLE / AUTO; also accepts "step", "one", "auto"."""
