@@ -1,39 +1,61 @@
-"""Gate: at most ``limit`` requests in flight on one client, free to pass when a slot is open.
+"""Gate: at most ``limit`` requests in flight on one client; a stop (HOLD, servo off) goes first.
 
 ``asyncio.Semaphore`` costs a coroutine and a scan of its waiters on every acquire, even with
 slots free: a tenth of a round trip's CPU (bench/RESULTS.md, benchmark 1). Here taking a free
 slot is a plain call; only a request that must queue awaits.
+
+Three queues, served in this order, first come first served in each: a stop (HOLD ON, servo
+OFF), then a read's retry, then a new request. A read keeps its slot from one attempt to the
+next unless a stop waits (``stop_waits``): then it gives the slot to the stop and queues as a
+retry, before the requests that came after its first attempt. A stop may also be told how long to wait at most
+(``wait``): after that it goes out beside the request in flight, one over the limit, never more
+(PROTOCOL.md §10 "Concurrency": a controller answers each datagram; one busy with another
+command may refuse it as busy, which the caller shows as a refusal and never resends).
+docs/ARCHITECTURE.md, "A stop goes first", says why.
 """
 
 from __future__ import annotations
 
 import collections
+import math
 
 from ._aio import asyncio
 
-__all__ = ["Gate"]
+__all__ = ["Gate", "STOP", "RETRY", "NEW"]
+
+STOP, RETRY, NEW = 0, 1, 2  # the ranks of a taker that must queue
 
 
 class Gate:
-    """A counting gate. ``take_now()`` or ``await take()``, then exactly one ``give()``."""
+    """A counting gate. ``take_now()`` or ``await take(rank)``, then exactly one ``give()``."""
 
     def __init__(self, limit: int) -> None:
-        self._free = limit
-        self._queue: collections.deque[asyncio.Future[None]] = collections.deque()
+        self._free = limit  # below 0: a stop went out over the limit (at most one)
+        self._queues: tuple[collections.deque[asyncio.Future[None]], ...] = (
+            collections.deque(), collections.deque(), collections.deque())
 
     def take_now(self) -> bool:
-        """Take a slot if one is free and nobody queues before us; False otherwise."""
-        if self._free > 0 and not self._queue:
+        """Take a slot if one is free and nobody queues (a free slot means an empty queue:
+        ``give`` hands a slot to the first in line before it counts one free)."""
+        stops, retries, new = self._queues
+        if self._free > 0 and not (stops or retries or new):
             self._free -= 1
             return True
         return False
 
-    async def take(self) -> None:
-        """Wait for a slot (first come, first served)."""
+    async def take(self, rank: int = NEW, wait: float = math.inf) -> None:
+        """Wait for a slot: stops first, then retries, then new requests, in order in each.
+
+        ``wait`` (a stop only): after that many seconds without a slot, take one over the limit
+        unless another stop already has."""
         if self.take_now():
             return
-        ticket = asyncio.get_running_loop().create_future()
-        self._queue.append(ticket)
+        loop = asyncio.get_running_loop()
+        ticket = loop.create_future()
+        queue = self._queues[rank]
+        queue.append(ticket)
+        timer = (loop.call_later(wait, self._overdraw, ticket)
+                 if rank == STOP and wait < math.inf else None)
         try:
             await ticket
         except asyncio.CancelledError:
@@ -41,17 +63,40 @@ class Gate:
                 self.give()  # handed a slot, then cancelled before using it: pass it on
             raise
         finally:
+            if timer is not None:
+                timer.cancel()
             if not ticket.done() or ticket.cancelled():
                 try:
-                    self._queue.remove(ticket)
+                    queue.remove(ticket)
                 except ValueError:
                     pass
 
+    def stop_waits(self) -> bool:
+        """Whether a stop queues: a read between two attempts then gives its slot to it and
+        takes it back at the head of the retries (``take(RETRY)``)."""
+        return any(not ticket.done() for ticket in self._queues[STOP])
+
+    def _overdraw(self, ticket: asyncio.Future[None]) -> None:
+        """A stop waited long enough: it goes out beside the request(s) in flight."""
+        if ticket.done() or self._free < 0:
+            return  # served meanwhile, or one is over the limit already: it keeps its place
+        try:
+            self._queues[STOP].remove(ticket)
+        except ValueError:
+            return
+        self._free -= 1
+        ticket.set_result(None)
+
     def give(self) -> None:
-        """Return a slot: straight to the first in the queue, or back to the free count."""
-        while self._queue:
-            ticket = self._queue.popleft()
-            if not ticket.done():
-                ticket.set_result(None)
-                return
+        """Return a slot: pay back an overdraft first, else hand it to the first in line (stops,
+        retries, new requests), else count it free."""
+        if self._free < 0:
+            self._free += 1
+            return
+        for queue in self._queues:
+            while queue:
+                ticket = queue.popleft()
+                if not ticket.done():
+                    ticket.set_result(None)
+                    return
         self._free += 1

@@ -6,7 +6,7 @@ import asyncio
 import logging
 import random
 import time
-from collections import Counter
+from collections import Counter, deque
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -107,6 +107,9 @@ class RunningSimulator:
         self._last_answer: dict[int, tuple[bytes, Any]] = {}
         self._last_tick = time.monotonic()
         self._closed = False
+        # The robot-port datagrams that reached the controller (not lost on the way), oldest
+        # first: a test reads the order commands arrived in (a HOLD before a read's retry).
+        self.arrivals: deque[bytes] = deque(maxlen=512)
 
     @property
     def robot_address(self) -> tuple[str, int]:
@@ -135,6 +138,8 @@ class RunningSimulator:
         if f.hit(f.loss if f.request_loss is None else f.request_loss):
             f.stats["lost_request"] += 1
             return
+        if port is self.robot:
+            self.arrivals.append(data)
         if f.service_ms > 0 and not f.service_serial:
             asyncio.get_running_loop().call_later(f.service_ms / 1000, self._process_later, port, data, addr)
             return
