@@ -27,6 +27,7 @@ BENCHMARKS = {
     "8": "bench.b8_exporter",
     "10": "bench.b10_late_defence",
     "11": "bench.b11_fleet",
+    "12": "bench.b12_poll_thread",
 }
 
 

@@ -19,7 +19,8 @@ ROOT = Path(__file__).resolve().parent.parent
 PEER = importlib.util.find_spec("yrcom") is not None
 EXPECTED_ROWS = {"1 round trip": 8 + 3 * PEER, "2 snapshot": 9 + 2 * PEER, "3 bulk variables": 16,
                  "4 file transfer": 9 + 8 * PEER, "5 app cost": 2, "6 scale": 2, "7 start-up": 3,
-                 "8 exporter": 8, "9 recording": 2, "10 late-duplicate defence": 3, "11 fleet view": 2}
+                 "8 exporter": 8, "9 recording": 2, "10 late-duplicate defence": 3, "11 fleet view": 2,
+                 "12 poll driver": 4}
 
 
 def test_every_benchmark_runs_and_reports() -> None:
