@@ -275,8 +275,9 @@ async def test_a_poll_connection_that_cannot_be_made_is_a_problem_not_a_crash() 
 
 async def test_hold_is_not_queued_behind_a_poll_read_waiting_on_a_silent_controller() -> None:
     # Every request is lost: the poller's status read waits out 3 attempts of 2 s. The operator's
-    # HOLD goes out on the session's own client at once. (With driver="asyncio" this fails: one
-    # client, one request in flight (max_in_flight 1), HOLD waits for the poller's read to give up.)
+    # HOLD goes out on the session's own client at once. (With driver="asyncio", one client and
+    # one request in flight, it goes out beside the poller's read after stop_wait, 0.1 s:
+    # tests/test_client_stop_first.py; before df18d2c it waited for that read to give up.)
     faults = Faults(request_loss=1.0)
     async with running_sim(SimConfig(motion=False), faults) as sim:
         async with _client(sim, timeout=2.0, retries=2, control=True) as client:
