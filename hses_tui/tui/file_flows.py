@@ -103,6 +103,8 @@ class FileFlows:
             self._transfer_cancelled = False
             outcome = await self.session.actions.download(name, folder, panel.transfer_progress, overwrite)
             self._ended("download", name, outcome)
+            if outcome.done:
+                panel.local_copy_changed(name)
         finally:
             self.session.slots.give("file")
 

@@ -187,3 +187,14 @@ async def test_the_trends_view_at_80_columns_says_how_to_leave_and_counts_its_sa
         await mon.until(lambda: "Trends:" in mon.text() and "samples" in mon.text(), message="no samples")
         flat = " ".join(mon.text().split())
         assert "Esc: back" in flat and lines_fit(mon.text(), 80), mon.text()
+
+
+async def test_after_a_download_the_preview_says_the_local_copy_is_the_same(tmp_path):
+    from test_tui_files import select_file
+
+    async with monitor(tmp_path) as mon:
+        await select_file(mon, "TEST.JBI")
+        await mon.until(lambda: "no local copy in the download folder" in mon.text())
+        await mon.press("d")
+        await mon.until(lambda: (tmp_path / "downloads" / "TEST.JBI").exists())
+        await mon.until(lambda: "local copy: the same" in mon.text(), message="the comparison was not said again")

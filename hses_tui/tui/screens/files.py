@@ -225,9 +225,21 @@ class Files(Panel):
             return
         if name != self.previewed:
             return
-        local = compare_local(self.hses.download_dir / name, data)
+        self._preview_data = (name, data)
         encoding = getattr(getattr(client, "config", None), "encoding", "cp932")
-        self._preview_text(f"{name}  {len(data)} bytes\n{local}", preview_body(data, encoding))
+        self._preview_text(self._preview_info(name, data), preview_body(data, encoding))
+
+    _preview_data: tuple[str, bytes] = ("", b"")  # the job previewed: its name and content
+
+    def _preview_info(self, name: str, data: bytes) -> str:
+        return f"{name}  {len(data)} bytes\n{compare_local(self.hses.download_dir / name, data)}"
+
+    def local_copy_changed(self, name: str) -> None:
+        """``name`` was just downloaded: the preview's comparison is said again (it kept saying
+        "no local copy" beside the copy just made)."""
+        shown, data = self._preview_data
+        if name == self.previewed == shown:
+            set_text(self.query_one("#preview-info", Label), Text(self._preview_info(name, data), style="bold"))
 
     def _preview_text(self, info: str, body: Text) -> None:
         set_text(self.query_one("#preview-info", Label), Text(info, style="bold"))
