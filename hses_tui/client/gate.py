@@ -35,10 +35,10 @@ class Gate:
             collections.deque(), collections.deque(), collections.deque())
 
     def take_now(self) -> bool:
-        """Take a slot if one is free and nobody queues (a free slot means an empty queue:
-        ``give`` hands a slot to the first in line before it counts one free)."""
-        stops, retries, new = self._queues
-        if self._free > 0 and not (stops or retries or new):
+        """Take a slot if one is free. A free slot means nobody waits in line: ``give`` hands a
+        slot to the first live ticket before it counts one free (a cancelled ticket left in a
+        queue for a moment is no one waiting)."""
+        if self._free > 0:
             self._free -= 1
             return True
         return False
@@ -90,13 +90,14 @@ class Gate:
     def give(self) -> None:
         """Return a slot: pay back an overdraft first, else hand it to the first in line (stops,
         retries, new requests), else count it free."""
-        if self._free < 0:
-            self._free += 1
-            return
-        for queue in self._queues:
-            while queue:
-                ticket = queue.popleft()
-                if not ticket.done():
-                    ticket.set_result(None)
-                    return
-        self._free += 1
+        free = self._free
+        if free >= 0:
+            stops, retries, new = self._queues
+            if stops or retries or new:
+                for queue in self._queues:
+                    while queue:
+                        ticket = queue.popleft()
+                        if not ticket.done():
+                            ticket.set_result(None)
+                            return
+        self._free = free + 1
