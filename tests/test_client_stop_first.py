@@ -48,6 +48,9 @@ async def test_hold_arrives_before_the_reads_second_attempt_and_is_sent_once(sto
     async with running_sim(SimConfig(motion=False), faults) as sim:
         sim.state.set_mode("PLAY", remote=True)
         async with _client(sim, timeout=1.5, stop_wait=stop_wait) as client:
+            channel = client._robot
+            in_flight: list[int] = []  # exchanges open on the robot port at each datagram sent
+            channel.on_send = lambda _: in_flight.append(sum(len(p.in_flight) for p in channel.ports))
             read = asyncio.create_task(client.read_status())
             await wait_until(lambda: arrived(sim) == [STATUS])  # the first attempt is out
             hold = asyncio.create_task(client.set_hold(True))
@@ -61,6 +64,8 @@ async def test_hold_arrives_before_the_reads_second_attempt_and_is_sent_once(sto
                 await read  # the read kept its retries after the HOLD
     assert arrived(sim) == [STATUS, HOLD, STATUS, STATUS]
     assert sim.counters.controls == [("hold", True)] and client.stats.retries == 2
+    # Beside the attempt, the HOLD is the one over the limit; the retry waits for it to end.
+    assert in_flight == ([1, 2, 1, 1] if stop_wait < 1.5 else [1, 1, 1, 1])
 
 
 async def test_a_busy_answer_to_an_early_hold_is_a_refusal_and_not_resent() -> None:

@@ -6,8 +6,8 @@ slot is a plain call; only a request that must queue awaits.
 
 Three queues, served in this order, first come first served in each: a stop (HOLD ON, servo
 OFF), then a read's retry, then a new request. A read keeps its slot from one attempt to the
-next unless a stop waits (``stop_waits``): then it gives the slot to the stop and queues as a
-retry, before the requests that came after its first attempt. A stop may also be told how long to wait at most
+next unless a stop waits or is out (``stop_waits``): then it gives the slot back and queues as
+a retry, before the requests that came after its first attempt. A stop may also be told how long to wait at most
 (``wait``): after that it goes out beside the request in flight, one over the limit, never more
 (PROTOCOL.md §10 "Concurrency": a controller answers each datagram; one busy with another
 command may refuse it as busy, which the caller shows as a refusal and never resends).
@@ -72,9 +72,10 @@ class Gate:
                     pass
 
     def stop_waits(self) -> bool:
-        """Whether a stop queues: a read between two attempts then gives its slot to it and
-        takes it back at the head of the retries (``take(RETRY)``)."""
-        return any(not ticket.done() for ticket in self._queues[STOP])
+        """Whether a stop queues, or one is out over the limit: a read between two attempts
+        then gives its slot back (to the stop, or paying the overdraft: never two in flight
+        on a limit of one) and takes one again at the head of the retries (``take(RETRY)``)."""
+        return self._free < 0 or any(not ticket.done() for ticket in self._queues[STOP])
 
     def _overdraw(self, ticket: asyncio.Future[None]) -> None:
         """A stop waited long enough: it goes out beside the request(s) in flight."""
