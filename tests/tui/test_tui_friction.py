@@ -198,3 +198,23 @@ async def test_after_a_download_the_preview_says_the_local_copy_is_the_same(tmp_
         await mon.press("d")
         await mon.until(lambda: (tmp_path / "downloads" / "TEST.JBI").exists())
         await mon.until(lambda: "local copy: the same" in mon.text(), message="the comparison was not said again")
+
+
+async def test_at_80x24_a_page_of_positions_is_all_on_screen_and_the_editor_opens_quiet(tmp_path):
+    async with monitor(tmp_path, size=(80, 24), allow_writes=True) as mon:
+        await mon.jump("variables", "P001")
+        panel = mon.app.panel("variables")
+        table = panel.query_one("#var-table")
+        # A position wraps onto 2 lines here: a page is as many positions as fit, all of them whole.
+        await mon.until(lambda: panel.row_lines > 1 and len(panel.values) == panel.page
+                        and table.virtual_size.height <= table.scrollable_content_region.height
+                        and f"P{panel.start + panel.page - 1:03d}" in mon.text(),
+                        message="the page of positions runs below the screen")
+        await mon.until(lambda: str(panel.selected()) == "P001")
+        await mon.press("e")
+        await mon.until(lambda: isinstance(mon.app.screen, VariableEditor) and "Frame" in mon.text())
+        assert "Back to" not in mon.text() and "cleared" not in mon.text()  # nothing was switched
+        await mon.press("escape")
+        await mon.jump("variables", "B000")  # one line a row again: the page grows back
+        await mon.until(lambda: panel.row_lines == 1 and len(panel.values) == panel.page
+                        and table.scrollable_content_region.height - panel.page <= 1)

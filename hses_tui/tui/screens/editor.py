@@ -61,6 +61,7 @@ class VariableEditor(ModalScreen["Any | None"]):
         if isinstance(old, Unavailable):  # an undefined position: start from zeros
             old = Position(Frame.PULSE, (0,) * 8) if address.var is VarType.P else BasePosition(Frame.PULSE, (0,) * 8)
         self.old = old
+        self._frame = getattr(old, "frame", None)  # the frame the fields are in
         self.encoding = encoding
         self.s_width = s_width
 
@@ -126,6 +127,9 @@ class VariableEditor(ModalScreen["Any | None"]):
             return
         event.stop()
         frame = Frame(event.value)
+        if frame == self._frame:
+            return  # the Select's own first message on opening: nothing changed
+        self._frame = frame
         back = frame == self.old.frame
         values = self.old.values()
         for axis in range(8):

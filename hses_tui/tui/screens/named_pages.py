@@ -25,12 +25,13 @@ T = TypeVar("T")
 FIRST_PAGE, LEAST, MOST = 16, 4, 64
 
 
-def page_rows(table: DataTable) -> int:
-    """The rows ``table`` shows whole (its header row taken off); FIRST_PAGE before layout."""
+def page_rows(table: DataTable, row_lines: int = 1) -> int:
+    """The rows ``table`` shows whole (its header row taken off), each ``row_lines`` tall (a
+    position wraps onto more lines at 80 columns); FIRST_PAGE before layout."""
     height = table.size.height
     if not height:
         return FIRST_PAGE
-    return max(LEAST, min(MOST, height - 1))
+    return max(LEAST, min(MOST, (height - 1) // max(1, row_lines)))
 
 
 #: The footer says "PgUp/PgDn Page"; the help says it once, in whole (``system``: no line of its own).
@@ -110,6 +111,7 @@ class NamedPages(Panel):
     NOUN: ClassVar[str] = ""
 
     page = FIRST_PAGE  # rows a page reads: as many as the table shows
+    row_lines = 1  # the lines of the tallest row shown (wrapped positions: 2 or more)
     names: Any = None  # hses_tui.context.Names of this controller (tui/context.py)
 
     def __init__(self, **kwargs: Any) -> None:
@@ -159,7 +161,7 @@ class NamedPages(Panel):
     def _fit_page(self) -> None:
         # The rows shown stay until the new page is read: a STALE header taking a line from the
         # table must not blank the values it is about (they stay, dimmed and marked).
-        page = page_rows(self.query_one(f"#{self.TABLE_ID}", DataTable))
+        page = page_rows(self.query_one(f"#{self.TABLE_ID}", DataTable), self.row_lines)
         if page == self.page:
             return
         if self.found:
@@ -169,6 +171,15 @@ class NamedPages(Panel):
             self.hses.poll_now()
         else:
             self.fit_page(page)
+
+    def rows_shown(self) -> None:
+        """The rows were painted: when they are taller or shorter than before (a page of
+        positions, then bytes), the page is fitted again, so that it is all on screen."""
+        table = self.query_one(f"#{self.TABLE_ID}", DataTable)
+        tallest = max((row.height for row in table.rows.values()), default=self.row_lines)
+        if tallest != self.row_lines:
+            self.row_lines = tallest
+            self.call_after_refresh(self._fit_page)
 
     def action_page(self, step: int) -> None:
         if not self.found:

@@ -259,6 +259,7 @@ class Variables(NamedPages):
             # After the rows are laid out (a cursor moved right after add_row is clamped to 0).
             table.call_after_refresh(table.move_cursor, row=self._cursor_to, animate=False)
             self._cursor_to = 0
+        self.rows_shown()
 
     def selected(self) -> Address | None:
         table = self.query_one("#var-table", DataTable)
