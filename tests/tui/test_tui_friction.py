@@ -218,3 +218,17 @@ async def test_at_80x24_a_page_of_positions_is_all_on_screen_and_the_editor_open
         await mon.jump("variables", "B000")  # one line a row again: the page grows back
         await mon.until(lambda: panel.row_lines == 1 and len(panel.values) == panel.page
                         and table.scrollable_content_region.height - panel.page <= 1)
+
+
+async def test_the_io_filter_names_no_area_for_its_mixed_rows(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("io")
+        io = mon.app.panel("io")
+        await mon.until(lambda: io.names is not None and "general input, read only" in mon.text())
+        await mon.press("slash")
+        await mon.type("CLAMP")
+        await mon.until(lambda: "bytes named *CLAMP*" in mon.text() and len(io.values) >= 2)
+        io.query_one("#io-table").move_cursor(row=0, column=0)  # the Signals column: no signal
+        await mon.until(lambda: io.selected_signal() is None)
+        await mon.pilot.pause()
+        assert "general input, read only" not in mon.text()  # the rows come from two areas

@@ -273,7 +273,8 @@ class IOScreen(NamedPages):
         from hses_tui.context import Signal
 
         signal = self.selected_signal()
-        area = self._area_of(signal[0]) if signal else self.area
+        # A filter lists bytes of any area: without a signal selected, no area is the rule.
+        area = self._area_of(signal[0]) if signal else (None if self.filter else self.area)
         text = f"{area.name}, {'writable: t toggles a signal' if area.writable else 'read only'}" if area else ""
         if not io_table_known(self.model):
             text += ", table assumed"  # DX200: no verbatim I/O table (PROTOCOL.md §8)
