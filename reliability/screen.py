@@ -93,7 +93,9 @@ async def _press(app: Any, key: bytes, marker: bytes) -> bool:
     return await _drawn(app, marker, start)
 
 
-_FOCUSED_JUMP = re.compile(rb"[^j]ump: 25")  # the focused field: its cursor splits "j" from "ump"
+# The focused field: its cursor splits the placeholder's "j" from "ump: ". Only the placeholder's
+# start is matched: its example (once "25, D010", now "D010") is the screen's to change.
+_FOCUSED_JUMP = re.compile(rb"[^j]ump: ")
 
 
 async def _focus_jump(app: Any) -> bool:
@@ -125,7 +127,8 @@ async def _hostile_text(folder: Path, encoding: str) -> Row:
             await _press(app, b"5", b"Pattern")
             await _drawn(app, marks["refused file name"])
             await _press(app, b"4", b"B000-B015 of 100")
-            if await _focus_jump(app):
+            f["jump field focused"] = await _focus_jump(app)  # else the S variable is never asked for
+            if f["jump field focused"]:
                 os.write(app.fd, b"S000\r")
                 await _drawn(app, marks["S variable"])
             os.write(app.fd, b"\x11")  # ctrl+q quits whatever has the focus
