@@ -196,6 +196,9 @@ class _BlockingPort(Port):
     def receive_one(self, deadline: float) -> bool:
         """Read and sort one datagram (to its exchange's inbox or handler, or counted); False
         when ``deadline`` has passed with nothing left to read."""
+        interrupt = self.owner.interrupt
+        if interrupt is not None:
+            interrupt()  # may raise: a transfer ends there (the CLI's deferred Ctrl-C)
         found = self._next(deadline)
         if found:
             found[0]._deliver(found[1])
@@ -417,8 +420,34 @@ def run(coro: Coroutine) -> Any:
         coro.close()
 
 
+class _OneAtATime:
+    """The blocking client's file lock. Its transfers run one after the other in one thread, so
+    nothing ever waits on it; a transfer begun inside another is a bug, and said so. (The
+    asyncio client's lock is an asyncio.Lock: asyncio would be imported for it, issue 14.)"""
+
+    __slots__ = ("busy",)
+
+    def __init__(self) -> None:
+        self.busy = False
+
+    async def __aenter__(self) -> None:
+        if self.busy:
+            raise RuntimeError("a file transfer is already under way on this client")
+        self.busy = True
+
+    async def __aexit__(self, *exc: object) -> None:
+        self.busy = False
+
+
 class BlockingClient(HSESClient):
     """``HSESClient`` on blocking sockets; drive its coroutines with ``run()``."""
+
+    @property
+    def _file_lock(self) -> _OneAtATime:  # type: ignore[override]
+        lock = self.__dict__.get("_file_lock_made")
+        if lock is None:
+            lock = self.__dict__["_file_lock_made"] = _OneAtATime()
+        return lock
 
     async def open(self) -> "BlockingClient":
         """Create both ports' first sockets (nothing is sent). OSError if the host does not

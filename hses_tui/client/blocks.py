@@ -122,9 +122,16 @@ class _Transfer:
         object, no wake-up through a waiting coroutine, per block one comparison."""
         outcome = self.outcome
         self._look_at = _monotonic() + self.timeout
-        while not outcome.done():
-            if not receive_one(self._look_at):  # nothing came by then
-                self._look_at = self._look(_monotonic())
+        try:
+            while not outcome.done():
+                if not receive_one(self._look_at):  # nothing came by then
+                    self._look_at = self._look(_monotonic())
+        except KeyboardInterrupt as stop:
+            # Ctrl-C / SIGTERM in the read: say what became of the transfer, as the asyncio
+            # client's CancelledError does (the CLI prints it).
+            if stop.args or outcome.done():
+                raise
+            raise type(stop)(self.cancelled("interrupted")) from None
         return outcome.result()
 
     def cancel(self, reason: str) -> bool:

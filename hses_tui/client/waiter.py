@@ -104,6 +104,8 @@ class Waiter:
         """Complete with ``result``; ``now``: resume the waiting task before returning."""
         if self._state == _PENDING:
             self._state, self._result = _DONE, result
+            if not self._callbacks:
+                return  # nobody to resume (a blocking driver's transfer): asyncio not looked up
             if now and _current_task(self._loop) is None:
                 self._run_callbacks()
             else:
