@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -24,7 +25,6 @@ from typing import Any
 from hses_tui import protocol as P
 from hses_tui.client import HSESClient, LocalFileError, TransferError, Unreachable
 from hses_tui.client.files import CMOS_BACKUP_NAME, write_atomically
-from hses_tui.client._aio import asyncio  # imported when first used (issue 14)
 
 from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, UsageError
 from .output import Output, error, progress_reporter
@@ -42,6 +42,13 @@ def _sha256(path: Path) -> tuple[int, str]:
             digest.update(chunk)
             size += len(chunk)
     return size, digest.hexdigest()
+
+
+def _is_interrupt(exc: BaseException) -> bool:
+    """Ctrl-c / SIGTERM: a KeyboardInterrupt on the blocking driver, a CancelledError on an event
+    loop (looked up only if asyncio is loaded: the CLI's blocking driver never loads it)."""
+    aio = sys.modules.get("asyncio")
+    return isinstance(exc, KeyboardInterrupt) or (aio is not None and isinstance(exc, aio.CancelledError))
 
 
 def _previous_entries(folder: Path) -> dict[str, dict[str, Any]]:
@@ -196,7 +203,9 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
             current = CMOS_BACKUP_NAME
             await run.cmos()
         current = ""
-    except (asyncio.CancelledError, KeyboardInterrupt):
+    except BaseException as stop:
+        if not _is_interrupt(stop):
+            raise
         run.interrupted = True
         first = run.skip_rest(names, "the backup was interrupted")
         being = (f"; {current} was being downloaded and was not saved" if current

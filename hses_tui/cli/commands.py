@@ -237,13 +237,17 @@ def _stopped_at(address: str, report: list[dict[str, Any]], parsed: list, writte
 @contextlib.contextmanager
 def _says_what_became() -> Iterator[None]:
     """On ctrl-c / SIGTERM during a transfer, say what became of it (blocks.py puts that into the
-    CancelledError) before the interrupt ends the command."""
+    KeyboardInterrupt, or the asyncio client's CancelledError) before the interrupt ends the
+    command."""
     try:
         yield
-    except asyncio.CancelledError as cancel:
-        what = cancel.args[0] if cancel.args else None
-        if isinstance(what, TransferError):
-            error(f"{'OUTCOME UNKNOWN: ' if what.outcome_unknown else ''}{what}")
+    except BaseException as stop:
+        what = stop.args[0] if stop.args else None
+        if not isinstance(what, TransferError) or isinstance(stop, Exception):
+            raise
+        error(f"{'OUTCOME UNKNOWN: ' if what.outcome_unknown else ''}{what}")
+        if isinstance(stop, KeyboardInterrupt):
+            raise Interrupted from None  # said: main adds no "nothing partial was left behind"
         raise
 
 

@@ -83,10 +83,10 @@ def _confirm(args, settings: Settings) -> None:
         raise UsageError("not confirmed; nothing was sent")
 
 
-# Commands that only use the robot port run on the blocking driver (hses_tui/client/blocking.py):
-# the same client rules without an event loop, less CPU per request and a shorter start-up
-# (issue 14). Transfers, record and watch keep the asyncio client.
-_ROBOT_PORT_ONLY = frozenset({"status", "alarms", "job", "position", "system", "write", "control"})
+# Every command but record and watch runs on the blocking driver (hses_tui/client/blocking.py):
+# the same client rules without an event loop, less CPU per request and per block, a shorter
+# start-up (issue 14; the file commands: bench/RESULTS.md, file transfers).
+_ON_AN_EVENT_LOOP = frozenset({"record", "watch"})
 
 
 def _names_cli(args):
@@ -99,15 +99,10 @@ def _names_cli(args):
 
 
 def _blocking(args) -> bool:
-    if args.command == "read":
-        from . import names as names_cli
-        return not names_cli.read_needs_files(args)
-    if args.command == "alarms" and getattr(args, "csv", False):
-        return False
-    return args.command in _ROBOT_PORT_ONLY
+    return args.command not in _ON_AN_EVENT_LOOP
 
 
-def _run_blocking(args, settings: Settings, out: Output) -> int:
+def _run_blocking(args, settings: Settings, out: Output, interrupts) -> int:
     from hses_tui.client.blocking import BlockingClient, run
 
     client = BlockingClient(settings.client_config(), settings.permissions())
@@ -115,7 +110,11 @@ def _run_blocking(args, settings: Settings, out: Output) -> int:
         run(client.open())
     except OSError as exc:
         raise Unreachable(f"cannot reach {settings.host}: {exc.strerror or exc}") from None
+    interrupts.attach(client)  # a Ctrl-C noted at a safe point is raised before the next read
     try:
+        if args.command == "files":
+            from .commands import cmd_files
+            return run(cmd_files(client, args, out, settings))
         names_cli = _names_cli(args)
         if names_cli is not None:
             return run(names_cli.run(client, args, out, settings))
@@ -126,10 +125,10 @@ def _run_blocking(args, settings: Settings, out: Output) -> int:
 
 
 async def _run_command(args, settings: Settings, out: Output) -> int:
+    """record and watch: the asyncio client (their sampling runs on the event loop)."""
     from hses_tui.client import HSESClient
 
     from . import record as record_cli
-    from .commands import COMMANDS, cmd_files
 
     client = HSESClient(settings.client_config(), settings.permissions())
     try:
@@ -137,14 +136,7 @@ async def _run_command(args, settings: Settings, out: Output) -> int:
     except OSError as exc:
         raise Unreachable(f"cannot reach {settings.host}: {exc.strerror or exc}") from None
     try:
-        if args.command == "files":
-            return await cmd_files(client, args, out, settings)
-        if args.command in ("record", "watch"):
-            return await record_cli.run(client, args, settings)
-        names_cli = _names_cli(args)
-        if names_cli is not None:
-            return await names_cli.run(client, args, out, settings)
-        return await COMMANDS[args.command](client, args, out)
+        return await record_cli.run(client, args, settings)
     finally:
         await client.close()
 
@@ -239,9 +231,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             from . import record as record_cli
             return record_cli.cmd_replay(args)  # a file: no controller, nothing sent
         _precheck(args, settings)
+        if _blocking(args):
+            from .interrupts import DeferredInterrupts
+            with DeferredInterrupts() as interrupts:  # SIGINT, SIGTERM, SIGHUP (cli/interrupts.py)
+                return _run_blocking(args, settings, out, interrupts)
         with _hangup_is_an_interrupt():
-            if _blocking(args):
-                return _run_blocking(args, settings, out)
             import asyncio
             return asyncio.run(_run_command(args, settings, out))
     except KeyboardInterrupt as exc:

@@ -130,11 +130,15 @@ def error(message: str) -> None:
     print(f"{PROG}: {literal(message)}", file=sys.stderr)
 
 
+_BAR_EVERY_S = 0.05  # the bar's updates at most this often (rich redraws it at 10 Hz)
+
+
 def progress_reporter(label: str, enabled: bool, unit: str = "bytes"):
     """A context manager yielding ``progress(done, total)``: a rich bar on a TTY stderr, else None.
 
     ``unit`` is "bytes" (a transfer) or "files" (a backup: one bar for the whole run)."""
     import contextlib
+    from time import monotonic
 
     @contextlib.contextmanager
     def bar():
@@ -156,8 +160,16 @@ def progress_reporter(label: str, enabled: bool, unit: str = "bytes"):
         with Progress(TextColumn("{task.description}"), BarColumn(), *counter,
                       console=Console(stderr=True), transient=True) as prog:
             task = prog.add_task(escape(label), total=None)  # names shown literally
+            shown_at = -_BAR_EVERY_S
 
             def update(done: int, total: int | None, label: str | None = None) -> None:
+                # Called per block: rich's update (3 us) was a tenth of a block's time at full
+                # speed, and the bar is drawn 10 times a second; the last call always goes.
+                nonlocal shown_at
+                now = monotonic()
+                if now - shown_at < _BAR_EVERY_S and done != total:
+                    return
+                shown_at = now
                 prog.update(task, completed=done, total=total,
                             **({"description": escape(label)} if label else {}))
             yield update
