@@ -59,12 +59,22 @@ def table_rows(screen_id: str, table: str, rows: int = 1) -> Callable[[HsesApp],
     return lambda app: app.panel(screen_id).query_one(f"#{table}").row_count >= rows
 
 
+def whole_page(screen_id: str, table: str) -> Callable[[HsesApp], bool]:
+    """A paged screen's page fitted to its table (named_pages.py) and all read."""
+    def ready(app: HsesApp) -> bool:
+        panel = app.panel(screen_id)
+        rows = panel.query_one(f"#{table}").row_count
+        fitted = panel.query_one(f"#{table}").scrollable_content_region.height - panel.page <= 1
+        return rows == panel.page and fitted and not panel._cursor_to
+    return ready
+
+
 SCREENS = {
     "dashboard": lambda app: table_rows("dashboard", "axes", 6)(app) and set(WATCH) <= set(
         app.panel("dashboard").query_one("WatchList").read_at),
     "alarms": table_rows("alarms", "history", 5),
-    "io": table_rows("io", "io-table", 16),
-    "variables": table_rows("variables", "var-table", 16),
+    "io": whole_page("io", "io-table"),
+    "variables": whole_page("variables", "var-table"),
     "files": lambda app: len(app.panel("files").names) > 3 and "bytes" in str(
         app.panel("files").query_one("#preview-info").content),  # the selected job's preview in
     "system": table_rows("system", "meters", 5),
