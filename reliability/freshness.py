@@ -60,12 +60,15 @@ async def one_read_dropped(folder: Path, scale: Scale) -> Row:
             await run.show("variables")
             panel = run.app.panel("variables")
             table = panel.query_one("#var-table")
-            await run.until(lambda: table.row_count == 16, 10.0, "no variable page")
+            # A page holds as many rows as the table shows (screens/named_pages.py): wait for it.
+            await run.until(lambda: table.row_count > 0 and table.row_count == panel.page
+                            and len(panel.values) == panel.page, 10.0, "no variable page")
+            last = f"B{panel.page - 1:03d}"
             with drop_commands(sim, {0x302}) as count:
                 t0 = time.monotonic()
                 await run.until(lambda: "STALE" in header(run, "variables"), 10.0, "never said STALE")
                 figures["t_panel_stale"] = time.monotonic() - t0
-                figures["says why"] = "no answer to the B000-B015 read" in header(run, "variables")
+                figures["says why"] = f"no answer to the B000-{last} read" in header(run, "variables")
                 figures["dimmed"] = panel.has_class("-stale-part")
                 try:  # the bar's age is the oldest visible part's: STALE once past a few rounds
                     await run.until(lambda: "STALE" in run.bar(), 10.0)
