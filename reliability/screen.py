@@ -126,7 +126,7 @@ async def _hostile_text(folder: Path, encoding: str) -> Row:
             await _drawn(app, marks["hour meter start"])
             await _press(app, b"5", b"Pattern")
             await _drawn(app, marks["refused file name"])
-            await _press(app, b"4", b"B000-B015 of 100")
+            await _press(app, b"4", b" of 100")  # the page range: as many rows as fit
             f["jump field focused"] = await _focus_jump(app)  # else the S variable is never asked for
             if f["jump field focused"]:
                 os.write(app.fd, b"S000\r")
