@@ -117,6 +117,10 @@ class Alarms(Panel):
         active = InfoTable(id="active")
         self._columns(active)
         yield active
+        # In the table's place when there is none: a sentence, not a cell under the Name column.
+        none = Label(Text("no active alarm", style="dim"), id="active-none")
+        none.display = False  # until the alarms are read: before that, nothing is known
+        yield none
         with Horizontal(classes="bar"):
             yield Label("History", classes="heading")
             yield Select(
@@ -182,7 +186,7 @@ class Alarms(Panel):
 
     #: The active alarms come with the session's essentials ("alarms"); the history is this
     #: screen's own read. Each dims apart when stale.
-    PARTS = {"alarms": "#active", ALARM_HISTORY: "#history"}
+    PARTS = {"alarms": "#active, #active-none", ALARM_HISTORY: "#history"}
 
     def reads(self) -> dict[str, Any]:
         return {ALARM_HISTORY: self.read}
@@ -207,9 +211,11 @@ class Alarms(Panel):
 
     def show_active(self, alarms: list[Any]) -> None:
         rows = [(f"a{i}", alarm_row(a)) for i, a in enumerate(x for x in alarms if not x.empty)]
-        if not rows:
-            rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text("no active alarm", style="dim")))]
-        self._show_rows(self.query_one("#active", DataTable), rows)
+        table = self.query_one("#active", DataTable)
+        table.display = bool(rows)
+        self.query_one("#active-none", Label).display = not rows
+        if rows:
+            self._show_rows(table, rows)
 
     def show(self, data: AlarmData | None) -> None:
         if data is not None and data.category == self.category:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from rich.table import Table
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.widgets import Label, RichLog
@@ -58,7 +59,12 @@ class EventLog(Panel):
         theme = self.app.current_theme
         colour = {"alarm": theme.error, "write": theme.warning, "control": theme.warning,
                   "link": theme.accent}.get(entry.kind) or ""
-        line = Text(f"{entry.time} ", style="dim")
-        line.append(f"{entry.kind.upper():<7} ", style=f"bold {colour}".strip())
-        line.append(entry.text)  # literal: may quote controller text
-        self.query_one("#events", RichLog).write(safe(line))
+        # A grid, so a long entry wraps under its own text (a hanging indent), not under the time;
+        # a word longer than the room (a path) is folded, never cut off.
+        line = Table.grid(padding=(0, 1))
+        line.add_column(no_wrap=True)
+        line.add_column(no_wrap=True, min_width=7)
+        line.add_column(overflow="fold")
+        line.add_row(Text(entry.time, style="dim"), Text(entry.kind.upper(), style=f"bold {colour}".strip()),
+                     safe(Text(entry.text)))  # literal: may quote controller text
+        self.query_one("#events", RichLog).write(line)

@@ -25,7 +25,8 @@ from ..watch_items import MAX_ITEMS, Item, byte_key
 from .tables import set_text, sync_rows
 
 #: Item and Age as wide as their widest text (#20010, "2 min"), Value at least a D variable's width;
-#: the Name takes what is left, up to 16 (wider names wrap: nothing is cut off).
+#: the Name takes what is left, up to 16 (a wider name is cut with "…" on its one line: the
+#: Variables screen shows it whole).
 WIDTHS = {"item": 6, "name": 16, "value": 11, "age": 5}
 #: Types the Variables screen's editor writes (I/O goes through the signal toggle).
 EDITABLE = (VarType.B, VarType.I, VarType.D, VarType.R, VarType.S, VarType.P, VarType.BP, VarType.EX, VarType.M)
@@ -173,6 +174,7 @@ class WatchList(Vertical):
             return
         self._drawn = drawn
         self._columns()
+        name_width = self.query_one(WatchTable)._hses_widths[0]
         rows = []
         for item in self.items:
             text = str(item)
@@ -181,7 +183,9 @@ class WatchList(Vertical):
             shown = "not read yet" if at is None else ("ON" if value else "OFF") if isinstance(
                 item, Signal) and not isinstance(value, Unavailable) else show_value(value)
             age = None if at is None or now is None else max(0.0, now - at)
-            rows.append((text, (Text(text, style="bold"), Text(self.name_of(item)), Text(shown),
+            name = Text(self.name_of(item), no_wrap=True, overflow="ellipsis")
+            name.truncate(name_width, overflow="ellipsis")
+            rows.append((text, (Text(text, style="bold"), name, Text(shown),
                                 Text(age_words(age) if at is not None else ""))))
         if not rows:
             rows = [("none", (Text("none", style="dim"), Text(""), Text("w: pin one", style="dim"), Text("")))]

@@ -1,0 +1,51 @@
+"""The app tried as a new user at 80x24, 120x40 and 200x50 (issue 11, "every size used well"):
+what a professional tool would not show, pinned on what the screen shows."""
+
+from __future__ import annotations
+
+from test_tui_overview import watch_rows
+from tui_helpers import monitor
+
+
+async def test_at_120x40_a_long_watched_name_is_cut_on_its_one_line_not_wrapped(tmp_path):
+    # The Name column at 120 columns is 6 wide: CYCLE_MODE showed as "CYCLE_" with "MODE" on a
+    # second line of the row, under the name, as if it were another row.
+    async with monitor(tmp_path, size=(120, 40), watch=("B000", "D010")) as mon:
+        await mon.until(lambda: mon.app.context.names, timeout=20, message="no names read")
+        await mon.until(lambda: len(watch_rows(mon)) == 2 and watch_rows(mon)[0][2] != "not read yet")
+        lines = mon.text().splitlines()
+        at = next(i for i, line in enumerate(lines) if " B000 " in line)
+        assert "CYCLE…" in lines[at], lines[at]
+        assert " D010 " in lines[at + 1], lines[at:at + 2]  # the next row, on the next line
+        assert "MODE" not in mon.text()
+
+
+async def test_with_no_active_alarm_the_alarms_screen_says_so_across_the_table(tmp_path):
+    # "no active alarm" sat under the Name column, 50 columns in, below empty Code/Sub/Time headers.
+    async with monitor(tmp_path, size=(120, 40)) as mon:
+        await mon.show("alarms")
+
+        def sentence() -> str:
+            lines = mon.text().splitlines()
+            at = next((i for i, line in enumerate(lines) if line.strip() == "Active alarms"), None)
+            return lines[at + 1] if at is not None else ""
+
+        await mon.until(lambda: sentence().strip() == "no active alarm", message=mon.text())
+        assert sentence().startswith("  no active alarm")  # where a row's first cell starts
+        mon.sim.state.raise_alarm(4460, "DIVIDE BY ZERO", data=3, history=False)
+        await mon.until(lambda: "Code" in sentence() and "no active alarm" not in mon.text())
+        mon.sim.state.clear_alarms()
+        await mon.until(lambda: sentence().strip() == "no active alarm" and "DIVIDE" not in sentence())
+
+
+async def test_at_80x24_a_long_log_line_wraps_under_its_text_not_under_the_time(tmp_path):
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        mon.app.log_event("write", "D010 = 4242 (was 5) from the Variables screen, confirmed by the "
+                                   "operator; the audit trail keeps it")
+        await mon.show("log")
+        await mon.until(lambda: "confirmed" in mon.text())
+        lines = mon.text().splitlines()
+        at = next(i for i, line in enumerate(lines) if "WRITE" in line)
+        indent = lines[at].index("D010")
+        follow = lines[at + 1]
+        assert follow[:indent].strip() == "" and follow[indent] != " ", lines[at:at + 2]
