@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import asyncio
 import random
+import time
 from pathlib import Path
 
 import pytest
 
-from hses_tui.client import (ClientConfig, Permissions, TransferCancelled, TransferError,
-                             Unreachable)
+from hses_tui.client import (ClientConfig, LocalFileError, Permissions, TransferCancelled,
+                             TransferError, Unreachable)
 from hses_tui.client.blocking import BlockingClient, run
 from hses_tui.sim import SimConfig
 
@@ -113,3 +114,57 @@ async def test_a_cancel_from_the_progress_callback_leaves_nothing(tmp_path: Path
             assert not client.transferring
     assert "Nothing was saved" in str(error) and again == DATA
     assert leftovers(tmp_path) == []
+
+
+async def test_a_ctrl_c_in_a_download_retires_its_id_as_a_cancel_does(tmp_path: Path) -> None:
+    """A KeyboardInterrupt (the CLI's Ctrl-C) in the read of block 5: nothing is saved, and the
+    block already on its way is counted late (the id retired, as after a cancel), never taken."""
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.files.put("BIG.DAT", DATA)
+        with blocking(sim) as client:
+            def interrupted() -> BaseException:
+                reads = 0
+
+                def ctrl_c_at_block_5() -> None:
+                    nonlocal reads
+                    reads += 1
+                    if reads == 5:
+                        raise KeyboardInterrupt
+
+                client._file.interrupt = ctrl_c_at_block_5
+                with pytest.raises(KeyboardInterrupt) as caught:
+                    run(client.download("BIG.DAT", tmp_path))
+                client._file.interrupt = None
+                # Block 5 (sent after ACK 4) comes to a closed exchange: one blocking read.
+                assert client._file.ports[0].receive_one(time.monotonic() + 5.0)
+                return caught.value
+
+            error = await asyncio.to_thread(interrupted)
+            stats = client.stats
+            assert not client.transferring
+    assert "interrupted. Nothing was saved" in str(error.args[0])
+    assert stats.discarded_late >= 1 and stats.discarded_duplicate == 0
+    assert leftovers(tmp_path) == []
+
+
+async def test_an_upload_reads_its_source_whole_or_sends_nothing(tmp_path: Path) -> None:
+    """The local file is read whole before anything is sent: an empty one is one empty block,
+    a folder given as the source is a clear error with nothing sent."""
+    (tmp_path / "EMPTY.DAT").write_bytes(b"")
+    (tmp_path / "TWO.DAT").write_bytes(DATA)
+    async with running_sim(SimConfig(motion=False)) as sim:
+        with blocking(sim) as client:
+            def both() -> BaseException:
+                run(client.upload(tmp_path / "EMPTY.DAT"))
+                run(client.upload(str(tmp_path / "TWO.DAT")))
+                sent = client.stats.sent
+                with pytest.raises(LocalFileError, match="cannot read") as caught:
+                    run(client.upload(tmp_path, "DIR.DAT"))
+                assert client.stats.sent == sent
+                return caught.value
+
+            error = await asyncio.to_thread(both)
+        assert sim.state.files.get("EMPTY.DAT") == b""
+        assert sim.state.files.get("TWO.DAT") == DATA
+        assert "DIR.DAT" not in sim.state.files
+    assert "Nothing was written" in str(error)

@@ -38,10 +38,11 @@ import socket
 import struct
 import sys
 import time
+from pathlib import Path
 from typing import Any, Callable, Coroutine, Iterable
 
 from hses_tui import protocol as P
-from hses_tui.protocol import Division, Operation
+from hses_tui.protocol import Division, Kind, Operation
 
 from .client import HSESClient, _Garbled
 from .transport import _RECV_SIZE, INBOX_LIMIT, Channel, Exchange, Port
@@ -439,6 +440,17 @@ class _OneAtATime:
         self.busy = False
 
 
+_FILES: Any = None  # client/files.py, imported by the first transfer (status needs none)
+
+
+def _files() -> Any:
+    global _FILES
+    from . import files
+
+    _FILES = files
+    return files
+
+
 class BlockingClient(HSESClient):
     """``HSESClient`` on blocking sockets; drive its coroutines with ``run()``."""
 
@@ -448,6 +460,42 @@ class BlockingClient(HSESClient):
         if lock is None:
             lock = self.__dict__["_file_lock_made"] = _OneAtATime()
         return lock
+
+    # -- file transfers as plain functions (download, read, upload): no coroutine per file --------
+    # A small job file is one block, so each file pays its whole set-up per round trip (bench 4):
+    # the module is looked up once, the lock is its flag, and the transfer reads its port itself
+    # (``files.*_now``, ``_Transfer.run_now``). The coroutines (list, delete, the CMOS backup) are
+    # ``HSESClient``'s, under the same flag.
+    def read_file(self, name: str, progress: Any = None) -> Any:  # type: ignore[override]
+        return _call(_Call, (self._one_transfer, ((_FILES or _files()).read_file_now,
+                                                  (self, name, progress))))
+
+    def download(self, name: str, dest: Any, progress: Any = None,  # type: ignore[override]
+                 overwrite: bool = False) -> Any:
+        return _call(_Call, (self._one_transfer, ((_FILES or _files()).download_now,
+                                                  (self, name, Path(dest), progress, overwrite))))
+
+    def upload(self, local_path: Any, name: str | None = None,  # type: ignore[override]
+               progress: Any = None) -> Any:
+        return _call(_Call, (self._upload, (local_path, name, progress)))
+
+    def _upload(self, args: tuple) -> str:
+        local_path, name, progress = args
+        path = local_path if isinstance(local_path, Path) else Path(local_path)
+        if not self.permissions.writes:  # a write: permitted or refused before anything is read
+            self.check_permitted(Kind.WRITE, f"upload {name or path.name}")
+        return self._one_transfer(((_FILES or _files()).upload_now, (self, path, name, progress)))
+
+    def _one_transfer(self, call: tuple) -> Any:
+        function, args = call
+        lock = self.__dict__.get("_file_lock_made") or self._file_lock
+        if lock.busy:
+            raise RuntimeError("a file transfer is already under way on this client")
+        lock.busy = True
+        try:
+            return function(*args)
+        finally:
+            lock.busy = False
 
     async def open(self) -> "BlockingClient":
         """Create both ports' first sockets (nothing is sent). OSError if the host does not

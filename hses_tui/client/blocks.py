@@ -116,6 +116,20 @@ class _Transfer:
             if self.client._transfer is self:
                 self.client._transfer = None
 
+    def run_now(self) -> Any:
+        """``run`` on the blocking driver's port, as a plain function (no coroutine per
+        transfer): the opening request has been sent; read the port until the outcome."""
+        client = self.client
+        client._transfer = self
+        try:
+            return self._run_blocking(self.exchange.channel.receive_one)
+        finally:
+            exchange = self.exchange
+            exchange.handler = None
+            exchange.on_abort = None
+            if client._transfer is self:
+                client._transfer = None
+
     def _run_blocking(self, receive_one: Callable[[float], bool]) -> Any:
         """On a blocking port: read it until the outcome, and look at the progress whenever the
         time for it comes (what the timer does on a loop, as the reads' deadline): no timer

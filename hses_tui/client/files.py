@@ -32,9 +32,10 @@ from .errors import LocalFileError, OutcomeUnknown, TransferError, Unreachable, 
 
 if TYPE_CHECKING:
     from .client import HSESClient
+    from .transport import Exchange
 
 __all__ = ["FileListing", "list_files", "read_file", "download", "upload", "delete",
-           "download_cmos_backup"]
+           "download_cmos_backup", "read_file_now", "download_now", "upload_now", "receive_now"]
 
 log = logging.getLogger(__name__)
 NO_MATCH = 0xE2A7  # "file not in the requested file list"
@@ -74,13 +75,37 @@ def _checked_name_bytes(client: "HSESClient", name: str) -> bytes:
         return encode_name(name, encoding)  # the same InvalidRequest as everywhere else
 
 
+def _start_download(client: "HSESClient", exchange: "Exchange", service: Service, payload: bytes,
+                    label: str, progress: Progress | None,
+                    first_timeout: float | None) -> Download:
+    """Send the request first: the transfer is set up while the controller works on it (nothing
+    is read before the transfer takes its answers)."""
+    exchange.send(file_request(service, exchange.request_id, payload))
+    return Download(client, exchange, service, label, progress, first_timeout)
+
+
+def _unreachable(client: "HSESClient", label: str, exc: OSError, more: str = "") -> Unreachable:
+    config = client.config
+    return Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
+                       f"{exc.strerror or exc}{more}")
+
+
+def _no_answer(client: "HSESClient", label: str, attempts: int,
+               first_timeout: float | None) -> Unreachable:
+    config = client.config
+    wait = first_timeout if first_timeout is not None else config.file_timeout
+    return Unreachable(f"{label}: no answer from {config.host}:{config.file_port} after "
+                       f"{attempts} attempt(s) of {wait:g} s. Check the address, the file port "
+                       "and that HSES file control is enabled.", label)
+
+
 async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes, label: str,
                           progress: Progress | None, *, first_timeout: float | None = None,
                           attempts: int | None = None) -> bytes:
-    """Run a controller -> PC transfer (list or save) and return the concatenated data."""
+    """Run a controller -> PC transfer (list or save) and return the concatenated data.
+    (``receive_now`` is the same for the blocking driver, as a plain function.)"""
     channel = client._file_channel()
-    config = client.config
-    attempts = 1 + config.retries if attempts is None else attempts
+    attempts = 1 + client.config.retries if attempts is None else attempts
     for attempt in range(attempts):
         if attempt:
             client.stats.retries += 1
@@ -88,10 +113,8 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
         timed_out = False
         try:
             try:
-                # The request first: the transfer is set up while the controller works on it
-                # (nothing is read before the transfer takes its answers).
-                exchange.send(file_request(service, exchange.request_id, payload))
-                transfer = Download(client, exchange, service, label, progress, first_timeout)
+                transfer = _start_download(client, exchange, service, payload, label, progress,
+                                           first_timeout)
                 return await transfer.run()
             except NothingArrived:
                 timed_out = True  # nothing came: start again with a new id (a list/save only reads)
@@ -99,14 +122,39 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
                 timed_out = True  # blocks for this id may still come: retire it (quarantine)
                 raise
             except OSError as exc:
-                raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
-                                  f"{exc.strerror or exc}") from None
+                raise _unreachable(client, label, exc) from None
         finally:
             exchange.close(timed_out=timed_out)
-    wait = first_timeout if first_timeout is not None else config.file_timeout
-    raise Unreachable(f"{label}: no answer from {config.host}:{config.file_port} after "
-                      f"{attempts} attempt(s) of {wait:g} s. Check the address, the file port "
-                      "and that HSES file control is enabled.", label)
+    raise _no_answer(client, label, attempts, first_timeout)
+
+
+def receive_now(client: "HSESClient", service: Service, payload: bytes, label: str,
+                progress: Progress | None, *, first_timeout: float | None = None,
+                attempts: int | None = None) -> bytes:
+    """``_receive_blocks`` on the blocking driver, with no coroutine (the transfer reads its
+    port itself: ``run_now``). A Ctrl-C retires the id as a cancel does."""
+    channel = client._file_channel()
+    attempts = 1 + client.config.retries if attempts is None else attempts
+    for attempt in range(attempts):
+        if attempt:
+            client.stats.retries += 1
+        exchange = channel.try_open_exchange(service) or channel.open_now(service)
+        timed_out = False
+        try:
+            try:
+                transfer = _start_download(client, exchange, service, payload, label, progress,
+                                           first_timeout)
+                return transfer.run_now()
+            except NothingArrived:
+                timed_out = True
+            except (TransferError, UnknownStatus, KeyboardInterrupt):
+                timed_out = True
+                raise
+            except OSError as exc:
+                raise _unreachable(client, label, exc) from None
+        finally:
+            exchange.close(timed_out=timed_out)
+    raise _no_answer(client, label, attempts, first_timeout)
 
 
 async def list_files(client: "HSESClient", pattern: str = "*.JBI") -> FileListing:
@@ -132,6 +180,13 @@ async def read_file(client: "HSESClient", name: str, progress: Progress | None =
     name = check_file_name(name)
     return await _receive_blocks(client, Service.FILE_SAVE, _checked_name_bytes(client, name),
                                  f"download {name}", progress)
+
+
+def read_file_now(client: "HSESClient", name: str, progress: Progress | None = None) -> bytes:
+    """``read_file`` on the blocking driver, as a plain function."""
+    name = check_file_name(name)
+    return receive_now(client, Service.FILE_SAVE, _checked_name_bytes(client, name),
+                       f"download {name}", progress)
 
 
 # Batch CMOS backup (PROTOCOL.md §9.5): a save of this fixed path. The path is ours, a constant,
@@ -182,13 +237,27 @@ def target_path(name: str, dest: Path) -> Path:
     return dest
 
 
-async def download(client: "HSESClient", name: str, dest: Path, progress: Progress | None,
-                   overwrite: bool) -> Path:
+def _download_target(name: str, dest: Path, overwrite: bool) -> Path:
     target = target_path(name, dest)
-    if target.exists() and not overwrite:
+    if not overwrite and target.exists():
         raise LocalFileError(f"{target} already exists; not overwritten (use overwrite / "
                              "--overwrite to replace it). Nothing was downloaded.")
+    return target
+
+
+async def download(client: "HSESClient", name: str, dest: Path, progress: Progress | None,
+                   overwrite: bool) -> Path:
+    target = _download_target(name, dest, overwrite)
     data = await read_file(client, name, progress)
+    write_atomically(target, data, overwrite=overwrite)
+    return target
+
+
+def download_now(client: "HSESClient", name: str, dest: Path, progress: Progress | None,
+                 overwrite: bool) -> Path:
+    """``download`` on the blocking driver, as a plain function."""
+    target = _download_target(name, dest, overwrite)
+    data = read_file_now(client, name, progress)
     write_atomically(target, data, overwrite=overwrite)
     return target
 
@@ -233,46 +302,98 @@ def write_atomically(target: Path, data: bytes, *, overwrite: bool) -> None:
             pass
 
 
-async def upload(client: "HSESClient", local_path: Path, name: str | None,
-                 progress: Progress | None) -> str:
+_O_READ = os.O_RDONLY | getattr(os, "O_BINARY", 0)
+
+
+def _read_whole(path: Path) -> bytes:
+    """The whole file, read with bare ``os`` calls: ``open`` builds a FileIO and a buffered
+    reader around them (10 us against 3.7 us for a job file: a small upload's local cost)."""
+    fd = os.open(path, _O_READ)
+    try:
+        size = os.fstat(fd).st_size
+        data = os.read(fd, size + 1)
+        if len(data) == size:  # one byte short of the request: the end of a regular file
+            return data
+        parts = [data]  # grown or shrunk since fstat, a size fstat does not give (/proc), or
+        # a read cut at its 2 GiB cap: read on to the end
+        while chunk := os.read(fd, 1 << 16):
+            parts.append(chunk)
+        return b"".join(parts)
+    finally:
+        os.close(fd)
+
+
+def _upload_source(client: "HSESClient", local_path: Path,
+                   name: str | None) -> tuple[str, bytes, bytes]:
+    """The name it is stored as, the whole content and the name's bytes; a bad name or an
+    unreadable file fails here, with nothing sent."""
     name = check_file_name(name if name is not None else local_path.name)
     try:
-        with open(local_path, "rb") as source:  # whole file first: a source vanishing later cannot matter
-            data = source.read()
+        data = _read_whole(local_path)  # whole file first: a source vanishing later cannot matter
     except OSError as exc:
         raise _local_error(exc, f"cannot read {local_path}") from None
+    return name, data, _checked_name_bytes(client, name)
+
+
+def _start_upload(client: "HSESClient", exchange: "Exchange", label: str, name_bytes: bytes,
+                  data: bytes, progress: Progress | None) -> Upload:
+    """The request goes first, and the data blocks are built while the controller answers it
+    (nothing is read before the transfer takes its answers): blocks of MAX_DATA bytes numbered
+    from 1, bit 31 on the last, empty data one empty block (§9.3, as protocol.split_blocks,
+    without its list of pairs)."""
+    service = Service.FILE_LOAD
+    request_id = exchange.request_id
+    datagrams = [file_request(service, request_id, name_bytes)]
+    exchange.send(datagrams[0])
+    count = max(1, -(-len(data) // MAX_DATA))
+    blocks = [0]
+    for number in range(1, count + 1):
+        last = number == count
+        blocks.append(number | LAST_BLOCK if last else number)
+        datagrams.append(file_data(service, request_id, number,
+                                   data[(number - 1) * MAX_DATA:number * MAX_DATA], last))
+    return Upload(client, exchange, label, blocks, datagrams, len(data), progress)
+
+
+async def upload(client: "HSESClient", local_path: Path, name: str | None,
+                 progress: Progress | None) -> str:
+    name, data, name_bytes = _upload_source(client, local_path, name)
     channel = client._file_channel()
-    config = client.config
     service = Service.FILE_LOAD
     label = f"upload {name}"
-    name_bytes = _checked_name_bytes(client, name)
     exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
     timed_out = False
     try:
         try:
-            # The name was checked and encoded above: a bad one fails with nothing sent. The
-            # request goes first, and the data blocks are built while the controller answers it
-            # (nothing is read before the transfer takes its answers): blocks of MAX_DATA bytes
-            # numbered from 1, bit 31 on the last, empty data one empty block (§9.3, as
-            # protocol.split_blocks, without its list of pairs).
-            request_id = exchange.request_id
-            datagrams = [file_request(service, request_id, name_bytes)]
-            exchange.send(datagrams[0])
-            count = max(1, -(-len(data) // MAX_DATA))
-            blocks = [0]
-            for number in range(1, count + 1):
-                last = number == count
-                blocks.append(number | LAST_BLOCK if last else number)
-                datagrams.append(file_data(service, request_id, number,
-                                           data[(number - 1) * MAX_DATA:number * MAX_DATA], last))
-            transfer = Upload(client, exchange, label, blocks, datagrams, len(data), progress)
-            await transfer.run()
+            await _start_upload(client, exchange, label, name_bytes, data, progress).run()
         except (TransferError, asyncio.CancelledError):
             timed_out = True  # ACKs for this id may still come: retire it (quarantine)
             raise
         except OSError as exc:
-            raise Unreachable(f"{label}: cannot send to {config.host}:{config.file_port}: "
-                              f"{exc.strerror or exc}") from None
+            raise _unreachable(client, label, exc) from None
+        return name
+    finally:
+        exchange.close(timed_out=timed_out)
+
+
+def upload_now(client: "HSESClient", local_path: Path, name: str | None,
+               progress: Progress | None) -> str:
+    """``upload`` on the blocking driver, as a plain function (no coroutine per transfer). A
+    Ctrl-C retires the id as a cancel does."""
+    name, data, name_bytes = _upload_source(client, local_path, name)
+    channel = client._file_channel()
+    service = Service.FILE_LOAD
+    label = f"upload {name}"
+    exchange = channel.try_open_exchange(service) or channel.open_now(service)
+    timed_out = False
+    try:
+        try:
+            _start_upload(client, exchange, label, name_bytes, data, progress).run_now()
+        except (TransferError, KeyboardInterrupt):
+            timed_out = True
+            raise
+        except OSError as exc:
+            raise _unreachable(client, label, exc) from None
         return name
     finally:
         exchange.close(timed_out=timed_out)
