@@ -13,7 +13,8 @@ port is free; the screens change only when the content did (the loader compares 
 from __future__ import annotations
 
 import asyncio
-from typing import Any
+import contextlib
+from typing import Any, Iterator
 
 from hses_tui.context import ControllerFiles, JobListing, Names, cached_job, cached_names, load_job, load_names
 from hses_tui.session import PanelRead, Update
@@ -37,6 +38,7 @@ class ScreenContext:
         self.tasks: list[str] = []  # "sub 1 PICK-01": the sub tasks' jobs, read when the job changed
         self._in_transfer = ""  # which of ours ("names", "job") is on the file port now
         self._again: set[str] = set()  # ours cut short for the operator's file work: load again after it
+        self._operator_work: list[str] = []  # the operator's lists and previews under way (no slot holds them)
         self._names_loading = False
         self._names_read_at: float | None = None  # app clock, when the last load of the names ended
 
@@ -83,6 +85,23 @@ class ScreenContext:
             self.reload_names(quiet=True)
 
     # ------------------------------------------------------------------ the file port: the operator first
+    @property
+    def operator_work(self) -> str:
+        """The operator's file work under way ("download MASTER.JBI", "file list *.JBI"), or "":
+        what Esc may cancel. The name files and jobs read here are never the operator's."""
+        return self.app.session.slots.held("file") or next(reversed(self._operator_work), "")
+
+    @contextlib.contextmanager
+    def operators(self, what: str) -> Iterator[None]:
+        """The operator's file work that holds no slot (a list, a preview): ours gives way, and
+        ``operator_work`` says ``what`` while it runs (so Esc cancels it, and only it)."""
+        self.give_way()
+        self._operator_work.append(what)
+        try:
+            yield
+        finally:
+            self._operator_work.remove(what)
+
     def give_way(self) -> None:
         """The operator starts file work (a list, a transfer, a preview): a name file or job of ours
         on the file port stops now (nothing of it is kept) and is read again once the port is free."""
@@ -93,7 +112,7 @@ class ScreenContext:
 
     def _busy(self) -> bool:
         client = self.app.client
-        return bool(getattr(client, "transferring", False) or self.app.session.slots.held("file"))
+        return bool(getattr(client, "transferring", False) or self.operator_work)
 
     async def _port_free(self) -> None:
         while self._busy():  # a condition, checked a few times a second: the operator's work is first

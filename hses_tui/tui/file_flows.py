@@ -57,9 +57,9 @@ class FileFlows:
         if self.client is None:
             return
         panel.show_problem(f"reading the list of {pattern} ...")
-        self.context.give_way()  # the operator's list before the background's name files
         try:
-            names = await self.client.list_files(pattern)
+            with self.context.operators(f"file list {pattern}"):  # before the background's name files
+                names = await self.client.list_files(pattern)
         except (HSESError, ValueError) as error:
             panel.show_problem(explain(error, f"file list {pattern}"))
             return
@@ -71,12 +71,14 @@ class FileFlows:
             self.log_event("file", f"unsafe file names refused: {', '.join(refused)}")
 
     def action_cancel_transfer(self: "AppShell") -> None:
-        """Esc: end the file transfer under way; nothing partial is kept (client/blocks.py)."""
-        client = self.client
-        if client is not None and getattr(client, "transferring", False):
+        """Esc: end the operator's file transfer under way; nothing partial is kept (client/
+        blocks.py). The app's own name files and job are not the operator's: Esc leaves them be
+        (an operator leaving a screen would lose the names, tui/context.py)."""
+        client, what = self.client, self.context.operator_work
+        if what and client is not None and getattr(client, "transferring", False):
             if client.cancel_transfer("cancelled by the operator"):
                 self._transfer_cancelled = True
-                self.log_event("file", f"{self.session.slots.held('file') or 'transfer'}: cancelled by the operator")
+                self.log_event("file", f"{what}: cancelled by the operator")
 
     def download_file(self: "AppShell", name: str) -> None:
         if self._claim("file", f"download {name}"):

@@ -150,3 +150,45 @@ async def test_esc_cancels_an_upload_and_the_controller_keeps_no_partial_job(tmp
         assert mon.sim.state.files.get("BIG.JBI") is None, mon.notes()
         assert ("load", "BIG.JBI") not in mon.sim.counters.files
         assert '"target": "file BIG.JBI"' in mon.app.audit.path.read_text()  # the attempt is audited
+
+
+def _sending(sim, service: int | None = None, name: str = "") -> bool:
+    """The simulator is sending a file (a save, ``service``) or a list right now."""
+    return any((service is None or s.service == service) and (not name or s.name == name)
+               for s in sim.sim.files.sessions.values() if hasattr(s, "service"))
+
+
+async def test_esc_leaves_the_background_name_files_loading_and_the_names_arrive(tmp_path):
+    from hses_tui.context import NAME_FILES
+
+    # 16-byte blocks, 5 ms a request: IONAME.DAT (10 kB) takes 3 s or more.
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0)) as mon:
+        busy = await mon.until(lambda: next((f for f in NAME_FILES if _sending(mon.sim, name=f)), None),
+                               message="no name file was ever being read")
+        assert mon.app.client.transferring and not mon.app.context.operator_work
+        await mon.press("escape")  # the operator leaves a screen: not a word to the names' download
+        await mon.until(lambda: mon.app.context.report is not None and mon.app.context.report.fresh,
+                        timeout=60, message=f"the names never arrived: {mon.app.context.report}")
+        assert mon.sim.counters.files.count(("save", busy)) == 1  # read once, to its end
+        log = [e.text for e in mon.app.session.events]
+        assert not any("cancelled" in line for line in log), log
+
+
+async def test_esc_cancels_the_operators_file_list_and_the_log_says_which(tmp_path):
+    from hses_tui.sim.files import LIST
+
+    def prepare(sim):
+        for n in range(400):  # a list of 5 kB: 16-byte blocks at 5 ms a request, 2 s or more
+            sim.state.files.put(f"JOB{n:04}.JBI", big_job(100))
+
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0),
+                       prepare=prepare) as mon:
+        await mon.show("files")
+        await mon.until(lambda: mon.app.context.operator_work.startswith("file list")
+                        and _sending(mon.sim, LIST), message="the operator's list never went out")
+        await mon.press("escape")
+        await mon.until(lambda: any(e.text.endswith("file list *.JBI: cancelled by the operator")
+                                    for e in mon.app.session.events),
+                        message=str([e.text for e in mon.app.session.events]))
+        await mon.until(lambda: not mon.app.context.operator_work)
+        assert not mon.app.panel("files").names  # a list cut short is not shown as the list

@@ -215,9 +215,9 @@ class Files(Panel):
             self._preview_text(f"{name}: no preview while a transfer runs (select it again after)", Text(""))
             self.previewed = ""
             return
-        self.hses.context.give_way()  # the operator's preview before the background's name files
         try:
-            data = await client.read_file(name)
+            with self.hses.context.operators(f"preview {name}"):  # before the background's name files
+                data = await client.read_file(name)
         except HSESError as error:
             from ..words import explain
             self._preview_text(f"{name}: no preview: {explain(error)}", Text(""))
