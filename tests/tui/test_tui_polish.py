@@ -49,3 +49,5 @@ async def test_at_80x24_a_long_log_line_wraps_under_its_text_not_under_the_time(
         indent = lines[at].index("D010")
         follow = lines[at + 1]
         assert follow[:indent].strip() == "" and follow[indent] != " ", lines[at:at + 2]
+        # Drawn as wide as the log, not RichLog's 78 by default: no horizontal scrollbar at 80.
+        assert not mon.app.panel("log").query_one("#events").show_horizontal_scrollbar

@@ -32,7 +32,9 @@ class EventLog(Panel):
 
     def compose(self) -> ComposeResult:
         yield Label("", id="log-info")
-        yield RichLog(id="events", max_lines=MAX_LINES, markup=False, highlight=False, wrap=True)
+        # min_width=1: an entry is drawn as wide as the log is, never RichLog's default 78 (at 80
+        # columns that is wider than the log: a horizontal scrollbar for two cells).
+        yield RichLog(id="events", max_lines=MAX_LINES, markup=False, highlight=False, wrap=True, min_width=1)
 
     def focus_main(self) -> None:
         self.query_one("#events", RichLog).focus()
