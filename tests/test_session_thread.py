@@ -294,3 +294,26 @@ async def test_hold_is_not_queued_behind_a_poll_read_waiting_on_a_silent_control
                 assert client.stats.sent == sent + 1
             finally:
                 await _stop(task)
+
+
+async def test_a_rounds_reads_are_plain_calls_not_coroutines() -> None:
+    """The poll thread's requests take the blocking driver's plain-function path (no coroutine
+    per request, issue 14): a read asked of its client in a round is a plain call, and the
+    round's values still come (its stop is the channel's interrupt hook, tested above)."""
+    async with running_sim(SimConfig(motion=False)) as sim:
+        async with _client(sim) as client:
+            session = ControllerSession("cell", client, interval=0.1, driver="thread")
+            kinds: list[bool] = []
+
+            def probe(c):
+                awaitable = c.read_status()
+                kinds.append(asyncio.iscoroutine(awaitable))
+                return awaitable
+
+            session.register("probe", probe)
+            task = asyncio.create_task(session.run())
+            try:
+                await wait_until(lambda: len(kinds) >= 2 and session.reading("probe").ok)
+            finally:
+                await _stop(task)
+            assert not any(kinds), "the poll thread's reads were coroutines (burst mode)"
