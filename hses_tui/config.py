@@ -26,7 +26,6 @@ import codecs
 import os
 import sys
 import types
-from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
@@ -68,9 +67,14 @@ def _default_log_dir() -> Path:
     return platformdirs.user_log_path(APP_NAME)
 
 
-@dataclass
 class Settings:
-    """Everything a session needs; ``sources`` says where each value came from."""
+    """Everything a session needs; ``sources`` says where each value came from.
+
+    A plain class, not a dataclass: creating that one (28 fields) cost 7 M instructions at every
+    start of the CLI (issue 14, start-up). The defaults are class attributes; ``FIELDS`` (every
+    setting, in order), ``replace`` (a copy with some values changed), ``==`` and ``repr``
+    (``sources`` left out of both) are what the dataclass gave.
+    """
 
     name: str = ""
     host: str = ""
@@ -91,15 +95,47 @@ class Settings:
     no_mouse: bool = False
     demo: bool = False
     max_in_flight: int = 1
-    download_dir: Path = field(default_factory=Path.cwd)
-    log_dir: Path = field(default_factory=_default_log_dir)
+    download_dir: Path  # the working folder when the Settings were made
+    log_dir: Path  # the XDG state folder's log/ (_default_log_dir)
     names_file: Path | None = None  # names where the controller has none: a file or folder (FILES.md format)
     names_refresh: float = 600.0  # seconds between the app's re-reads of the name files (edited on the pendant)
     watch: tuple[str, ...] = ()
     record: str = ""  # a recording of every poll round (strftime codes allowed), "" = none
     profile: str = ""  # the [controllers.NAME] table in use, "" = none (the app saves its watch list there)
     config_file: Path | None = None  # the file read (where the app saves the watch list)
-    sources: dict[str, str] = field(default_factory=dict, repr=False, compare=False)
+    sources: dict[str, str]  # a new dict for each Settings
+
+    FIELDS: "tuple[str, ...]"  # set below, from the annotations above
+
+    def __init__(self, **values: Any) -> None:
+        unknown = values.keys() - _SETTING_NAMES
+        if unknown:
+            raise TypeError(f"Settings() got unexpected keyword argument(s): {', '.join(sorted(unknown))}")
+        self.__dict__.update(values)
+        if "download_dir" not in values:
+            self.download_dir = Path.cwd()
+        if "log_dir" not in values:
+            self.log_dir = _default_log_dir()
+        if "sources" not in values:
+            self.sources = {}
+
+    def replace(self, **changes: Any) -> "Settings":
+        """A copy with ``changes`` applied (as ``dataclasses.replace`` did: ``sources`` shared)."""
+        values = {name: getattr(self, name) for name in self.FIELDS}
+        values.update(changes)
+        return Settings(**values)
+
+    def _compared(self) -> tuple:
+        return tuple(getattr(self, name) for name in self.FIELDS if name != "sources")
+
+    def __eq__(self, other: object) -> bool:
+        return self._compared() == other._compared() if type(other) is type(self) else NotImplemented
+
+    __hash__ = None  # mutable, as the dataclass was
+
+    def __repr__(self) -> str:
+        shown = (f"{name}={getattr(self, name)!r}" for name in self.FIELDS if name != "sources")
+        return "Settings(" + ", ".join(shown) + ")"
 
     @property
     def port(self) -> int:
@@ -120,6 +156,10 @@ class Settings:
     def permissions(self):
         from hses_tui.client import Permissions
         return Permissions(writes=self.allow_writes, control=self.allow_control)
+
+
+Settings.FIELDS = tuple(name for name in Settings.__annotations__ if name != "FIELDS")
+_SETTING_NAMES = frozenset(Settings.FIELDS)
 
 
 # -- value parsing -----------------------------------------------------------------------------
@@ -333,7 +373,7 @@ def load_settings(args: Any = None, environ: Mapping[str, str] = os.environ) -> 
     """Merge defaults, the config file, the environment and ``args`` (an argparse Namespace whose
     unset options are None/False). Raises ConfigError with a message saying what to fix."""
     settings = Settings()
-    sources = {f.name: "default" for f in fields(Settings) if f.name != "sources"}
+    sources = {name: "default" for name in Settings.FIELDS if name != "sources"}
 
     def apply(values: Mapping[str, Any], source: str) -> None:
         for key, value in values.items():
@@ -408,14 +448,14 @@ def describe(settings: Settings) -> str:
     from hses_tui.protocol.text import shown  # here: the Text value is no part of `status`'s start-up
 
     rows = []
-    for f in fields(Settings):
-        if f.name == "sources":
+    for name in Settings.FIELDS:
+        if name == "sources":
             continue
-        value = getattr(settings, f.name)
+        value = getattr(settings, name)
         # A value or a file name may hold an ESC sequence (an edited config, HSES_TUI_NAME=...):
         # printed as visible symbols, never acting on the terminal (protocol/text.py).
-        rows.append((f.name, shown(value) if value != "" else '""',
-                     shown(settings.sources.get(f.name, "default"))))
+        rows.append((name, shown(value) if value != "" else '""',
+                     shown(settings.sources.get(name, "default"))))
     width = max(len(name) for name, _, _ in rows)
     vwidth = max(len(value) for _, value, _ in rows)
     return "\n".join(f"{name:<{width}} = {value:<{vwidth}}  ({source})"

@@ -139,7 +139,7 @@ def test_cli_exit_2_for_unknown_profile(config_file: Path, capsys, monkeypatch) 
 def test_describe_lists_every_setting() -> None:
     text = describe(load_settings(args("--host", "h"), {}))
     names = {line.split("=")[0].strip() for line in text.splitlines()}
-    assert names == {f for f in Settings.__dataclass_fields__ if f != "sources"}
+    assert names == {f for f in Settings.FIELDS if f != "sources"}
 
 
 @pytest.mark.parametrize("env", [
@@ -161,3 +161,47 @@ def test_the_config_file_and_log_folder_are_where_platformdirs_puts_them(env, mo
         monkeypatch.setenv(name, value)
     assert config_path({}) == platformdirs.user_config_path("hses-tui") / "config.toml"
     assert Settings().log_dir == platformdirs.user_log_path("hses-tui")
+
+
+def test_settings_keep_what_the_dataclass_gave() -> None:
+    # Settings is a plain class since issue 14's start-up work: the same keywords, defaults,
+    # replace (dataclasses.replace's copy, sources shared), == and repr without sources.
+    made = Settings(host="10.0.0.1", interval=0.25, sources={"host": "command line"})
+    assert (made.robot_port, made.watch, made.download_dir) == (10040, (), Path.cwd())
+    copy = made.replace(host="10.0.0.2", demo=True)
+    assert (copy.host, copy.interval, copy.demo, made.host, made.demo) == ("10.0.0.2", 0.25, True, "10.0.0.1", False)
+    assert copy.sources is made.sources and copy.log_dir == made.log_dir
+    assert made == Settings(host="10.0.0.1", interval=0.25) != copy  # sources not compared
+    assert "host='10.0.0.1'" in repr(made) and "sources" not in repr(made)
+    assert Settings().sources == {} and Settings().sources is not Settings().sources
+    with pytest.raises(TypeError, match="hots"):
+        Settings(hots="10.0.0.1")
+    with pytest.raises(TypeError, match="hots"):
+        made.replace(hots="10.0.0.1")
+
+
+def test_client_config_and_permissions_keep_what_the_dataclasses_gave() -> None:
+    from hses_tui.client import ClientConfig, Permissions
+
+    config = ClientConfig("10.0.0.1", 10040, 10041, timeout=0.3)
+    assert config == ClientConfig("10.0.0.1", timeout=0.3) and hash(config) == hash(ClientConfig("10.0.0.1", timeout=0.3))
+    assert config != ClientConfig("10.0.0.1") and "timeout=0.3" in repr(config)
+    with pytest.raises(AttributeError):
+        config.host = "10.0.0.2"  # type: ignore[misc]
+    with pytest.raises(ValueError, match="timeouts"):
+        ClientConfig("10.0.0.1", timeout=0)
+    permissions = Permissions(writes=True)
+    permissions.control = True  # the app arms control at run time
+    assert permissions == Permissions(True, True) and repr(permissions) == "Permissions(writes=True, control=True)"
+
+
+def test_the_settings_module_loads_no_dataclasses() -> None:
+    # Every command loads config.py first: its dataclass (and dataclasses with inspect, ast, dis)
+    # were 12 M instructions of `hses-tui status`'s start-up (issue 14).
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", "import sys, hses_tui.config; "
+                           "print(sorted({'dataclasses', 'inspect'} & set(sys.modules)))"],
+                          capture_output=True, text=True, timeout=60, check=True)
+    assert done.stdout.strip() == "[]"

@@ -9,7 +9,6 @@ Rules this module enforces (docs/ARCHITECTURE.md, PROTOCOL.md §10):
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Awaitable, Callable, Iterable, Sequence
 
@@ -32,7 +31,6 @@ Progress = Callable[[int, "int | None"], None]
 _STATUS = ("status",)  # the status read's key in HSESClient._reads
 
 
-@dataclass(frozen=True)
 class ClientConfig:
     """How to reach one controller and how patient to be with it.
 
@@ -57,26 +55,35 @@ class ClientConfig:
     the stop as busy, shown as such and never resent: docs/ARCHITECTURE.md, "A stop goes first").
     """
 
-    host: str
-    robot_port: int = 10040
-    file_port: int = 10041
-    timeout: float = 0.5
-    file_timeout: float = 2.0
-    retries: int = 2
-    retry_delay: float = 0.05
-    max_in_flight: int = 1
-    encoding: str = "cp932"
-    variable_counts: dict | None = None
-    block_retries: int = 4
-    max_download_size: int = 64 * 1024 * 1024
-    max_list_size: int = 4 * 1024 * 1024
-    transfer_stall: float = 60.0
-    offline_after: int = 3
-    id_reuse_age: float = 12.0
-    local_ports: int = 64
-    stop_wait: float = 0.1
+    # A plain class, not a frozen dataclass: creating that one cost 3 M instructions at every
+    # start of the CLI (issue 14, start-up). Same constructor, validation, frozenness, ==, repr.
+    _FIELDS = ("host", "robot_port", "file_port", "timeout", "file_timeout", "retries", "retry_delay",
+               "max_in_flight", "encoding", "variable_counts", "block_retries", "max_download_size",
+               "max_list_size", "transfer_stall", "offline_after", "id_reuse_age", "local_ports",
+               "stop_wait")
+    __slots__ = _FIELDS
 
-    def __post_init__(self) -> None:
+    def __init__(self, host: str,
+                 robot_port: int = 10040,
+                 file_port: int = 10041,
+                 timeout: float = 0.5,
+                 file_timeout: float = 2.0,
+                 retries: int = 2,
+                 retry_delay: float = 0.05,
+                 max_in_flight: int = 1,
+                 encoding: str = "cp932",
+                 variable_counts: dict | None = None,
+                 block_retries: int = 4,
+                 max_download_size: int = 64 * 1024 * 1024,
+                 max_list_size: int = 4 * 1024 * 1024,
+                 transfer_stall: float = 60.0,
+                 offline_after: int = 3,
+                 id_reuse_age: float = 12.0,
+                 local_ports: int = 64,
+                 stop_wait: float = 0.1) -> None:
+        values = locals()
+        for name in self._FIELDS:
+            object.__setattr__(self, name, values[name])
         if self.timeout <= 0 or self.file_timeout <= 0:
             raise ValueError("timeouts must be positive")
         if self.retries < 0 or self.block_retries < 0:
@@ -94,13 +101,43 @@ class ClientConfig:
                 raise ValueError(f"port {port} is not between 1 and 65535")
         check_encoding(self.encoding)
 
+    def _values(self) -> tuple:
+        return tuple(getattr(self, name) for name in self._FIELDS)
 
-@dataclass
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"ClientConfig is frozen: cannot assign to {name!r}")
+
+    __delattr__ = __setattr__
+
+    def __eq__(self, other: object) -> bool:
+        return self._values() == other._values() if type(other) is type(self) else NotImplemented
+
+    def __hash__(self) -> int:
+        return hash(self._values())
+
+    def __repr__(self) -> str:
+        return "ClientConfig(" + ", ".join(f"{n}={getattr(self, n)!r}" for n in self._FIELDS) + ")"
+
+
 class Permissions:
-    """What this client may change. Mutable on purpose: the app arms writes at run time."""
+    """What this client may change. Mutable on purpose: the app arms writes at run time.
+    A plain class (a dataclass cost 1 M instructions at start-up, issue 14)."""
 
-    writes: bool = False
-    control: bool = False
+    __slots__ = ("writes", "control")
+
+    def __init__(self, writes: bool = False, control: bool = False) -> None:
+        self.writes = writes
+        self.control = control
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return (self.writes, self.control) == (other.writes, other.control)
+
+    __hash__ = None  # mutable, as the dataclass was
+
+    def __repr__(self) -> str:
+        return f"Permissions(writes={self.writes!r}, control={self.control!r})"
 
 
 def _vartype(var: "P.VarType | str") -> P.VarType:

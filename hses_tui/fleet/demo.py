@@ -7,7 +7,6 @@ TEACH with the servo off; the others play their demo cell. Models take turns.
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 from .fleet import Fleet
@@ -41,8 +40,8 @@ async def demo_fleet(count: int, settings: Any, clock: Any = None, motion: bool 
             if n == 2:
                 server.silent = True  # the offline one: nothing answers
             servers.append((sim, server))
-            members_settings.append(dataclasses.replace(
-                settings, name=f"demo-{n + 1:02d} {model.upper()}", host="127.0.0.1",
+            members_settings.append(settings.replace(
+                name=f"demo-{n + 1:02d} {model.upper()}", host="127.0.0.1",
                 robot_port=server.robot_address[1], file_port=server.file_address[1], demo=False))
     except BaseException:
         for _, server in servers:

@@ -12,7 +12,6 @@ status-bit changes (Enter jumps there).
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from datetime import datetime
 from pathlib import Path
@@ -123,10 +122,10 @@ class ReplayApp(HsesApp):
         # The recorded watch list is the Dashboard's (fed from each round's values), not the config's.
         watched = tuple(str(w["address"]) for w in header.get("watch") or ()
                         if isinstance(w, dict) and isinstance(w.get("address"), str))
-        settings = dataclasses.replace(settings, allow_writes=False, allow_control=False, demo=False,
-                                       name=name, host=value_shown(str(header.get("host", ""))),
-                                       interval=float(header.get("interval") or settings.interval),
-                                       watch=watched, profile="", config_file=None)
+        settings = settings.replace(allow_writes=False, allow_control=False, demo=False,
+                                    name=name, host=value_shown(str(header.get("host", ""))),
+                                    interval=float(header.get("interval") or settings.interval),
+                                    watch=watched, profile="", config_file=None)
         self.recording = recording
         self.replay_clock = ReplayClock(recording.start or 0.0)
         super().__init__(settings, clock=self.replay_clock, **kwargs)
