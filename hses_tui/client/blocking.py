@@ -51,6 +51,7 @@ from .waiter import Waiter
 __all__ = ["BlockingClient", "run"]
 
 _monotonic = time.monotonic
+_perf_counter = time.perf_counter
 _SLACK_S = 0.005
 # A port unread for longer (or a tenth of the hold, if less) is drained before it sends.
 _DRAIN_AFTER_S = 0.5
@@ -576,7 +577,7 @@ class BlockingClient(HSESClient):
                                                       sent_at + self.config.timeout)
                 if not answer.status:
                     exchange.close()
-                    self._link.answered(time.perf_counter() - sent_at)
+                    self._link.answered(_perf_counter() - sent_at)
                     return value
         except TimeoutError:
             exchange.close(timed_out=True)
@@ -584,14 +585,14 @@ class BlockingClient(HSESClient):
             return _RETRY
         except _Garbled as only:
             exchange.close(timed_out=True)  # a fitting answer may still be on its way
-            self._link.answered(time.perf_counter() - sent_at)
+            self._link.answered(_perf_counter() - sent_at)
             answer, unfit = None, only.error  # already counted (as late)
         except BaseException:
             exchange.close()
             raise
         else:
             exchange.close()
-            self._link.answered(time.perf_counter() - sent_at)
+            self._link.answered(_perf_counter() - sent_at)
             unfit = None
         self._settle(op, answer, unfit, last)
         return _RETRY
@@ -629,12 +630,15 @@ class BlockingClient(HSESClient):
             raise RuntimeError("the client is not open (use 'with client' or open())")
         limit = self.config.max_in_flight
         timeout = self.config.timeout
+        conclude, request = self._conclude, self._request
         results: list[Any] = []  # the answers are taken in the order sent: results in order
         waiting: collections.deque = collections.deque()  # sent: (op, attempts, exchange, ...)
         try:
             for op in ops:
                 if len(waiting) >= limit:
-                    results.append(self._first_answer(*waiting.popleft()))
+                    op1, attempts1, exchange1, sent_at1, deadline1 = waiting.popleft()
+                    value = conclude(op1, exchange1, sent_at1, deadline1, attempts1 == 1)
+                    results.append(request(op1, attempts1, 1) if value is _RETRY else value)
                 attempts = self._admit(op)
                 exchange = channel.try_open_exchange(op.service) or channel.open_now(op.service)
                 try:
@@ -643,15 +647,11 @@ class BlockingClient(HSESClient):
                     exchange.close()
                     raise
                 waiting.append((op, attempts, exchange, sent_at, _monotonic() + timeout))
-            while waiting:
-                results.append(self._first_answer(*waiting.popleft()))
+            while waiting:  # each first attempt concluded; the further ones if it needs them
+                op1, attempts1, exchange1, sent_at1, deadline1 = waiting.popleft()
+                value = conclude(op1, exchange1, sent_at1, deadline1, attempts1 == 1)
+                results.append(request(op1, attempts1, 1) if value is _RETRY else value)
         finally:
             for entry in waiting:
                 entry[2].close()  # the unfinished ones release their ids
         return results
-
-    def _first_answer(self, op: Operation, attempts: int, exchange: Exchange, sent_at: float,
-                      deadline: float) -> Any:
-        """A burst's first attempt of ``op`` concluded; the others, if it needs them."""
-        value = self._conclude(op, exchange, sent_at, deadline, attempts == 1)
-        return self._request(op, attempts, 1) if value is _RETRY else value

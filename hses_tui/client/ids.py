@@ -30,11 +30,10 @@ FOREIGN = "foreign"      # never ours on this port
 class IdBook:
     """The 255 ids of one port: ``take(now)`` one, ``give_back(id, now)`` it when done."""
 
-    __slots__ = ("hold", "in_use", "_free", "_released", "_timed_out")
+    __slots__ = ("hold", "_free", "_released", "_timed_out")
 
     def __init__(self, hold: float) -> None:
         self.hold = hold
-        self.in_use = 0
         # Released longest ago first. Every id is held equally long, so the first is also the
         # first to be ready: taking and checking cost O(1), whatever the traffic.
         self._free: collections.deque[int] = collections.deque(range(FIRST_ID, LAST_ID + 1))
@@ -45,7 +44,6 @@ class IdBook:
         """The least recently used id, if it has been unused for ``hold``; None otherwise."""
         free = self._free
         if free and now - self._released[free[0]] >= self.hold:
-            self.in_use += 1
             return free.popleft()
         return None
 
@@ -54,7 +52,11 @@ class IdBook:
         self._released[request_id] = now
         self._timed_out[request_id] = timed_out
         self._free.append(request_id)
-        self.in_use -= 1
+
+    @property
+    def in_use(self) -> int:
+        """Ids taken and not given back (counted from the free ones: no count kept per request)."""
+        return LAST_ID - FIRST_ID + 1 - len(self._free)
 
     def ready_at(self) -> float:
         """When ``take`` will next succeed (inf while every id is in flight)."""

@@ -119,11 +119,14 @@ class Link:
         average = stats.rtt_avg_ms
         stats.rtt_avg_ms = rtt_ms if average is None else average + self.RTT_WEIGHT * (rtt_ms - average)
         now = stats.last_ok = _monotonic()
+        if self._state is _ONLINE:
+            # Every answer of a healthy link ends here, with no more writes: a link is ONLINE
+            # only with no failure since (timed_out leaves ONLINE at once), and the answers in a
+            # row count only on the way back to it.
+            return
         self.consecutive_failures = 0
         self.consecutive_answers += 1
         self._first_failure = None
-        if self._state is _ONLINE:  # every answer of a healthy link ends here
-            return
         steady = (self._last_failure is None
                   or (self.consecutive_answers >= self.online_after and now - self._last_failure >= self.settle))
         self._set(LinkState.ONLINE if steady else LinkState.TIMING_OUT)

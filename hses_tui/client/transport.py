@@ -100,8 +100,8 @@ class Exchange:
             self._closed = True
             port = self.channel
             request_id = self.request_id
-            if port.in_flight.get(request_id) is self:
-                del port.in_flight[request_id]
+            # The id is held until given back below: nobody else can be in flight on it.
+            port.in_flight.pop(request_id, None)
             port.book.give_back(request_id, _monotonic(), timed_out)
 
     def __enter__(self) -> "Exchange":

@@ -47,18 +47,24 @@ class Operation(Generic[T]):
 
         The request id is the one byte that differs between two sends of the same operation
         (offset 11, PROTOCOL.md §1.1), and the dashboard sends the same few operations ten times
-        a second: patching that byte costs a fifth of building the packet again.
+        a second: patching that byte costs a fifth of building the packet again, and a datagram
+        made for an id is kept for the next send on that id (256 at most per operation).
         """
         try:
-            template = self._template
+            made = self._datagrams[request_id]  # IndexError, TypeError: not an id (checked below)
+            if made is not None and request_id >= 0:  # -1 .. -256 would index from the end
+                return made  # the same operation sent again on an id it had before
         except AttributeError:
-            template = self.request(0).encode()
-            object.__setattr__(self, "_template", template)  # a cache, not a field: frozen stays true
+            object.__setattr__(self, "_datagrams", [None] * 256)  # caches, not fields: frozen
+            object.__setattr__(self, "_template", self.request(0).encode())
+        except (IndexError, TypeError):
+            pass
         if type(request_id) is not int or not 0 <= request_id <= 0xFF:
             raise ValueError(f"request id {request_id!r} is not an integer 0-255")
-        patched = bytearray(template)
+        patched = bytearray(self._template)
         patched[_REQUEST_ID_OFFSET] = request_id
-        return bytes(patched)
+        made = self._datagrams[request_id] = bytes(patched)
+        return made
 
     def result(self, answer: AnswerPacket) -> T:
         """The value the answer carries; ControllerError for an error answer, ProtocolError for a bad one."""
