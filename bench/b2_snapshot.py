@@ -16,7 +16,8 @@ Issue 14 adds the peer and the blocking driver: yrcom 0.3.1's burst (``_tx_multi
 ``poll_all`` sends, here with the same six reads, decoded with its own decoders: its success path)
 and our ``BlockingClient.gather``; and, against a simulator with no service time, the client CPU
 of one snapshot (full speed, taking turns with a blocking socket loop sending the same six
-datagrams as a burst). Goal: the blocking driver's CPU per snapshot <= yrcom's.
+datagrams as a burst). Goal: the blocking driver's CPU per snapshot <= yrcom's. In the CPU
+measurement every contender's six requests are built once (yrcom's list, our operations).
 """
 
 from __future__ import annotations
@@ -80,8 +81,11 @@ async def measure(port: int, file_port: int, way, in_flight: int, rounds: int, s
         return (time.perf_counter() - t0) / done, requests // done
 
 
-def blocking_burst(client: BlockingClient) -> int:
-    ops = snapshot_ops()
+def blocking_burst(client: BlockingClient, ops: "list[P.Operation] | None" = None) -> int:
+    # ``ops`` built once, as yrcom's request list is (both sides prebuilt: issue 14's fair
+    # comparison); None: built anew, as a caller with new arguments would.
+    if ops is None:
+        ops = snapshot_ops()
     results = run_blocking(client.gather(ops))
     assert isinstance(results[0], P.Status)
     return len(ops)
@@ -141,23 +145,25 @@ def snapshot_cpu(port: int, file_port: int, snapshots: int, rounds: int) -> dict
     config = ClientConfig(LOOPBACK, robot_port=port, file_port=file_port, timeout=2.0,
                           max_in_flight=8, id_reuse_age=0.0)
 
+    ops = snapshot_ops()  # every contender's six requests built once (yrcom's list is too)
+
     async def asyncio_round() -> float:
         client = HSESClient(config)
         async with client:
-            await burst(client)
+            await client.gather(ops)
             cpu0 = cpu_now()
             for _ in range(snapshots):
-                await burst(client)
+                await client.gather(ops)
             return cpu_now() - cpu0
 
     for _ in range(rounds):
         cpu, n = blocking_loop_burst(port, snapshots)
         out["loop"].append(cpu / n * 1e6)
         with BlockingClient(config) as client:
-            blocking_burst(client)
+            blocking_burst(client, ops)
             cpu0 = cpu_now()
             for _ in range(snapshots):
-                blocking_burst(client)
+                blocking_burst(client, ops)
             out["blocking"].append((cpu_now() - cpu0) / snapshots * 1e6)
         out["asyncio"].append(asyncio.run(asyncio_round()) / snapshots * 1e6)
         if peer is not None:
