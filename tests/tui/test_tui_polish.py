@@ -51,3 +51,14 @@ async def test_at_80x24_a_long_log_line_wraps_under_its_text_not_under_the_time(
         assert follow[:indent].strip() == "" and follow[indent] != " ", lines[at:at + 2]
         # Drawn as wide as the log, not RichLog's 78 by default: no horizontal scrollbar at 80.
         assert not mon.app.panel("log").query_one("#events").show_horizontal_scrollbar
+
+
+async def test_the_system_screen_shows_no_encoder_temperature_for_an_axis_the_robot_does_not_have(tmp_path):
+    # 0x0411 answers 8 values (§5.25); a 6-axis robot's axes 7 and 8 showed "0" °C.
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        temps = mon.sim.state.groups[0].encoder_temperature[:6]  # R1, six axes
+        await mon.show("system")
+        row = lambda: next((l for l in mon.text().splitlines() if "encoder °C" in l), "")  # noqa: E731
+        await mon.until(lambda: row().split()[2:] == [str(t) for t in temps], message=row())
+        pulse = next(l for l in mon.text().splitlines() if "pulse axes" in l)
+        assert pulse.split()[2:] == ["S", "L", "U", "R", "B", "T"]

@@ -119,10 +119,15 @@ class System(Panel):
             cells = [Text(str(v)) for v in values] if values is not None else [Text("-")] * 8
             return name, (name, *cells)
 
+        temps = list(data.encoder_temp.values) if data.encoder_temp else None
+        if temps is not None and data.axes:
+            # 0x0411 answers 8 values whatever the robot has (§5.25): an absent axis (an empty
+            # name in 0x74) has no encoder, so its 0 is not shown as 0 °C.
+            temps = [t if name else "" for t, name in zip(temps, data.axes.names)] + temps[len(data.axes.names):]
         rows = [
             axis_row("pulse axes", data.axes.names if data.axes else None),
             axis_row("cartesian", data.cart_axes.names if data.cart_axes else None),
-            axis_row("encoder °C", data.encoder_temp.values if data.encoder_temp else None),
+            axis_row("encoder °C", temps),
         ]
         sync_rows(self.query_one("#sys-axes", DataTable), rows)
         notes = []
