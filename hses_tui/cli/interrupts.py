@@ -44,7 +44,7 @@ class DeferredInterrupts:
         self._saved: dict[int, Any] = {}
 
     def __enter__(self) -> "DeferredInterrupts":
-        import signal
+        import _signal as signal  # what signal.signal calls; signal.py's enums cost 3 M instructions (issue 14)
         for name in _SIGNALS:
             number = getattr(signal, name, None)
             if number is None:
@@ -76,7 +76,7 @@ class DeferredInterrupts:
                 channel.interrupt = self.check
 
     def __exit__(self, kind: Any, value: Any, trace: Any) -> None:
-        import signal
+        import _signal as signal
         for number, handler in self._saved.items():
             signal.signal(number, handler)
         if kind is None:

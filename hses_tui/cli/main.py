@@ -158,7 +158,9 @@ class _hangup_is_an_interrupt:
     runs (a download's temporary file is removed) instead of the process vanishing mid-write."""
 
     def __enter__(self) -> None:
-        import signal
+        # The C module: signal.py builds three IntEnums at import, 3 M instructions of `status`'s
+        # start-up (issue 14); _signal.signal is what signal.signal calls, handlers undecorated.
+        import _signal as signal
         self._saved = {}
         for name in ("SIGHUP", "SIGTERM"):
             number = getattr(signal, name, None)
@@ -173,7 +175,7 @@ class _hangup_is_an_interrupt:
         raise KeyboardInterrupt
 
     def __exit__(self, *exc: object) -> None:
-        import signal
+        import _signal as signal
         for number, handler in self._saved.items():
             signal.signal(number, handler)
 
