@@ -259,7 +259,8 @@ async def test_a_bad_link_never_turns_into_a_wrong_value() -> None:
         for address, v in expected.items():
             sim.sim.state.set_variable(address[0], int(address[1:]), v)
         sim.sim.state.job.job, sim.sim.state.job.line = b"LOSSY", 7
-        async with exporter_of([target("c", sim, list(expected), timeout=0.1, retries=1)],
+        # 30 ms timeout, no pause before the retry: the same faults, rounds 4x shorter (issue 14).
+        async with exporter_of([target("c", sim, list(expected), timeout=0.03, retries=1, retry_delay=0.0)],
                                0.05) as exporter:
             seen_up = seen_values = 0
             poll = exporter.polls[0]

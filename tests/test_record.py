@@ -410,7 +410,11 @@ async def test_under_packet_loss_a_recorded_value_is_the_true_one_or_not_known(t
     path = tmp_path / "lossy.hsesrec"
     faults = Faults(loss=0.1, duplicate=0.1, reorder=0.1, seed=12)
     async with running_sim(SimConfig(motion=False), faults=faults) as sim:
-        async with client_for(sim, timeout=0.05, retries=1) as client:
+        # A 20 ms timeout and no pause before the retry (loopback answers in well under 1 ms):
+        # the same losses and retries, without waiting 50 ms + 50 ms through each (issue 14).
+        host, port = sim.robot_address
+        async with HSESClient(ClientConfig(host, port, sim.file_address[1], timeout=0.02, retries=1,
+                                           retry_delay=0.0)) as client:
             reader = RoundReader(client, parse_targets(["D010"]))
             recorder = Recorder(RecordingWriter(path, {"watch": [{"address": "D010"}]}), 5.0)
             truth = []

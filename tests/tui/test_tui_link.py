@@ -35,7 +35,9 @@ async def test_timing_out_is_shown_before_offline_and_recovery_is_not_a_flip(tmp
 
 
 async def test_under_heavy_loss_the_bar_does_not_flip_with_every_answer(tmp_path):
-    async with monitor(tmp_path, faults=Faults(loss=0.3, seed=3)) as mon:
+    # 10 Hz and a 0.1 s timeout: the same 20 rounds at 30 % loss, each shorter (issue 14);
+    # the hysteresis windows (1 s) span more rounds, and without them the bar flips every round.
+    async with monitor(tmp_path, faults=Faults(loss=0.3, seed=3), interval=0.1, timeout=0.1) as mon:
         start, rounds = len(link_changes(mon)), mon.app.poller.rounds
         await mon.until(lambda: mon.app.poller.rounds >= rounds + 20, 60.0)
         changes = link_changes(mon)[max(start - 1, 0):]
