@@ -62,3 +62,21 @@ async def test_the_system_screen_shows_no_encoder_temperature_for_an_axis_the_ro
         await mon.until(lambda: row().split()[2:] == [str(t) for t in temps], message=row())
         pulse = next(l for l in mon.text().splitlines() if "pulse axes" in l)
         assert pulse.split()[2:] == ["S", "L", "U", "R", "B", "T"]
+
+
+async def test_a_history_filter_that_finds_nothing_says_so_under_the_header_not_under_name(tmp_path):
+    async with monitor(tmp_path, size=(120, 40)) as mon:
+        await mon.show("alarms")
+        await mon.until(lambda: "WIRE STICK" in mon.text(), message="no history read")
+        await mon.press("slash")
+        await mon.type("ZZZ")
+
+        def under_header() -> str:
+            lines = mon.text().splitlines()
+            at = next((i for i, line in enumerate(lines) if line.split()[:2] == ["Category", "Code"]), None)
+            return lines[at + 1] if at is not None else ""
+
+        await mon.until(lambda: "no alarms match 'ZZZ'" in mon.text(), message=mon.text())
+        assert under_header().startswith("  no alarms match 'ZZZ'"), under_header()
+        await mon.press("backspace", "backspace", "backspace")
+        await mon.until(lambda: "WIRE STICK" in mon.text() and "match" not in mon.text())

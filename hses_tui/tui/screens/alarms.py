@@ -132,6 +132,9 @@ class Alarms(Panel):
         history = DataTable(id="history", cursor_type="row")
         self._columns(history)
         yield history
+        none = Label("", id="history-none")  # under the header when nothing is shown, as above
+        none.display = False
+        yield none
 
     def _with_type(self, table: DataTable) -> bool:
         """The history shows the Type column from TYPE_FROM columns; narrower, the name gets that
@@ -186,7 +189,7 @@ class Alarms(Panel):
 
     #: The active alarms come with the session's essentials ("alarms"); the history is this
     #: screen's own read. Each dims apart when stale.
-    PARTS = {"alarms": "#active, #active-none", ALARM_HISTORY: "#history"}
+    PARTS = {"alarms": "#active, #active-none", ALARM_HISTORY: "#history, #history-none"}
 
     def reads(self) -> dict[str, Any]:
         return {ALARM_HISTORY: self.read}
@@ -234,8 +237,11 @@ class Alarms(Panel):
             what = "alarms" if self.category == ALL else f"{CATEGORY_WORDS[self.category]} alarms"
             needle = self.query_one("#history-filter", Input).value.strip()
             words = f"no {what} match {needle!r}" if needle and self.entries else f"no {what} in the history"
-            rows = [("none", (Text(""), Text(""), Text(""), Text(""), Text(""), Text(words, style="dim")))]
-        self._show_rows(self.query_one("#history", DataTable), rows)
+            self.query_one("#history-none", Label).update(Text(words, style="dim"))
+        table = self.query_one("#history", DataTable)
+        table.set_class(not rows, "-empty")  # the header alone, the sentence right under it
+        self.query_one("#history-none", Label).display = not rows
+        self._show_rows(table, rows)
 
     def on_input_changed(self, event: Input.Changed) -> None:
         if event.input.id == "history-filter":
