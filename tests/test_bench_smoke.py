@@ -14,6 +14,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 # yrcom (the peer, the 'bench' extra) adds rows beside it where it is installed.
 PEER = importlib.util.find_spec("yrcom") is not None
@@ -23,9 +25,11 @@ EXPECTED_ROWS = {"1 round trip": 8 + 3 * PEER, "2 snapshot": 9 + 2 * PEER, "3 bu
                  "12 poll driver": 4}
 
 
-def test_every_benchmark_runs_and_reports() -> None:
-    done = subprocess.run([sys.executable, "-m", "bench", "--smoke", "--json"], cwd=ROOT,
-                          capture_output=True, text=True, timeout=240)
+@pytest.mark.parametrize("bench", list(EXPECTED_ROWS))
+def test_every_benchmark_runs_and_reports(bench: str) -> None:
+    # One benchmark per test, so the workers share them out (issue 14: 48 s in one test before).
+    done = subprocess.run([sys.executable, "-m", "bench", "--smoke", "--json", "--only", bench.split()[0]],
+                          cwd=ROOT, capture_output=True, text=True, timeout=240)
     assert done.returncode == 0, done.stderr[-3000:]
     report = json.loads(done.stdout)
     assert report["failures"] == {}
@@ -36,9 +40,18 @@ def test_every_benchmark_runs_and_reports() -> None:
         assert math.isfinite(row["value"]) and row["value"] >= 0, row
         if row["baseline"] is not None:
             assert math.isfinite(row["baseline"]), row
-    assert counts == EXPECTED_ROWS
+    assert counts == {bench: EXPECTED_ROWS[bench]}
     # Outcomes the benchmarks measure that are not timings: fewest datagrams, no UI import.
-    bulk = [r for r in report["rows"] if r["bench"] == "3 bulk variables" and r["unit"] == "datagrams"]
-    assert bulk and all(r["met"] for r in bulk)
-    startup = {r["case"]: r for r in report["rows"] if r["bench"] == "7 start-up"}
-    assert all(r["extra"]["textual_imported"] is False for case, r in startup.items() if "status" in case)
+    if bench == "3 bulk variables":
+        bulk = [r for r in report["rows"] if r["unit"] == "datagrams"]
+        assert bulk and all(r["met"] for r in bulk)
+    if bench == "7 start-up":
+        startup = {r["case"]: r for r in report["rows"]}
+        assert all(r["extra"]["textual_imported"] is False for case, r in startup.items() if "status" in case)
+
+
+def test_the_smoke_run_covers_every_benchmark() -> None:
+    sys.path.insert(0, str(ROOT))
+    from bench.run import BENCHMARKS
+
+    assert sorted(BENCHMARKS, key=int) == [name.split()[0] for name in EXPECTED_ROWS]
