@@ -80,3 +80,14 @@ async def test_a_history_filter_that_finds_nothing_says_so_under_the_header_not_
         assert under_header().startswith("  no alarms match 'ZZZ'"), under_header()
         await mon.press("backspace", "backspace", "backspace")
         await mon.until(lambda: "WIRE STICK" in mon.text() and "match" not in mon.text())
+
+
+async def test_at_80x24_the_alarms_footer_ends_with_its_keys_whole_and_the_help_names_them(tmp_path):
+    # "r Alarm reset  c Error cancel  x Export CSV ..." ran off the line: "? Keys" showed as "?".
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        await mon.show("alarms")
+        await mon.until(lambda: "Active alarms" in mon.text())
+        footer = mon.text().splitlines()[-1]
+        assert footer.rstrip().endswith("? Keys") and "r Reset" in footer and "x Export" in footer, footer
+        await mon.press("question_mark")
+        await mon.until(lambda: "Alarm reset (control armed" in mon.text() and "CSV" in mon.text())

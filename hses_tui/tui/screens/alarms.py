@@ -99,10 +99,11 @@ class Alarms(Panel):
     SCREEN_ID = "alarms"
     TITLE = "Alarms"
     BINDINGS = [
-        ("r", "app.control('reset')", "Alarm reset"),
+        # Short words in the footer, so that "? Keys" fits at 80 columns; the help says them whole.
+        Binding("r", "app.control('reset')", "Reset", tooltip="Alarm reset (control armed; asks first)"),
         ("c", "app.control('cancel')", "Error cancel"),
         Binding("f", "refresh_history", "Re-read history", show=False),
-        Binding("x", "export", "Export CSV"),
+        Binding("x", "export", "Export", tooltip="Export the history shown to CSV (download folder)"),
         Binding("slash", "filter", "Filter", key_display="/"),
     ]
 
