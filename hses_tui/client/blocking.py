@@ -23,8 +23,10 @@ deadline, and nothing else changes:
         status = run(client.read_status())
         values = run(client.read_range("D", 0, 100))
 
-File transfers (list, download, upload, delete) are ``files.py`` and ``blocks.py`` as they are:
-their timers run on a small clock (``_Clock``) that ``run`` drives while it reads the file port.
+File transfers are ``files.py`` and ``blocks.py``: a download, read or upload is a plain function
+too (``files.*_now``, ``_Transfer.run_now``: the transfer reads the file port itself, with the
+progress check as the reads' deadline); a list, delete or CMOS backup is the coroutine, whose
+outcome ``run`` waits for on a small clock (``_Clock``) while it reads the file port.
 One client is used by one thread at a time (a worker thread may own one; it is not shared).
 Nothing here imports asyncio (the package imports it when first used: ``_aio.py``).
 """
