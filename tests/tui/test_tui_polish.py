@@ -91,3 +91,22 @@ async def test_at_80x24_the_alarms_footer_ends_with_its_keys_whole_and_the_help_
         assert footer.rstrip().endswith("? Keys") and "r Reset" in footer and "x Export" in footer, footer
         await mon.press("question_mark")
         await mon.until(lambda: "Alarm reset (control armed" in mon.text() and "CSV" in mon.text())
+
+
+async def test_exporting_the_alarm_history_from_another_screen_says_to_open_the_alarms_screen(tmp_path):
+    # From the palette on the Dashboard: "wait for it to be read" -- but the history is read only
+    # while the Alarms screen is shown, so waiting never helped.
+    async with monitor(tmp_path, size=(120, 40)) as mon:
+        await mon.until(lambda: "Figure" in mon.text())
+        await mon.press("ctrl+p")
+        await mon.type("Export the alarm history")
+        await mon.until(lambda: "Export the alarm history" in mon.text())
+        await mon.press("enter")
+        await mon.until(lambda: any("Open it (2), then export" in n for n in mon.notes()), message=str(mon.notes()))
+        assert not (tmp_path / "downloads").exists() or not list((tmp_path / "downloads").iterdir())
+        await mon.show("alarms")
+        await mon.until(lambda: "WIRE STICK" in mon.text())
+        await mon.press("slash")
+        await mon.type("ZZZ")
+        await mon.press("enter", "x")
+        await mon.until(lambda: any("matches the filter. Clear it (/)" in n for n in mon.notes()), message=str(mon.notes()))

@@ -112,6 +112,7 @@ class Alarms(Panel):
         self.category: Any = ALL
         self._history_wanted = True
         self.entries: list[HistoryEntry] = []
+        self.history_read = False  # the history is read only while this screen is shown
 
     def compose(self) -> ComposeResult:
         yield Label("Active alarms", classes="heading")
@@ -224,6 +225,7 @@ class Alarms(Panel):
     def show(self, data: AlarmData | None) -> None:
         if data is not None and data.category == self.category:
             self.entries = [e for e in data.history if not e.alarm.empty]
+            self.history_read = True
             self._show_history()
 
     def shown_entries(self) -> list[HistoryEntry]:
@@ -261,8 +263,15 @@ class Alarms(Panel):
 
         entries = self.shown_entries()
         if not entries:
-            self.app.notify("Nothing to export: the history shown is empty (wait for it to be read, or "
-                            "clear the filter).", severity="warning")
+            if not self.history_read:  # from the palette on another screen: waiting would not help
+                words = ("Nothing to export yet: the alarm history is read while the Alarms screen is "
+                         "shown. Open it (2), then export.")
+            elif self.entries:
+                words = "Nothing to export: no alarm in the history matches the filter. Clear it (/) first."
+            else:
+                what = "" if self.category == ALL else f" of {CATEGORY_WORDS[self.category]} alarms"
+                words = f"Nothing to export: the controller's alarm history{what} is empty."
+            self.app.notify(words, severity="warning")
             return
         try:
             path = export_history(entries, self.hses.download_dir, self.hses.session.name or "controller",
