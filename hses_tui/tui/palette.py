@@ -30,8 +30,9 @@ class Palette:
                             self.context.reload_names)
         yield SystemCommand("Pause / resume polling", "Stop or restart reading the controller",
                             self.action_pause)
-        yield SystemCommand("Export the alarm history (CSV)", "Alarms screen: every category, newest first, "
-                            "into the download folder", lambda: self.panel("alarms").action_export())
+        yield SystemCommand("Export the alarm history (CSV)", "Alarms screen: the history as it shows it "
+                            "(category, filter), into the download folder",
+                            lambda: self.panel("alarms").action_export())
         yield SystemCommand("Trends view", "Torque, speed override and watched values over time, with a time "
                             "axis", lambda: self.panel("dashboard").action_trends())
         for kind, what in (("writes", "variable, network-input and file writes"),
