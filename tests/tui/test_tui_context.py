@@ -128,13 +128,13 @@ async def test_p_editor_frame_switch_converts_nothing_and_checks_angles(tmp_path
         editor.query_one("#frame", Select).value = Frame.PULSE
         await mon.until(lambda: all(editor.query_one(f"#axis{a}", Input).value == "" for a in range(8)))
         assert "nothing is converted" in mon.text()
-        editor._submit()
+        editor.submit()
         await mon.pilot.pause()
         assert isinstance(mon.app.screen, VariableEditor) and "S is empty" in mon.text()
         editor.query_one("#frame", Select).value = Frame.ROBOT
         await mon.until(lambda: [editor.query_one(f"#axis{a}", Input).value for a in range(6)] == shown)
         editor.query_one("#axis3", Input).value = "200"
-        editor._submit()
+        editor.submit()
         await mon.until(lambda: "outside -180..180" in mon.text())
         await mon.press("escape")
         assert mon.sim.state.p[1] == before and mon.sim.counters.writes == []
@@ -226,7 +226,7 @@ async def test_the_audit_writes_positions_in_engineering_units_beside_raw(tmp_pa
         await mon.press("e")
         await mon.until(lambda: isinstance(mon.app.screen, VariableEditor))
         mon.app.screen.query_one("#axis0", Input).value = "812.5"  # X in mm
-        mon.app.screen._submit()
+        mon.app.screen.submit()
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         await mon.click("#ok")
         await mon.until(lambda: mon.sim.state.p[1][5] == 812500)  # µm on the wire (PROTOCOL.md §4.2)

@@ -7,21 +7,18 @@ from typing import Any, Sequence
 
 from rich.text import Text
 from textual.app import ComposeResult
-from textual.binding import Binding
-from textual.containers import Horizontal, Vertical
-from textual.screen import ModalScreen
-from textual.widgets import Button, Input, Label, OptionList
+from textual.containers import Vertical
+from textual.widgets import Input, Label, OptionList
 from textual.widgets.option_list import Option
 
 from ..widgets.safe_text import one_line
 from ..widgets.steady_input import SteadyInput
+from .dialogs import Dialog
 
 
-class Choice(ModalScreen["Any | None"]):
+class Choice(Dialog["Any | None"]):
     """``choices``: (label, value) in the order shown; ``current``: the value marked "(now)".
     Enter picks the highlighted one; Esc picks none."""
-
-    BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, title: str, prompt: str, choices: Sequence[tuple[str, Any]], *,
                  current: Any = None, filter: bool = False) -> None:
@@ -41,9 +38,7 @@ class Choice(ModalScreen["Any | None"]):
                 yield SteadyInput(placeholder="filter: part of a name", id="choice-filter", compact=True)
             yield OptionList(id="choices")
             yield Label("", id="problem", classes="problem")
-            with Horizontal(classes="buttons"):
-                yield Button("Cancel", id="cancel")
-                yield Button("OK", id="ok", variant="primary")
+            yield from self.buttons()
 
     def on_mount(self) -> None:
         self._fill("")
@@ -62,36 +57,29 @@ class Choice(ModalScreen["Any | None"]):
         if self.shown:
             now = next((n for n, c in enumerate(self.shown) if c[1] == self.current), 0)
             options.highlighted = now
-        problem = "" if self.shown else f"Nothing matches {needle!r}." if needle else "The list is empty."
-        self.query_one("#problem", Label).update(Text(problem))
+        self.problem("" if self.shown else f"Nothing matches {needle!r}." if needle else "The list is empty.")
 
     def on_input_changed(self, event: Input.Changed) -> None:
         if event.input.id == "choice-filter":
             self._fill(event.value)
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
+        """Enter in the filter: the only match is the pick; else on to the list (not Dialog's OK:
+        Textual would run its handler too, after this one)."""
         event.stop()
+        event.prevent_default()
         if len(self.shown) == 1:
             self.dismiss(self.shown[0][1])
         else:
             self.query_one("#choices", OptionList).focus()
 
-    def _pick(self) -> None:
+    def submit(self) -> None:
         index = self.query_one("#choices", OptionList).highlighted
         if index is None or not 0 <= index < len(self.shown):
-            self.query_one("#problem", Label).update(Text("Pick one of the list first."))
+            self.problem("Pick one of the list first.")
             return
         self.dismiss(self.shown[index][1])
 
     def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
         event.stop()
-        self._pick()
-
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "ok":
-            self._pick()
-        else:
-            self.dismiss(None)
-
-    def action_cancel(self) -> None:
-        self.dismiss(None)
+        self.submit()

@@ -1,8 +1,10 @@
-"""Small modal dialogs: confirm (focus on Cancel), typed confirm, text prompt."""
+"""Small modal dialogs: confirm (focus on Cancel), typed confirm, text prompt; and ``Dialog``, the
+part every dialog shares (the editor, the choice list and the file picker too): Cancel and OK
+buttons, Esc as Cancel, Enter in a field as OK, a line that says what is wrong."""
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Any, Callable, TypeVar
 
 from rich.text import Text
 from textual.app import ComposeResult
@@ -13,11 +15,46 @@ from ..widgets.safe_text import safe
 from ..widgets.steady_input import SteadyInput
 from textual.widgets import Button, Input, Label, Static
 
+Result = TypeVar("Result")
 
-class Confirm(ModalScreen[bool]):
-    """Yes / no. Cancel has the focus, so a stray Enter does nothing dangerous."""
+
+class Dialog(ModalScreen[Result]):
+    """Esc and Cancel dismiss with ``CANCELLED``; OK and Enter in a field call ``submit``, which
+    dismisses with the answer or says in ``#problem`` what is wrong (the dialog stays)."""
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
+    CANCELLED: Any = None
+
+    @staticmethod
+    def buttons(ok: str = "OK", variant: str = "primary") -> ComposeResult:
+        with Horizontal(classes="buttons"):
+            yield Button("Cancel", id="cancel")
+            yield Button(ok, id="ok", variant=variant)  # type: ignore[arg-type]
+
+    def submit(self) -> None:
+        raise NotImplementedError
+
+    def problem(self, text: str) -> None:
+        self.query_one("#problem", Label).update(Text(text))
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        event.stop()
+        self.submit()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "ok":
+            self.submit()
+        else:
+            self.action_cancel()
+
+    def action_cancel(self) -> None:
+        self.dismiss(self.CANCELLED)
+
+
+class Confirm(Dialog[bool]):
+    """Yes / no. Cancel has the focus, so a stray Enter does nothing dangerous."""
+
+    CANCELLED = False
 
     def __init__(self, title: str, body: Text | str, confirm: str = "Confirm") -> None:
         super().__init__()
@@ -29,24 +66,19 @@ class Confirm(ModalScreen[bool]):
         with Vertical(classes="dialog"):
             yield Label(Text(self.title_text, style="bold"))
             yield Static(self.body, id="body")
-            with Horizontal(classes="buttons"):
-                yield Button("Cancel", id="cancel")
-                yield Button(self.confirm_label, id="ok", variant="warning")
+            yield from self.buttons(self.confirm_label, "warning")
 
     def on_mount(self) -> None:
         self.query_one("#cancel", Button).focus()
 
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        self.dismiss(event.button.id == "ok")
-
-    def action_cancel(self) -> None:
-        self.dismiss(False)
+    def submit(self) -> None:
+        self.dismiss(True)
 
 
-class TypedConfirm(ModalScreen[bool]):
+class TypedConfirm(Dialog[bool]):
     """Confirms only when the operator types ``word`` exactly (delete, overwrite)."""
 
-    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+    CANCELLED = False
 
     def __init__(self, title: str, body: Text | str, word: str, confirm: str = "Confirm") -> None:
         super().__init__()
@@ -62,36 +94,20 @@ class TypedConfirm(ModalScreen[bool]):
             yield Label(Text(f"Type {self.word} to confirm:"))
             yield SteadyInput(id="typed")
             yield Label("", id="problem", classes="problem")
-            with Horizontal(classes="buttons"):
-                yield Button("Cancel", id="cancel")
-                yield Button(self.confirm_label, id="ok", variant="error")
+            yield from self.buttons(self.confirm_label, "error")
 
     def on_mount(self) -> None:
         self.query_one("#typed", Input).focus()
 
-    def _check(self) -> None:
+    def submit(self) -> None:
         if self.query_one("#typed", Input).value == self.word:
             self.dismiss(True)
         else:
-            self.query_one("#problem", Label).update(Text(f"That is not {self.word}; nothing done."))
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        self._check()
-
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "ok":
-            self._check()
-        else:
-            self.dismiss(False)
-
-    def action_cancel(self) -> None:
-        self.dismiss(False)
+            self.problem(f"That is not {self.word}; nothing done.")
 
 
-class Prompt(ModalScreen["str | None"]):
+class Prompt(Dialog["str | None"]):
     """Asks for one line of text; ``check`` returns a problem (refused in place) or ""."""
-
-    BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, title: str, label: str, value: str = "",
                  check: Callable[[str], str] | None = None, placeholder: str = "") -> None:
@@ -108,29 +124,15 @@ class Prompt(ModalScreen["str | None"]):
             yield Label(Text(self.label))
             yield SteadyInput(value=self.value, id="text", placeholder=self.placeholder)
             yield Label("", id="problem", classes="problem")
-            with Horizontal(classes="buttons"):
-                yield Button("Cancel", id="cancel")
-                yield Button("OK", id="ok", variant="primary")
+            yield from self.buttons()
 
     def on_mount(self) -> None:
         self.query_one("#text", Input).focus()
 
-    def _submit(self) -> None:
+    def submit(self) -> None:
         text = self.query_one("#text", Input).value
         problem = self.check(text)
         if problem:
-            self.query_one("#problem", Label).update(Text(problem))
+            self.problem(problem)
         else:
             self.dismiss(text)
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        self._submit()
-
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "ok":
-            self._submit()
-        else:
-            self.dismiss(None)
-
-    def action_cancel(self) -> None:
-        self.dismiss(None)

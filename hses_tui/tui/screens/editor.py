@@ -9,10 +9,8 @@ from typing import Any
 
 from rich.text import Text
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Grid, Horizontal, Vertical
-from textual.screen import ModalScreen
-from textual.widgets import Button, Input, Label, Select
+from textual.widgets import Input, Label, Select
 
 from hses_tui.protocol import (Address, BasePosition, Frame, InvalidRequest, Position, VarType, shown,
                                write_variable)
@@ -20,6 +18,7 @@ from hses_tui.protocol import (Address, BasePosition, Frame, InvalidRequest, Pos
 from ..widgets.steady_input import SteadyInput
 from ..values import Unavailable, show_value
 from ..words import sentence
+from .dialogs import Dialog
 
 INT32 = (-2**31, 2**31 - 1)
 #: Field labels by frame (issue 11 item 7): a robot's pulse axes, a cartesian frame's X..Rz.
@@ -47,10 +46,8 @@ def _number(text: str, what: str, *, integer: bool = False, low: float | None = 
     return value
 
 
-class VariableEditor(ModalScreen["Any | None"]):
+class VariableEditor(Dialog["Any | None"]):
     """Edit one variable. Scalars in one field; P / BP / EX field by field in display units."""
-
-    BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, address: Address, old: Any, *, encoding: str = "cp932", s_width: int = 16,
                  name: str | None = None) -> None:
@@ -100,9 +97,7 @@ class VariableEditor(ModalScreen["Any | None"]):
                 yield SteadyInput(self._scalar_text(), id="value")
             yield Label(Text(self._rule()), classes="rule")
             yield Label("", id="problem", classes="problem")
-            with Horizontal(classes="buttons"):
-                yield Button("Cancel", id="cancel")
-                yield Button("Next: confirm", id="ok", variant="primary")
+            yield from self.buttons("Next: confirm")
 
     def _scalar_text(self) -> str:
         if isinstance(self.old, float):
@@ -135,13 +130,12 @@ class VariableEditor(ModalScreen["Any | None"]):
         for axis in range(8):
             self.query_one(f"#label{axis}", Label).update(self._axis_label(frame, axis))
             self.query_one(f"#axis{axis}", Input).value = self._axis_text(values[axis], frame, axis) if back else ""
-        problem = self.query_one("#problem", Label)
         if back:
-            problem.update(Text(f"Back to {frame.name}: the values read are in the fields again."))
+            self.problem(f"Back to {frame.name}: the values read are in the fields again.")
         else:
             unit = "mm and degrees" if frame.cartesian else "pulses"
-            problem.update(Text(f"Frame {frame.name}: the fields were cleared (nothing is converted); "
-                                f"type every axis in {unit}."))
+            self.problem(f"Frame {frame.name}: the fields were cleared (nothing is converted); "
+                         f"type every axis in {unit}.")
 
     def _rule(self) -> str:
         var = self.var
@@ -213,23 +207,10 @@ class VariableEditor(ModalScreen["Any | None"]):
         write_variable(var, self.address.index, value, s_width=self.s_width, encoding=self.encoding)
         return value
 
-    def _submit(self) -> None:
+    def submit(self) -> None:
         try:
             value = self.value()
         except InvalidRequest as error:
-            self.query_one("#problem", Label).update(Text(f"{sentence(error)} Nothing was sent."))
+            self.problem(f"{sentence(error)} Nothing was sent.")
             return
         self.dismiss(value)
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        event.stop()
-        self._submit()
-
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "ok":
-            self._submit()
-        else:
-            self.dismiss(None)
-
-    def action_cancel(self) -> None:
-        self.dismiss(None)

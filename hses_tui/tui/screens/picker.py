@@ -8,11 +8,11 @@ from typing import Iterable
 
 from rich.text import Text
 from textual.app import ComposeResult
-from textual.binding import Binding
-from textual.containers import Horizontal, Vertical
-from textual.screen import ModalScreen
+from textual.containers import Vertical
 from ..widgets.steady_input import SteadyInput
-from textual.widgets import Button, DirectoryTree, Input, Label
+from textual.widgets import DirectoryTree, Input, Label
+
+from .dialogs import Dialog
 
 
 class LocalTree(DirectoryTree):
@@ -22,10 +22,8 @@ class LocalTree(DirectoryTree):
         return [p for p in paths if not p.name.startswith(".")]
 
 
-class FilePicker(ModalScreen["Path | None"]):
+class FilePicker(Dialog["Path | None"]):
     """Pick a local file to upload."""
-
-    BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, start: Path) -> None:
         super().__init__()
@@ -39,9 +37,7 @@ class FilePicker(ModalScreen["Path | None"]):
                               id="path")
             yield LocalTree(self.start, id="tree")
             yield Label("", id="problem", classes="problem")
-            with Horizontal(classes="buttons"):
-                yield Button("Cancel", id="cancel")
-                yield Button("Choose", id="ok", variant="primary")
+            yield from self.buttons("Choose")
 
     def on_mount(self) -> None:
         # A path can be typed at once (the tryout: the keys went to the tree); Tab reaches the tree.
@@ -50,10 +46,10 @@ class FilePicker(ModalScreen["Path | None"]):
     def on_directory_tree_file_selected(self, event: DirectoryTree.FileSelected) -> None:
         self.query_one("#path", Input).value = str(event.path)
 
-    def _choose(self) -> None:
+    def submit(self) -> None:
         text = self.query_one("#path", Input).value.strip()
         if not text:
-            self.query_one("#problem", Label).update(Text("Select a file in the tree or type its path."))
+            self.problem("Select a file in the tree or type its path.")
             return
         path = Path(text).expanduser()
         if not path.is_absolute():
@@ -62,21 +58,9 @@ class FilePicker(ModalScreen["Path | None"]):
             self.folder = path.resolve()
             self.query_one("#tree", LocalTree).path = self.folder
             self.query_one("#path", Input).value = ""
-            self.query_one("#problem", Label).update(Text(f"Showing {self.folder}: choose a file in it."))
+            self.problem(f"Showing {self.folder}: choose a file in it.")
             return
         if not path.is_file():
-            self.query_one("#problem", Label).update(Text(f"{path} is not a file."))
+            self.problem(f"{path} is not a file.")
             return
         self.dismiss(path)
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        self._choose()
-
-    def on_button_pressed(self, event: Button.Pressed) -> None:
-        if event.button.id == "ok":
-            self._choose()
-        else:
-            self.dismiss(None)
-
-    def action_cancel(self) -> None:
-        self.dismiss(None)
