@@ -110,3 +110,15 @@ async def test_exporting_the_alarm_history_from_another_screen_says_to_open_the_
         await mon.type("ZZZ")
         await mon.press("enter", "x")
         await mon.until(lambda: any("matches the filter. Clear it (/)" in n for n in mon.notes()), message=str(mon.notes()))
+
+
+async def test_the_log_wraps_its_entries_again_when_the_terminal_grows(tmp_path):
+    text = "D010 = 4242 (was 5) from the Variables screen, confirmed by the operator; the audit trail keeps it"
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        mon.app.log_event("write", text)
+        await mon.show("log")
+        await mon.until(lambda: "confirmed" in mon.text())
+        assert not any(text in line for line in mon.text().splitlines())  # two lines at 80
+        await mon.pilot.resize_terminal(160, 40)
+        await mon.until(lambda: any(text in line for line in mon.text().splitlines()),
+                        message="the entry stayed wrapped at 80 columns")

@@ -23,6 +23,18 @@ class LogEntry:
     text: str
 
 
+class Events(RichLog):
+    """The log's lines; tells the screen when its width may have changed (see EventLog._rewrap)."""
+
+    def on_resize(self) -> None:
+        self.call_after_refresh(self._rewrap_panel)
+
+    def _rewrap_panel(self) -> None:
+        panel = next((a for a in self.ancestors if isinstance(a, EventLog)), None)
+        if panel is not None:
+            panel._rewrap()
+
+
 class EventLog(Panel):
     """The session's events, newest at the bottom; the audit file keeps the writes for good."""
 
@@ -34,7 +46,7 @@ class EventLog(Panel):
         yield Label("", id="log-info")
         # min_width=1: an entry is drawn as wide as the log is, never RichLog's default 78 (at 80
         # columns that is wider than the log: a horizontal scrollbar for two cells).
-        yield RichLog(id="events", max_lines=MAX_LINES, markup=False, highlight=False, wrap=True, min_width=1)
+        yield Events(id="events", max_lines=MAX_LINES, markup=False, highlight=False, wrap=True, min_width=1)
 
     def focus_main(self) -> None:
         self.query_one("#events", RichLog).focus()
@@ -57,6 +69,20 @@ class EventLog(Panel):
         if self._filled:
             self._write(entry)
 
+    _wrapped_at = 0  # the width the shown entries were wrapped at
+
+    def _rewrap(self) -> None:
+        """A RichLog keeps each entry as drawn: wrapped at 80 columns, it stayed so at 200. The
+        entries are drawn again for the new width (a resize is rare; at most MAX_LINES)."""
+        events = self.query_one("#events", RichLog)
+        width = events.scrollable_content_region.width
+        if not self._filled or not width or width == self._wrapped_at:
+            return
+        self._wrapped_at = width
+        events.clear()
+        for entry in self.hses.events[-MAX_LINES:]:
+            self._write(entry)
+
     def _write(self, entry: LogEntry) -> None:
         theme = self.app.current_theme
         colour = {"alarm": theme.error, "write": theme.warning, "control": theme.warning,
@@ -69,4 +95,7 @@ class EventLog(Panel):
         line.add_column(overflow="fold")
         line.add_row(Text(entry.time, style="dim"), Text(entry.kind.upper(), style=f"bold {colour}".strip()),
                      safe(Text(entry.text)))  # literal: may quote controller text
-        self.query_one("#events", RichLog).write(line)
+        events = self.query_one("#events", RichLog)
+        # The log's own width: RichLog measures against the app console's, which a resize may
+        # not have changed yet (the entries stayed wrapped at the old width).
+        events.write(line, width=events.scrollable_content_region.width or None)
