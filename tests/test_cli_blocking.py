@@ -116,7 +116,8 @@ def test_status_json_as_a_process_loads_no_ui_and_no_event_loop(sim) -> None:
 # answers and of writes, the name machinery, the config file reader when there is no config
 # file, platformdirs (config.py knows its paths on Linux), the idna codec (an ASCII host is
 # resolved as bytes), argparse's shutil (with zlib, bz2, lzma), the sentences of refusals, the
-# Text value (no text in a status answer), signal.py's enums (main uses _signal).
+# Text value (no text in a status answer), signal.py's enums (main uses _signal), dataclasses
+# (with inspect, ast, dis, tokenize: Status, Operation, LinkStats are plain classes, _plain.py).
 NOT_FOR_STATUS = [
     "asyncio", "textual", "rich", "hses_tui.record", "hses_tui.sim", "hses_tui.session",
     "hses_tui.client.files", "hses_tui.client.blocks", "hses_tui.client.detect", "tempfile", "logging",
@@ -126,6 +127,7 @@ NOT_FOR_STATUS = [
     "hses_tui.protocol.codes", "hses_tui.cli.names", "hses_tui.cli.backup", "hses_tui.cli.record",
     "hses_tui.cli.export", "hses_tui.context", "tomllib", "platformdirs", "shutil", "threading",
     "encodings.cp932", "encodings.idna", "hses_tui.protocol.text", "signal",
+    "dataclasses", "inspect", "ast",
 ]
 
 

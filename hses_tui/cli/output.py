@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from dataclasses import fields, is_dataclass
 from enum import Enum
 from pathlib import Path
 from typing import Any, Sequence
@@ -41,8 +40,12 @@ def jsonable(value: Any) -> Any:
     if isinstance(value, P.BasePosition):
         return {"frame": value.frame.name if isinstance(value.frame, Enum) else value.frame,
                 "axes": list(value.axes), "values": list(value.values())}
-    if is_dataclass(value) and not isinstance(value, type):
-        return {f.name: jsonable(getattr(value, f.name)) for f in fields(value)}
+    names = getattr(kind, "_FIELDS", None)  # a plain value class (protocol/_plain.py)
+    if names is None and hasattr(kind, "__dataclass_fields__"):
+        from dataclasses import fields  # loaded already: it made the value's class
+        names = [f.name for f in fields(value)]
+    if names is not None:
+        return {name: jsonable(getattr(value, name)) for name in names}
     if isinstance(value, dict):
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, set, frozenset)):

@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import enum
 import time
-from dataclasses import dataclass
 from typing import Callable
+
+from hses_tui.protocol._plain import Plain
 
 __all__ = ["LinkState", "LinkStats", "Link"]
 
@@ -37,25 +38,33 @@ class LinkState(enum.Enum):
         return self.value
 
 
-@dataclass
-class LinkStats:
+class LinkStats(Plain):
     """Counters of one client (both ports). Discarded answers never reach a caller.
 
     ``rtt_avg_ms`` is an exponentially weighted moving average (weight 1/8, as TCP's SRTT);
     ``last_ok`` is a ``time.monotonic()`` stamp of the latest answer, or None.
+    A plain class (``==`` and ``repr`` over the fields, unhashable: protocol/_plain.py).
     """
 
-    sent: int = 0
-    answered: int = 0
-    timeouts: int = 0
-    retries: int = 0
-    discarded_late: int = 0
-    discarded_duplicate: int = 0
-    discarded_foreign: int = 0
-    discarded_malformed: int = 0
-    rtt_last_ms: float | None = None
-    rtt_avg_ms: float | None = None
-    last_ok: float | None = None
+    _FIELDS = ("sent", "answered", "timeouts", "retries", "discarded_late", "discarded_duplicate",
+               "discarded_foreign", "discarded_malformed", "rtt_last_ms", "rtt_avg_ms", "last_ok")
+    __slots__ = _FIELDS
+
+    def __init__(self, sent: int = 0, answered: int = 0, timeouts: int = 0, retries: int = 0,
+                 discarded_late: int = 0, discarded_duplicate: int = 0, discarded_foreign: int = 0,
+                 discarded_malformed: int = 0, rtt_last_ms: float | None = None,
+                 rtt_avg_ms: float | None = None, last_ok: float | None = None) -> None:
+        self.sent = sent
+        self.answered = answered
+        self.timeouts = timeouts
+        self.retries = retries
+        self.discarded_late = discarded_late
+        self.discarded_duplicate = discarded_duplicate
+        self.discarded_foreign = discarded_foreign
+        self.discarded_malformed = discarded_malformed
+        self.rtt_last_ms = rtt_last_ms
+        self.rtt_avg_ms = rtt_avg_ms
+        self.last_ok = last_ok
 
     @property
     def discarded(self) -> int:
@@ -65,7 +74,7 @@ class LinkStats:
 
     def as_dict(self) -> dict[str, float | int | None]:
         """Plain values, for --json output and logs."""
-        return {name: getattr(self, name) for name in self.__dataclass_fields__}
+        return {name: getattr(self, name) for name in self._FIELDS}
 
 
 Listener = Callable[[LinkState, LinkState], None]

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from enum import Enum
 from typing import Callable, Generic, TypeVar
 
+from ._plain import Frozen, _set
 from .errors import ControllerError, ProtocolError, UnknownStatus
 from .framing import ANSWER_STATUSES, AnswerPacket, Division, RequestPacket
 
@@ -21,10 +21,13 @@ class Kind(Enum):
     CONTROL = "control"  # changes what the robot does: reset, hold, servo, cycle, select, start, moves
 
 
-@dataclass(frozen=True)
-class Operation(Generic[T]):
-    """A request on the robot port (division 1) and the decoder of its answer's data part."""
+class Operation(Frozen, Generic[T]):
+    """A request on the robot port (division 1) and the decoder of its answer's data part.
+    Frozen, hashable, == and repr over the fields (_plain.py); the datagrams are caches."""
 
+    _FIELDS = __match_args__ = ("command", "instance", "attribute", "service", "payload", "kind",
+                                "label", "decode")
+    __slots__ = (*_FIELDS, "_datagrams", "_template")
     command: int
     instance: int
     attribute: int
@@ -33,6 +36,17 @@ class Operation(Generic[T]):
     kind: Kind
     label: str
     decode: Callable[[bytes], T]
+
+    def __init__(self, command: int, instance: int, attribute: int, service: int, payload: bytes,
+                 kind: Kind, label: str, decode: Callable[[bytes], T]) -> None:
+        _set(self, "command", command)
+        _set(self, "instance", instance)
+        _set(self, "attribute", attribute)
+        _set(self, "service", service)
+        _set(self, "payload", payload)
+        _set(self, "kind", kind)
+        _set(self, "label", label)
+        _set(self, "decode", decode)
 
     @property
     def retryable(self) -> bool:
@@ -55,8 +69,8 @@ class Operation(Generic[T]):
             if made is not None and request_id >= 0:  # -1 .. -256 would index from the end
                 return made  # the same operation sent again on an id it had before
         except AttributeError:
-            object.__setattr__(self, "_datagrams", [None] * 256)  # caches, not fields: frozen
-            object.__setattr__(self, "_template", self.request(0).encode())
+            _set(self, "_datagrams", [None] * 256)  # caches, not fields: frozen
+            _set(self, "_template", self.request(0).encode())
         except (IndexError, TypeError):
             pass
         if type(request_id) is not int or not 0 <= request_id <= 0xFF:

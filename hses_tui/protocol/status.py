@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import struct
-from dataclasses import dataclass
 from enum import Enum, IntEnum
 
-from ._fast import trusted
+from ._plain import Frozen, _set
 from .encoding import DEFAULT_ENCODING
 from .values import _need
 
@@ -35,14 +34,16 @@ _DATA1 = ("step", "one_cycle", "auto_continuous", "running", "speed_limited", "t
 _DATA2 = (None, "hold_pendant", "hold_external", "hold_command", "alarm", "error", "servo_on", None)
 
 
-@dataclass(frozen=True)
-class Status:
-    """Status information (0x72): two data words of named bits."""
+class Status(Frozen):
+    """Status information (0x72): two data words of named bits. Frozen, hashable (_plain.py)."""
 
-    data1: int
-    data2: int
-
+    _FIELDS = __match_args__ = ("data1", "data2")
+    __slots__ = _FIELDS
     SIZE = 8
+
+    def __init__(self, data1: int, data2: int) -> None:
+        _set(self, "data1", data1)
+        _set(self, "data2", data2)
 
     @classmethod
     def from_flags(cls, **flags: bool) -> "Status":
@@ -59,7 +60,7 @@ class Status:
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "Status":
         d1, d2 = _TWO_WORDS.unpack(_need(data, 8, "status"))
-        return trusted(cls, {"data1": d1, "data2": d2})
+        return cls(d1, d2)
 
     def encode(self) -> bytes:
         return struct.pack("<II", self.data1, self.data2)
