@@ -39,6 +39,7 @@ class ScreenContext:
         self._in_transfer = ""  # which of ours ("names", "job") is on the file port now
         self._again: set[str] = set()  # ours cut short for the operator's file work: load again after it
         self._operator_work: list[str] = []  # the operator's lists and previews under way (no slot holds them)
+        self._passing: list[str] = []  # of those, the previews: any other file work of the operator's ends them
         self._names_loading = False
         self._names_read_at: float | None = None  # app clock, when the last load of the names ended
 
@@ -92,22 +93,32 @@ class ScreenContext:
         return self.app.session.slots.held("file") or next(reversed(self._operator_work), "")
 
     @contextlib.contextmanager
-    def operators(self, what: str) -> Iterator[None]:
+    def operators(self, what: str, passing: bool = False) -> Iterator[None]:
         """The operator's file work that holds no slot (a list, a preview): ours gives way, and
-        ``operator_work`` says ``what`` while it runs (so Esc cancels it, and only it)."""
+        ``operator_work`` says ``what`` while it runs (so Esc cancels it, and only it).
+        ``passing``: a preview, which gives way to the operator's next file work too (else a
+        download queued behind it on the file lock is not what Esc would end)."""
         self.give_way()
         self._operator_work.append(what)
+        if passing:
+            self._passing.append(what)
         try:
             yield
         finally:
             self._operator_work.remove(what)
+            if passing:
+                self._passing.remove(what)
 
     def give_way(self) -> None:
         """The operator starts file work (a list, a transfer, a preview): a name file or job of ours
         on the file port stops now (nothing of it is kept) and is read again once the port is free."""
         client = self.app.client
-        if self._in_transfer and client is not None and getattr(client, "transferring", False):
+        if client is None or not getattr(client, "transferring", False):
+            return
+        if self._in_transfer:
             self._again.add(self._in_transfer)
+            client.cancel_transfer("the operator's file work goes first")
+        elif self._passing:  # the operator's preview: shown again when the row is selected again
             client.cancel_transfer("the operator's file work goes first")
 
     def _busy(self) -> bool:

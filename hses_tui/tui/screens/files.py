@@ -216,7 +216,7 @@ class Files(Panel):
             self.previewed = ""
             return
         try:
-            with self.hses.context.operators(f"preview {name}"):  # before the background's name files
+            with self.hses.context.operators(f"preview {name}", passing=True):  # before the name files
                 data = await client.read_file(name)
         except HSESError as error:
             from ..words import explain
