@@ -38,14 +38,16 @@ def files_in(folder: Path) -> list[str]:
 
 
 async def restart_mid_poll(folder: Path, scale: Scale) -> Row:
-    done = "app polling at 10 Hz; controller silent 1.5 s, comes back with servo OFF (power cycle)"
+    done = "app polling at 10 Hz; controller silent 3 s, comes back with servo OFF (power cycle)"
     f: dict[str, Any] = {}
     async with simulator(SimConfig(motion=False)) as sim:
         sim.state.servo = True
         async with app_on(sim, folder) as run:
             await run.until(lambda: "SERVO ON" in run.bar() and "STALE" not in run.bar(), 5.0)
             t0 = time.monotonic()
-            restart = asyncio.get_running_loop().create_task(sim.restart(silent_for=1.5, power_cycle=True))
+            # OFFLINE comes ~1.5 s into a silence (3 reads unanswered at the default timeout): a
+            # silence of just 1.5 s raced it and the controller was back before OFFLINE was due.
+            restart = asyncio.get_running_loop().create_task(sim.restart(silent_for=3.0, power_cycle=True))
             await run.until(lambda: "OFFLINE" in run.bar(), 10.0, "OFFLINE never shown")
             f["t_offline"] = time.monotonic() - t0
             await run.until(lambda: "STALE" in run.bar(), 10.0, "STALE never shown")
