@@ -20,6 +20,7 @@ from textual.binding import Binding
 from textual.containers import Horizontal, VerticalScroll
 from textual.widgets import DataTable, Input, Label, ProgressBar, Static
 
+from hses_tui.client import TransferCancelled
 from hses_tui.protocol import MAX_NAME, HSESError
 
 from hses_tui.context import parse_job
@@ -218,6 +219,11 @@ class Files(Panel):
         try:
             with self.hses.context.operators(f"preview {name}", passing=True):  # before the name files
                 data = await client.read_file(name)
+        except TransferCancelled:
+            # It gave way to the operator's own file work (context.give_way): nothing failed.
+            self._preview_text(f"{name}: preview stopped for your file work (select it again after)", Text(""))
+            self.previewed = ""
+            return
         except HSESError as error:
             from ..words import explain
             self._preview_text(f"{name}: no preview: {explain(error)}", Text(""))
