@@ -105,7 +105,8 @@ class IOScreen(NamedPages):
 
     def fit_page(self, page: int) -> None:
         table = self.query_one("#io-table", DataTable)
-        byte = self.start + (table.cursor_row if table.row_count else 0)
+        # A jump's cursor not yet placed (a refit before the rows came) is where it goes.
+        byte = self.start + (self._cursor_to or (table.cursor_row if table.row_count else 0))
         self.page = page
         self.start = self.area.first + (byte - self.area.first) // page * page
         self._cursor_to = byte - self.start

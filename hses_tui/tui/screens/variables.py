@@ -163,7 +163,8 @@ class Variables(NamedPages):
 
     def fit_page(self, page: int) -> None:
         table = self.query_one("#var-table", DataTable)
-        at = self.start + (table.cursor_row if table.row_count else 0)
+        # A jump's cursor not yet placed (go() then a refit before the rows came) is where it goes.
+        at = self.start + (self._cursor_to or (table.cursor_row if table.row_count else 0))
         self.page = page
         self.start = at - at % page
         self._cursor_to = at - self.start  # the cursor stays on its variable
