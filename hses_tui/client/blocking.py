@@ -16,8 +16,8 @@ deadline, and nothing else changes:
   takes it): the rules are the client's functions (``_admit``, ``_send``, ``_refit``,
   ``_settle``, ``_unanswered``), the waits block on the exchange's socket until its deadline,
   and no coroutine is made per request; ``gather`` sends up to ``max_in_flight`` at once and
-  takes their answers in turn. A caller that drives coroutines itself (the poll thread, with
-  ``bursts`` set) gets ``HSESClient.execute``, whose waits yield a marker to its driver.
+  takes their answers in turn. A caller that drives coroutines itself (``bursts`` set: the
+  tests that compare both paths) gets ``HSESClient.execute``, whose waits yield a marker.
 
     with BlockingClient(ClientConfig("192.168.10.31")) as client:
         status = run(client.read_status())
@@ -532,7 +532,7 @@ class BlockingClient(HSESClient):
         """``HSESClient.execute`` as a blocking call (``_Call``: ``run`` or ``await`` it). The
         decisions are the client's (``_admit``, ``_send``, ``_refit``, ``_settle``,
         ``_unanswered``); only the waits differ: they block on the socket, with no coroutine
-        per request (bench 1). While a poll thread drives coroutines (``bursts``), the
+        per request (bench 1). With ``bursts`` set (a caller driving coroutines itself), the
         coroutine, as before."""
         channel = self._robot
         if channel is not None and channel.bursts:

@@ -75,8 +75,9 @@ def _wait(marker: _Answer, stop: threading.Event) -> Any:
 
 
 def _drive(coro: Any, stop: threading.Event) -> Any:
-    """``blocking.run`` for the poll thread: its exchanges yield what they wait for (the channel
-    is in 'burst' mode), and the wait ends at a stop."""
+    """``blocking.run`` for the poll thread: a round's requests are plain blocking calls (the
+    channel's ``interrupt`` hook sees the stop); a marker yielded by a coroutine that waits is
+    still waited for here, ending at a stop."""
     value: Any = None
     error: BaseException | None = None
     try:
