@@ -317,3 +317,40 @@ async def test_a_rounds_reads_are_plain_calls_not_coroutines() -> None:
             finally:
                 await _stop(task)
             assert not any(kinds), "the poll thread's reads were coroutines (burst mode)"
+
+
+def _sockets() -> set[str]:
+    """The sockets this process holds (Linux: /proc/self/fd)."""
+    import os
+
+    held = set()
+    for fd in os.listdir("/proc/self/fd"):
+        try:
+            target = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:
+            continue  # closed meanwhile (the listing's own fd)
+        if target.startswith("socket:"):
+            held.add(target)
+    return held
+
+
+@pytest.mark.skipif(not __import__("os").path.isdir("/proc/self/fd"), reason="needs /proc")
+async def test_the_poll_thread_opens_the_robot_port_only() -> None:
+    """The poll thread reads status and registered reads on the robot port: it holds one socket,
+    no file-port socket it never uses (the session's own client has the file port)."""
+    async with running_sim(SimConfig(motion=False)) as sim:
+        async with _client(sim) as client:
+            session = ControllerSession("cell", client, interval=0.1, driver="thread")
+            before = _sockets()
+            task = asyncio.create_task(session.run())
+            try:
+                await wait_until(lambda: session.reading("status").ok)
+                assert len(_sockets() - before) == 1, "the poll thread holds more than its robot port"
+                poll_client = session.poller.client
+                assert poll_client._robot is not None and poll_client._file is None
+                with pytest.raises(RuntimeError, match="robot port only"):
+                    poll_client._file_channel()
+            finally:
+                await _stop(task)
+            assert not (_sockets() - before)  # closed with the thread
+    assert not _poll_threads()

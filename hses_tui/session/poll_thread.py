@@ -4,7 +4,7 @@ An asyncio round trip costs the event loop's passes per answer; a poll round has
 do while it waits, so here it blocks in ``recv`` (client/blocking.py). ``ThreadPoller`` is the
 Poller (poller.py: the same rounds, essentials, alarms rule, failure updates, cadence, live
 pause / interval / wake-up / register) with its rounds run on one thread that owns its own
-``BlockingClient`` (one client per thread, never shared) and the registered reads run on it
+``BlockingClient`` (one client per thread, never shared; the robot port only) and the registered reads run on it
 unchanged: they are coroutines over the client API, which the blocking driver runs.
 
 - **One hand-over per round.** A round's updates are collected on the thread and handed to the
@@ -34,7 +34,8 @@ import threading
 from typing import Any, Callable
 
 from hses_tui.client import Permissions
-from hses_tui.client.blocking import BlockingClient, _Answer
+from hses_tui.client.blocking import BlockingClient, _Answer, _open_channel
+from hses_tui.protocol import Division
 
 from .clock import Clock
 from .poller import Poller
@@ -50,11 +51,24 @@ class _Stopped(BaseException):
 
 
 class PollClient(BlockingClient):
-    """The poll thread's client: reads only; its pause between two attempts ends at a stop."""
+    """The poll thread's client: robot-port reads only; its pause between two attempts ends at a
+    stop. It has no file port: transfers are the session's own client's."""
 
     def __init__(self, config: Any, stop: threading.Event) -> None:
         super().__init__(config, permissions=Permissions(writes=False, control=False))
         self._stop = stop
+
+    async def open(self) -> "PollClient":
+        """The robot port's socket only (nothing is sent); OSError if the host does not resolve."""
+        config = self.config
+        if self._robot is None:
+            self._robot = _open_channel(config.host, config.robot_port, Division.ROBOT, self.stats,
+                                        config.id_reuse_age, config.local_ports)
+        return self
+
+    def _file_channel(self) -> Any:
+        raise RuntimeError("the poll thread reads the robot port only: a file transfer is the "
+                           "session's own client's")
 
     async def _pause(self, seconds: float) -> None:
         if self._stop.wait(seconds):
