@@ -29,6 +29,7 @@ from hses_tui.client.blocking import run as run_blocking
 from hses_tui.client.waiter import Waiter
 from hses_tui.protocol import read_status
 
+from . import goals
 from .codec import codec_costs
 from .common import LOOPBACK, Deadline, Row, SimProcess, cpu_now, user_now
 
@@ -201,7 +202,7 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
         y_us = us("yrcom")
         rows += [
             Row(NAME, "blocking driver: CPU per request", k_us, "us", y_us, "yrcom 0.3.1",
-                "<= 1.0x", k_us <= y_us,
+                goals.REQUEST_CPU.text, goals.REQUEST_CPU.met(k_us / y_us),
                 {"range_us": spread("blocking"), "yrcom_range_us": spread("yrcom"),
                  "rounds": rounds, "both": "full speed (id_reuse_age=0)",
                  "blocking_loop_us": b_us}),

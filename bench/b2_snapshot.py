@@ -32,6 +32,7 @@ from hses_tui.client import ClientConfig, HSESClient
 from hses_tui.client.blocking import BlockingClient
 from hses_tui.client.blocking import run as run_blocking
 
+from . import goals
 from .common import LOOPBACK, Deadline, Row, SimProcess, cpu_now
 
 NAME = "2 snapshot"
@@ -222,8 +223,8 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
             peer = measure_peer(port, rounds, seconds)
         service = SERVICE_MS / 1000
         rows.append(Row(NAME, f"{model}: blocking driver burst", blk * 1000, "ms/snapshot",
-                        None if peer is None else peer * 1000, "yrcom 0.3.1 burst", "<= 1.0x (2 % noise)",
-                        None if peer is None else blk <= peer * 1.02,
+                        None if peer is None else peer * 1000, "yrcom 0.3.1 burst", goals.SNAPSHOT_PACED.text,
+                        None if peer is None else goals.SNAPSHOT_PACED.met(blk / peer),
                         {"service_times": blk / service, "asyncio_burst_ms": bur * 1000}))
         for case, value, n in (("sequential (1 in flight)", seq, n_seq), ("burst (8 in flight)", bur, n_bur),
                                ("fewest requests + burst", few, n_few)):
@@ -241,7 +242,8 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     spread = {k: f"{min(v):.0f}-{max(v):.0f}" for k, v in cpu.items() if v}
     if "yrcom" in med:
         rows.append(Row(NAME, "full speed: blocking driver CPU per snapshot", med["blocking"], "us",
-                        med["yrcom"], "yrcom 0.3.1 burst", "<= 1.0x", med["blocking"] <= med["yrcom"],
+                        med["yrcom"], "yrcom 0.3.1 burst", goals.SNAPSHOT_CPU.text,
+                        goals.SNAPSHOT_CPU.met(med["blocking"] / med["yrcom"]),
                         {"range_us": spread["blocking"], "yrcom_range_us": spread["yrcom"],
                          "loop_us": med["loop"]}))
         rows.append(Row(NAME, "full speed: asyncio client CPU per snapshot", med["asyncio"], "us",

@@ -20,6 +20,7 @@ import time
 from hses_tui.client import ClientConfig, HSESClient, Permissions
 from hses_tui.protocol import Frame, Position, VarType
 
+from . import goals
 from .codec import plural_decode_costs
 from .common import LOOPBACK, Row, SimProcess, cpu_now
 
@@ -127,8 +128,8 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     for var in ("B", "D"):
         ours, peer = decode[f"ours {var}"], decode[f"yrcom {var}"]
         rows.append(Row(NAME, f"plural decode {var}000-{var}099 (100 values): CPU", ours, "us",
-                        peer or None, "yrcom 0.3.1's decode", "<= 1.2x",
-                        None if not peer else ours <= 1.2 * peer,
+                        peer or None, "yrcom 0.3.1's decode", goals.PLURAL.text,
+                        None if not peer else goals.PLURAL.met(ours / peer),
                         {"what": "datagram to list of values, no socket"}))
     for var in ("B", "D"):
         ours = plural[f"ours {var}"]
@@ -136,7 +137,7 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
         o = statistics.median(ours)
         p = statistics.median(peer) if peer else None
         rows.append(Row(NAME, f"plural read {var}000-{var}099, full speed: CPU per read", o, "us", p,
-                        "yrcom 0.3.1", "<= 1.2x", None if p is None else o <= 1.2 * p,
+                        "yrcom 0.3.1", goals.PLURAL.text, None if not p else goals.PLURAL.met(o / p),
                         {"range_us": f"{min(ours):.1f}-{max(ours):.1f}",
                          "yrcom_range_us": f"{min(peer):.1f}-{max(peer):.1f}" if peer else "-",
                          "driver": "blocking (id_reuse_age=0)"}))

@@ -16,6 +16,7 @@ import sys
 import tempfile
 import time
 
+from . import goals
 from .common import ROOT, Row, SimProcess
 from .ptyapp import PtyApp
 
@@ -143,7 +144,7 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
                     theirs.append(wall(peer, extra))
                 o, p = statistics.median(ours_json), statistics.median(theirs)
                 rows.append(Row(NAME, "hses-tui status --json beside a one-shot yrcom script", o * 1000,
-                                "ms", p * 1000, "yrcom 0.3.1 script", "<= 1.0x", o <= p,
+                                "ms", p * 1000, "yrcom 0.3.1 script", goals.STARTUP.text, goals.STARTUP.met(o / p),
                                 {"ours_range_ms": f"{min(ours_json) * 1000:.0f}-{max(ours_json) * 1000:.0f}",
                                  "yrcom_range_ms": f"{min(theirs) * 1000:.0f}-{max(theirs) * 1000:.0f}",
                                  "asyncio_imported": mods_json.get("asyncio")}))

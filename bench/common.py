@@ -168,7 +168,21 @@ def machine() -> dict[str, Any]:
         "platform": platform.platform(),
         "textual": textual,
         "date_utc": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "load_avg": list(os.getloadavg()),  # 1, 5 and 15 minutes, when the run starts
+        "commit": commit(),
     }
+
+
+def commit() -> str:
+    """This tree's commit, '+' when tracked files differ from it (others' edits count too)."""
+    try:
+        head = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],
+                              capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "?"
+    return f"{head}{'+' if dirty else ''}" if head else "?"
 
 
 class Deadline:

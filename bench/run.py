@@ -1,10 +1,17 @@
-"""Run every benchmark and print one table: ``python -m bench [--quick] [--json] [--only 1,4]``."""
+"""Run every benchmark and print one table: ``python -m bench [--quick] [--json] [--only 1,4]``.
+
+``--markdown`` prints the README's Performance table instead (bench/table.py: the goals from
+bench/goals.py, the machine line with the load and the commit); ``--save FILE`` also keeps the
+run's rows as JSON, which ``--show FILE [--markdown]`` prints again without running anything.
+The test suite's time comes from the lead: ``--suite-seconds 173 [--suite-tests 1260]``.
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
 import json
+import os
 import sys
 import time
 import traceback
@@ -14,6 +21,7 @@ if __package__ in (None, ""):  # run as a script: ``python bench/run.py``
     __package__ = "bench"
 
 from .common import Row, machine  # noqa: E402
+from .table import readme_table  # noqa: E402
 
 BENCHMARKS = {
     "1": "bench.b1_roundtrip",
@@ -104,11 +112,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     parser.add_argument("--only", default="", help="comma-separated benchmark numbers, e.g. 1,4")
     parser.add_argument("--show", metavar="JSON", help="print the table of an earlier --json run; run nothing")
+    parser.add_argument("--markdown", action="store_true",
+                        help="print the README's Performance table (machine line, goals, met)")
+    parser.add_argument("--save", metavar="JSON", help="also write the run's rows to this file (as --json)")
+    parser.add_argument("--suite-seconds", type=float, metavar="S",
+                        help="the README's test command's wall time on this machine (the lead measures it)")
+    parser.add_argument("--suite-tests", type=int, metavar="N", help="how many tests that run had")
     args = parser.parse_args(argv)
     if args.show:
         info, rows, failures = rows_from_json(args.show)
-        print(_header(info, False, False))
-        print(table(rows) + "\n\n" + details(rows))
+        if args.markdown:
+            print(readme_table(rows, info, args.suite_seconds, args.suite_tests))
+        else:
+            print(_header(info, False, False))
+            print(table(rows) + "\n\n" + details(rows))
         return 1 if failures else 0
     selected = [k.strip() for k in args.only.split(",") if k.strip()] or list(BENCHMARKS)
     unknown = [k for k in selected if k not in BENCHMARKS]
@@ -116,10 +133,21 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"unknown benchmark(s) {', '.join(unknown)}; choose from {', '.join(BENCHMARKS)}")
     info = machine()
     rows, failures = run(selected, args.quick, args.smoke)
+    info["finished_utc"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    info["load_avg_end"] = list(os.getloadavg())
+    report = {"machine": info, "quick": args.quick, "smoke": args.smoke, "rows": [r.as_dict() for r in rows],
+              "failures": failures}
+    if args.save:
+        with open(args.save, "w") as f:
+            json.dump(report, f, indent=2)
+            f.write("\n")
     if args.json:
-        json.dump({"machine": info, "quick": args.quick, "smoke": args.smoke, "rows": [r.as_dict() for r in rows],
-                   "failures": failures}, sys.stdout, indent=2)
+        json.dump(report, sys.stdout, indent=2)
         print()
+    elif args.markdown:
+        print(readme_table(rows, info, args.suite_seconds, args.suite_tests))
+        for name, problem in failures.items():
+            print(f"\nFAILED {name}: {problem}")
     else:
         print(_header(info, args.quick, args.smoke))
         print(table(rows) + "\n\n" + details(rows))

@@ -55,3 +55,21 @@ def test_the_smoke_run_covers_every_benchmark() -> None:
     from bench.run import BENCHMARKS
 
     assert sorted(BENCHMARKS, key=int) == [name.split()[0] for name in EXPECTED_ROWS]
+
+
+def test_the_readme_table_prints_from_a_saved_run() -> None:
+    # bench/table.py: README.md's Performance table from a saved full run (bench/results.json),
+    # its "met" computed from bench/goals.py: the suite's line turns on the 3-minute goal.
+    def table(seconds: int) -> str:
+        done = subprocess.run([sys.executable, "-m", "bench", "--show", "bench/results.json", "--markdown",
+                               "--suite-seconds", str(seconds)], cwd=ROOT, capture_output=True, text=True,
+                              timeout=60)
+        assert done.returncode == 0, done.stderr[-3000:]
+        return done.stdout
+
+    quick, slow = table(179), table(181)
+    assert quick.startswith("Machine: ") and "| what | ours | peer / baseline (same run) | goal | met |" in quick
+    lines = [line for line in quick.splitlines() if line.startswith("| ")][1:]
+    assert len(lines) >= 10 and all(line.rsplit("|", 2)[1].strip() for line in lines)
+    suite = [next(line for line in out.splitlines() if "test command" in line) for out in (quick, slow)]
+    assert suite[0].endswith("| ≤ 3 min | yes |") and suite[1].endswith("| ≤ 3 min | no |")
