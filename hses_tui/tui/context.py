@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-from typing import Any, Iterator
+from typing import Any, AsyncIterator
 
+from hses_tui.client.errors import TransferCancelled
 from hses_tui.context import ControllerFiles, JobListing, Names, cached_job, cached_names, load_job, load_names
 from hses_tui.session import PanelRead, Update
 
@@ -38,8 +39,8 @@ class ScreenContext:
         self.tasks: list[str] = []  # "sub 1 PICK-01": the sub tasks' jobs, read when the job changed
         self._in_transfer = ""  # which of ours ("names", "job") is on the file port now
         self._again: set[str] = set()  # ours cut short for the operator's file work: load again after it
-        self._operator_work: list[str] = []  # the operator's lists and previews under way (no slot holds them)
-        self._passing: list[str] = []  # of those, the previews: any other file work of the operator's ends them
+        self._operator_work: list[_Work] = []  # the operator's file work, in the order it came
+        self._port: asyncio.Lock | None = None  # theirs one at a time: the holder is on the port
         self._names_loading = False
         self._names_read_at: float | None = None  # app clock, when the last load of the names ended
 
@@ -86,44 +87,74 @@ class ScreenContext:
             self.reload_names(quiet=True)
 
     # ------------------------------------------------------------------ the file port: the operator first
+    def _on_port(self) -> "_Work | None":
+        return next((work for work in self._operator_work if work.on_port), None)
+
     @property
     def operator_work(self) -> str:
-        """The operator's file work under way ("download MASTER.JBI", "file list *.JBI"), or "":
-        what Esc may cancel. The name files and jobs read here are never the operator's."""
-        return self.app.session.slots.held("file") or next(reversed(self._operator_work), "")
+        """The operator's file work on the file port now ("download MASTER.JBI", "file list
+        *.JBI"), or "" (the name files and jobs read here are never the operator's)."""
+        work = self._on_port()
+        return work.what if work is not None else ""
 
-    @contextlib.contextmanager
-    def operators(self, what: str, passing: bool = False) -> Iterator[None]:
-        """The operator's file work that holds no slot (a list, a preview): ours gives way, and
-        ``operator_work`` says ``what`` while it runs (so Esc cancels it, and only it).
-        ``passing``: a preview, which gives way to the operator's next file work too (else a
-        download queued behind it on the file lock is not what Esc would end)."""
+    @contextlib.asynccontextmanager
+    async def operators(self, what: str, passing: bool = False) -> AsyncIterator[None]:
+        """The operator's file work (a list, a preview, a transfer, a delete): ours gives way, and
+        theirs goes one at a time in the order it came, so ``operator_work`` names the one on the
+        port (several may be under way: a download asked for while a list runs waits behind it).
+        One stopped while waiting never starts: TransferCancelled at its turn. ``passing``: a
+        preview, which gives way to the operator's next file work too."""
+        work = _Work(what, passing)
         self.give_way()
-        self._operator_work.append(what)
-        if passing:
-            self._passing.append(what)
+        self._operator_work.append(work)
+        if self._port is None:
+            self._port = asyncio.Lock()
         try:
-            yield
+            async with self._port:
+                if work.stopped:
+                    raise TransferCancelled(f"{what}: {work.stopped}")
+                work.on_port = True
+                yield
         finally:
-            self._operator_work.remove(what)
-            if passing:
-                self._passing.remove(what)
+            self._operator_work.remove(work)
 
     def give_way(self) -> None:
         """The operator starts file work (a list, a transfer, a preview): a name file or job of ours
-        on the file port stops now (nothing of it is kept) and is read again once the port is free."""
+        on the file port stops now (nothing of it is kept) and is read again once the port is free;
+        so does the operator's preview (shown again when its row is selected again)."""
+        for work in self._operator_work:
+            if work.passing and not work.on_port:
+                work.stopped = work.stopped or "the operator's file work goes first"
         client = self.app.client
         if client is None or not getattr(client, "transferring", False):
             return
+        holder = self._on_port()
         if self._in_transfer:
             self._again.add(self._in_transfer)
             client.cancel_transfer("the operator's file work goes first")
-        elif self._passing:  # the operator's preview: shown again when the row is selected again
+        elif holder is not None and holder.passing:
             client.cancel_transfer("the operator's file work goes first")
+
+    def cancel_operator_work(self) -> list[str]:
+        """Esc: end the operator's file work, never ours: the transfer on the port, and what waits
+        behind it never starts (a stop is for all of it: an upload queued behind a list must
+        not go out after the operator's Esc). What was cancelled, each said as such; a delete
+        on the port is one request, not a transfer: it is not cancelled."""
+        client, said = self.app.client, []
+        for work in self._operator_work:
+            if not work.on_port:
+                if not work.stopped:
+                    work.stopped = "cancelled by the operator"
+                    said.append(f"{work.what}: cancelled by the operator before it started")
+            elif (client is not None and not self._in_transfer and getattr(client, "transferring", False)
+                  and client.cancel_transfer("cancelled by the operator")):
+                said.append(f"{work.what}: cancelled by the operator")
+        return said
 
     def _busy(self) -> bool:
         client = self.app.client
-        return bool(getattr(client, "transferring", False) or self.operator_work)
+        return bool(getattr(client, "transferring", False) or self._operator_work
+                    or self.app.session.slots.held("file"))
 
     async def _port_free(self) -> None:
         while self._busy():  # a condition, checked a few times a second: the operator's work is first
@@ -282,6 +313,18 @@ class ScreenContext:
         for view in self.app.query(JobListingView).filter(".executing"):
             view.show_job(self.job, self.line, name=self.job_name, note=self.job_note, caller=caller,
                           tasks=self.tasks)
+
+
+class _Work:
+    """One piece of the operator's file work: ``on_port`` once its turn came; ``stopped``: why it
+    will never start (Esc, or a preview giving way), "" while it may."""
+
+    __slots__ = ("what", "passing", "on_port", "stopped")
+
+    def __init__(self, what: str, passing: bool) -> None:
+        self.what, self.passing = what, passing
+        self.on_port = False
+        self.stopped = ""
 
 
 class _Behind:

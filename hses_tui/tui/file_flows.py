@@ -7,11 +7,12 @@ shell.AppShell; the background's name files and job give way first (tui/context.
 from __future__ import annotations
 
 import dataclasses
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from rich.text import Text
 from textual import work
 
+from hses_tui.client.errors import TransferCancelled
 from hses_tui.protocol import HSESError, InvalidRequest, check_file_name
 from hses_tui.session import Outcome
 
@@ -58,7 +59,7 @@ class FileFlows:
             return
         panel.show_problem(f"reading the list of {pattern} ...")
         try:
-            with self.context.operators(f"file list {pattern}"):  # before the background's name files
+            async with self.context.operators(f"file list {pattern}"):  # before the background's name files
                 names = await self.client.list_files(pattern)
         except (HSESError, ValueError) as error:
             panel.show_problem(explain(error, f"file list {pattern}"))
@@ -72,13 +73,23 @@ class FileFlows:
 
     def action_cancel_transfer(self: "AppShell") -> None:
         """Esc: end the operator's file transfer under way; nothing partial is kept (client/
-        blocks.py). The app's own name files and job are not the operator's: Esc leaves them be
-        (an operator leaving a screen would lose the names, tui/context.py)."""
-        client, what = self.client, self.context.operator_work
-        if what and client is not None and getattr(client, "transferring", False):
-            if client.cancel_transfer("cancelled by the operator"):
-                self._transfer_cancelled = True
-                self.log_event("file", f"{what}: cancelled by the operator")
+        blocks.py). The operator's file work waiting behind it never starts; the log names each.
+        The app's own name files and job are not the operator's: Esc leaves them be (an operator
+        leaving a screen would lose the names, tui/context.py)."""
+        cancelled = self.context.cancel_operator_work()
+        if cancelled:
+            self._transfer_cancelled = True
+        for line in cancelled:
+            self.log_event("file", line)
+
+    async def _on_port(self: "AppShell", what: str, action: Any, *args: Any) -> Outcome:
+        """``action``'s outcome, in its turn after the operator's file work before it (a list, a
+        preview); cancelled while waiting (Esc): nothing was sent."""
+        try:
+            async with self.context.operators(what):
+                return await action(*args)
+        except TransferCancelled as error:
+            return Outcome.failed(error, what)
 
     def download_file(self: "AppShell", name: str) -> None:
         if self._claim("file", f"download {name}"):
@@ -103,7 +114,8 @@ class FileFlows:
                 overwrite = True
             panel.transfer_started(f"download {name} (Esc cancels)", None)
             self._transfer_cancelled = False
-            outcome = await self.session.actions.download(name, folder, panel.transfer_progress, overwrite)
+            outcome = await self._on_port(f"download {name}", self.session.actions.download, name, folder,
+                                          panel.transfer_progress, overwrite)
             self._ended("download", name, outcome)
             if outcome.done:
                 panel.local_copy_changed(name)
@@ -145,7 +157,8 @@ class FileFlows:
             return
         panel.transfer_started(f"upload {name} (Esc cancels)", size)
         self._transfer_cancelled = False
-        outcome = await self.session.actions.upload(path, name, panel.transfer_progress, exists)
+        outcome = await self._on_port(f"upload {name}", self.session.actions.upload, path, name,
+                                      panel.transfer_progress, exists)
         self._ended("upload", path.name if outcome.done else name, outcome)
         if outcome.done:
             self.list_files(panel.pattern)
@@ -161,7 +174,7 @@ class FileFlows:
             body = Text(f"Delete {name} from {self.controller_name}? This cannot be undone.")
             if not await self.push_screen_wait(TypedConfirm(f"Delete {name}?", body, name, "Delete")):
                 return
-            outcome = await self.session.actions.delete(name)
+            outcome = await self._on_port(f"delete {name}", self.session.actions.delete, name)
             self._said(outcome)
             if outcome.done:
                 self.list_files(self.panel("files").pattern)

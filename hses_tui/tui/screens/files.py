@@ -217,7 +217,7 @@ class Files(Panel):
             self.previewed = ""
             return
         try:
-            with self.hses.context.operators(f"preview {name}", passing=True):  # before the name files
+            async with self.hses.context.operators(f"preview {name}", passing=True):  # before the name files
                 data = await client.read_file(name)
         except TransferCancelled:
             # It gave way to the operator's own file work (context.give_way): nothing failed.
