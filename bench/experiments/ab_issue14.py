@@ -1,13 +1,27 @@
-"""Issue 14's before/after: an old checkout's client and this one's, taking turns, beside yrcom.
+"""Issue 14's before/after for every goal in one command: an old tree and this one taking turns,
+beside yrcom 0.3.1 and the plain loops.
 
-    git worktree add /tmp/hses-before <commit before the work>
-    python -m bench.experiments.ab_issue14 /tmp/hses-before [--rounds 5] [--json]
+    git worktree add /tmp/hses-before 8a0bc7d      # before any of issue 14's work (read-only)
+    python -m bench.experiments.ab_issue14 /tmp/hses-before [--rounds N] [--markdown] [--json]
 
-Each measurement runs in a fresh process whose ``hses_tui`` is the old tree's or this tree's
-(PYTHONPATH), against one benchmark simulator (bench.simproc, this tree); the contenders take
-turns, ``rounds`` times, and every figure is a median with its min-max. Where the tree has the
-blocking driver (hses_tui/client/blocking.py) it is what the tree's CLI and scripts use; the
-asyncio client is measured in both trees too. yrcom 0.3.1 is the peer (``pip install .[bench]``).
+Each measurement is a fresh process (bench/experiments/ab_worker.py, or the CLI itself) whose
+``hses_tui`` is the old tree's or this tree's (PYTHONPATH), against benchmark simulators in
+their own process (bench.simproc, this tree's: the same for every contender). Every round runs
+every contender once per goal, the contenders' order turning each round; figures are medians
+with their min-max. The goals (bench/goals.py):
+
+- client CPU per request (read_status) and per dashboard snapshot (six reads, burst), full speed:
+  the blocking driver (the CLI's, scripts', the poll thread's), the asyncio client (the app's) as
+  a reference row, yrcom, the blocking socket loop (the floor);
+- plural decode (one answer of 100 B / 100 D values, pure CPU) and the whole plural read;
+- file transfers at 0 ms service (1 MiB and 200 job files, down and up, both drivers) and at
+  15 ms service in a short form (16 KiB and 10 job files), wall time, beside yrcom and the
+  lock-step loop; every byte compared;
+- ``hses-tui status --json`` end to end (wall and CPU, compiled bytecode as an install has),
+  beside the one-shot yrcom script and ``python -c pass``; with valgrind present, the
+  instructions executed (callgrind, once per contender: the load does not move them).
+
+A contender the old tree lacks (8a0bc7d has no blocking driver) shows "-".
 """
 
 from __future__ import annotations
@@ -15,6 +29,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -22,240 +38,319 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench import goals
 from bench.common import ROOT, SimProcess, machine
 
-# One measurement, printed as JSON; run with the tree's hses_tui first on sys.path.
-WORKER = r'''
-import json, struct, sys, time, timeit
-what, robot, files, n = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
-cpu = time.process_time
-out = {}
-def blocking():
-    try:
-        from hses_tui.client.blocking import BlockingClient, run
-        return BlockingClient, run
-    except ImportError:
-        return None, None
-from hses_tui import protocol as P
-from hses_tui.client import ClientConfig, HSESClient, Permissions
-import asyncio
-cfg = dict(robot_port=robot, file_port=files, timeout=1.0, id_reuse_age=0.0)
-if what == "peer-roundtrip":
-    import yrcom
-    c = yrcom.HsesClient("127.0.0.1", port=robot, timeout=1.0); c.open()
-    for _ in range(50): c.read_status()
-    t = cpu()
-    for _ in range(n): c.read_status()
-    out["us"] = (cpu() - t) / n * 1e6
-elif what in ("roundtrip", "asyncio-roundtrip"):
-    B, run = blocking()
-    if what == "roundtrip" and B is not None:
-        with B(ClientConfig("127.0.0.1", **cfg)) as c:
-            for _ in range(50): run(c.read_status())
-            t = cpu()
-            for _ in range(n): run(c.read_status())
-            out["us"] = (cpu() - t) / n * 1e6
-            out["driver"] = "blocking"
-    else:
-        async def go():
-            async with HSESClient(ClientConfig("127.0.0.1", **cfg)) as c:
-                for _ in range(50): await c.read_status()
-                t = cpu()
-                for _ in range(n): await c.read_status()
-                return (cpu() - t) / n * 1e6
-        out["us"] = asyncio.run(go())
-        out["driver"] = "asyncio"
-elif what == "plural-decode":
-    op = P.read_plural(P.VarType.B, 0, 100)
-    answer = P.AnswerPacket(P.Division.ROBOT, 7, op.service | 0x80,
-                            data=struct.pack("<I100B", 100, *range(100))).encode()
-    fn = lambda: op.result(P.decode_answer(answer))
-    out["us"] = min(timeit.repeat(fn, number=n * 5, repeat=5, timer=cpu)) / (n * 5) * 1e6
-elif what == "peer-plural-decode":
-    from yrcom.hses_client import HsesClient as Y
-    op = P.read_plural(P.VarType.B, 0, 100)
-    answer = P.AnswerPacket(P.Division.ROBOT, 7, op.service | 0x80,
-                            data=struct.pack("<I100B", 100, *range(100))).encode()
-    fn = lambda: list(Y._parse_resp(answer).data[4:][:100])
-    out["us"] = min(timeit.repeat(fn, number=n * 5, repeat=5, timer=cpu)) / (n * 5) * 1e6
-elif what == "plural-read":
-    B, run = blocking()
-    if B is not None:
-        with B(ClientConfig("127.0.0.1", **cfg)) as c:
-            run(c.read_range("B", 0, 100))
-            t = cpu()
-            for _ in range(n): run(c.read_range("B", 0, 100))
-            out["us"] = (cpu() - t) / n * 1e6
-    else:
-        async def go():
-            async with HSESClient(ClientConfig("127.0.0.1", **cfg)) as c:
-                await c.read_range("B", 0, 100)
-                t = cpu()
-                for _ in range(n): await c.read_range("B", 0, 100)
-                return (cpu() - t) / n * 1e6
-        out["us"] = asyncio.run(go())
-elif what == "peer-plural-read":
-    import yrcom
-    c = yrcom.HsesClient("127.0.0.1", port=robot, timeout=1.0); c.open()
-    c.read_b_vars(0, 100)
-    t = cpu()
-    for _ in range(n): c.read_b_vars(0, 100)
-    out["us"] = (cpu() - t) / n * 1e6
-elif what == "snapshot":
-    ops = [P.read_status(), P.read_job(), P.read_position("R1", False), P.read_position("R1", True),
-           P.read_alarm(1), P.read_torque("R1")]
-    B, run = blocking()
-    config = ClientConfig("127.0.0.1", max_in_flight=8, **cfg)
-    if B is not None:
-        with B(config) as c:
-            run(c.gather(ops))
-            t = cpu()
-            for _ in range(n): run(c.gather(ops))
-            out["us"] = (cpu() - t) / n * 1e6
-    else:
-        async def go():
-            async with HSESClient(config) as c:
-                await c.gather(ops)
-                t = cpu()
-                for _ in range(n): await c.gather(ops)
-                return (cpu() - t) / n * 1e6
-        out["us"] = asyncio.run(go())
-elif what == "peer-snapshot":
-    import yrcom
-    from yrcom import hses_client as Y
-    reqs = [(Y._CMD_STATUS, 1, 0, 1, b""), (Y._CMD_JOB, 1, 0, 1, b""), (Y._CMD_POSITION, 1, 0, 1, b""),
-            (Y._CMD_POSITION, 101, 0, 1, b""), (Y._CMD_ALARM, 1, 0, 1, b""), (Y._CMD_TORQUE, 1, 0, 1, b"")]
-    dec = [Y._decode_status, Y._decode_job, Y._decode_position, Y._decode_position, Y._decode_alarm,
-           lambda d: Y._decode_axis_int32(d, "torque")]
-    c = yrcom.HsesClient("127.0.0.1", port=robot, timeout=1.0); c.open()
-    def snap():
-        return [f(r.data) for f, r in zip(dec, c._tx_multi(reqs))]
-    snap()
-    t = cpu()
-    for _ in range(n): snap()
-    out["us"] = (cpu() - t) / n * 1e6
-elif what in ("files", "peer-files"):
-    names = [f"J{k:04d}.JBI" for k in range(200)]
-    big = "BIG.BIN"
-    import tempfile, pathlib
-    folder = pathlib.Path(tempfile.mkdtemp())
-    if what == "peer-files":
-        import yrcom
-        c = yrcom.HsesFileClient("127.0.0.1", port=files, timeout=2.0); c.open()
-        data = c.read_file(big)
-        small = {nm: c.read_file(nm) for nm in names}
-        t = time.perf_counter(); c.read_file(big); out["down_big_s"] = time.perf_counter() - t
-        t = time.perf_counter()
-        for nm in names: c.read_file(nm)
-        out["down_small_s"] = time.perf_counter() - t
-        t = time.perf_counter(); c.write_file("ABBIG.BIN", data); out["up_big_s"] = time.perf_counter() - t
-        t = time.perf_counter()
-        for nm in names: c.write_file("A" + nm[1:], small[nm])
-        out["up_small_s"] = time.perf_counter() - t
-    else:
-        B, run = blocking()
-        perms = Permissions(writes=True)
-        config = ClientConfig("127.0.0.1", robot_port=robot, file_port=files)
-        async def agen(c):
-            data = await c.read_file(big)
-            small = {nm: await c.read_file(nm) for nm in names}
-            (folder / "ABBIG.BIN").write_bytes(data)
-            for nm in names: (folder / ("A" + nm[1:])).write_bytes(small[nm])
-            t = time.perf_counter(); await c.read_file(big); out["down_big_s"] = time.perf_counter() - t
-            t = time.perf_counter()
-            for nm in names: await c.read_file(nm)
-            out["down_small_s"] = time.perf_counter() - t
-            t = time.perf_counter(); await c.upload(folder / "ABBIG.BIN"); out["up_big_s"] = time.perf_counter() - t
-            t = time.perf_counter()
-            for nm in names: await c.upload(folder / ("A" + nm[1:]))
-            out["up_small_s"] = time.perf_counter() - t
-        if B is not None:
-            with B(config, perms) as c:
-                run(agen(c))
-        else:
-            async def go():
-                async with HSESClient(config, perms) as c:
-                    await agen(c)
-            asyncio.run(go())
-print(json.dumps(out))
-'''
+WORKER = Path(__file__).with_name("ab_worker.py")
+CASES = ("down_big", "down_small", "up_big", "up_small")
+# Work per measurement (sized so the default rounds fit in 10 minutes on this 2-core VM).
+COUNTS = {"request": 3000, "snapshot": 500, "plural": 1000, "decode": 2000}
+SHORT = {"big": "BIG16.BIN", "big_size": 16 * 1024, "small": 10}  # the 15 ms form
+REPEATS = 3  # transfers at 0 ms: each case 3 times per process (0.02-0.2 s each), the median
 
 
-def measure(tree: Path, what: str, robot: int, files: int, n: int) -> dict:
+class Trees:
+    def __init__(self, old: Path) -> None:
+        self.path = {"before": old.resolve(), "after": ROOT}
+
+    def has_blocking(self, tree: str) -> bool:
+        return (self.path[tree] / "hses_tui" / "client" / "blocking.py").exists()
+
+
+def worker(tree: Path, job: dict) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree))
-    done = subprocess.run([sys.executable, "-c", WORKER, what, str(robot), str(files), str(n)], cwd=tree,
-                          env=env, capture_output=True, text=True, timeout=600)
+    done = subprocess.run([sys.executable, str(WORKER), json.dumps(job)], cwd=tree, env=env,
+                          capture_output=True, text=True, timeout=600)
     if done.returncode != 0:
-        raise RuntimeError(f"{what} in {tree}: {done.stderr[-1500:]}")
-    return json.loads(done.stdout.strip().splitlines()[-1])
+        raise RuntimeError(f"{job['kind']} {job['driver']} in {tree}: {done.stderr[-1500:]}")
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    if Path(out.pop("tree")) != tree:  # the tree's hses_tui was measured, not another's
+        raise RuntimeError(f"{job['kind']} {job['driver']}: measured {out} instead of {tree}")
+    return out
 
 
-def startup(tree: Path | None, robot: int, files: int, cache: str) -> float:
-    if tree is None:  # the peer: a one-shot yrcom script
-        argv = [sys.executable, "-c", "import json, yrcom\n"
-                f"c = yrcom.HsesClient('127.0.0.1', port={robot}, timeout=0.5)\nc.open()\n"
-                "print(json.dumps(c.read_status(), indent=2))\nc.close()\n"]
-        cwd, env = ROOT, dict(os.environ)
-    else:
-        argv = [sys.executable, "-m", "hses_tui", "status", "--json", "--host", "127.0.0.1", "--port",
-                str(robot), "--file-port", str(files)]
-        cwd, env = tree, dict(os.environ, PYTHONPATH=str(tree))
+def contenders(kind: str, trees: Trees) -> list[tuple[str, str]]:
+    """(tree or 'peer'/'floor', driver) for one goal; the old tree's missing driver left out."""
+    ours = [("before", "asyncio"), ("after", "blocking"), ("after", "asyncio")]
+    if trees.has_blocking("before"):
+        ours.insert(1, ("before", "blocking"))
+    if kind == "decode":
+        return [("before", "codec"), ("after", "codec"), ("peer", "yrcom")]
+    if kind == "plural":
+        return ours + [("peer", "yrcom")]
+    return ours + [("peer", "yrcom"), ("floor", "loop")]
+
+
+def turn(items: list, round_: int) -> list:
+    shift = round_ % len(items)
+    return items[shift:] + items[:shift]
+
+
+class Samples(dict):
+    def add(self, key: tuple, value: float) -> None:
+        self.setdefault(key, []).append(value)
+
+
+# -- status --json end to end --------------------------------------------------------------------
+def startup_argv(who: str, trees: Trees, robot: int, files: int) -> tuple[list[str], Path]:
+    if who == "yrcom":
+        script = ("import json, yrcom\n"
+                  f"c = yrcom.HsesClient('127.0.0.1', port={robot}, timeout=0.5)\nc.open()\n"
+                  "print(json.dumps(c.read_status(), indent=2))\nc.close()\n")
+        return [sys.executable, "-c", script], ROOT
+    if who == "pass":
+        return [sys.executable, "-c", "pass"], ROOT
+    return ([sys.executable, "-m", "hses_tui", "status", "--json", "--host", "127.0.0.1", "--port",
+             str(robot), "--file-port", str(files)], trees.path[who])
+
+
+def startup_env(tree: Path, cache: str, config_home: str) -> dict:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("HSES_TUI_")}
     env.pop("PYTHONDONTWRITEBYTECODE", None)
-    env["PYTHONPYCACHEPREFIX"] = cache  # compiled, as an installed package is
+    env.update(PYTHONPATH=str(tree), PYTHONPYCACHEPREFIX=cache,  # compiled, as an install is
+               XDG_CONFIG_HOME=config_home)  # no config file: both trees read none
+    return env
+
+
+def startup_once(argv: list[str], cwd: Path, env: dict) -> tuple[float, float]:
+    """Wall and CPU (user + system) seconds of one run to its end."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     done = subprocess.run(argv, cwd=cwd, env=env, capture_output=True, timeout=60)
-    if done.returncode != 0:
-        raise RuntimeError(done.stderr.decode(errors="replace")[-800:])
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode != 0 or (argv[-1] != "pass" and not done.stdout.strip()):
+        raise RuntimeError(f"{argv[:4]}: exit {done.returncode}: {done.stderr.decode(errors='replace')[-800:]}")
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(prog="python -m bench.experiments.ab_issue14")
-    parser.add_argument("old", type=Path, help="a checkout of the commit before the work")
-    parser.add_argument("--rounds", type=int, default=5)
-    parser.add_argument("--json", action="store_true")
-    args = parser.parse_args()
-    new = ROOT
-    samples: dict[str, list[float]] = {}
+def instructions(argv: list[str], cwd: Path, env: dict, scratch: str) -> float | None:
+    """Instructions executed (millions), callgrind; None without valgrind."""
+    valgrind = shutil.which("valgrind")
+    if valgrind is None:
+        return None
+    out = os.path.join(scratch, "callgrind.out")
+    done = subprocess.run([valgrind, "--tool=callgrind", f"--callgrind-out-file={out}", *argv], cwd=cwd,
+                          env=env, capture_output=True, text=True, timeout=600)
+    for line in done.stderr.splitlines():
+        if "Collected :" in line and done.returncode == 0:
+            return int(line.rsplit(":", 1)[1]) / 1e6
+    raise RuntimeError(f"callgrind {argv[:4]}: exit {done.returncode}: {done.stderr[-800:]}")
 
-    def add(key: str, value: float) -> None:
-        samples.setdefault(key, []).append(value)
 
-    with SimProcess(config={"motion": False}, files=True) as sim, \
-            tempfile.TemporaryDirectory(prefix="ab-pyc-") as cache:
+# -- the run ---------------------------------------------------------------------------------------
+def measure(trees: Trees, rounds: int, callgrind: bool, log) -> tuple[Samples, dict]:
+    samples = Samples()
+    once: dict[str, float | None] = {}
+    from bench.b4_files import LockStep
+    from bench.simproc import BIG_FILE, SMALL_JOBS, big_file, small_job
+
+    with tempfile.TemporaryDirectory(prefix="ab14-") as scratch, \
+            SimProcess(config={"motion": False}, files=True, max_seconds=3600) as sim, \
+            SimProcess(config={"motion": False}, faults={"service_ms": 15.0}, files=True,
+                       max_seconds=3600) as paced:
+        data = Path(scratch, "data")
+        data.mkdir()
+        (data / BIG_FILE).write_bytes(big_file())
+        (data / SHORT["big"]).write_bytes(big_file(SHORT["big_size"]))
+        for n in range(SMALL_JOBS):
+            (data / f"J{n:04d}.JBI").write_bytes(small_job(n))
         robot, files = sim.addresses[0]
-        for tree in (args.old, new):  # fill the bytecode caches once
-            startup(tree, robot, files, cache)
-        startup(None, robot, files, cache)
-        for r in range(args.rounds):
-            print(f"round {r + 1}/{args.rounds}", file=sys.stderr, flush=True)
-            for label, tree in (("old", args.old), ("new", new)):
-                add(f"{label} roundtrip", measure(tree, "roundtrip", robot, files, 3000)["us"])
-                add(f"{label} asyncio roundtrip", measure(tree, "asyncio-roundtrip", robot, files, 3000)["us"])
-                add(f"{label} plural decode", measure(tree, "plural-decode", robot, files, 4000)["us"])
-                add(f"{label} plural read", measure(tree, "plural-read", robot, files, 1500)["us"])
-                add(f"{label} snapshot", measure(tree, "snapshot", robot, files, 500)["us"])
-                for k, v in measure(tree, "files", robot, files, 0).items():
-                    add(f"{label} {k}", v)
-                add(f"{label} status --json", startup(tree, robot, files, cache))
-            add("peer roundtrip", measure(new, "peer-roundtrip", robot, files, 3000)["us"])
-            add("peer plural decode", measure(new, "peer-plural-decode", robot, files, 4000)["us"])
-            add("peer plural read", measure(new, "peer-plural-read", robot, files, 1500)["us"])
-            add("peer snapshot", measure(new, "peer-snapshot", robot, files, 500)["us"])
-            for k, v in measure(new, "peer-files", robot, files, 0).items():
-                add(f"peer {k}", v)
-            add("peer status --json", startup(None, robot, files, cache))
-    summary = {k: {"median": statistics.median(v), "min": min(v), "max": max(v)} for k, v in samples.items()}
-    if args.json:
-        json.dump({"machine": machine(), "load": os.getloadavg(), "summary": summary}, sys.stdout, indent=2)
-        print()
-        return 0
+        robot15, files15 = paced.addresses[0]
+        seeder = LockStep(files15)  # the short form's big file, on the paced simulator
+        seeder.upload(SHORT["big"], (data / SHORT["big"]).read_bytes())
+        seeder.close()
+        cache, config_home = Path(scratch, "pyc"), Path(scratch, "config")
+        config_home.mkdir()
+        who_starts = ["before", "after", "yrcom", "pass"]
+        envs = {who: startup_env(trees.path.get(who, ROOT), str(cache), str(config_home))
+                for who in who_starts}
+        for who in who_starts:  # fill the bytecode cache once, as an install does
+            startup_once(*startup_argv(who, trees, robot, files), envs[who])
+
+        def job(kind: str, driver: str, tag: str, **more) -> dict:
+            base = {"kind": kind, "driver": driver, "robot": robot, "files": files, "root": str(ROOT),
+                    "n": COUNTS.get(kind, 0), "data": str(data), "tag": tag}
+            return {**base, **more}
+
+        for r in range(rounds):
+            log(f"round {r + 1}/{rounds}")
+            for kind in ("request", "snapshot", "plural", "decode"):
+                for tree, driver in turn(contenders(kind, trees), r):
+                    path = trees.path.get(tree, ROOT)
+                    out = worker(path, job(kind, "blocking" if driver == "codec" else driver, "X"))
+                    for field, value in out.items():
+                        samples.add((kind, tree, driver, field), value)
+            forms = (("0ms", (robot, files, BIG_FILE, SMALL_JOBS, REPEATS)),
+                     ("15ms", (robot15, files15, SHORT["big"], SHORT["small"], 1)))  # 15 ms: steady
+            for form, (rp, fp, big, small, repeats) in forms:
+                for tree, driver in turn(contenders("files", trees), r):
+                    scratch_up = Path(scratch, f"up-{tree}-{driver}")
+                    scratch_up.mkdir(exist_ok=True)
+                    tag = {"before": "B", "after": "A", "peer": "Y", "floor": "L"}[tree] + driver[0].upper()
+                    out = worker(trees.path.get(tree, ROOT),
+                                 job("files", driver, tag, robot=rp, files=fp, big=big, small=small,
+                                     scratch=str(scratch_up), timeout=2.0, repeats=repeats))
+                    for field, value in out.items():
+                        samples.add((f"files {form}", tree, driver, field), value)
+            for who in turn(who_starts, r):
+                wall, spent = startup_once(*startup_argv(who, trees, robot, files), envs[who])
+                samples.add(("startup", who, "", "wall_s"), wall)
+                samples.add(("startup", who, "", "cpu_s"), spent)
+        if callgrind:
+            log("instructions (callgrind)")
+            for who in who_starts:
+                once[who] = instructions(*startup_argv(who, trees, robot, files), envs[who], scratch)
+    return samples, once
+
+
+# -- the tables ------------------------------------------------------------------------------------
+class Figures:
+    """Medians and 'median (min-max)' cells of the samples, by (goal, tree, driver, field)."""
+
+    def __init__(self, samples: Samples, scale: float = 1.0) -> None:
+        self.samples, self.scale = samples, scale
+
+    def med(self, *key: str) -> float | None:
+        values = self.samples.get(key)
+        return statistics.median(values) if values else None
+
+    def cell(self, *key: str) -> str:
+        values = self.samples.get(key)
+        if not values:
+            return "-"
+        k = self.scale
+        return f"{statistics.median(values) * k:.3g} ({min(values) * k:.3g}-{max(values) * k:.3g})"
+
+
+def _ratio(a: float | None, b: float | None) -> str:
+    return "-" if not a or not b else f"{a / b:.2f}x"
+
+
+def _met(value: bool | None) -> str:
+    return "-" if value is None else "yes" if value else "NO"
+
+
+def cpu_table(samples: Samples) -> list[str]:
+    f = Figures(samples)
+    lines = ["| goal (client CPU, µs) | driver | before | after | yrcom 0.3.1 | floor (socket loop) | "
+             "after / yrcom | before / yrcom | goal | met |", "|---|---|---|---|---|---|---|---|---|---|"]
+    spec = [("per request (read_status), full speed", "request", "us", goals.REQUEST_CPU),
+            ("per dashboard snapshot (6 reads, burst)", "snapshot", "us", goals.SNAPSHOT_CPU),
+            ("plural read B000-B099, whole request", "plural", "B_us", goals.PLURAL),
+            ("plural read D000-D099, whole request", "plural", "D_us", goals.PLURAL),
+            ("plural decode, 100 B values (no socket)", "decode", "B_us", goals.PLURAL),
+            ("plural decode, 100 D values (no socket)", "decode", "D_us", goals.PLURAL)]
+    for title, kind, field, goal in spec:
+        peer = f.med(kind, "peer", "yrcom", field)
+        for driver in ("codec",) if kind == "decode" else ("blocking", "asyncio"):
+            after, before = f.med(kind, "after", driver, field), f.med(kind, "before", driver, field)
+            judged = driver != "asyncio"  # the asyncio client (the app's) is a reference row
+            met = goal.met(after / peer) if judged and after and peer else None
+            lines.append(
+                f"| {title} | {driver}{'' if judged else ' (reference)'} | {f.cell(kind, 'before', driver, field)} | "
+                f"{f.cell(kind, 'after', driver, field)} | {f.cell(kind, 'peer', 'yrcom', field)} | "
+                f"{f.cell(kind, 'floor', 'loop', field)} | {_ratio(after, peer)} | {_ratio(before, peer)} | "
+                f"{goal.text if judged else '-'} | {_met(met)} |")
+    return lines
+
+
+def transfer_table(samples: Samples) -> list[str]:
+    f = Figures(samples, 1e3)
+    sizes = {"0ms": ("1 MiB", "200 job files", ""), "15ms": ("16 KiB", "10 job files", ", 15 ms service")}
+    lines = ["| transfer (wall ms) | driver | before | after | yrcom 0.3.1 | lock-step loop | "
+             "after speed / yrcom | before speed / yrcom | after speed / loop | goal | met |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for form, (big, small, served) in sizes.items():
+        kind = f"files {form}"
+        for case in CASES:
+            field = f"{case}_s"
+            what = big if case.endswith("big") else small
+            title = f"{'download' if case.startswith('down') else 'upload'} {what}{served}"
+            peer, loop = f.med(kind, "peer", "yrcom", field), f.med(kind, "floor", "loop", field)
+            for driver in ("blocking", "asyncio"):
+                after, before = f.med(kind, "after", driver, field), f.med(kind, "before", driver, field)
+                judged = driver == "blocking"  # the CLI's; the asyncio client is the app's
+                met = goals.transfer_met(peer / after, loop / after) if judged and after else None
+                lines.append(
+                    f"| {title} | {driver}{'' if judged else ' (reference)'} | "
+                    f"{f.cell(kind, 'before', driver, field)} | {f.cell(kind, 'after', driver, field)} | "
+                    f"{f.cell(kind, 'peer', 'yrcom', field)} | {f.cell(kind, 'floor', 'loop', field)} | "
+                    f"{_ratio(peer, after)} | {_ratio(peer, before)} | {_ratio(loop, after)} | "
+                    f"{goals.TRANSFER_TEXT if judged else '-'} | {_met(met)} |")
+    return lines
+
+
+def startup_table(samples: Samples, once: dict) -> list[str]:
+    f = Figures(samples, 1e3)
+    lines = ["| `status --json`, end to end | wall (ms) | CPU, user + sys (ms) | instructions (M, callgrind) |",
+             "|---|---|---|---|"]
+    names = {"pass": "`python -c pass`", "before": "`hses-tui status --json`, before",
+             "after": "`hses-tui status --json`, after", "yrcom": "the one-shot yrcom 0.3.1 script"}
+    for who, name in names.items():
+        count = once.get(who)
+        lines.append(f"| {name} | {f.cell('startup', who, '', 'wall_s')} | {f.cell('startup', who, '', 'cpu_s')} | "
+                     f"{'-' if count is None else f'{count:.1f}'} |")
+
+    def versus(get) -> str:
+        return f"{_ratio(get('after'), get('yrcom'))} (before {_ratio(get('before'), get('yrcom'))})"
+    wall, spent = (versus(lambda who, k=k: f.med("startup", who, "", k)) for k in ("wall_s", "cpu_s"))
+    lines.append(f"| after / yrcom | {wall} | {spent} | {versus(once.get) if once.get('after') else '-'} |")
+    ours, peer = f.med("startup", "after", "", "wall_s"), f.med("startup", "yrcom", "", "wall_s")
+    verdict = f"\nGoal {goals.STARTUP.text}, wall: {_met(goals.STARTUP.met(ours / peer) if ours and peer else None)}"
+    if once.get("after") and once.get("yrcom"):
+        verdict += ("; in instructions, which the load does not move: "
+                    f"{_met(goals.STARTUP.met(once['after'] / once['yrcom']))}")
+    return lines + [verdict + "."]
+
+
+def markdown(samples: Samples, once: dict, header: str) -> str:
+    return "\n".join([header, "", *cpu_table(samples), "", *transfer_table(samples), "",
+                      *startup_table(samples, once)])
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench.experiments.ab_issue14", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("old", type=Path, help="a checkout of the commit before the work (8a0bc7d)")
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--markdown", action="store_true", help="the tables for bench/RESULTS.md")
+    parser.add_argument("--json", action="store_true", help="every sample, machine-readable")
+    parser.add_argument("--no-callgrind", action="store_true", help="skip the instruction counts")
+    args = parser.parse_args(argv)
+    if not (args.old / "hses_tui" / "__init__.py").exists():
+        parser.error(f"{args.old} is not a checkout of hses-tui (git worktree add {args.old} 8a0bc7d)")
+    try:
+        import yrcom  # noqa: F401
+    except ImportError:
+        parser.error("yrcom is not installed: pip install -e '.[bench]'")
+    trees = Trees(args.old)
     info = machine()
-    print(f"Machine: {info['nproc']} CPUs, {info['cpu_model']}, Python {info['python']}; {info['date_utc']}; "
-          f"load {os.getloadavg()[0]:.2f}")
-    for k in sorted(summary):
-        s = summary[k]
-        print(f"{k:32s} {s['median']:10.4g}  ({s['min']:.4g}-{s['max']:.4g})")
+    started = time.monotonic()
+    samples, once = measure(trees, args.rounds, not args.no_callgrind,
+                            lambda text: print(text, file=sys.stderr, flush=True))
+    took = time.monotonic() - started
+    old_commit = subprocess.run(["git", "-C", str(args.old), "rev-parse", "--short", "HEAD"],
+                                capture_output=True, text=True).stdout.strip() or str(args.old)
+    header = (f"`python -m bench.experiments.ab_issue14 {args.old} --rounds {args.rounds}`: before {old_commit}, "
+              f"after {info.get('commit', '?')}; {info['nproc']} CPUs, {info['cpu_model']}, Python {info['python']}; "
+              f"{info['date_utc']}, {took / 60:.1f} min; load average {info['load_avg'][0]:.2f} at the start, "
+              f"{os.getloadavg()[0]:.2f} at the end. Medians of {args.rounds} rounds (min-max), each "
+              "measurement a fresh process, the contenders in turns; \"-\": the tree has no such driver.")
+    if args.json:
+        json.dump({"machine": info, "seconds": took, "instructions_m": once,
+                   "samples": {" | ".join(k): v for k, v in samples.items()}}, sys.stdout, indent=2)
+        print()
+    elif args.markdown:
+        print(markdown(samples, once, header))
+    else:
+        print(header)
+        for key in sorted(samples, key=lambda k: tuple(map(str, k))):
+            values = samples[key]
+            print(f"{' '.join(k for k in key if k):44s} {statistics.median(values):10.4g}  "
+                  f"({min(values):.4g}-{max(values):.4g})")
+        for who, count in once.items():
+            print(f"{'startup ' + who + ' instructions_M':44s} {'-' if count is None else f'{count:10.1f}'}")
     return 0
 
 
