@@ -259,12 +259,12 @@ def transfer_table(samples: Samples) -> list[str]:
     f = Figures(samples, 1e3)
     sizes = {"0ms": ("1 MiB", "200 job files", ""), "15ms": ("16 KiB", "10 job files", ", 15 ms service")}
     lines = ["| transfer (wall ms) | driver | before | after | yrcom 0.3.1 | lock-step loop | "
-             "after speed / yrcom | before speed / yrcom | after speed / loop | goal | met |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "after speed / yrcom | before speed / yrcom | after speed / loop | after CPU / yrcom's | goal | met |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for form, (big, small, served) in sizes.items():
         kind = f"files {form}"
         for case in CASES:
-            field = f"{case}_s"
+            field, cpu = f"{case}_s", f"{case}_cpu_s"
             what = big if case.endswith("big") else small
             title = f"{'download' if case.startswith('down') else 'upload'} {what}{served}"
             peer, loop = f.med(kind, "peer", "yrcom", field), f.med(kind, "floor", "loop", field)
@@ -277,6 +277,7 @@ def transfer_table(samples: Samples) -> list[str]:
                     f"{f.cell(kind, 'before', driver, field)} | {f.cell(kind, 'after', driver, field)} | "
                     f"{f.cell(kind, 'peer', 'yrcom', field)} | {f.cell(kind, 'floor', 'loop', field)} | "
                     f"{_ratio(peer, after)} | {_ratio(peer, before)} | {_ratio(loop, after)} | "
+                    f"{_ratio(f.med(kind, 'after', driver, cpu), f.med(kind, 'peer', 'yrcom', cpu))} | "
                     f"{goals.TRANSFER_TEXT if judged else '-'} | {_met(met)} |")
     return lines
 
@@ -304,22 +305,36 @@ def startup_table(samples: Samples, once: dict) -> list[str]:
     return lines + [verdict + "."]
 
 
+TRANSFER_NOTE = (f"Transfers: wall time, each case the median of {REPEATS} in its process (the 15 ms form: "
+                 "1); a speed ratio >= 1 is as fast or faster. On a loaded machine a client that spends "
+                 "more CPU per block also waits longer for a core: the CPU column shows how much of a gap "
+                 "that can be.")
+
+
 def markdown(samples: Samples, once: dict, header: str) -> str:
-    return "\n".join([header, "", *cpu_table(samples), "", *transfer_table(samples), "",
+    return "\n".join([header, "", *cpu_table(samples), "", *transfer_table(samples), "", TRANSFER_NOTE, "",
                       *startup_table(samples, once)])
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.experiments.ab_issue14", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("old", type=Path, help="a checkout of the commit before the work (8a0bc7d)")
+    parser.add_argument("old", type=Path, nargs="?", help="a checkout of the commit before the work (8a0bc7d)")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--markdown", action="store_true", help="the tables for bench/RESULTS.md")
-    parser.add_argument("--json", action="store_true", help="every sample, machine-readable")
+    parser.add_argument("--json", action="store_true", help="every sample, machine-readable, on stdout")
+    parser.add_argument("--save", metavar="JSON", help="also keep every sample in this file")
+    parser.add_argument("--show", metavar="JSON", help="print the tables of a saved run; run nothing")
     parser.add_argument("--no-callgrind", action="store_true", help="skip the instruction counts")
     args = parser.parse_args(argv)
-    if not (args.old / "hses_tui" / "__init__.py").exists():
-        parser.error(f"{args.old} is not a checkout of hses-tui (git worktree add {args.old} 8a0bc7d)")
+    if args.show:
+        with open(args.show) as f:
+            report = json.load(f)
+        samples = Samples({tuple(k.split(" | ")): v for k, v in report["samples"].items()})
+        print(markdown(samples, report["instructions_m"], report["header"]))
+        return 0
+    if args.old is None or not (args.old / "hses_tui" / "__init__.py").exists():
+        parser.error(f"{args.old} is not a checkout of hses-tui (git worktree add /tmp/hses-before 8a0bc7d)")
     try:
         import yrcom  # noqa: F401
     except ImportError:
@@ -333,13 +348,17 @@ def main(argv: list[str] | None = None) -> int:
     old_commit = subprocess.run(["git", "-C", str(args.old), "rev-parse", "--short", "HEAD"],
                                 capture_output=True, text=True).stdout.strip() or str(args.old)
     header = (f"`python -m bench.experiments.ab_issue14 {args.old} --rounds {args.rounds}`: before {old_commit}, "
-              f"after {info.get('commit', '?')}; {info['nproc']} CPUs, {info['cpu_model']}, Python {info['python']}; "
+              f"after {info['commit']}; {info['nproc']} CPUs, {info['cpu_model']}, Python {info['python']}; "
               f"{info['date_utc']}, {took / 60:.1f} min; load average {info['load_avg'][0]:.2f} at the start, "
               f"{os.getloadavg()[0]:.2f} at the end. Medians of {args.rounds} rounds (min-max), each "
               "measurement a fresh process, the contenders in turns; \"-\": the tree has no such driver.")
+    report = {"header": header, "machine": info, "seconds": took, "instructions_m": once,
+              "samples": {" | ".join(k): v for k, v in samples.items()}}
+    if args.save:
+        with open(args.save, "w") as f:
+            json.dump(report, f, indent=2)
     if args.json:
-        json.dump({"machine": info, "seconds": took, "instructions_m": once,
-                   "samples": {" | ".join(k): v for k, v in samples.items()}}, sys.stdout, indent=2)
+        json.dump(report, sys.stdout, indent=2)
         print()
     elif args.markdown:
         print(markdown(samples, once, header))
@@ -350,7 +369,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{' '.join(k for k in key if k):44s} {statistics.median(values):10.4g}  "
                   f"({min(values):.4g}-{max(values):.4g})")
         for who, count in once.items():
-            print(f"{'startup ' + who + ' instructions_M':44s} {'-' if count is None else f'{count:10.1f}'}")
+            print(f"{'startup ' + who + ' instructions (M)':44s} {'-' if count is None else f'{count:10.1f}'}")
     return 0
 
 
