@@ -183,7 +183,8 @@ class FleetApp(HsesApp):
                 return
         else:
             others = [r for r in rows if r.severity == ALARM and r.name != self.controller_name]
-            extra = (f"0 fleet: {len(others)} other{'s' if len(others) != 1 else ''} in alarm",) if others else (
+            # Short: on the bar's link line at 80 columns (widgets/status_bar.py).
+            extra = (f"0: {len(others)} other{'s' if len(others) != 1 else ''} in alarm",) if others else (
                 "0 fleet",)
             try:
                 if self.bar.state.extra != extra:

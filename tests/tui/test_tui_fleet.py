@@ -271,3 +271,20 @@ async def test_at_80_columns_the_newest_alarm_is_on_screen(tmp_path):
         assert all(len(line) <= 80 for line in mon.text().splitlines())
         await mon.app.run_action("fleet")  # Esc with an empty filter: nothing happens
         assert mon.app.overview_shown
+
+
+async def test_at_80_columns_the_bar_says_another_is_in_alarm_beside_this_ones_alarm(tmp_path):
+    """The bar's fleet hint ("0 fleet: 1 other in alarm") came after this controller's alarm on
+    the state line, and at 80 columns it was cut to "0": it is on the link line now, whole, in
+    fewer words; with no room there (a long name), back on the state line."""
+    async with fleet_monitor(tmp_path, [SimConfig(motion=False)] * 2, size=(80, 24)) as (mon, sims):
+        sims[0].sim.state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=2)
+        sims[1].sim.state.raise_alarm(1377, "SERVO POWER SUPPLY ERROR", data=1)
+        await mon.until(lambda: "1377" in row(mon, "cell-2") and "4107" in row(mon, "cell-1"))
+        await open_controller(mon, "cell-2")
+        await mon.until(lambda: "1377 SERVO POWER SUPPLY" in mon.bar(), message=mon.bar())
+        await mon.until(lambda: "0: 1 other in alarm" in mon.bar().splitlines()[0], message=mon.bar())
+        assert all(len(line) <= 80 for line in mon.bar().splitlines())
+        bar = mon.app.bar
+        bar.change(name="cell-2 of the north press line, robot 2")  # no room left on the link line
+        await mon.until(lambda: "0: 1 other in alarm" in mon.bar().splitlines()[1], message=mon.bar())

@@ -146,6 +146,9 @@ class StatusBar(Widget):
         if s.stale:
             parts += [(0, " ", ""), (0, " STALE ", f"bold reverse {warn}")]
         parts.append((6, f"  every {s.interval_s:g}s", ""))
+        # The fleet's hint ("0: 1 other in alarm", tui/fleet.py) here, kept last: after this
+        # controller's alarm on the state line, 80 columns cut it to "0". No room: the state line.
+        parts += [(1, f"  {item}", "") for item in s.extra]
         if s.paused:
             parts += [(0, "  ", ""), (0, " PAUSED ", f"bold reverse {warn}")]
         badge, badge_style = "READ-ONLY", f"bold reverse {ok}"
@@ -169,6 +172,7 @@ class StatusBar(Widget):
             top.truncate(room, overflow="ellipsis")
         top.pad_right(room - top.cell_len + 1)
         top.append_text(badge_text)
+        spilled = [text for priority, text, _ in parts if priority == 1 and drop <= 1]
 
         line = Text(no_wrap=True, overflow="ellipsis")
         st = s.status
@@ -202,11 +206,17 @@ class StatusBar(Widget):
             line.append("  ")
             line.append(" ERROR ", style=f"bold reverse {bad}")
         if s.alarm_text:
-            line.append(f" {s.alarm_text}", style=f"bold {bad}")
+            alarm = f" {s.alarm_text}"
+            # A hint spilled here follows: the alarm's name gives way (whole on the Dashboard's
+            # banner and the Alarms screen), its code stays.
+            left = width - line.cell_len - sum(len(t) for t in spilled) - (15 if st.speed_limited else 0)
+            if spilled and len(alarm) > left:
+                alarm = alarm[:max(left - 1, 6)] + "…"
+            line.append(alarm, style=f"bold {bad}")
         if st.speed_limited:
             line.append("  SPEED LIMITED", style=accent)
-        for item in s.extra:
-            line.append(f"  {item}")
+        for text in spilled:
+            line.append(text)
         if s.problem:
             line.append(f"  {s.problem}", style=warn)
         if s.job_line:
