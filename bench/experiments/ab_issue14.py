@@ -21,7 +21,9 @@ with their min-max. The goals (bench/goals.py):
   beside the one-shot yrcom script and ``python -c pass``; with valgrind present, the
   instructions executed (callgrind, once per contender: the load does not move them).
 
-A contender the old tree lacks (8a0bc7d has no blocking driver) shows "-".
+A contender the old tree lacks (8a0bc7d has no blocking driver) shows "-". Run time on the
+2-core VM: a round 35-60 s, callgrind 40-60 s; the default 5 rounds about 3.5-6 minutes (measured
+loaded, bench/RESULTS.md). ``--show FILE`` prints the tables of a run kept with ``--save FILE``.
 """
 
 from __future__ import annotations
