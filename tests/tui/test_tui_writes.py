@@ -166,7 +166,7 @@ async def test_network_input_toggle_when_writes_allowed(tmp_path):
         await mon.press("right", "right", "right", "right", "right")  # column of bit 2
         await mon.press("t")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
-        assert "#27012: OFF -> ON" in mon.text()
+        assert "#27012: OFF -> ON" in mon.text(), mon.text()
         await mon.click("#ok")
         await mon.until(lambda: mon.sim.state.get_variable("IO", 2701) == 0b100)
         assert writes_sent(mon) == [("IO2701", 4)]

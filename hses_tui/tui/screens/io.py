@@ -88,8 +88,9 @@ class IOScreen(NamedPages):
             return
         self._names_width = width
         table = self.query_one("#io-table", DataTable)
-        if table.row_count and not self._cursor_to:
-            self._cursor_to = table.cursor_row  # the rows come back: the cursor stays on its byte
+        if self._cursor_at is None and table.row_count:
+            # The rows come back: the cursor stays on its byte and column.
+            self._cursor_at, self._column_to = self.byte_under_cursor(), table.cursor_column
         table.clear(columns=True)
         table.add_column("Signals", key="signals", width=9)
         table.add_column("Byte", key="byte", width=4)
@@ -104,12 +105,16 @@ class IOScreen(NamedPages):
         self._columns()
 
     def fit_page(self, page: int) -> None:
-        table = self.query_one("#io-table", DataTable)
-        # A jump's cursor not yet placed (a refit before the rows came) is where it goes.
-        byte = self.start + (self._cursor_to or (table.cursor_row if table.row_count else 0))
+        # A jump's byte not yet shown (a refit before the rows came) is where it goes.
+        byte = self._cursor_at
+        if byte is None or byte not in self.area:
+            under = self.byte_under_cursor()
+            byte = under if under is not None and under in self.area else self.start
+            self._column_to = self.query_one("#io-table", DataTable).cursor_column
         self.page = page
         self.start = self.area.first + (byte - self.area.first) // page * page
-        self._cursor_to = byte - self.start
+        self._cursor_at = byte  # the cursor stays on its byte
+        self._kept_rows = bool(self.values)
         self._label()
         self.hses.poll_now()
 
@@ -150,6 +155,7 @@ class IOScreen(NamedPages):
                 self._close_filter()
                 self.area = area
                 self.start = area.first
+                self._kept_rows = bool(self.values)
                 self._label()
                 self.hses.poll_now()
 
@@ -157,6 +163,7 @@ class IOScreen(NamedPages):
         start = self.start + step * self.page
         if self.area.first <= start <= self.area.last:
             self.start = start
+            self._kept_rows = bool(self.values)
             self._label()
             self.hses.poll_now()
 
@@ -174,6 +181,7 @@ class IOScreen(NamedPages):
         """What the filter or the area's page lists now, read again."""
         self.values = {}
         self.query_one("#io-table", DataTable).clear()
+        self._kept_rows = False
         self._label()
         self.hses.poll_now()
 
@@ -202,18 +210,26 @@ class IOScreen(NamedPages):
             raise InvalidRequest(f"{text!r} is no I/O signal, byte or signal name of this controller "
                                  f"(signals: #00010, #{network.first * 10:05d}; bytes: 1, {network.first}).")
         self._close_filter()
-        self._bit_to = bit
+        self._column_to = None if bit is None else 3 + bit
         self.area = area
         self.start = area.first + (byte - area.first) // self.page * self.page
         select = self.query_one("#area", Select)
         with select.prevent(Select.Changed):
             select.value = area.name
-        self._cursor_to = byte - self.start
+        self._cursor_at = byte
+        self._kept_rows = bool(self.values)  # the page's rows come with the answer
+        if self.values:
+            self._show_rows()  # on the page shown already: the cursor goes there now
         self._label()
         self.hses.poll_now()
 
-    _cursor_to = 0
-    _bit_to: int | None = None
+    #: The byte the cursor goes to once its row is shown: a jump's, or the one under the cursor
+    #: when a refit or new columns came before the page's rows. None: nothing pending. Its column:
+    #: a named signal's bit, the one before new columns, else the cursor's (a bit's at least).
+    _cursor_at: int | None = None
+    _column_to: int | None = None
+    #: The rows shown are not the page asked (a jump, a refit, another page: not read yet).
+    _kept_rows = False
 
     # ------------------------------------------------------------------ read and show
     async def read(self, client: Any) -> IOPage | FoundPage:
@@ -235,7 +251,8 @@ class IOScreen(NamedPages):
             return  # an answer for a page the operator has already left
         else:
             self.values = {data.start + i: v for i, v in enumerate(data.values)}
-        self._show_rows()
+        self._kept_rows = False
+        self._show_rows(answered=True)
 
     def _names_cell(self, byte: int) -> Text:
         names = self.names.byte_names(byte) if self.names else ()
@@ -245,7 +262,9 @@ class IOScreen(NamedPages):
             text.truncate(self._names_width, overflow="ellipsis")
         return text
 
-    def _show_rows(self) -> None:
+    def _show_rows(self, answered: bool = False) -> None:
+        """The rows: ``answered`` when they are the answer for the page or finds now asked (not
+        rows kept from before), so a pending cursor is placed for good."""
         rows = []
         for byte, value in self.values.items():
             first = byte * 10
@@ -257,13 +276,16 @@ class IOScreen(NamedPages):
             cells.append(self._names_cell(byte))
             rows.append((f"b{byte}", cells))
         table = self.query_one("#io-table", DataTable)
-        reshaped = sync_rows(table, rows)
-        if reshaped and self._cursor_to or self._bit_to is not None:
-            column = max(table.cursor_column, 3) if self._bit_to is None else 3 + self._bit_to
-            # After the rows are laid out (a cursor moved right after add_row is clamped to 0).
-            move = table.call_after_refresh if reshaped else (lambda f, **kw: f(**kw))
-            move(table.move_cursor, row=self._cursor_to, column=column, animate=False)
-            self._cursor_to, self._bit_to = 0, None
+        sync_rows(table, rows)
+        target = self._cursor_at
+        placed = target is not None and f"b{target}" in table.rows
+        if placed:
+            column = max(table.cursor_column, 3) if self._column_to is None else self._column_to
+            # At once, with the rows: a key handled before the next refresh (t, Enter, w) acts on
+            # the signal the cursor is drawn on (it was moved after a refresh: on row 0 meanwhile).
+            table.move_cursor(row=table.get_row_index(f"b{target}"), column=column, animate=False)
+        if answered or (placed and not self._kept_rows):
+            self._cursor_at = self._column_to = None  # done (or again on the page asked's own rows)
         self._show_signal()
 
     def on_data_table_cell_highlighted(self, event: DataTable.CellHighlighted) -> None:
@@ -287,6 +309,12 @@ class IOScreen(NamedPages):
             text = f"{target} {name or '(no name)'}: {state}  ·  {text}"
         set_text(self.query_one("#io-signal", Label), Text(text, no_wrap=True, overflow="ellipsis"))
 
+    def byte_under_cursor(self) -> int | None:
+        """The byte of the row the cursor is on, as shown (the rows are ``values``, in order)."""
+        table = self.query_one("#io-table", DataTable)
+        shown = list(self.values)
+        return shown[table.cursor_row] if table.row_count and table.cursor_row < len(shown) else None
+
     def selected_signal(self) -> tuple[int, int] | None:
         """(byte, bit) under the cursor, or None when the cursor is not on a signal."""
         table = self.query_one("#io-table", DataTable)
@@ -307,9 +335,7 @@ class IOScreen(NamedPages):
         signal = self.selected_signal()
         if signal is not None:
             return Signal(signal[0] * 10 + signal[1])
-        table = self.query_one("#io-table", DataTable)
-        shown = list(self.values)
-        byte = shown[table.cursor_row] if table.row_count and table.cursor_row < len(shown) else None
+        byte = self.byte_under_cursor()
         return Address(VarType.IO, byte) if byte is not None else None
 
     def action_toggle(self) -> None:

@@ -100,8 +100,8 @@ class Variables(NamedPages):
             return False
         self._value_width, self._named = width, named
         table = self.query_one("#var-table", DataTable)
-        if table.row_count and not self._cursor_to:
-            self._cursor_to = table.cursor_row  # the rows come back: the cursor stays on its variable
+        if self._cursor_at is None:
+            self._cursor_at = self.under_cursor()  # the rows come back: the cursor stays on its variable
         table.clear(columns=True)
         table.add_column("Address", key="address", width=ADDRESS_WIDTH)
         if named:
@@ -156,18 +156,23 @@ class Variables(NamedPages):
         if select.value != var:
             with select.prevent(Select.Changed):
                 select.value = var
-        self._cursor_to = index - self.start
+        self._cursor_at = Address(var, index)
         self._to_pages()
 
-    _cursor_to = 0
+    #: The variable the cursor goes to once its row is shown: a jump's, or the one under the
+    #: cursor when a refit or new columns came before the page's rows. None: nothing pending.
+    _cursor_at: Address | None = None
+    #: The rows shown are the page before a refit (the new page is not read yet).
+    _kept_rows = False
 
     def fit_page(self, page: int) -> None:
-        table = self.query_one("#var-table", DataTable)
-        # A jump's cursor not yet placed (go() then a refit before the rows came) is where it goes.
-        at = self.start + (self._cursor_to or (table.cursor_row if table.row_count else 0))
+        # A jump's variable not yet shown (go() then a refit before the rows came) is where it goes.
+        target = self._cursor_at or self.under_cursor()
+        at = target.index if target is not None and target.var is self.var else self.start
         self.page = page
         self.start = at - at % page
-        self._cursor_to = at - self.start  # the cursor stays on its variable
+        self._cursor_at = Address(self.var, at)  # the cursor stays on its variable
+        self._kept_rows = bool(self.values)
         self._label()
         self.hses.poll_now()
 
@@ -233,6 +238,7 @@ class Variables(NamedPages):
         return VariablePage(var, start, values)
 
     def show(self, data: VariablePage | FoundPage) -> None:
+        """The rows of an answer for the page or finds shown now; others are dropped."""
         if isinstance(data, FoundPage):
             if data.text != self.filter or data.start != self.found.start:
                 return  # answer for a filter or page the operator has left
@@ -241,8 +247,9 @@ class Variables(NamedPages):
             return  # answer for a page the operator has left
         else:
             self.values = {data.start + i: v for i, v in enumerate(data.values)}
+        self._kept_rows = False
         self._columns()
-        self._show_values()
+        self._show_values(answered=True)
 
     def _shown(self) -> list[tuple[Address, Any]]:
         """The rows on screen: the filter's finds, or the page of one type."""
@@ -250,27 +257,38 @@ class Variables(NamedPages):
             return list(self.filtered.items())
         return [(Address(self.var, i), v) for i, v in self.values.items()]
 
-    def _show_values(self) -> None:
+    def _show_values(self, answered: bool = False) -> None:
+        """The rows: ``answered`` when they are the answer for the page now asked (not the rows
+        kept from before a refit), so a pending cursor is placed for good."""
         named = self._named
         rows = [(str(a), (Text(str(a)), *((self._name_cell(a),) if named else ()), Text(show_value(v))))
                 for a, v in self._shown()]
         table = self.query_one("#var-table", DataTable)
-        reshaped = sync_rows(table, rows)
-        if reshaped and self._cursor_to:
-            # After the rows are laid out (a cursor moved right after add_row is clamped to 0).
-            table.call_after_refresh(table.move_cursor, row=self._cursor_to, animate=False)
-            self._cursor_to = 0
+        sync_rows(table, rows)
+        target = self._cursor_at
+        placed = target is not None and str(target) in table.rows
+        if placed:
+            # At once, with the rows: a key handled before the next refresh (e, Enter, w) acts on
+            # the row the cursor is drawn on (it was moved after a refresh: e opened P000 for P001).
+            table.move_cursor(row=table.get_row_index(str(target)), animate=False)
+        if answered or (placed and not self._kept_rows):
+            self._cursor_at = None  # done (rows kept from before a refit: again on the new page's)
         self.rows_shown()
 
-    def selected(self) -> Address | None:
+    def under_cursor(self) -> Address | None:
+        """The variable of the row the cursor is on, as shown (the rows kept from before a refit
+        too: the page's start has moved on, the rows not yet)."""
         table = self.query_one("#var-table", DataTable)
         if not table.row_count:
             return None
-        if self.filter:
-            shown = list(self.filtered)
-            return shown[table.cursor_row] if table.cursor_row < len(shown) else None
-        index = self.start + table.cursor_row
-        return Address(self.var, index) if index in self.values else None
+        return parse_address(str(table.ordered_rows[table.cursor_row].key.value))  # the key: str(address)
+
+    def selected(self) -> Address | None:
+        """The variable the cursor is drawn on, if its value is read."""
+        address = self.under_cursor()
+        if address is None or self.filter:
+            return address if address in self.filtered else None
+        return address if address.var is self.var and address.index in self.values else None
 
     def action_edit(self) -> None:
         address = self.selected()

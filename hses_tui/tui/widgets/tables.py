@@ -52,16 +52,15 @@ def sync_rows(table: DataTable, rows: Sequence[tuple[str, Sequence[Any]]]) -> bo
     shaped = [(key, [cell(v) for v in cells]) for key, cells in rows]
     heights = {key: max([_lines(table, c, v) for c, v in zip(columns, values)] or [1]) for key, values in shaped}
     reshaped = False
+    cursor = None
     regrown = any(table.rows[key].height != heights[key] for key in wanted if key in table.rows)
     if regrown or (present != wanted and (set(present) - set(wanted) or present != wanted[: len(present)])):
         # Order or membership differs beyond appending (a page change), or a row must grow or
         # shrink: rebuild, keeping the cursor where it was.
-        cursor = table.cursor_row if present else None
+        cursor = table.cursor_coordinate if present else None
         table.clear()
         present = []
         reshaped = True
-        if cursor:
-            table.call_after_refresh(table.move_cursor, row=cursor, animate=False)
     with table.app.batch_update():
         for key, values in shaped:
             if key not in present:
@@ -73,6 +72,10 @@ def sync_rows(table: DataTable, rows: Sequence[tuple[str, Sequence[Any]]]) -> bo
                 if str(old) != str(value) or (isinstance(old, Text) and old.style != value.style):
                     grows = column.auto_width and value.cell_len > column.content_width
                     table.update_cell(key, column_key, value, update_width=grows)
+    if cursor is not None:
+        # At once, not after the next refresh: in between, the cursor sat on row 0 of the rebuilt
+        # rows, and a key handled then (e, Enter, t) acted on the first row, not the one shown.
+        table.move_cursor(row=cursor.row, column=cursor.column, animate=False)
     return reshaped
 
 

@@ -1,0 +1,107 @@
+"""A jump lands on the address asked, whatever comes between it and the page's rows: the rows
+arriving, a refit of the page (rows of positions are taller), a resize before the answer.
+
+What a key acts on (e, Enter, t, w) is looked at right after each answer is shown, before the app
+refreshes the screen again: that is when the cursor sat on row 0 (a jump to P001 opened P000)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from textual.widgets import DataTable
+
+from hses_tui.protocol import Address, VarType
+from hses_tui.tui.screens.editor import VariableEditor
+from tui_helpers import Monitor, monitor
+
+
+def record_after_each_answer(panel: Any, look: Any, wanted: Any) -> list[Any]:
+    """``look()`` right after each answer the panel shows that is ``wanted(answer)`` (what a key
+    handled then acts on); only answers for the page asked (others are dropped)."""
+    seen: list[Any] = []
+    show = panel.show
+
+    def showing(data: Any) -> None:
+        show(data)
+        if wanted(data) and data.start == panel.start:
+            seen.append(look())
+
+    panel.show = showing
+    return seen
+
+
+def byte_under_cursor(panel: Any) -> int | None:
+    """The I/O byte of the row the cursor is on (its key: b<byte>)."""
+    table = panel.query_one("#io-table", DataTable)
+    return int(str(table.ordered_rows[table.cursor_row].key.value)[1:]) if table.row_count else None
+
+
+def rows_of(mon: Monitor, panel_id: str, table_id: str) -> list[str]:
+    table = mon.app.panel(panel_id).query_one(table_id, DataTable)
+    return [str(row.key.value) for row in table.ordered_rows]
+
+
+async def test_a_jump_to_a_position_lands_on_it_when_its_rows_come_and_when_the_page_is_refitted(tmp_path):
+    # 100x30: the first page of positions is read 1 line a row; its rows are 2 lines tall, so
+    # the page is refitted and read again (fewer rows): two answers, two rebuilt tables.
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        await mon.show("variables")
+        panel = mon.app.panel("variables")
+        await mon.until(lambda: rows_of(mon, "variables", "#var-table")[:1] == ["B000"])
+        seen = record_after_each_answer(panel, panel.selected, lambda page: page.var is VarType.P)
+        await mon.jump("variables", "P001")
+        # Settled: the refitted page (rows 2 lines tall) is shown and has been answered twice.
+        await mon.until(lambda: panel.row_lines > 1 and len(rows_of(mon, "variables", "#var-table")) == panel.page
+                        and len(seen) >= 3, message="the refitted page of positions never came")
+        assert set(seen) == {Address(VarType.P, 1)}, f"a key right after an answer acted on {seen}"
+        await mon.press("e")
+        await mon.until(lambda: isinstance(mon.app.screen, VariableEditor))
+        assert "Edit P001" in mon.text(), mon.text()
+
+
+async def test_a_resize_between_a_jump_and_its_rows_keeps_the_jumps_variable(tmp_path):
+    # f442777: the refit took the emptied table's cursor (row 0): a jump to D021 landed on D000.
+    # The controller is silent from before the jump until the page is refitted: the rows come after.
+    async with monitor(tmp_path, size=(100, 30)) as mon:
+        await mon.show("variables")
+        panel = mon.app.panel("variables")
+        await mon.until(lambda: rows_of(mon, "variables", "#var-table")[:1] == ["B000"])
+        page = panel.page
+        assert page > 20, page  # D020 is on the first page before the resize...
+        mon.sim.silent = True
+        await mon.jump("variables", "D021")
+        await mon.until(lambda: panel.var is VarType.D and not rows_of(mon, "variables", "#var-table"))
+        await mon.pilot.resize_terminal(100, 18)
+        await mon.until(lambda: panel.page < page, message="the page was never refitted")
+        assert panel.page <= 21 and 21 % panel.page  # ... and not on the first one, nor on its row 0
+        seen = record_after_each_answer(panel, panel.selected, lambda page: page.var is VarType.D)
+        mon.sim.silent = False
+        await mon.until(lambda: seen, message="the page was never read again")
+        assert rows_of(mon, "variables", "#var-table")[0] == f"D{panel.start:03d}"
+        await mon.until(lambda: panel.selected() == Address(VarType.D, 21),
+                        message="the jump to D021 did not land on it")  # before f442777: D000
+        assert seen[0] == Address(VarType.D, 21), f"right after the rows came, a key acted on {seen[0]}"
+
+
+async def test_an_io_jump_lands_on_the_byte_asked_on_a_new_page_and_on_the_page_shown(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("io")
+        panel = mon.app.panel("io")
+        await mon.until(lambda: len(rows_of(mon, "io", "#io-table")) == panel.page)
+        table = panel.query_one("#io-table", DataTable)
+        table.focus()
+        await mon.press("down", "down", "down")  # the cursor off the first row
+        await mon.until(lambda: byte_under_cursor(panel) == panel.start + 3)
+        # A byte on the first row of another page: the cursor must not stay on its row 3.
+        target = panel.start + 2 * panel.page
+        seen = record_after_each_answer(panel, lambda: byte_under_cursor(panel), lambda page: page.start == target)
+        await mon.jump("io", str(target))
+        await mon.until(lambda: len(seen) >= 2, message="the new page never came (twice)")
+        # Right after its rows came, and after the screen was refreshed (the next answer).
+        assert seen[:2] == [target, target], f"the jump to byte {target} landed on bytes {seen}"
+        # A byte on the page shown: the cursor goes there (no new rows to wait for).
+        await mon.jump("io", str(target + 4))
+        await mon.until(lambda: byte_under_cursor(panel) == target + 4, message="the cursor never moved")
+        before = len(seen)  # and the answers after it keep it there
+        await mon.until(lambda: len(seen) >= before + 2)
+        assert seen[before:] == [target + 4] * (len(seen) - before), seen
