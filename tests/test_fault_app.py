@@ -67,10 +67,11 @@ async def test_log_lines_are_bounded_while_the_log_screen_is_hidden(tmp_path):
 
     async with simulator(SimConfig(motion=False)) as sim:
         async with app_on(sim, tmp_path) as run:
+            # Built (a screen is built when first needed: hses_tui/tui/panes.py), never shown.
+            log = (await run.app.ready_panel("log")).query_one("#events", RichLog)
             for n in range(MAX_LINES + 500):
                 run.app.log_event("link", f"event {n}")
             await run.pilot.pause()
-            log = run.app.panel("log").query_one("#events", RichLog)
             assert len(run.app.events) <= MAX_LINES
             assert len(log.lines) + len(log._deferred_renders) <= MAX_LINES
             # Opening the Log screen shows the most recent entries, the newest last.

@@ -18,7 +18,8 @@ from typing import Any
 from textual import work
 from textual.app import App, ComposeResult
 from textual.binding import Binding
-from textual.widgets import Static, TabbedContent, TabPane
+from textual.css.query import NoMatches
+from textual.widgets import TabbedContent
 
 from hses_tui.client import HSESClient
 from hses_tui.session import Clock, ControllerSession, Event
@@ -29,6 +30,7 @@ from .operator import OperatorFlows
 from .updates import ScreenUpdates
 from .values import same_value, show_value
 from .panels import PANELS
+from .panes import ScreenPane, ScreenPanes
 from .navigation import Navigation
 from .palette import Palette
 from .screens.base import Panel
@@ -94,15 +96,55 @@ class HsesApp(OperatorFlows, FileFlows, ScreenUpdates, Navigation, Palette, App[
     # ------------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
         yield StatusBar(id="status-bar")
-        with TabbedContent(id="panes", initial=PANELS[0].SCREEN_ID):
-            for n, panel in enumerate(PANELS, 1):
-                with TabPane(f"{n} {panel.TITLE}", id=panel.SCREEN_ID):
-                    yield Static("", id=f"{panel.SCREEN_ID}-freshness", classes="freshness")
-                    yield panel(id=f"{panel.SCREEN_ID}-panel")
+        # Only the shown screen is built now; another when first shown (panes.py). Dimmed from the
+        # start (nothing read yet, as the first tick would say): styled once, not twice.
+        yield ScreenPanes(PANELS, initial=PANELS[0].SCREEN_ID, id="panes", classes="-stale")
         yield KeysBar(id="keys")
 
+    def _screen_pane(self, screen_id: str) -> ScreenPane:
+        pane = self.query_one("#panes", ScreenPanes).screen_pane(screen_id)
+        if pane is None:
+            raise NoMatches(f"no screen {screen_id!r}")
+        return pane
+
     def panel(self, screen_id: str) -> Panel:
-        return self.query_one(f"#{screen_id}-panel", Panel)
+        """The screen ``screen_id``, once built and told the latest (panes.py); NoMatches before:
+        what would paint on it is dropped, it paints the session's latest when built."""
+        pane = self._screen_pane(screen_id)
+        if not pane.ready or pane.panel is None:
+            raise NoMatches(f"the {screen_id} screen is not built yet")
+        return pane.panel
+
+    def built(self, screen_id: str) -> Panel | None:
+        """The screen ``screen_id`` if it is built (see ``panel``), else None."""
+        try:
+            return self.panel(screen_id)
+        except NoMatches:
+            return None
+
+    def built_panels(self) -> list[Panel]:
+        """The screens built so far (the others are told the latest when they are built)."""
+        return [p for p in (self.built(panel.SCREEN_ID) for panel in PANELS) if p is not None]
+
+    async def ready_panel(self, screen_id: str) -> Panel:
+        """The screen ``screen_id``, built now if it was not (shown or not): for a flow that needs
+        it (the palette's export, an upload). NoMatches during shutdown (the DOM is gone)."""
+        pane = self._screen_pane(screen_id)
+        mounting = pane.build()
+        if mounting is not None:
+            await mounting
+        if not pane.caught_up and pane.panel is not None:
+            pane.caught_up = True
+            self._catch_up(pane.panel)
+        return self.panel(screen_id)
+
+    def with_panel(self, screen_id: str, then: Any) -> None:
+        """``then(panel)`` once the screen ``screen_id`` is built (at once when it is): the
+        palette's commands that act on a screen not shown yet."""
+        async def when_built() -> None:
+            then(await self.ready_panel(screen_id))
+
+        self.run_worker(when_built(), group=f"{screen_id} built", exit_on_error=False)
 
     @property
     def active_id(self) -> str:

@@ -230,10 +230,11 @@ class FleetApp(HsesApp):
         self._fill_bar()
         self.call_after_refresh(self._fill_bar)  # again once laid out: the bar fits its text to its width
         if info is not None:
-            for panel in self.query(Panel):
+            for panel in self.built_panels():
                 panel.on_detected(info)
-        if session.alarms:
-            self.panel("alarms").show_active(session.alarms)
+        alarms = self.built("alarms")  # the screens not built yet are told when they are (panes.py)
+        if session.alarms and alarms is not None:
+            alarms.show_active(session.alarms)
         self._enter_context()
         self._dirty = True
         self._paint_overview()
@@ -254,7 +255,7 @@ class FleetApp(HsesApp):
             panels = list(self.query(Panel))
         except NoMatches:
             return False
-        return len(panels) >= len(PANELS) and all(p.is_mounted for p in panels)
+        return bool(panels) and all(p.is_mounted for p in panels)  # the shown one (tui/panes.py)
 
     def _leave_context(self) -> None:
         """The previous controller's names and job listing (tui/context.py) stop following it."""

@@ -23,21 +23,25 @@ class Navigation:
     def action_show(self: "AppShell", screen_id: str) -> None:
         self.query_one("#panes", TabbedContent).active = screen_id
 
-    def on_tabbed_content_tab_activated(self: "AppShell", event: TabbedContent.TabActivated) -> None:
+    async def on_tabbed_content_tab_activated(self: "AppShell", event: TabbedContent.TabActivated) -> None:
         screen_id = event.pane.id or ""
         try:
-            panel = self.panel(screen_id)
-        except Exception:
+            panel = await self.ready_panel(screen_id)  # built the first time it is shown (panes.py)
+        except Exception:  # not a screen's pane, or the app is closing
             return
         panel.activated()
-        self.call_after_refresh(self._focus_panel, screen_id)
+        # Now, not after the next refresh: the pane is displayed already (panes.py), and a focus
+        # that came after the screen was built and shown would take the keyboard back from
+        # whatever the operator focused meanwhile.
+        self._focus_panel(screen_id)
         self._register_visible()
         self.poll_now()
 
     def _focus_panel(self: "AppShell", screen_id: str) -> None:
         # Only if still the visible one: focusing a widget in a hidden pane would switch tabs back.
-        if self.active_id == screen_id:
-            self.panel(screen_id).focus_main()
+        panel = self.built(screen_id)
+        if panel is not None and self.active_id == screen_id:
+            panel.focus_main()
 
     def action_pause(self: "AppShell") -> None:
         self.session.pause(not self.session.paused)
@@ -72,7 +76,9 @@ class Navigation:
             self.set_poll_interval(seconds)
 
     def action_help(self: "AppShell") -> None:
-        panel = self.panel(self.active_id)
+        panel = self.built(self.active_id)
+        if panel is None:
+            return  # the screen just shown is being built (a few ms): ? again says its keys
         keys = []
         for binding in panel.BINDINGS:
             if not isinstance(binding, tuple) and binding.system:

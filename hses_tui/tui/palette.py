@@ -32,9 +32,9 @@ class Palette:
                             self.action_pause)
         yield SystemCommand("Export the alarm history (CSV)", "Alarms screen: the history as it shows it "
                             "(category, filter), into the download folder",
-                            lambda: self.panel("alarms").action_export())
+                            lambda: self.with_panel("alarms", lambda p: p.action_export()))
         yield SystemCommand("Trends view", "Torque, speed override and watched values over time, with a time "
-                            "axis", lambda: self.panel("dashboard").action_trends())
+                            "axis", lambda: self.with_panel("dashboard", lambda p: p.action_trends()))
         for kind, what in (("writes", "variable, network-input and file writes"),
                            ("control", "alarm reset, hold, servo, cycle, job select/start, message")):
             armed = self._perm(kind)
@@ -42,9 +42,9 @@ class Palette:
                                 f"{'Stop allowing' if armed else 'Allow (after a confirmation)'} {what}",
                                 lambda k=kind: self.arm(k))
         yield SystemCommand("Download the selected file", "Files screen: save it to the download folder",
-                            lambda: self.panel("files").action_download())
+                            lambda: self.with_panel("files", lambda p: p.action_download()))
         yield SystemCommand("Upload a file", "Pick a local file and load it into the controller",
-                            self.upload_file)
+                            lambda: self.with_panel("files", lambda _: self.upload_file()))
         for name, title in (("reset", "Alarm reset"), ("cancel", "Error cancel"), ("hold", "HOLD on / off"),
                             ("servo", "Servo power on / off"), ("cycle", "Set cycle (STEP / 1 CYCLE / AUTO)"),
                             ("select", "Select job"), ("start", "Start job"), ("message", "Pendant message")):

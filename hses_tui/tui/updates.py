@@ -93,10 +93,9 @@ class ScreenUpdates:
         elif isinstance(update, Problem):
             self.post_message(PollProblem(update.text))
         elif isinstance(update, Event):
-            try:
-                self.panel("log").add(update)
-            except Exception:  # before compose / after unmount
-                pass
+            log = self.built("log")  # not built yet: it shows the session's events when it is
+            if log is not None:
+                log.add(update)
 
     @_while_shown
     def on_status_updated(self: "AppShell", message: StatusUpdated) -> None:
@@ -106,26 +105,48 @@ class ScreenUpdates:
         self.bar.change(status=message.status, rtt_ms=round(rtt) if rtt is not None else None,
                         retries=self.session.retries_last_minute(), problem="")
         self._tick()
-        self.panel("dashboard").on_status(message.status)
+        dashboard = self.built("dashboard")
+        if dashboard is not None:
+            dashboard.on_status(message.status)
 
     @_while_shown
     def on_controller_detected(self: "AppShell", message: ControllerDetected) -> None:
         info = message.info
         self.bar.change(model=getattr(info, "family", "") if getattr(info, "family", "?") != "?" else "",
                         version=str(getattr(info, "software_version", "")))
-        for panel in self.query(Panel):
+        for panel in self.built_panels():
             panel.on_detected(info)
 
     @_while_shown
     def on_alarms_updated(self: "AppShell", message: AlarmsUpdated) -> None:
-        if self.session.new_alarms:
-            self.panel("alarms").activated()  # a new alarm is also a new history entry: re-read it
-        self.panel("alarms").show_active(self.alarms)
-        self.panel("dashboard").show_alarms(self.alarms)  # alarms first (screens/overview.py)
+        alarms, dashboard = self.built("alarms"), self.built("dashboard")
+        if alarms is not None:
+            if self.session.new_alarms:
+                alarms.activated()  # a new alarm is also a new history entry: re-read it
+            alarms.show_active(self.alarms)
+        if dashboard is not None:
+            dashboard.show_alarms(self.alarms)  # alarms first (screens/overview.py)
         from .widgets.alarm_banner import headline, newest
 
         latest = newest(self.alarms)
         self.bar.change(alarm_text=headline(latest) if latest is not None else "")
+
+    def _catch_up(self: "AppShell", panel: Panel) -> None:
+        """A screen built late (panes.py) is told at once what the handlers here told the built
+        ones while it was not there, from the session's latest: never shown empty or old. Its
+        own reads start when it is shown (navigation.py); until read, its header says so."""
+        session = self.session
+        if session.info is not None:
+            panel.on_detected(session.info)
+        names = getattr(self.context, "names", None)
+        if names is not None:
+            panel.on_names(names)
+        if session.status is not None:
+            panel.on_status(session.status)
+        if panel.SCREEN_ID == "alarms":
+            panel.show_active(self.alarms)
+        elif panel.SCREEN_ID == "dashboard":
+            panel.show_alarms(self.alarms)
 
     @_while_shown
     def on_panel_failed(self: "AppShell", message: PanelFailed) -> None:

@@ -26,7 +26,7 @@ async def test_nothing_new_after_a_result_does_not_wipe_it(tmp_path) -> None:
     # (the full TUI run showed an empty history for 15 s). Here both arrive before one paint.
     async with monitor(tmp_path, prepare=three_in_history) as mon:
         app = mon.app
-        panel = app.panel("alarms")  # not the visible screen: the session does not read it
+        panel = await app.ready_panel("alarms")  # built, not shown: the session does not read it
         history = await panel.read(app.client)  # the screen's own read, from the simulator
         assert history is not None and len(history.history) == 3
         app.post_message(ScreenData("alarms", history, ALARM_HISTORY))
