@@ -196,8 +196,7 @@ class ScreenContext:
     def _use_names(self, report: Any) -> None:
         self.report = report
         self.names = report.names
-        from .screens.base import Panel
-        for panel in self.app.query(Panel):
+        for panel in self.app.built_panels():  # one built later is told then (tui/updates.py)
             panel.on_names(self.names)
 
     def label(self, target: Any) -> str:
