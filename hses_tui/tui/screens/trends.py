@@ -41,11 +41,23 @@ def time_axis(width: int, oldest: float, newest: float, now: float) -> str:
     return "".join(line)
 
 
+def fit(parts: Sequence[str], width: int) -> str:
+    """``parts``, the most important first, on one line of ``width`` cells: three spaces between
+    them, else two, else the last ones left out (the first is kept: the Static cuts it with …)."""
+    for count in range(len(parts), 0, -1):
+        for gap in ("   ", "  "):
+            line = gap.join(parts[:count])
+            if len(line) <= width:
+                return line
+    return parts[0] if parts else ""
+
+
 class TrendView(Screen):
     BINDINGS = [Binding("escape,v,q", "close", "Back"), Binding("z", "span", "Time span")]
 
-    # The title and the range line wrap where they are longer than the screen (80 columns cut
-    # "Esc: back" and the sample count off).
+    # The title wraps where it is longer than the screen (80 columns cut "Esc: back" off); the
+    # range line is one line that fits its width (fit: at 80 columns "samples" wrapped alone),
+    # "no samples ..." wraps.
     DEFAULT_CSS = """
     TrendView { layout: vertical; }
     TrendView #trend-title { height: auto; text-style: bold; padding: 0 1; }
@@ -93,6 +105,9 @@ class TrendView(Screen):
         self.key = event.option.id or ""
         self.draw()
 
+    def on_resize(self) -> None:
+        self.draw()  # the range line fits the new width
+
     def action_span(self) -> None:
         self.span = SPANS[(SPANS.index(self.span) + 1) % len(SPANS)]
         self.draw()
@@ -112,16 +127,20 @@ class TrendView(Screen):
         set_text(self.query_one("#trend-title", Static), title)
         samples = series.since(now - self.span) if series else []
         values = [v for _, v in samples]
-        self.query_one("#trend-line", Sparkline).data = values
+        # One sample is drawn as a full block by Sparkline; as two it is a flat line, as it should be.
+        self.query_one("#trend-line", Sparkline).data = values * 2 if len(values) == 1 else values
         unit = f" {series.unit}" if series and series.unit else ""
         if samples:
             lo, hi = min(values), max(values)
             old = now - samples[-1][0]  # no new sample while its part is not read: say how old the latest is
-            head = (f"max {hi:g}{unit}   min {lo:g}{unit}   latest {values[-1]:g}{unit} "
-                    f"({'just read' if old < 3 else f'{old:.0f} s old: not read since'})   {len(values)} samples")
+            latest = f"latest {values[-1]:g}{unit}" + ("" if old < 3 else f" (read {old:.0f} s ago)")
+            room = self.query_one("#trend-range").size.width or self.app.size.width - 26
+            count = f"{len(values)} sample{'s' if len(values) != 1 else ''}"
+            head = Text(fit([latest, f"max {hi:g}{unit}", f"min {lo:g}{unit}", count], room),
+                        no_wrap=True, overflow="ellipsis")
             axis = time_axis(self.query_one("#trend-axis").size.width, samples[0][0], samples[-1][0], now)
         else:
-            head = "no samples in this time span (values are sampled while the Dashboard is read)"
+            head = Text("no samples in this time span (values are sampled while the Dashboard is read)")
             axis = ""
-        set_text(self.query_one("#trend-range", Static), Text(head))
+        set_text(self.query_one("#trend-range", Static), head)
         set_text(self.query_one("#trend-axis", Static), Text(axis))
