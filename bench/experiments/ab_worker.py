@@ -11,7 +11,8 @@ loops of this tree's bench: the floor). It prints one JSON object: the figures, 
 The blocking driver is driven as the CLI and scripts drive it (``run(client.read_status())``: a
 plain-function call since the requests are ``_Call``s, blocking.py); the asyncio client as the
 app does (``await``). Every downloaded byte is compared with the file the simulator was seeded
-with, every value read with what the simulator holds.
+with, uploads are read back and compared, a plural read must give its 100 values (the same
+each time) and a decode the values encoded.
 """
 
 from __future__ import annotations
