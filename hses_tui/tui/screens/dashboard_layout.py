@@ -2,7 +2,7 @@
 Dashboard through screens/overview.py.
 
 - From WIDE (118) columns the watch list and the job listing are beside the axes (class ``-wide``,
-  app.tcss), the trends under them.
+  app.tcss), the trends under them; from WIDEST (170) the trends take the width (``-widest``).
 - Below that (80x24, 100x32) the status bar, the alarms' line, the job and the positions stay on
   screen, and the rows under the positions hold one of trends, watch list and job listing, like
   tabs: ``l`` shows the next, the panel line (widgets/panel_switch.py) names them and the shown
@@ -21,8 +21,10 @@ from ..widgets.alarm_banner import AlarmBanner
 from ..widgets.panel_switch import LOWER, PanelSwitch
 from ..widgets.watch_list import WatchList
 
-#: At least this many columns: the side column beside the axes.
-WIDE = 118
+#: At least this many columns: the side column beside the axes; from WIDEST the trends under the
+#: axes take the width left by a side column of 86 (at 200 columns they were 78 wide, the side
+#: column 120 with little in it).
+WIDE, WIDEST = 118, 170
 #: At least this many rows: the trends two rows high; three from TALLER. Below SHORT (80x24) the
 #: axes lose their blank line above, for one more row of the panel under them.
 TALL, TALLER, SHORT = 40, 50, 30
@@ -36,6 +38,7 @@ class SizeLayout:
     def on_resize(self) -> None:
         self.set_class(self.app.size.width >= WIDE, "-wide")  # type: ignore[attr-defined]
         self.set_class(self.app.size.width < WIDE, "-narrow")  # type: ignore[attr-defined]
+        self.set_class(self.app.size.width >= WIDEST, "-widest")  # type: ignore[attr-defined]
         self.set_class(self.app.size.height < SHORT, "-short")  # type: ignore[attr-defined]
         self.set_class(TALL <= self.app.size.height < TALLER, "-tall")  # type: ignore[attr-defined]
         self.set_class(self.app.size.height >= TALLER, "-taller")  # type: ignore[attr-defined]
