@@ -12,7 +12,8 @@ with their min-max. The goals (bench/goals.py):
 
 - client CPU per request (read_status) and per dashboard snapshot (six reads, burst), full speed:
   the blocking driver (the CLI's, scripts', the poll thread's), the asyncio client (the app's) as
-  a reference row, yrcom, the blocking socket loop (the floor);
+  a reference row, yrcom, the blocking socket loop (the floor) and bench 1's bare asyncio loop
+  (the asyncio row's floor);
 - plural decode (one answer of 100 B / 100 D values, pure CPU) and the whole plural read;
 - file transfers at 0 ms service (1 MiB and 200 job files, down and up, both drivers) and at
   15 ms service in a short form (16 KiB and 10 job files), wall time, beside yrcom and the
@@ -80,7 +81,8 @@ def contenders(kind: str, trees: Trees) -> list[tuple[str, str]]:
         return [("before", "codec"), ("after", "codec"), ("peer", "yrcom")]
     if kind == "plural":
         return ours + [("peer", "yrcom")]
-    return ours + [("peer", "yrcom"), ("floor", "loop")]
+    floors = [("floor", "loop"), ("floor", "asyncio-loop")] if kind == "request" else [("floor", "loop")]
+    return ours + [("peer", "yrcom")] + floors
 
 
 def turn(items: list, round_: int) -> list:
@@ -235,7 +237,7 @@ def _met(value: bool | None) -> str:
 
 def cpu_table(samples: Samples) -> list[str]:
     f = Figures(samples)
-    lines = ["| goal (client CPU, µs) | driver | before | after | yrcom 0.3.1 | floor (socket loop) | "
+    lines = ["| goal (client CPU, µs) | driver | before | after | yrcom 0.3.1 | floor (the driver's loop) | "
              "after / yrcom | before / yrcom | goal | met |", "|---|---|---|---|---|---|---|---|---|---|"]
     spec = [("per request (read_status), full speed", "request", "us", goals.REQUEST_CPU),
             ("per dashboard snapshot (6 reads, burst)", "snapshot", "us", goals.SNAPSHOT_CPU),
@@ -252,7 +254,8 @@ def cpu_table(samples: Samples) -> list[str]:
             lines.append(
                 f"| {title} | {driver}{'' if judged else ' (reference)'} | {f.cell(kind, 'before', driver, field)} | "
                 f"{f.cell(kind, 'after', driver, field)} | {f.cell(kind, 'peer', 'yrcom', field)} | "
-                f"{f.cell(kind, 'floor', 'loop', field)} | {_ratio(after, peer)} | {_ratio(before, peer)} | "
+                f"{f.cell(kind, 'floor', 'loop' if judged else 'asyncio-loop', field)} | "
+                f"{_ratio(after, peer)} | {_ratio(before, peer)} | "
                 f"{goal.text if judged else '-'} | {_met(met)} |")
     return lines
 

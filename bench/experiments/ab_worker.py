@@ -4,8 +4,8 @@
 
 The job names a ``kind`` (request, snapshot, decode, plural, files) and a ``driver``: ``blocking``
 or ``asyncio`` (the tree's hses_tui, first on sys.path), ``yrcom`` (0.3.1, its success paths:
-it reads the answer status at the wrong offset, PROTOCOL.md §1.2) or ``loop`` (the plain socket
-loops of this tree's bench: the floor). It prints one JSON object: the figures, or ``{"missing":
+it reads the answer status at the wrong offset, PROTOCOL.md §1.2), ``loop`` (the plain socket
+loops of this tree's bench: the floor) or ``asyncio-loop`` (bench 1's bare asyncio loop). It prints one JSON object: the figures, or ``{"missing":
 ...}`` when the tree has no such driver (8a0bc7d has no blocking driver).
 
 The blocking driver is driven as the CLI and scripts drive it (``run(client.read_status())``: a
@@ -153,7 +153,13 @@ def client_figures() -> None:
         return
     # the floor: this tree's plain socket loops (bench 1 and 2)
     sys.path.append(JOB["root"])
-    if KIND == "request":
+    if DRIVER == "asyncio-loop":  # bench 1's asyncio floor: a bare DatagramProtocol loop
+        import asyncio
+        from bench.b1_roundtrip import asyncio_loop
+        asyncio.run(asyncio_loop(ROBOT, 50, 5.0))
+        done, _, spent, _ = asyncio.run(asyncio_loop(ROBOT, N, 60.0))
+        out["us"] = spent / done * 1e6
+    elif KIND == "request":
         from bench.b1_roundtrip import blocking_loop
         blocking_loop(ROBOT, 50, 5.0)
         done, _, spent, _ = blocking_loop(ROBOT, N, 60.0)
