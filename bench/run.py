@@ -99,8 +99,10 @@ def run(selected: list[str], quick: bool, smoke: bool = False) -> tuple[list[Row
 
 
 def _header(info: dict, quick: bool, smoke: bool) -> str:
+    run = "".join([f", commit {info['commit']}" if "commit" in info else "",
+                   f", load average {info['load_avg'][0]:.2f} at the start" if "load_avg" in info else ""])
     return (f"Machine: {info['nproc']} CPUs, {info['cpu_model']}, Python {info['python']}, "
-            f"Textual {info['textual']}, {info['platform']}; {info['date_utc']}"
+            f"Textual {info['textual']}, {info['platform']}; {info['date_utc']}{run}"
             f"{' (smoke mode)' if smoke else ' (quick mode)' if quick else ''}\n")
 
 
