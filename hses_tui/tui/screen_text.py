@@ -1,25 +1,25 @@
-"""The screen as plain text, read back from the app's own SVG screenshot (tests, fault runs, scripts)."""
+"""The screen as plain text, as the terminal shows it (tests, fault runs, scripts).
+
+Read from the compositor's full update, the lines of segments ``App.export_screenshot`` prints
+before it builds its SVG (same call, same background screens under a modal): building the SVG and
+parsing it back cost ~8 ms a call, in every wait that reads the screen (issue 14: the suite's CPU).
+A wide character (CJK) is one character in the text and two cells on the screen, as a terminal
+shows it; tests/tui/test_tui_screen_text.py checks the text against the SVG cell for cell.
+"""
 
 from __future__ import annotations
 
-import html
-import re
 from typing import Any
 
-_TEXT = re.compile(r'<text class="[^"]*" x="([\d.]+)" y="[\d.]+" textLength="[\d.]+" '
-                   r'clip-path="url\(#terminal-\d+-line-(\d+)\)">([^<]*)</text>')
-_CELL_WIDTH = 12.2  # pixels per column in Textual's SVG export
+
+def screen_lines(app: Any) -> list[str]:
+    """What the terminal shows, one string per line, trailing blanks dropped."""
+    update = app.screen._compositor.render_update(full=True, screen_stack=app._background_screens)
+    return ["".join([segment.text for strip in line for segment in strip if not segment.control])
+            .replace("\xa0", " ").rstrip()  # the SVG route read a no-break space as a space
+            for line in update.strips]
 
 
 def screen_text(app: Any) -> str:
     """What the terminal shows, as plain text lines."""
-    svg = app.export_screenshot()
-    width, height = app.size
-    lines = [[" "] * width for _ in range(height)]
-    for x, line, content in _TEXT.findall(svg):
-        column = round(float(x) / _CELL_WIDTH)
-        row = int(line)
-        for offset, char in enumerate(html.unescape(content).replace("\xa0", " ")):
-            if 0 <= row < height and 0 <= column + offset < width:
-                lines[row][column + offset] = char
-    return "\n".join("".join(chars).rstrip() for chars in lines)
+    return "\n".join(screen_lines(app))
