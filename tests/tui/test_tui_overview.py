@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 from pathlib import Path
 
 from textual.widgets import DataTable, Input
@@ -170,11 +171,15 @@ async def test_the_trends_grow_with_each_read_and_the_view_has_a_time_axis(tmp_p
         assert series.values()[-1] == 30.0 and 20.0 in series.values() and 10.0 in series.values()
         row = next(r for r in dashboard.query("TrendRow") if r.key == "watch D010")
         await mon.until(lambda: len(row._data) >= 3 and row._data[-1] == 30.0)  # the sparkline's own data
-        assert dashboard.trends.get("speed") is not None and dashboard.trends.get("torque 0") is not None
+        await mon.until(lambda: dashboard.trends.get("speed") is not None
+                        and dashboard.trends.get("torque 0") is not None)
         await mon.until(lambda: "Trends  newest right" in mon.text())
         await mon.press("v")
         await mon.until(lambda: isinstance(mon.app.screen, TrendView))
-        await mon.until(lambda: "samples" in mon.text() and "now" in mon.text())
+        # The axis: the oldest sample's age, the middle's, the newest's. The newest is "now" only
+        # while under 1 s old: a sample every 2 s, drawn once a second (a slow machine: "-0:01").
+        axis = re.compile(r"-\d+:\d\d +-\d+:\d\d +(now|-\d+:\d\d)$", re.M)
+        await mon.until(lambda: "samples" in mon.text() and axis.search(mon.text()))
         assert mon.app.screen.key == "speed"
 
 
