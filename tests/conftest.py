@@ -9,9 +9,18 @@ Here the same rule is applied at 5 ms steps (idle = under 0.25 ms of CPU in one 
 share), so the pilot still waits for the app to settle, in finer steps (issue 14: the suite in
 3 minutes). The snapshot tests keep Textual's own steps: their pictures are compared pixel for
 pixel and were made with them.
+
+The pilot's other wait, ``Pilot._wait_for_screen`` (after each ``press`` and in each ``pause``),
+posts a callback to the app and to every widget of the screen (60-130) and waits until each has
+run it: 3-10 ms of CPU a call, nearly all for widgets with nothing queued. Here only the ones with work
+waiting get one (a message queued or being handled, idle callbacks, or a widget not started yet):
+the same condition, "everything queued so far has been handled".
 """
 
 from __future__ import annotations
+
+import asyncio
+from typing import Any
 
 import pytest
 
@@ -28,3 +37,54 @@ def _pilot_waits_in_short_steps(request: pytest.FixtureRequest, monkeypatch: pyt
     share = _wait.SLEEP_IDLE / _wait.SLEEP_GRANULARITY
     monkeypatch.setattr(_wait, "SLEEP_GRANULARITY", IDLE_STEP)
     monkeypatch.setattr(_wait, "SLEEP_IDLE", IDLE_STEP * share)
+
+
+def _has_work(pump: Any) -> bool:
+    """Whether a message pump (the app, a widget) has anything queued or in hand: it is idle only
+    when its queue is empty and its loop waits on it (textual/_queue.py: a waiter on ready_event);
+    one handling a message, running its idle callbacks, or not started yet has no waiter there."""
+    queue = pump._message_queue
+    return bool(queue.values) or not queue.ready_event._waiters or bool(pump._next_callbacks)
+
+
+async def _wait_for_the_busy(self: Any, timeout: float = 30.0) -> bool:
+    """``Pilot._wait_for_screen`` (textual 8.2.8, textual/pilot.py), the callback posted only to
+    the pumps with work (an idle pump would run it at once)."""
+    from textual.pilot import WaitForScreenTimeout
+
+    try:
+        screen = self.app.screen
+    except Exception:
+        return False
+    count = 0
+    count_zero_event = asyncio.Event()
+
+    def decrement_counter() -> None:
+        nonlocal count
+        count -= 1
+        if count == 0:
+            count_zero_event.set()
+
+    for child in (self.app, *screen.walk_children(with_self=True)):
+        if _has_work(child) and child.call_later(decrement_counter):
+            count += 1
+    if count:
+        wait_for = [asyncio.create_task(count_zero_event.wait()),
+                    asyncio.create_task(self.app._exception_event.wait())]
+        _, pending = await asyncio.wait(wait_for, timeout=timeout, return_when=asyncio.FIRST_COMPLETED)
+        for task in pending:
+            task.cancel()
+        if len(wait_for) == len(pending):
+            raise WaitForScreenTimeout("Timed out while waiting for widgets to process pending messages.")
+        if count > 0:
+            return False
+    return True
+
+
+@pytest.fixture(autouse=True)
+def _pilot_waits_only_for_the_busy(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> None:
+    if "snap_compare" in request.fixturenames:
+        return
+    from textual.pilot import Pilot
+
+    monkeypatch.setattr(Pilot, "_wait_for_screen", _wait_for_the_busy)
