@@ -123,8 +123,15 @@ class AppRun:
     patience: float = 5.0
 
     async def until(self, predicate: Callable[[], Any], timeout: float | None = None, message: str = "") -> Any:
-        """Wait (with a deadline) until ``predicate()`` holds, letting the app work meanwhile."""
+        """Wait (with a deadline) until ``predicate()`` holds, letting the app work meanwhile.
+
+        It holds once it holds after a ``pilot.pause()`` (the app has handled every message queued
+        and is idle). While it does not hold, it is polled without the pause: the app runs meanwhile
+        anyway, and a pause at every poll cost 3-17 ms of CPU (Textual posts a message to each
+        widget of the screen) and more time than the app's work (issue 14: the suite's CPU)."""
         async def check() -> Any:
+            if not predicate():
+                return False
             await self.pilot.pause()
             return predicate()
 
@@ -172,7 +179,9 @@ class AppRun:
 
         number = [p.SCREEN_ID for p in PANELS].index(screen_id) + 1
         await self.press(str(number))
-        await self.until(lambda: self.app.active_id == screen_id, message=f"screen {screen_id} not shown")
+        # Shown, and built (a screen is built the first time it is shown: hses_tui/tui/panes.py).
+        await self.until(lambda: self.app.active_id == screen_id and self.app.built(screen_id) is not None,
+                         message=f"screen {screen_id} not shown")
 
     async def jump(self, screen_id: str, address: str) -> None:
         """Go to ``address`` on a paged screen (Variables, I/O) as an operator does: g, type, enter."""
