@@ -4,51 +4,16 @@ nor three file transfers per call). Against the simulator on UDP, in-process and
 
 from __future__ import annotations
 
-import io
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-from test_cli_commands import ThreadedSim
-
-from hses_tui.cli import main
-from hses_tui.sim import SimConfig
+from cli_helpers import isolated, run, sim  # noqa: F401 (fixtures)
 
 ROOT = Path(__file__).resolve().parent.parent
 NAME_FILES = [("save", "IONAME.DAT"), ("save", "EXIONAME.DAT"), ("save", "VARNAME.DAT")]
-
-
-@pytest.fixture(autouse=True)
-def isolated(tmp_path_factory, monkeypatch) -> Path:
-    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
-    for name in list(os.environ):
-        if name.startswith("HSES_TUI_"):
-            monkeypatch.delenv(name)
-    config = tmp_path_factory.mktemp("config") / "config.toml"
-    config.write_text("", encoding="utf-8")
-    monkeypatch.setenv("HSES_TUI_CONFIG", str(config))
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))
-    return config
-
-
-@pytest.fixture
-def sim():
-    threaded = ThreadedSim(SimConfig(motion=False))
-    yield threaded
-    threaded.close()
-
-
-@pytest.fixture
-def run(sim, capsys):
-    def invoke(*argv: str) -> tuple[int, str, str]:
-        code = main(list(argv) + sim.args())
-        out, err = capsys.readouterr()
-        assert "Traceback" not in err
-        return code, out, err
-    return invoke
 
 
 def test_read_of_addresses_downloads_no_name_file_and_uses_the_cache(sim, run) -> None:

@@ -6,7 +6,6 @@ tests change its state between commands and check outputs, exit codes and the si
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import hashlib
 import json
@@ -14,85 +13,16 @@ import os
 import shutil
 import subprocess
 import sys
-import threading
 from pathlib import Path
 
 import pytest
 
+from cli_helpers import ThreadedSim, isolated, run, sim  # noqa: F401 (fixtures)
+
 from hses_tui.cli import main
-from hses_tui.sim import Faults, SimConfig, Simulator, serve
+from hses_tui.sim import SimConfig
 
 JOB = b"/JOB\r\n//NAME NEWJOB\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\nNOP\r\nEND\r\n"
-
-
-class ThreadedSim:
-    """A RunningSimulator on 127.0.0.1 served by an event loop in a background thread."""
-
-    def __init__(self, config: SimConfig) -> None:
-        self.loop = asyncio.new_event_loop()
-        self._thread = threading.Thread(target=self.loop.run_forever, daemon=True)
-        self._thread.start()
-        self.running = self.call(serve(Simulator(config), "127.0.0.1", 0, 0, Faults()))
-
-    def call(self, coro):
-        return asyncio.run_coroutine_threadsafe(coro, self.loop).result(10)
-
-    @property
-    def state(self):
-        return self.running.state
-
-    @property
-    def counters(self):
-        return self.running.counters
-
-    def args(self) -> list[str]:
-        return ["--host", "127.0.0.1", "--port", str(self.running.robot_address[1]),
-                "--file-port", str(self.running.file_address[1]), "--timeout", "0.3",
-                "--file-timeout", "0.3",
-                "--retries", "1"]
-
-    def close(self) -> None:
-        self.call(self.running.close())
-        self.loop.call_soon_threadsafe(self.loop.stop)
-        self._thread.join(10)
-        self.loop.close()
-
-
-@pytest.fixture(autouse=True)
-def no_terminal_stdin(monkeypatch) -> None:
-    # In-process runs are scripts: never a confirmation question, even under `pytest -s`.
-    import io
-    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
-
-
-@pytest.fixture(autouse=True)
-def no_user_config(tmp_path_factory, monkeypatch) -> None:
-    empty = tmp_path_factory.mktemp("config") / "config.toml"
-    empty.write_text("", encoding="utf-8")
-    monkeypatch.setenv("HSES_TUI_CONFIG", str(empty))
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))  # names cache
-    for name in list(os.environ):
-        if name.startswith("HSES_TUI_") and name != "HSES_TUI_CONFIG":
-            monkeypatch.delenv(name)
-
-
-@pytest.fixture
-def sim():
-    threaded = ThreadedSim(SimConfig(motion=False))
-    yield threaded
-    threaded.close()
-
-
-@pytest.fixture
-def run(sim, capsys):
-    """run(subcommand..., flags...) -> (exit code, stdout, stderr); connection flags appended."""
-    def invoke(*argv: str, connect: bool = True) -> tuple[int, str, str]:
-        argv_list = list(argv) + (sim.args() if connect else [])
-        code = main(argv_list)
-        out, err = capsys.readouterr()
-        assert "Traceback" not in err
-        return code, out, err
-    return invoke
 
 
 def as_json(out: str):

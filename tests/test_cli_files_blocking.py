@@ -15,23 +15,16 @@ import sys
 from pathlib import Path
 
 import pytest
-from test_cli_commands import JOB, ThreadedSim, no_terminal_stdin, no_user_config  # noqa: F401
+from cli_helpers import ThreadedSim, isolated, sim  # noqa: F401 (fixtures)
+from test_cli_commands import JOB
 from test_cli_transfers import _wait_for, where
 
 from hses_tui.cli.interrupts import DeferredInterrupts
 from hses_tui.client import ClientConfig, Permissions
 from hses_tui.client.blocking import BlockingClient, run
 from hses_tui.protocol import LAST_BLOCK
-from hses_tui.sim import SimConfig
 
 ROOT = Path(__file__).resolve().parent.parent
-
-
-@pytest.fixture
-def sim():
-    threaded = ThreadedSim(SimConfig(motion=False))
-    yield threaded
-    threaded.close()
 
 
 def _env() -> dict[str, str]:

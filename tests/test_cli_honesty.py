@@ -4,7 +4,6 @@ and the simulator's state."""
 
 from __future__ import annotations
 
-import io
 import json
 import os
 import sys
@@ -14,22 +13,7 @@ import pytest
 from hses_tui.cli import main
 from hses_tui.sim import SimConfig
 
-from test_cli_commands import ThreadedSim
-
-
-@pytest.fixture(autouse=True)
-def no_terminal_stdin(monkeypatch) -> None:
-    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
-
-
-@pytest.fixture(autouse=True)
-def no_user_config(tmp_path_factory, monkeypatch) -> None:
-    empty = tmp_path_factory.mktemp("config") / "config.toml"
-    empty.write_text("", encoding="utf-8")
-    monkeypatch.setenv("HSES_TUI_CONFIG", str(empty))
-    for name in list(os.environ):
-        if name.startswith("HSES_TUI_") and name != "HSES_TUI_CONFIG":
-            monkeypatch.delenv(name)
+from cli_helpers import ThreadedSim, isolated  # noqa: F401 (fixtures)
 
 
 @pytest.fixture

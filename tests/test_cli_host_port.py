@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from test_cli_commands import ThreadedSim
+from cli_helpers import ThreadedSim
 
 from hses_tui.cli import main
 from hses_tui.sim import SimConfig

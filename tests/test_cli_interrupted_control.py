@@ -15,7 +15,7 @@ import pytest
 
 from hses_tui.sim import SimConfig
 
-from test_cli_commands import ThreadedSim
+from cli_helpers import ThreadedSim
 
 
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])

@@ -7,43 +7,7 @@ import io
 import json
 from pathlib import Path
 
-import pytest
-from test_cli_commands import ThreadedSim
-
-from hses_tui.cli import main
-from hses_tui.sim import SimConfig
-
-
-@pytest.fixture(autouse=True)
-def isolated(tmp_path_factory, monkeypatch) -> Path:
-    import os
-    import sys
-    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
-    for name in list(os.environ):
-        if name.startswith("HSES_TUI_"):
-            monkeypatch.delenv(name)
-    config = tmp_path_factory.mktemp("config") / "config.toml"
-    config.write_text("", encoding="utf-8")
-    monkeypatch.setenv("HSES_TUI_CONFIG", str(config))
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))
-    return config
-
-
-@pytest.fixture
-def sim():
-    threaded = ThreadedSim(SimConfig(motion=False))
-    yield threaded
-    threaded.close()
-
-
-@pytest.fixture
-def run(sim, capsys):
-    def invoke(*argv: str) -> tuple[int, str, str]:
-        code = main(list(argv) + sim.args())
-        out, err = capsys.readouterr()
-        assert "Traceback" not in err
-        return code, out, err
-    return invoke
+from cli_helpers import isolated, run, sim  # noqa: F401 (fixtures)
 
 
 def test_read_takes_names_wherever_it_takes_addresses(sim, run) -> None:

@@ -9,23 +9,12 @@ import io
 import os
 import sys
 
-import pytest
+from cli_helpers import isolated  # noqa: F401 (fixtures)
 from sim_helpers import running_sim, wait_until
 
 from hses_tui.cli import main
 from hses_tui.record import Recording
 from hses_tui.sim import Faults, SimConfig
-
-
-@pytest.fixture(autouse=True)
-def no_user_config(tmp_path_factory, monkeypatch) -> None:
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path_factory.mktemp("cache")))  # no cached names
-    empty = tmp_path_factory.mktemp("config") / "config.toml"
-    empty.write_text("", encoding="utf-8")
-    monkeypatch.setenv("HSES_TUI_CONFIG", str(empty))
-    for name in list(os.environ):
-        if name.startswith("HSES_TUI_") and name != "HSES_TUI_CONFIG":
-            monkeypatch.delenv(name)
 
 
 class Lines:

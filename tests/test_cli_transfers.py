@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 import pytest
-from test_cli_commands import ThreadedSim, no_terminal_stdin, no_user_config  # noqa: F401
+from cli_helpers import ThreadedSim, isolated, run, sim  # noqa: F401 (fixtures)
 
 from hses_tui.cli import main
 from hses_tui.sim import SimConfig
@@ -24,27 +24,8 @@ MIB = 1024 * 1024
 JOB = b"/JOB\r\n//NAME %s\r\nNOP\r\nEND\r\n"
 
 
-@pytest.fixture
-def sim():
-    threaded = ThreadedSim(SimConfig(motion=False))
-    yield threaded
-    threaded.close()
-
-
 def where(sim: ThreadedSim, *timing: str) -> list[str]:
-    return ["--host", "127.0.0.1", "--port", str(sim.running.robot_address[1]),
-            "--file-port", str(sim.running.file_address[1]),
-            *(timing or ("--timeout", "0.3", "--file-timeout", "0.3", "--retries", "1"))]
-
-
-@pytest.fixture
-def run(sim, capsys):
-    def invoke(*argv: str, timing: tuple[str, ...] = ()) -> tuple[int, str, str]:
-        code = main([*argv, *where(sim, *timing)])
-        out, err = capsys.readouterr()
-        assert "Traceback" not in err
-        return code, out, err
-    return invoke
+    return sim.args(*timing)
 
 
 def manifest_of(folder: Path) -> dict:
