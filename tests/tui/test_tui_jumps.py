@@ -1,5 +1,6 @@
 """A jump lands on the address asked, whatever comes between it and the page's rows: the rows
-arriving, a refit of the page (rows of positions are taller), a resize before the answer.
+arriving, a refit of the page (rows of positions are taller), a resize before the answer; a
+watched value moved keeps the cursor.
 
 What a key acts on (e, Enter, t, w) is looked at right after each answer is shown, before the app
 refreshes the screen again: that is when the cursor sat on row 0 (a jump to P001 opened P000)."""
@@ -12,6 +13,7 @@ from textual.widgets import DataTable
 
 from hses_tui.protocol import Address, VarType
 from hses_tui.tui.screens.editor import VariableEditor
+from hses_tui.tui.widgets.watch_list import WatchList
 from tui_helpers import Monitor, monitor
 
 
@@ -105,3 +107,19 @@ async def test_an_io_jump_lands_on_the_byte_asked_on_a_new_page_and_on_the_page_
         before = len(seen)  # and the answers after it keep it there
         await mon.until(lambda: len(seen) >= before + 2)
         assert seen[before:] == [target + 4] * (len(seen) - before), seen
+
+
+async def test_a_watched_value_moved_down_keeps_the_cursor_on_it_at_once(tmp_path):
+    # The rows are redrawn at the move; the cursor followed only after a refresh: a d pressed in
+    # between removed the value that took the old row.
+    async with monitor(tmp_path, size=(120, 40), watch=("B000", "D010", "I003")) as mon:
+        watch = mon.app.panel("dashboard").query_one(WatchList)
+        table = watch.query_one("#watch-table", DataTable)
+        await mon.until(lambda: [str(row.key.value) for row in table.ordered_rows] == ["B000", "D010", "I003"])
+        table.focus()
+        await mon.until(lambda: str(watch.selected()) == "B000")
+        watch.move_selected(1)  # what shift+down does
+        assert [str(i) for i in watch.items] == ["D010", "B000", "I003"]
+        assert str(watch.selected()) == "B000", f"right after the move, d would remove {watch.selected()}"
+        await mon.press("d")
+        await mon.until(lambda: [str(i) for i in watch.items] == ["D010", "I003"])

@@ -131,8 +131,9 @@ class WatchList(Vertical):
             return ""
         self.items.insert(to, self.items.pop(at))
         note = self._changed()
-        table = self.query_one(WatchTable)
-        table.call_after_refresh(table.move_cursor, row=to, animate=False)
+        # At once (the rows are redrawn already): after a refresh, a d or a move pressed meanwhile
+        # acted on the item that took the old row.
+        self.query_one(WatchTable).move_cursor(row=to, animate=False)
         return f"the watch list is {note}" if note else ""
 
     def _changed(self) -> str:
