@@ -12,6 +12,7 @@ from typing import Any
 from textual.widgets import DataTable
 
 from hses_tui.protocol import Address, VarType
+from hses_tui.sim import SimConfig
 from hses_tui.tui.screens.editor import VariableEditor
 from hses_tui.tui.widgets.watch_list import WatchList
 from tui_helpers import Monitor, monitor
@@ -123,3 +124,27 @@ async def test_a_watched_value_moved_down_keeps_the_cursor_on_it_at_once(tmp_pat
         assert str(watch.selected()) == "B000", f"right after the move, d would remove {watch.selected()}"
         await mon.press("d")
         await mon.until(lambda: [str(i) for i in watch.items] == ["D010", "I003"])
+
+
+async def test_the_highlighted_controller_stays_highlighted_at_once_when_an_alarm_moves_it_up(tmp_path):
+    # The overview's rows are rebuilt in the new order with the cursor on the old row's index
+    # (another controller): Enter in between opened that one. Looked at right after each repaint.
+    from test_tui_fleet import fleet_monitor, order
+
+    async with fleet_monitor(tmp_path, [SimConfig(motion=False)] * 3) as (mon, sims):
+        overview = mon.app.overview
+        await mon.until(lambda: order(mon) == ["cell-1", "cell-2", "cell-3"])
+        overview.highlight("cell-3")
+        overview.focus_main()
+        assert overview.highlighted == "cell-3"
+        seen: list[Any] = []
+        show = overview.show
+
+        def showing(rows: Any, armed: str) -> None:
+            show(rows, armed)
+            seen.append((order(mon)[0], overview.highlighted))
+
+        overview.show = showing
+        sims[2].sim.state.raise_alarm(1234, "FLEET TEST ALARM", data=1)
+        await mon.until(lambda: order(mon)[0] == "cell-3" and len(seen) >= 2, message="cell-3 never moved up")
+        assert {highlighted for _, highlighted in seen} == {"cell-3"}, seen

@@ -180,8 +180,8 @@ class Overview(Vertical):
             index = table.get_row_index(keep)
             if index != table.cursor_row:
                 # The highlighted controller stays highlighted when the order changes (an alarm
-                # moved it up); after sync_rows' own cursor restore.
-                table.call_after_refresh(table.move_cursor, row=index, animate=False)
+                # moved it up); at once, after sync_rows' own restore (its old row's index).
+                table.move_cursor(row=index, animate=False)
         empty = "" if shown else ("no controller matches the filter" if rows else "no controllers")
         set_text(self.query_one("#fleet-empty", Static), Text(empty))
 
