@@ -12,6 +12,7 @@ import asyncio
 import contextlib
 import logging
 import random
+import threading
 import tracemalloc
 from pathlib import Path
 
@@ -20,7 +21,7 @@ from sim_helpers import running_sim, wait_until
 
 from hses_tui.client import (ClientConfig, HSESClient, Permissions, RepeatedBlockRefused,
                              TransferCancelled, TransferError, TransferTooLarge)
-from hses_tui.sim import Faults, SimConfig
+from hses_tui.sim import Faults, SimConfig, Simulator, serve
 from reliability.transfers import RepeatingProxy, job_of
 
 MIB = 1024 * 1024
@@ -221,3 +222,120 @@ async def test_cancelling_after_the_last_upload_block_went_out_is_outcome_unknow
         await client.upload(source, "UP2.JBI", progress=lambda d, t: outcomes.append(
             client.cancel_transfer()) if d == t else None)
         assert outcomes == [False] and sim.state.files.get("UP2.JBI") == source.read_bytes()
+
+
+# -- the lock-step followed from the reader callback (transport.Port._follow, benchmark 4) ----------
+
+class _ThreadedSim:
+    """A RunningSimulator served by an event loop on a thread of its own."""
+
+    def __init__(self, config: SimConfig) -> None:
+        self.loop = asyncio.new_event_loop()
+        self._thread = threading.Thread(target=self.loop.run_forever, daemon=True)
+        self._thread.start()
+        self.running = self.call(serve(Simulator(config), "127.0.0.1", 0, 0, Faults()))
+        self.state, self.counters = self.running.state, self.running.counters
+
+    def call(self, coro):
+        return asyncio.run_coroutine_threadsafe(coro, self.loop).result(10)
+
+    def close(self) -> None:
+        self.call(self.running.close())
+        self.loop.call_soon_threadsafe(self.loop.stop)
+        self._thread.join(10)
+        self.loop.close()
+
+
+@contextlib.asynccontextmanager
+async def on_its_own_thread(**client_kw):
+    """A simulator served from a thread of its own, which can answer while this loop's reader
+    callback waits for the next block (the benchmark's simulator is a process of its own)."""
+    sim = _ThreadedSim(SimConfig(motion=False))
+    try:
+        running = sim.running
+        client = HSESClient(ClientConfig("127.0.0.1", robot_port=running.robot_address[1],
+                                         file_port=running.file_address[1], timeout=0.5,
+                                         file_timeout=0.5, **client_kw), Permissions(writes=True))
+        async with client:
+            yield sim, client
+    finally:
+        sim.close()
+
+
+def count_reader_callbacks(monkeypatch) -> list[int]:
+    """How many times the loop called a port's reader callback (a pass of the loop each)."""
+    from hses_tui.client import transport
+
+    calls = [0]
+    original = transport.Port._on_readable
+
+    def counted(self) -> None:
+        calls[0] += 1
+        original(self)
+
+    monkeypatch.setattr(transport.Port, "_on_readable", counted)
+    return calls
+
+
+async def test_a_transfers_blocks_come_in_one_reader_callback_not_one_loop_pass_each(
+        tmp_path: Path, monkeypatch) -> None:
+    from hses_tui.client import transport
+
+    # Generous bounds: on a loaded machine the simulator's thread may wait for a core a while.
+    monkeypatch.setattr(transport, "_FOLLOW_WAIT_S", 2.0, raising=False)
+    monkeypatch.setattr(transport, "_FOLLOW_BUDGET_S", 60.0, raising=False)
+    calls = count_reader_callbacks(monkeypatch)
+    source = tmp_path / "UP.JBI"
+    source.write_bytes(job_of(100_000))
+    async with on_its_own_thread() as (sim, client):
+        sim.state.files.put("BIG.DAT", DATA)
+        calls[0] = 0
+        assert await client.read_file("BIG.DAT") == DATA  # 418 blocks, each ACKed
+        download = calls[0]
+        calls[0] = 0
+        await client.upload(source)  # 210 blocks, each answered
+        upload = calls[0]
+        assert sim.state.files.get("UP.JBI") == source.read_bytes()
+        calls[0] = 0
+        for _ in range(20):  # small files, one after another: the next one is followed too
+            assert await client.read_file("MASTER.JBI") == sim.state.files.get("MASTER.JBI")
+        small = calls[0]
+        received = sim.counters.received
+    # Before: one callback (one pass of the loop) per block, 418 and 210 and 20.
+    assert download <= 3 and upload <= 3 and small <= 3, (download, upload, small)
+    assert received > 418 + 210 + 20
+
+
+async def test_a_controller_that_does_not_answer_in_the_wait_is_followed_less_and_less(
+        monkeypatch) -> None:
+    from hses_tui.client import transport
+
+    waits = [0]
+    real_select = transport._select
+
+    def counted(*args):
+        waits[0] += 1
+        return real_select(*args)
+
+    monkeypatch.setattr(transport, "_select", counted)
+    calls = count_reader_callbacks(monkeypatch)
+    # The simulator on this very loop cannot answer while the callback waits: every wait sees
+    # nothing, and the waits back off (doubling the blocks taken through the loop in between).
+    async with connected() as (sim, client):
+        sim.state.files.put("BIG.DAT", DATA)
+        calls[0] = 0
+        assert await client.read_file("BIG.DAT") == DATA
+    assert calls[0] >= 418  # every block through the loop
+    assert 1 <= waits[0] <= 10  # 1, 3, 6, 11, 20, ... 264: 9 waits for 418 blocks, not 418
+
+
+async def test_robot_port_reads_go_on_during_a_followed_transfer() -> None:
+    async with on_its_own_thread(max_download_size=8 * MIB) as (sim, client):
+        big = random.Random(3).randbytes(4 * MIB)  # 8,757 blocks: a while, even at full speed
+        sim.state.files.put("HUGE.DAT", big)
+        task = asyncio.ensure_future(client.read_file("HUGE.DAT"))
+        await wait_until(lambda: client.transferring)
+        for _ in range(5):
+            assert (await client.read_status()) is not None
+        assert client.transferring  # the reads came between the blocks, not after the transfer
+        assert await task == big

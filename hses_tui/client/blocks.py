@@ -1,9 +1,12 @@
 """Lock-step block transfers on the file port (PROTOCOL.md §9.3), driven from the socket callback.
 
 Each block is answered (ACKed, or followed by the next data block) the moment it arrives, inside
-the datagram callback, before any bookkeeping, instead of waking a coroutine per block: a
-transfer costs one event-loop pass per block, and the caller, awaiting the outcome, is resumed
-in the pass that brings the last one (waiter.py).
+the datagram callback, before any bookkeeping, instead of waking a coroutine per block, and the
+caller, awaiting the outcome, is resumed in the callback that brings the last one (waiter.py).
+While a transfer runs on a loop, its port's reader callback waits briefly for the next block
+itself (``transport.Port._follow``, bounded): a fast controller's blocks come in a few
+callbacks, not one pass of the event loop each. On the blocking driver the transfer reads its
+port itself (``run_now``). The rules below are the same on both.
 
 The file port counts in ``client.stats`` but does not move the link state (ONLINE / TIMING OUT
 / OFFLINE): that describes the robot port the monitor polls; a silent file port alone must not
@@ -97,9 +100,11 @@ class _Transfer:
         try:
             if first is not None:
                 self.send(first)
-            receive_one = getattr(self.exchange.channel, "receive_one", None)
+            port = self.exchange.channel
+            receive_one = getattr(port, "receive_one", None)
             if receive_one is not None:  # the blocking driver's port (blocking.py)
                 return self._run_blocking(receive_one)
+            port.follow = self  # its reader callback waits for our next block (transport.py)
             self._timer = self.loop.call_later(self.timeout, self._check)
             try:
                 return await self.outcome
@@ -111,8 +116,11 @@ class _Transfer:
             if self._timer is not None:
                 self._timer.cancel()
                 self._timer = None  # the timer holds _check (us): no cycle left for the collector
-            self.exchange.handler = None
-            self.exchange.on_abort = None
+            exchange = self.exchange
+            exchange.handler = None
+            exchange.on_abort = None
+            if exchange.channel.follow is self:
+                exchange.channel.follow = None
             if self.client._transfer is self:
                 self.client._transfer = None
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import collections
 import ipaddress
 import math
+import select
 import socket
 import time
 from typing import Any, Callable
@@ -40,7 +41,14 @@ INBOX_LIMIT = 64
 _RECV_SIZE = 65535  # the largest UDP payload: a longer datagram would be cut, not refused
 # A timer may fire a hair before its time; a deadline this close counts as reached.
 _TIMER_SLACK_S = 0.001
+# A file transfer's next block is waited for in the reader callback itself (``Port._follow``)
+# this long at most, and the callback gives the loop back after this much following: HOLD, the
+# other port and the screen wait that long at most (PROTOCOL.md §9.3: one block, one ACK).
+_FOLLOW_WAIT_S = 0.0005
+_FOLLOW_BUDGET_S = 0.002
+_FOLLOW_BACKOFF_MAX = 4096  # datagrams taken through the loop after a wait that saw nothing
 _monotonic = time.monotonic
+_select = select.select
 
 
 class Exchange:
@@ -130,6 +138,12 @@ class Port:
         self.book = IdBook(owner.hold)
         self.in_flight: dict[int, Exchange] = {}
         self.closed = False
+        # The lock-step transfer under way on this port (blocks._Transfer on a loop), followed
+        # from the reader callback (``_follow``); after a wait that saw nothing, ``_skip``
+        # datagrams come through the loop before the next wait, doubling up to a bound.
+        self.follow: Any = None
+        self._skip = 0
+        self._backoff = 1
         self._sendto = sock.sendto
         self._detach: Callable[[], None] = sock.close
 
@@ -151,6 +165,45 @@ class Port:
             self._dispatch(data, addr, True)
             budget -= 1
             if budget <= 0 or self.closed:
+                break
+        if self.follow is not None:
+            if self._skip:
+                self._skip -= 1
+            else:
+                self._follow()
+
+    def _follow(self) -> None:
+        """A transfer is under way: its answer to what it just sent (the next block, or the ACK
+        of its block) usually comes within tens of microseconds, so wait for it here, briefly,
+        rather than in another pass of the event loop (the loop's pass per block was most of
+        the asyncio client's lag behind a blocking loop: benchmark 4). A small file's transfer
+        that ends here resumes its task at once (waiter.py), whose next transfer is followed on.
+
+        Bounded: at most ``_FOLLOW_WAIT_S`` per wait and ``_FOLLOW_BUDGET_S`` per callback, then
+        the loop has its turn. A wait that sees nothing (a controller slower than that, or one
+        that answers from this very loop: the in-process simulator) stops following for a
+        number of datagrams that doubles each time, so a slow controller costs a wait now and
+        then, never one per block. Every datagram is sorted as in ``_on_readable``."""
+        fds = (self.sock.fileno(),)
+        recvfrom = self.sock.recvfrom
+        end = _monotonic() + _FOLLOW_BUDGET_S
+        while True:
+            transfer = self.follow
+            if transfer is None or self.closed or transfer.outcome.done():
+                return
+            if not _select(fds, (), (), _FOLLOW_WAIT_S)[0]:
+                self._skip = self._backoff
+                self._backoff = min(self._backoff * 2, _FOLLOW_BACKOFF_MAX)
+                return
+            try:
+                data, addr = recvfrom(_RECV_SIZE)
+            except (BlockingIOError, InterruptedError):
+                continue
+            except OSError:
+                return
+            self._backoff = 1
+            self._dispatch(data, addr, True)
+            if _monotonic() >= end:
                 return
 
     def datagram_received(self, data: bytes, addr: tuple) -> None:
