@@ -148,3 +148,29 @@ async def test_the_highlighted_controller_stays_highlighted_at_once_when_an_alar
         sims[2].sim.state.raise_alarm(1234, "FLEET TEST ALARM", data=1)
         await mon.until(lambda: order(mon)[0] == "cell-3" and len(seen) >= 2, message="cell-3 never moved up")
         assert {highlighted for _, highlighted in seen} == {"cell-3"}, seen
+
+
+async def test_the_highlighted_file_stays_highlighted_when_the_list_read_again_has_one_less_before_it(tmp_path):
+    # The list's rows are keyed by their place: one file gone before the highlighted one, and the
+    # cursor (kept by index) was on the next file, previewed, and d downloaded that one.
+    async with monitor(tmp_path) as mon:
+        await mon.show("files")
+        panel = mon.app.panel("files")
+        await mon.until(lambda: len(panel.names) >= 3, message="the file list never came")
+        table = panel.query_one("#file-table", DataTable)
+        table.focus()
+        await mon.press("down", "down")
+        await mon.until(lambda: panel.selected() == panel.names[2])
+        chosen, gone = panel.names[2], panel.names[0]
+        seen: list[Any] = []
+        show_names = panel.show_names
+
+        def showing(names: list[str], pattern: str) -> None:
+            show_names(names, pattern)
+            seen.append(panel.selected())
+
+        panel.show_names = showing
+        assert mon.sim.state.files.delete(gone)
+        await mon.press("r")
+        await mon.until(lambda: seen and gone not in panel.names, message="the list was never read again")
+        assert seen == [chosen], f"{chosen} was highlighted; after the list came: {seen}"

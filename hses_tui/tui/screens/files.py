@@ -171,11 +171,17 @@ class Files(Panel):
         self.hses.list_files(self.pattern)
 
     def show_names(self, names: list[str], pattern: str) -> None:
+        kept = self.selected()
         self.loaded = True
         self.all_names = list(names)
         self.names = [n for n in self.all_names if matches(n, self.wanted)]
         rows = [(f"f{i}:{n}", (Text(n),)) for i, n in enumerate(self.names)]
-        sync_rows(self.query_one("#file-table", DataTable), rows)
+        table = self.query_one("#file-table", DataTable)
+        sync_rows(table, rows)
+        if kept in self.names:
+            # The highlighted file stays highlighted in the new list (kept by its row's index, the
+            # file listed before it gone: the next one, previewed, and d downloaded that one).
+            table.move_cursor(row=self.names.index(kept), animate=False)
         if not self.wanted:
             info = f"{len(self.names)} file(s) matching {pattern}"
         elif self.names:
