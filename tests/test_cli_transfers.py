@@ -51,7 +51,9 @@ def test_block_retries_is_a_flag_an_environment_variable_and_a_config_key(tmp_pa
 
 
 def test_files_get_at_30_percent_loss_with_more_block_retries(sim, run, tmp_path: Path) -> None:
-    data = random.Random(3).randbytes(MIB)
+    # 128 KiB, ~270 blocks: a block lost twice running (block retries 1) is certain, one lost 41
+    # times (40) all but impossible; 1 MiB proved the same in 16 s of 4 ms timeouts (issue 14).
+    data = random.Random(3).randbytes(128 * 1024)
     sim.state.files.put("CMOS.BIN", data)
     sim.running.faults.loss = 0.3
     fast = ("--timeout", "0.05", "--file-timeout", "0.004", "--retries", "20")

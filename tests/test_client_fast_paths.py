@@ -161,8 +161,8 @@ async def _one_driver(coroutine: bool) -> tuple[list, dict]:
     async with running_sim(SimConfig(motion=False), faults) as sim:
         seed_all(sim)
         config = ClientConfig(LOOPBACK, robot_port=sim.robot_address[1],
-                              file_port=sim.file_address[1], timeout=0.5, retries=3,
-                              retry_delay=0.0)
+                              file_port=sim.file_address[1], timeout=0.25, retries=3,
+                              retry_delay=0.0)  # a lost datagram waits it out: ~16 times a run
         with BlockingClient(config, Permissions(writes=True, control=True)) as client:
             if coroutine:
                 client._robot.bursts += 1  # what a poll thread does: execute is the coroutine
