@@ -308,16 +308,6 @@ async def test_a_transfers_blocks_come_in_one_reader_callback_not_one_loop_pass_
 
 async def test_a_controller_that_does_not_answer_in_the_wait_is_followed_less_and_less(
         monkeypatch) -> None:
-    from hses_tui.client import transport
-
-    waits = [0]
-    real_select = transport._select
-
-    def counted(*args):
-        waits[0] += 1
-        return real_select(*args)
-
-    monkeypatch.setattr(transport, "_select", counted)
     calls = count_reader_callbacks(monkeypatch)
     # The simulator on this very loop cannot answer while the callback waits: every wait sees
     # nothing, and the waits back off (doubling the blocks taken through the loop in between).
@@ -325,8 +315,9 @@ async def test_a_controller_that_does_not_answer_in_the_wait_is_followed_less_an
         sim.state.files.put("BIG.DAT", DATA)
         calls[0] = 0
         assert await client.read_file("BIG.DAT") == DATA
+        missed = sum(port.missed for port in client._file.ports)
     assert calls[0] >= 418  # every block through the loop
-    assert 1 <= waits[0] <= 10  # 1, 3, 6, 11, 20, ... 264: 9 waits for 418 blocks, not 418
+    assert 1 <= missed <= 10  # 1, 3, 6, 11, 20, ... 264: 9 waits for 418 blocks, not 418
 
 
 async def test_robot_port_reads_go_on_during_a_followed_transfer() -> None:

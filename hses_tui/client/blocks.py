@@ -396,11 +396,10 @@ class Upload(_Transfer):
     def on_answer(self, answer: AnswerPacket) -> None:
         index = self.index
         block = answer.block
-        if not index and (block == 0 or block == LAST_BLOCK):
-            # The load request's answer: block 0 by §9.2, but bit 31 set is seen too (issue 9).
-            log.info("%s: the load request was answered with block 0x%08X", self.label, block)
-        elif block != self.blocks[index]:
-            self.stats.discarded_duplicate += 1  # the ACK of an earlier block, repeated
+        # blocks[0] is 0: the load request's answer is block 0 by §9.2, but bit 31 set is seen
+        # too (issue 9); anything else not the block sent is the ACK of an earlier one, repeated.
+        if block != self.blocks[index] and (index or block != LAST_BLOCK):
+            self.stats.discarded_duplicate += 1
             return
         datagrams = self.datagrams
         following = index + 1
@@ -410,7 +409,9 @@ class Upload(_Transfer):
         self.stats.answered += 1
         self.repeats = 0
         self.index = following  # before the callback: a cancel from it must see where we are
-        if index:
+        if not index:  # said after the next block left: the controller is waiting for it
+            log.info("%s: the load request was answered with block 0x%08X", self.label, block)
+        else:
             self.done_bytes += len(datagrams[index]) - HEADER_SIZE
             if self.progress:
                 self.progress(self.done_bytes, self.total)

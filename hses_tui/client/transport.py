@@ -21,8 +21,9 @@ from __future__ import annotations
 import collections
 import ipaddress
 import math
-import select
 import socket
+import struct
+import sys
 import time
 from typing import Any, Callable
 
@@ -48,7 +49,14 @@ _FOLLOW_WAIT_S = 0.0005
 _FOLLOW_BUDGET_S = 0.002
 _FOLLOW_BACKOFF_MAX = 4096  # datagrams taken through the loop after a wait that saw nothing
 _monotonic = time.monotonic
-_select = select.select
+
+
+def _timeval(seconds: float) -> bytes:
+    """SO_RCVTIMEO's value: a struct timeval, on Windows a DWORD of milliseconds."""
+    micro = max(1, math.ceil(seconds * 1e6))  # zero would mean 'wait forever'
+    if sys.platform == "win32":
+        return struct.pack("<L", max(1, math.ceil(micro / 1000)))
+    return struct.pack("@ll", *divmod(micro, 1_000_000))
 
 
 class Exchange:
@@ -144,6 +152,8 @@ class Port:
         self.follow: Any = None
         self._skip = 0
         self._backoff = 1
+        self._wait_set = False  # SO_RCVTIMEO = _FOLLOW_WAIT_S (no effect while non-blocking)
+        self.missed = 0  # waits that saw nothing (tests look)
         self._sendto = sock.sendto
         self._detach: Callable[[], None] = sock.close
 
@@ -176,35 +186,51 @@ class Port:
         """A transfer is under way: its answer to what it just sent (the next block, or the ACK
         of its block) usually comes within tens of microseconds, so wait for it here, briefly,
         rather than in another pass of the event loop (the loop's pass per block was most of
-        the asyncio client's lag behind a blocking loop: benchmark 4). A small file's transfer
-        that ends here resumes its task at once (waiter.py), whose next transfer is followed on.
+        the asyncio client's lag behind a blocking loop: benchmark 4). The wait is a blocking
+        ``recvfrom`` with a receive timeout, as on the blocking driver: one system call per
+        datagram (a ``select`` before a non-blocking read cost more than the loop's pass). A
+        small file's transfer that ends here resumes its task at once (waiter.py), whose next
+        transfer is followed on.
 
         Bounded: at most ``_FOLLOW_WAIT_S`` per wait and ``_FOLLOW_BUDGET_S`` per callback, then
         the loop has its turn. A wait that sees nothing (a controller slower than that, or one
         that answers from this very loop: the in-process simulator) stops following for a
         number of datagrams that doubles each time, so a slow controller costs a wait now and
         then, never one per block. Every datagram is sorted as in ``_on_readable``."""
-        fds = (self.sock.fileno(),)
-        recvfrom = self.sock.recvfrom
-        end = _monotonic() + _FOLLOW_BUDGET_S
-        while True:
-            transfer = self.follow
-            if transfer is None or self.closed or transfer.outcome.done():
-                return
-            if not _select(fds, (), (), _FOLLOW_WAIT_S)[0]:
-                self._skip = self._backoff
-                self._backoff = min(self._backoff * 2, _FOLLOW_BACKOFF_MAX)
-                return
+        sock = self.sock
+        if not self._wait_set:
             try:
-                data, addr = recvfrom(_RECV_SIZE)
-            except (BlockingIOError, InterruptedError):
-                continue
-            except OSError:
+                sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _timeval(_FOLLOW_WAIT_S))
+            except OSError:  # no receive timeout here: never follow (a wait could block)
+                self._skip = self._backoff = _FOLLOW_BACKOFF_MAX
                 return
-            self._backoff = 1
-            self._dispatch(data, addr, True)
-            if _monotonic() >= end:
-                return
+            self._wait_set = True
+        recvfrom = sock.recvfrom
+        end = _monotonic() + _FOLLOW_BUDGET_S
+        sock.setblocking(True)
+        try:
+            while True:
+                transfer = self.follow
+                if transfer is None or self.closed or transfer.outcome.done():
+                    return
+                try:
+                    data, addr = recvfrom(_RECV_SIZE)
+                except (BlockingIOError, TimeoutError):  # nothing within the wait
+                    self.missed += 1
+                    self._skip = self._backoff
+                    self._backoff = min(self._backoff * 2, _FOLLOW_BACKOFF_MAX)
+                    return
+                except InterruptedError:
+                    continue
+                except OSError:  # as in _on_readable: the exchange times out if it must
+                    return
+                self._backoff = 1
+                self._dispatch(data, addr, True)
+                if _monotonic() >= end:
+                    return
+        finally:
+            if not self.closed:
+                sock.setblocking(False)  # the loop's reads never block
 
     def datagram_received(self, data: bytes, addr: tuple) -> None:
         """Take one datagram as if it came from the socket (answers resume tasks via the loop)."""
