@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # yrcom (the peer, the 'bench' extra) adds rows beside it where it is installed.
 PEER = importlib.util.find_spec("yrcom") is not None
 EXPECTED_ROWS = {"1 round trip": 8 + 3 * PEER, "2 snapshot": 9 + 2 * PEER, "3 bulk variables": 16,
-                 "4 file transfer": 9 + 8 * PEER, "5 app cost": 2, "6 scale": 2, "7 start-up": 3,
+                 "4 file transfer": 9 + 8 * PEER, "5 app cost": 3, "6 scale": 2, "7 start-up": 3,
                  "8 exporter": 8, "9 recording": 2, "10 late-duplicate defence": 3, "11 fleet view": 2,
                  "12 poll driver": 4}
 
