@@ -20,9 +20,20 @@ the same condition, "everything queued so far has been handled".
 from __future__ import annotations
 
 import asyncio
+import os
 from typing import Any
 
 import pytest
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_xdist_auto_num_workers(config: pytest.Config) -> int | None:
+    """``-n auto`` (pyproject.toml's addopts): two workers a core. Half of a worker's time is a
+    wait on a clock (timeouts, paced simulators, subprocesses): with one a core, 2 cores averaged
+    1.16 busy (issue 14: the suite in 3 minutes). PYTEST_XDIST_AUTO_NUM_WORKERS still decides."""
+    if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
+        return None
+    return 2 * len(os.sched_getaffinity(0))
+
 
 #: Textual's idle test in steps of this many seconds (its own: 1/50 s), same CPU share.
 IDLE_STEP = 0.005

@@ -112,10 +112,10 @@ async def test_switching_screens_does_not_accumulate_widgets(tmp_path):
             for n in range(1, 15):  # every screen visited twice: everything lazy is built
                 await run.press(str(n % 7 + 1))
             before = detached_widgets()
-            for n in range(1, 29):
+            for n in range(1, 15):  # each screen twice more: the Footer's leak was ~20 a switch
                 await run.press(str(n % 7 + 1))
             after = detached_widgets()
-            assert after - before <= 5, f"{after - before} more detached widgets after 28 more screen switches"
+            assert after - before <= 5, f"{after - before} more detached widgets after 14 more screen switches"
 
 
 async def test_one_dropped_read_dims_its_panel_and_says_why(tmp_path):
