@@ -163,9 +163,11 @@ async def test_esc_leaves_the_background_name_files_loading_and_the_names_arrive
 
     # 16-byte blocks, 5 ms a request: IONAME.DAT (10 kB) takes 3 s or more.
     async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0)) as mon:
-        busy = await mon.until(lambda: next((f for f in NAME_FILES if _sending(mon.sim, name=f)), None),
-                               message="no name file was ever being read")
-        assert mon.app.client.transferring and not mon.app.context.operator_work
+        # The client's side too, in the same wait: at the end of a file the simulator keeps its
+        # session until the last ACK arrives, after the client has finished with it.
+        busy = await mon.until(lambda: mon.app.client.transferring and next(
+            (f for f in NAME_FILES if _sending(mon.sim, name=f)), None), message="no name file was ever being read")
+        assert not mon.app.context.operator_work
         await mon.press("escape")  # the operator leaves a screen: not a word to the names' download
         await mon.until(lambda: mon.app.context.report is not None and mon.app.context.report.fresh,
                         timeout=60, message=f"the names never arrived: {mon.app.context.report}")
