@@ -36,12 +36,10 @@ class SizeLayout:
     _part: Any  # screens/overview.py: the Dashboard's banner, watch list, trends or panel line
 
     def on_resize(self) -> None:
-        self.set_class(self.app.size.width >= WIDE, "-wide")  # type: ignore[attr-defined]
-        self.set_class(self.app.size.width < WIDE, "-narrow")  # type: ignore[attr-defined]
-        self.set_class(self.app.size.width >= WIDEST, "-widest")  # type: ignore[attr-defined]
-        self.set_class(self.app.size.height < SHORT, "-short")  # type: ignore[attr-defined]
-        self.set_class(TALL <= self.app.size.height < TALLER, "-tall")  # type: ignore[attr-defined]
-        self.set_class(self.app.size.height >= TALLER, "-taller")  # type: ignore[attr-defined]
+        width, height = self.app.size  # type: ignore[attr-defined]
+        self._set_classes({"-wide": width >= WIDE, "-narrow": width < WIDE, "-widest": width >= WIDEST,
+                           "-short": height < SHORT, "-tall": TALL <= height < TALLER, "-taller": height >= TALLER,
+                           **self._lower_classes()})
         banner = self._part(AlarmBanner)
         if banner.compact != (self.app.size.height < SHORT):  # type: ignore[attr-defined]
             banner.compact = not banner.compact
@@ -61,10 +59,20 @@ class SizeLayout:
     def _narrow(self) -> bool:
         return self.app.size.width < WIDE  # type: ignore[attr-defined]
 
+    def _set_classes(self, wanted: dict[str, bool]) -> None:
+        """Each class on or off, in one restyle of the Dashboard's tree (one ``set_class`` a class
+        restyled it each time: nine at the first resize, every app start)."""
+        classes = set(self.classes)  # type: ignore[attr-defined]
+        self.set_classes((classes | {n for n, on in wanted.items() if on})  # type: ignore[attr-defined]
+                         - {n for n, on in wanted.items() if not on})  # restyled only when changed
+
+    def _lower_classes(self) -> dict[str, bool]:
+        current, narrow = self.lower(), self._narrow()
+        return {f"-lower-{key}": narrow and key == current for key in LOWER}
+
     def _show_lower(self) -> None:
         current, narrow = self.lower(), self._narrow()
-        for key in LOWER:
-            self.set_class(narrow and key == current, f"-lower-{key}")  # type: ignore[attr-defined]
+        self._set_classes(self._lower_classes())
         if narrow:
             self._part(PanelSwitch).show(current, len(self._part(WatchList).items))
         # A focused table that is hidden (narrowed, or another panel shown) would take the keys
