@@ -330,3 +330,23 @@ async def test_robot_port_reads_go_on_during_a_followed_transfer() -> None:
             assert (await client.read_status()) is not None
         assert client.transferring  # the reads came between the blocks, not after the transfer
         assert await task == big
+
+
+async def test_small_files_one_after_another_arm_no_timer_each(monkeypatch) -> None:
+    async with connected() as (sim, client):
+        expected = sim.state.files.get("MASTER.JBI")
+        assert await client.read_file("MASTER.JBI") == expected
+        loop = asyncio.get_running_loop()
+        armed = [0]
+        for name in ("call_later", "call_at"):
+            original = getattr(loop, name)
+
+            def counted(*args, _original=original, **kwargs):
+                armed[0] += 1
+                return _original(*args, **kwargs)
+
+            monkeypatch.setattr(loop, name, counted)
+        for _ in range(50):
+            assert await client.read_file("MASTER.JBI") == expected
+        # Before: a timer per transfer (call_later, a heap push, a cancel): 50.
+        assert armed[0] <= 5, armed[0]

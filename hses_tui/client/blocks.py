@@ -61,11 +61,12 @@ class _Transfer:
     """Common part: the outcome future, the progress timer and the repeat counter.
 
     The cost per block is what a lock-step transfer adds to the controller's pace (benchmark 4):
-    one clock reading per block, the timer armed once per transfer (``_check`` re-arms itself
+    one clock reading per block, no timer of its own on a loop (its port's watch timer looks at
+    whichever transfer is under way: ``transport.Port.watch``; ``_check`` re-arms itself
     from the times the blocks leave), nothing allocated but the ACK or the chunk."""
 
     __slots__ = ("client", "stats", "exchange", "label", "progress", "loop", "outcome", "timeout",
-                 "block_retries", "stall", "repeats", "last_send", "last_progress", "_timer",
+                 "block_retries", "stall", "repeats", "last_send", "last_progress", "_watched",
                  "_look_at", "_send")
 
     def __init__(self, client: "HSESClient", exchange: "Exchange", label: str,
@@ -83,7 +84,7 @@ class _Transfer:
         self.stall = client.config.transfer_stall
         self.repeats = 0
         self.last_send = self.last_progress = _monotonic()
-        self._timer: asyncio.TimerHandle | None = None
+        self._watched = False  # on a loop: its port's watch timer looks at it
         self._look_at = math.inf  # the blocking driver's next progress check (_run_blocking)
         self._send = exchange.channel.send  # once per block: skip the Exchange hop
         exchange.handler = self._on_answer
@@ -105,7 +106,8 @@ class _Transfer:
             if receive_one is not None:  # the blocking driver's port (blocking.py)
                 return self._run_blocking(receive_one)
             port.follow = self  # its reader callback waits for our next block (transport.py)
-            self._timer = self.loop.call_later(self.timeout, self._check)
+            self._watched = True
+            port.watch(self.timeout)  # progress checks: the port's timer, armed if need be
             try:
                 return await self.outcome
             except asyncio.CancelledError as cancel:
@@ -113,9 +115,7 @@ class _Transfer:
                     raise
                 raise asyncio.CancelledError(self.cancelled("interrupted")) from None
         finally:
-            if self._timer is not None:
-                self._timer.cancel()
-                self._timer = None  # the timer holds _check (us): no cycle left for the collector
+            self._watched = False
             exchange = self.exchange
             exchange.handler = None
             exchange.on_abort = None
@@ -202,19 +202,8 @@ class _Transfer:
     def _reschedule(self) -> None:
         """The first block came: the next look is one block timeout from now."""
         self._look_at = _monotonic() + self.timeout
-        if self._timer is not None:
-            self._timer.cancel()
-            self._timer = self.loop.call_later(self.timeout, self._check)
-
-    def _check(self) -> None:
-        """The loop's timer: look, and come back when the next look is due."""
-        self._timer = None
-        if self.outcome.done():
-            return
-        now = _monotonic()
-        at = self._look(now)
-        if not self.outcome.done():
-            self._timer = self.loop.call_later(at - now, self._check)
+        if self._watched:
+            self.exchange.channel.watch(self.timeout)
 
     def _look(self, now: float) -> float:
         """The progress check: nothing for ``file_timeout`` repeats the last datagram (up to

@@ -153,6 +153,10 @@ class Port:
         self._skip = 0
         self._backoff = 1
         self._wait_set = False  # SO_RCVTIMEO = _FOLLOW_WAIT_S (no effect while non-blocking)
+        # One timer for the progress checks of the transfers on this port, one after another
+        # (a timer per small file was a call_later, a heap push and a cancel each: benchmark 4).
+        self._watch: Any = None
+        self._watch_at = math.inf
         self.missed = 0  # waits that saw nothing (tests look)
         self._sendto = sock.sendto
         self._detach: Callable[[], None] = sock.close
@@ -232,6 +236,31 @@ class Port:
             if not self.closed:
                 sock.setblocking(False)  # the loop's reads never block
 
+    def watch(self, within: float) -> None:
+        """Have the progress of the transfer under way (``follow``) looked at ``within`` seconds
+        from now at the latest: the port's timer is kept if it is due by then (a look that
+        comes early finds nothing due and says when to look again: ``_Transfer._look``)."""
+        at = _monotonic() + within
+        if self._watch is not None:
+            if self._watch_at <= at:
+                return
+            self._watch.cancel()
+        self._watch = self.loop.call_later(within, self._on_watch)
+        self._watch_at = at
+
+    def _on_watch(self) -> None:
+        """The watch timer: look at the transfer under way, if any, and come back when its next
+        look is due; with none under way the timer is dropped."""
+        self._watch = None
+        self._watch_at = math.inf
+        transfer = self.follow
+        if transfer is None or self.closed or transfer.outcome.done():
+            return
+        now = _monotonic()
+        at = transfer._look(now)
+        if not transfer.outcome.done() and self.follow is transfer:
+            self.watch(max(at - now, 0.0))
+
     def datagram_received(self, data: bytes, addr: tuple) -> None:
         """Take one datagram as if it came from the socket (answers resume tasks via the loop)."""
         self._dispatch(data, addr, False)
@@ -302,6 +331,9 @@ class Port:
             return
         self.closed = True
         self._detach()
+        if self._watch is not None:
+            self._watch.cancel()
+            self._watch = None
         for exchange in list(self.in_flight.values()):
             error = error or ConnectionError("the client was closed")
             waiter = exchange._waiter
