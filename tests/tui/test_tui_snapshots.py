@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Callable
 
 import pytest
+from textual.css.query import NoMatches
 
 from hses_tui.config import Settings
 from hses_tui.sim import SimConfig
@@ -31,11 +32,18 @@ def demo_app() -> HsesApp:
 
 async def until(pilot, predicate: Callable[[HsesApp], bool], timeout: float = 10.0) -> None:
     deadline = time.monotonic() + timeout
-    while not predicate(pilot.app):
+    while not holds(predicate, pilot.app):
         if time.monotonic() > deadline:
             raise AssertionError("the screen never showed its data")
         await asyncio.sleep(0.02)
     await pilot.pause()
+
+
+def holds(predicate: Callable[[HsesApp], bool], app: HsesApp) -> bool:
+    try:
+        return predicate(app)
+    except NoMatches:  # the screen shown is still being built (hses_tui/tui/panes.py)
+        return False
 
 
 def shown(screen_id: str, ready: Callable[[HsesApp], bool]):
@@ -65,7 +73,7 @@ def whole_page(screen_id: str, table: str) -> Callable[[HsesApp], bool]:
         panel = app.panel(screen_id)
         rows = panel.query_one(f"#{table}").row_count
         fitted = panel.query_one(f"#{table}").scrollable_content_region.height - panel.page <= 1
-        return rows == panel.page and fitted and not panel._cursor_to
+        return rows == panel.page and fitted and panel._cursor_at is None
     return ready
 
 
