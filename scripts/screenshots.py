@@ -32,8 +32,16 @@ from hses_tui.tui.screens.editor import VariableEditor  # noqa: E402
 
 async def until(pilot, predicate: Callable[[], bool], timeout: float = 15.0) -> None:
     """Wait for a condition (with a deadline), letting the app work meanwhile."""
+    from textual.css.query import NoMatches
+
+    def holds() -> bool:
+        try:
+            return bool(predicate())
+        except NoMatches:  # the screen shown is still being built (hses_tui/tui/panes.py)
+            return False
+
     deadline = time.monotonic() + timeout
-    while not predicate():
+    while not holds():
         if time.monotonic() > deadline:
             raise SystemExit("the app did not show its data in time")
         await pilot.pause(0.02)
