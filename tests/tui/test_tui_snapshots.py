@@ -25,7 +25,9 @@ WATCH = ("D010", "B000", "#20010")
 
 
 def demo_app() -> HsesApp:
-    settings = Settings(name="cell3", demo=True, interval=0.2, log_dir=FOLDER / "log",
+    # A long timeout: on a loaded machine a 0.5 s one retried, and the bar's "1 retry in the
+    # last minute" took the room of the address and model at 80 columns (test_help failed so).
+    settings = Settings(name="cell3", demo=True, interval=0.2, timeout=5.0, log_dir=FOLDER / "log",
                         download_dir=FOLDER / "downloads", watch=WATCH)
     return HsesApp(settings, clock=FixedClock(), sim_config=SimConfig.demo_preset(motion=False))
 
