@@ -159,8 +159,9 @@ def main() -> int:
     print(f"{info['nproc']} CPUs, {info['cpu_model']}, {info['date_utc']}; {args.rounds} rounds"
           f"{f', {args.service_ms:g} ms service' if served else ''}; wall seconds, median (min-max)\n")
     print("| case | before, blocking | after, blocking | before, asyncio | after, asyncio | "
-          "lock-step loop | yrcom 0.3.1 | after blocking / loop | after blocking / yrcom |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "lock-step loop | yrcom 0.3.1 | after blocking / loop | after blocking / yrcom | "
+          "after asyncio / yrcom (before) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
 
     def cell(key: str) -> str:
         v = samples[key]
@@ -172,7 +173,9 @@ def main() -> int:
         print(f"| {label[case]} | {cell(f'old blocking {case}')} | {cell(f'new blocking {case}')} | "
               f"{cell(f'old asyncio {case}')} | {cell(f'new asyncio {case}')} | "
               f"{cell(f'loop {case}')} | {cell(f'yrcom {case}')} | "
-              f"{medians[f'loop {case}'] / new:.2f}x | {medians[f'yrcom {case}'] / new:.2f}x |")
+              f"{medians[f'loop {case}'] / new:.2f}x | {medians[f'yrcom {case}'] / new:.2f}x | "
+              f"{medians[f'yrcom {case}'] / medians[f'new asyncio {case}']:.2f}x "
+              f"({medians[f'yrcom {case}'] / medians[f'old asyncio {case}']:.2f}x) |")
     return 0
 
 
