@@ -130,9 +130,9 @@ class HsesApp(OperatorFlows, FileFlows, ScreenUpdates, Navigation, Palette, App[
         """The screen ``screen_id``, built now if it was not (shown or not): for a flow that needs
         it (the palette's export, an upload). NoMatches during shutdown (the DOM is gone)."""
         pane = self._screen_pane(screen_id)
-        mounting = pane.build()
-        if mounting is not None:
-            await mounting
+        pane.build()
+        if not await pane.mounted():
+            raise NoMatches(f"the {screen_id} screen went away while it was built")
         if not pane.caught_up and pane.panel is not None:
             pane.caught_up = True
             self._catch_up(pane.panel)

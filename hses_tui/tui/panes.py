@@ -15,6 +15,7 @@ A panel is *ready* once it is mounted and has been told what the session already
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
 from textual.widget import AwaitMount
@@ -31,7 +32,7 @@ class ScreenPane(TabPane):
         super().__init__(f"{number} {panel_class.TITLE}", id=panel_class.SCREEN_ID)
         self.panel_class = panel_class
         self.panel: Panel | None = None
-        self.mounting: AwaitMount | None = None
+        self.mounting: AwaitMount | None = None  # the mount under way or done (``build``)
         self.caught_up = built  # composed with the app: nothing known yet to tell it
         if built:
             self.panel = panel_class(id=f"{panel_class.SCREEN_ID}-panel")
@@ -52,6 +53,26 @@ class ScreenPane(TabPane):
         if self.panel is None and self.mounting is None:
             self.mounting = self.mount(*self._parts())
         return self.mounting
+
+    async def mounted(self) -> bool:
+        """Wait until the panel (built by ``build``, or composed with the pane) is mounted: True;
+        False if it went away first (the app closing, the screens rebuilt), which a bare wait on
+        the mount (``AwaitMount``) would never see: a widget removed before it started never says
+        it is mounted."""
+        panel = self.panel
+        if panel is None:
+            return False
+        if panel.is_mounted:
+            return True
+        waiting = asyncio.ensure_future(panel._mounted_event.wait())  # what AwaitMount waits on
+        try:
+            while not waiting.done():
+                if not self.is_attached or panel._closing or panel._closed:
+                    return False
+                await asyncio.wait({waiting}, timeout=0.05)
+            return True
+        finally:
+            waiting.cancel()
 
     @property
     def ready(self) -> bool:
