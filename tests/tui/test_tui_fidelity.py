@@ -22,12 +22,12 @@ async def test_fs100_io_screen_uses_the_fs100_table_and_its_remote_select_number
         await mon.jump("io", "#82015")
         io = mon.app.panel("io")  # a page is as tall as the table (named_pages.py)
         await mon.until(lambda: "#82010-17" in mon.text()
-                        and f"8201-{min(8200 + io.page, 8220)} of 8201-8220" in mon.text())
+                        and f"bytes 8201-{min(8200 + io.page, 8220)} in 8201-8220" in mon.text())
         line = next(l for l in mon.text().splitlines() if "#82010-17" in l)
         assert "20" in line and line.count("●1") == 1
         await mon.jump("io", "2628")
         # The range label and the page's rows are painted apart: wait for the row itself.
-        await mon.until(lambda: f"{2501 + 127 // io.page * io.page}-2628 of 2501-2628" in mon.text()
+        await mon.until(lambda: f"bytes {2501 + 127 // io.page * io.page}-2628 in 2501-2628" in mon.text()
                         and "#26280-87" in mon.text())
         assert "network input, writable" in mon.text()
         line = next(l for l in mon.text().splitlines() if "#26280-87" in l)
@@ -45,7 +45,7 @@ async def test_dx200_io_table_is_shown_as_assumed(tmp_path):
     async with monitor(tmp_path, SimConfig(motion=False, model="dx200")) as mon:
         await mon.show("io")
         io = mon.app.panel("io")
-        await mon.until(lambda: f"1-{io.page} of 1-512" in mon.text() and "read only, table assumed" in mon.text())
+        await mon.until(lambda: f"bytes 1-{io.page} in 1-512" in mon.text() and "read only, table assumed" in mon.text())
 
 
 async def test_deleting_a_file_in_play_says_the_controller_is_in_play(tmp_path):

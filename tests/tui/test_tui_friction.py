@@ -145,7 +145,7 @@ async def test_the_io_page_fills_the_height_with_whole_rows_and_its_header_fits(
         async with monitor(tmp_path, size=size) as mon:
             await mon.jump("io", "2701")
             io = mon.app.panel("io")
-            await mon.until(lambda: f"2701-{2700 + io.page} of 2701-2956" in mon.text()
+            await mon.until(lambda: f"bytes 2701-{2700 + io.page} in 2701-2956" in mon.text()
                             and len(io.values) == io.page and f"#{(2700 + io.page) * 10:05d}" in mon.text(),
                             message=f"{size}: the page is not all on screen")
             table = io.query_one("#io-table")

@@ -144,8 +144,10 @@ class IOScreen(NamedPages):
         else:
             # The range only: whether the area is writable, and an assumed table, are on the line
             # below the table (on an 80-column bar "writable" was cut off).
+            # Named bytes, as the Signals column's pendant numbers are signals (#00010-17 is byte 1);
+            # "in" the area's range, not "of" its count ("8201-8220 of 20" reads as a mistake).
             last = min(self.start + self.page - 1, self.area.last)
-            text = f"{self.start}-{last} of {self.area.first}-{self.area.last}"
+            text = f"bytes {self.start}-{last} in {self.area.first}-{self.area.last}"
         set_text(self.query_one("#io-range", Label), Text(text, no_wrap=True, overflow="ellipsis"))
         self._show_signal()
 
