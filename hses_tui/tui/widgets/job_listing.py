@@ -21,8 +21,10 @@ from .tables import set_text
 class JobListingView(Static):
     """``show_job(listing, line, name=..., note=..., caller=...)``; nothing known: says so."""
 
+    # No line wraps: the header breaks between whole phrases itself (head_lines), a long
+    # instruction ends in an ellipsis (Textual 8 wraps a Static's text whatever Text.no_wrap says).
     DEFAULT_CSS = """
-    JobListingView { height: auto; min-height: 2; }
+    JobListingView { height: auto; min-height: 2; text-wrap: nowrap; text-overflow: ellipsis; }
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -49,28 +51,44 @@ class JobListingView(Static):
         line = self._job.line(self._line) if self._job is not None and self._line is not None else None
         return line.text if line is not None else ""
 
-    def _rows(self) -> int:
+    def _rows(self, head: int = 1) -> int:
         height = self.size.height or 8
-        return max(1, height - 1 - (1 if self._tasks else 0))
+        return max(1, height - head - (1 if self._tasks else 0))
 
-    def _render_job(self) -> None:
-        head = Text()
-        head.append("JOB ", style="bold")
-        head.append(self._name or "-", style="bold")
+    def _phrases(self) -> list[Text]:
+        """The header's phrases: the job, its caller, the line, the note."""
+        phrases = [Text.assemble(("JOB ", "bold"), (self._name or "-", "bold"))]
         if self._caller:
-            head.append(f"  called from {self._caller}")
+            phrases.append(Text(f"called from {self._caller}"))
         if self._line is not None:
             total = f" of {len(self._job.lines) - 1}" if self._job is not None and self._job.lines else ""
-            head.append(f"  line {self._line}{total}")
+            phrases.append(Text(f"line {self._line}{total}"))
         if self._note:
-            head.append(f"  ({self._note})", style="dim")
-        out = [head]
+            phrases.append(Text(f"({self._note})", style="dim"))
+        return phrases
+
+    def head_lines(self) -> list[Text]:
+        """The header on as few lines as the width allows, broken only between whole phrases
+        ("line 3 of 13" split after "line" read as a line of its own at 120x40)."""
+        width = self.size.width or 1_000
+        lines: list[Text] = []
+        for phrase in self._phrases():
+            if lines and lines[-1].cell_len + 2 + phrase.cell_len <= width:
+                lines[-1].append("  ")
+                lines[-1].append_text(phrase)
+            else:
+                lines.append(phrase)
+        return lines
+
+    def _render_job(self) -> None:
+        out = self.head_lines()
+        head = len(out)
         if self._tasks:  # read when the master task's job changed, not every round
             out.append(Text("sub tasks (at job change): " + ", ".join(self._tasks), style="dim"))
         if self._job is None:
             out.append(Text("listing not available" if self._name else "no job selected", style="dim"))
         else:
-            rows = self._rows()
+            rows = self._rows(head)
             before = max(0, (rows - 1) // 2)
             around = self._job.around(self._line or 0, before, rows - 1 - before)
             if len(around) < rows and self._job.lines:  # near the start or the end: fill the height
