@@ -225,9 +225,14 @@ class Files(Panel):
         try:
             async with self.hses.context.operators(f"preview {name}", passing=True):  # before the name files
                 data = await client.read_file(name)
-        except TransferCancelled:
-            # It gave way to the operator's own file work (context.give_way): nothing failed.
-            self._preview_text(f"{name}: preview stopped for your file work (select it again after)", Text(""))
+        except TransferCancelled as error:
+            # It gave way to the operator's own file work (context.give_way's reason), or the
+            # operator's Esc ended it (cancel_operator_work): nothing failed either way.
+            if "the operator's file work goes first" in str(error):
+                words = "preview stopped for your file work (select it again after)"
+            else:
+                words = "preview cancelled (select it again to preview it)"
+            self._preview_text(f"{name}: {words}", Text(""))
             self.previewed = ""
             return
         except HSESError as error:
