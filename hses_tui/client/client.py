@@ -707,8 +707,14 @@ class HSESClient:
 
     async def read_file(self, name: str, progress: Progress | None = None) -> bytes:
         """The whole content of one controller file (in memory)."""
-        async with self._file_lock:
+        # The lock's acquire and release without ``async with`` (two coroutines less per file:
+        # a small job file is one block, bench 4); the same lock, the same order.
+        lock = self._file_lock
+        await lock.acquire()
+        try:
             return await _files.read_file(self, name, progress)
+        finally:
+            lock.release()
 
     async def download(self, name: str, dest: "str | Path", progress: Progress | None = None,
                        overwrite: bool = False) -> Path:
@@ -733,8 +739,12 @@ class HSESClient:
         path = local_path if isinstance(local_path, Path) else Path(local_path)
         if not self.permissions.writes:
             self.check_permitted(Kind.WRITE, f"upload {name or path.name}")
-        async with self._file_lock:
+        lock = self._file_lock  # as read_file
+        await lock.acquire()
+        try:
             return await _files.upload(self, path, name, progress)
+        finally:
+            lock.release()
 
     async def delete(self, name: str) -> None:
         """Delete a controller file (a write: sent once, OutcomeUnknown on timeout)."""
