@@ -109,7 +109,8 @@ class FileFlows:
             if target.exists():
                 body = Text(f"{target} exists already. Replace it with {name} from the controller?")
                 # A local copy is ours to replace: yes / no (typed names stay for the controller's files).
-                if not await self.push_screen_wait(Confirm("Overwrite local file?", body, "Overwrite")):
+                if not await self.push_screen_wait(Confirm("Overwrite local file?", body, "Overwrite",
+                                                           cancelled=f"download {name}: cancelled, nothing saved")):
                     return
                 overwrite = True
             panel.transfer_started(f"download {name} (Esc cancels)", None)

@@ -256,9 +256,9 @@ class OperatorFlows:
             # Said before anything is sent; only an explicit "send anyway" sends it.
             warning = Text(f"{body}\n\n{where}\n\nThe controller will refuse this now: {refusal}. "
                            "Nothing has been sent.")
-            if not await self.push_screen_wait(Confirm(f"{what}: the controller will refuse it", warning,
-                                                       "Send anyway")):
-                self.log_event("control", f"{what}: not sent (the controller would refuse: {refusal})")
+            if not await self.push_screen_wait(Confirm(
+                    f"{what}: the controller will refuse it", warning, "Send anyway",
+                    cancelled=f"{what}: not sent (the controller would refuse: {refusal})")):
                 return
         elif not await self.push_screen_wait(Confirm(f"{what}?", Text(f"{body}\n\n{where}"), "Send")):
             return

@@ -1,6 +1,8 @@
 """Small modal dialogs: confirm (focus on Cancel), typed confirm, text prompt; and ``Dialog``, the
 part every dialog shares (the editor, the choice list and the file picker too): Cancel and OK
-buttons, Esc as Cancel, Enter in a field as OK, a line that says what is wrong."""
+buttons, Esc as Cancel, Enter in a field as OK, a line that says what is wrong, and (a
+confirmation) the words said when it is cancelled: Enter on the focused Cancel must not look like
+"nothing happened"."""
 
 from __future__ import annotations
 
@@ -24,6 +26,8 @@ class Dialog(ModalScreen[Result]):
 
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
     CANCELLED: Any = None
+    #: Said (a toast and the Log) when the dialog is cancelled; "" says nothing (the caller does).
+    cancel_words = ""
 
     @staticmethod
     def buttons(ok: str = "OK", variant: str = "primary") -> ComposeResult:
@@ -48,24 +52,39 @@ class Dialog(ModalScreen[Result]):
             self.action_cancel()
 
     def action_cancel(self) -> None:
+        words, self.cancel_words = self.cancel_words, ""  # said once (Esc pressed twice)
+        if words:
+            self.app.notify(words, title="Cancelled", markup=False, timeout=5)
+            self.app.log_event("app", words)  # type: ignore[attr-defined]
         self.dismiss(self.CANCELLED)
 
 
+def cancelled_words(title: str, cancelled: str | None) -> str:
+    """"Write B005: cancelled, nothing sent" from the title "Write B005?" (None: that default)."""
+    return cancelled if cancelled is not None else f"{safe(title).plain.rstrip('?')}: cancelled, nothing sent"
+
+
 class Confirm(Dialog[bool]):
-    """Yes / no. Cancel has the focus, so a stray Enter does nothing dangerous."""
+    """Yes / no. Cancel has the focus, so a stray Enter does nothing dangerous; the hint line says
+    which keys confirm, and a cancel is said (``cancelled``: the words, "" for none)."""
 
     CANCELLED = False
+    DEFAULT_CSS = "Confirm #hint { margin-top: 1; }"
 
-    def __init__(self, title: str, body: Text | str, confirm: str = "Confirm") -> None:
+    def __init__(self, title: str, body: Text | str, confirm: str = "Confirm",
+                 cancelled: str | None = None) -> None:
         super().__init__()
         self.title_text = title
         self.body = safe(body)  # may quote controller text
         self.confirm_label = confirm
+        self.cancel_words = cancelled_words(title, cancelled)
 
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog"):
             yield Label(Text(self.title_text, style="bold"))
             yield Static(self.body, id="body")
+            yield Label(Text(f"Tab then Enter: {self.confirm_label}.  Enter on Cancel or Esc: nothing is sent.",
+                             style="dim"), id="hint")
             yield from self.buttons(self.confirm_label, "warning")
 
     def on_mount(self) -> None:
@@ -80,12 +99,14 @@ class TypedConfirm(Dialog[bool]):
 
     CANCELLED = False
 
-    def __init__(self, title: str, body: Text | str, word: str, confirm: str = "Confirm") -> None:
+    def __init__(self, title: str, body: Text | str, word: str, confirm: str = "Confirm",
+                 cancelled: str | None = None) -> None:
         super().__init__()
         self.title_text = title
         self.body = safe(body)  # may quote controller text
         self.word = word
         self.confirm_label = confirm
+        self.cancel_words = cancelled_words(title, cancelled)
 
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog"):
