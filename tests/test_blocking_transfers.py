@@ -168,3 +168,69 @@ async def test_an_upload_reads_its_source_whole_or_sends_nothing(tmp_path: Path)
         assert sim.state.files.get("TWO.DAT") == DATA
         assert "DIR.DAT" not in sim.state.files
     assert "Nothing was written" in str(error)
+
+
+async def test_small_transfers_take_their_answers_without_the_ports_per_datagram_hops(
+        tmp_path: Path) -> None:
+    """A blocking transfer reads its port itself and hands its own answers to the transfer
+    (``_Transfer._run_blocking``): no ``receive_one`` and no exchange ``_deliver`` per answer
+    (two Python calls per datagram that a small file paid twice: issue 14). Every datagram is
+    still sorted (``Port._sort``) and the files arrive whole."""
+    from hses_tui.client import blocking as B
+    from hses_tui.client import transport as T
+
+    for i in range(10):
+        (tmp_path / f"U{i}.JBI").write_bytes(b"/JOB\r\n//NAME U%d\r\nNOP\r\nEND\r\n" % i)
+    calls = {"receive_one": 0, "_deliver": 0, "_sort": 0}
+
+    def counting(cls, name):
+        original = getattr(cls, name)
+
+        def counted(self, *args, **kwargs):
+            calls[name] += 1
+            return original(self, *args, **kwargs)
+        return original, counted
+
+    patched = [(B._BlockingPort, "receive_one"), (B._BlockingExchange, "_deliver"),
+               (T.Port, "_sort")]
+    async with running_sim(SimConfig(motion=False)) as sim:
+        for i in range(10):
+            sim.state.files.put(f"J{i}.JBI", b"J%d" % i * 50)
+        with blocking(sim) as client:
+            def transfers() -> list[bytes]:
+                originals = []
+                for cls, name in patched:
+                    original, counted = counting(cls, name)
+                    originals.append((cls, name, original))
+                    setattr(cls, name, counted)
+                try:
+                    for i in range(10):
+                        run(client.upload(tmp_path / f"U{i}.JBI", f"K{i}.JBI"))
+                    return [run(client.read_file(f"J{i}.JBI")) for i in range(10)]
+                finally:
+                    for cls, name, original in originals:
+                        setattr(cls, name, original)
+
+            downloaded = await asyncio.to_thread(transfers)
+        for i in range(10):
+            assert sim.state.files.get(f"K{i}.JBI") == (tmp_path / f"U{i}.JBI").read_bytes()
+    assert downloaded == [b"J%d" % i * 50 for i in range(10)]
+    assert calls["_sort"] >= 30  # 2 answers per upload, 1 per download: each one sorted
+    assert calls["receive_one"] == 0 and calls["_deliver"] == 0, calls
+
+
+@pytest.mark.parametrize("size, datagrams", [(0, 2), (1, 2), (479, 2), (480, 3), (958, 3), (959, 4)])
+async def test_an_upload_is_cut_into_blocks_of_max_data(tmp_path: Path, size: int,
+                                                        datagrams: int) -> None:
+    """One block up to MAX_DATA (479 bytes, §9.3) with bit 31 on it, then a block per 479 bytes:
+    the request and that many data blocks leave, and the controller stores the bytes."""
+    from hses_tui.protocol.framing import MAX_DATA
+    assert MAX_DATA == 479
+    data = random.Random(size).randbytes(size)
+    (tmp_path / "S.DAT").write_bytes(data)
+    async with running_sim(SimConfig(motion=False)) as sim:
+        with blocking(sim) as client:
+            await asyncio.to_thread(run, client.upload(tmp_path / "S.DAT"))
+            sent = client.stats.sent
+        assert sim.state.files.get("S.DAT") == data
+    assert sent == datagrams

@@ -51,6 +51,16 @@ _BLOCK_MASK = ~LAST_BLOCK
 # transfer's own first ACK, cut around that field.
 _ACK_OF = struct.Struct("<12sI16s")
 _monotonic = time.monotonic
+_FILE_LIST = Service.FILE_LIST
+# A download's ACK without its block number: (head, tail) by (service, request id), packed once
+# by the codec (file_ack) the first time a transfer has that pair (at most 2 x 255 entries).
+_ACK_PARTS: dict[tuple[int, int], tuple[bytes, bytes]] = {}
+
+
+def _ack_parts(service: int, request_id: int) -> tuple[bytes, bytes]:
+    ack = file_ack(service, request_id, 0)
+    parts = _ACK_PARTS[service, request_id] = ack[:12], ack[16:]
+    return parts
 
 
 class NothingArrived(Exception):
@@ -102,9 +112,8 @@ class _Transfer:
             if first is not None:
                 self.send(first)
             port = self.exchange.channel
-            receive_one = getattr(port, "receive_one", None)
-            if receive_one is not None:  # the blocking driver's port (blocking.py)
-                return self._run_blocking(receive_one)
+            if getattr(port, "receive_one", None) is not None:  # the blocking driver's port
+                return self._run_blocking(port)
             port.follow = self  # its reader callback waits for our next block (transport.py)
             self._watched = True
             port.watch(self.timeout)  # progress checks: the port's timer, armed if need be
@@ -130,7 +139,7 @@ class _Transfer:
         client = self.client
         client._transfer = self
         try:
-            return self._run_blocking(self.exchange.channel.receive_one)
+            return self._run_blocking(self.exchange.channel)
         finally:
             exchange = self.exchange
             exchange.handler = None
@@ -138,15 +147,30 @@ class _Transfer:
             if client._transfer is self:
                 client._transfer = None
 
-    def _run_blocking(self, receive_one: Callable[[float], bool]) -> Any:
+    def _run_blocking(self, port: Any) -> Any:
         """On a blocking port: read it until the outcome, and look at the progress whenever the
         time for it comes (what the timer does on a loop, as the reads' deadline): no timer
-        object, no wake-up through a waiting coroutine, per block one comparison."""
+        object, no wake-up through a waiting coroutine, per block one comparison. The port's
+        ``receive_one`` inlined (its interrupt, ``_next``: every datagram sorted by
+        ``Port._sort``), our own answers handed to ``_on_answer`` without the exchange's hop."""
         outcome = self.outcome
+        exchange = self.exchange
+        on_answer = self._on_answer
+        next_datagram = port._next
+        owner = port.owner
         self._look_at = _monotonic() + self.timeout
         try:
             while not outcome.done():
-                if not receive_one(self._look_at):  # nothing came by then
+                interrupt = owner.interrupt
+                if interrupt is not None:
+                    interrupt()  # may raise: the transfer ends there (the CLI's deferred Ctrl-C)
+                found = next_datagram(self._look_at)
+                if found:
+                    if found[0] is exchange:
+                        on_answer(found[1])  # exchange.handler, set in __init__
+                    else:
+                        found[0]._deliver(found[1])
+                elif found is False:  # nothing came by then
                     self._look_at = self._look(_monotonic())
         except KeyboardInterrupt as stop:
             # Ctrl-C / SIGTERM in the read: say what became of the transfer, as the asyncio
@@ -273,10 +297,10 @@ class Download(_Transfer):
 
     def __init__(self, client: "HSESClient", exchange: "Exchange", service: Service, label: str,
                  progress: Progress | None, first_timeout: float | None = None) -> None:
-        super().__init__(client, exchange, label, progress)
+        _Transfer.__init__(self, client, exchange, label, progress)
         self.service = service
         config = client.config
-        if service == Service.FILE_LIST:
+        if service == _FILE_LIST:
             self.limit, self.limit_name, self.what = config.max_list_size, "max_list_size", "list"
         else:
             self.limit, self.limit_name = config.max_download_size, "max_download_size"
@@ -290,8 +314,9 @@ class Download(_Transfer):
         self.expected = 1
         self.last_ack: bytes | None = None
         self.received_last = False
-        ack = file_ack(service, exchange.request_id, 0)
-        self._ack_head, self._ack_tail = ack[:12], ack[16:]
+        request_id = exchange.request_id
+        self._ack_head, self._ack_tail = (_ACK_PARTS.get((service, request_id))
+                                          or _ack_parts(service, request_id))
 
     def complete(self) -> bool:
         return self.received_last
@@ -327,7 +352,7 @@ class Download(_Transfer):
             self.received_last = True
             if self.progress:
                 self.progress(done, done)
-            self.finish(b"".join(self.chunks))
+            self.outcome.set_result(b"".join(self.chunks), now=True)  # pending: _on_answer
             return
         self.expected += 1
         if self.progress:
@@ -375,7 +400,7 @@ class Upload(_Transfer):
     def __init__(self, client: "HSESClient", exchange: "Exchange", label: str,
                  blocks: list[int], datagrams: list[bytes], total: int,
                  progress: Progress | None) -> None:
-        super().__init__(client, exchange, label, progress)
+        _Transfer.__init__(self, client, exchange, label, progress)
         self.blocks = blocks
         self.datagrams = datagrams
         self.index = 0
@@ -399,13 +424,14 @@ class Upload(_Transfer):
         self.repeats = 0
         self.index = following  # before the callback: a cancel from it must see where we are
         if not index:  # said after the next block left: the controller is waiting for it
-            log.info("%s: the load request was answered with block 0x%08X", self.label, block)
+            if log.isEnabledFor(logging.INFO):  # one call, not two, when it is not logged
+                log.info("%s: the load request was answered with block 0x%08X", self.label, block)
         else:
             self.done_bytes += len(datagrams[index]) - HEADER_SIZE
             if self.progress:
                 self.progress(self.done_bytes, self.total)
         if following == len(datagrams):
-            self.finish(None)
+            self.outcome.set_result(None, now=True)  # pending: _on_answer looked
 
     def complete(self) -> bool:
         return self.index == len(self.datagrams)

@@ -343,9 +343,14 @@ def _start_upload(client: "HSESClient", exchange: "Exchange", label: str, name_b
     without its list of pairs)."""
     service = Service.FILE_LOAD
     request_id = exchange.request_id
-    datagrams = [file_request(service, request_id, name_bytes)]
-    exchange.send(datagrams[0])
-    count = max(1, -(-len(data) // MAX_DATA))
+    request = file_request(service, request_id, name_bytes)
+    exchange.send(request)
+    size = len(data)
+    if size <= MAX_DATA:  # one block (every job file): no loop, no slicing
+        return Upload(client, exchange, label, [0, 1 | LAST_BLOCK],
+                      [request, file_data(service, request_id, 1, data, True)], size, progress)
+    datagrams = [request]
+    count = -(-size // MAX_DATA)
     blocks = [0]
     for number in range(1, count + 1):
         last = number == count
