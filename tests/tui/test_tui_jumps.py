@@ -174,3 +174,26 @@ async def test_the_highlighted_file_stays_highlighted_when_the_list_read_again_h
         await mon.press("r")
         await mon.until(lambda: seen and gone not in panel.names, message="the list was never read again")
         assert seen == [chosen], f"{chosen} was highlighted; after the list came: {seen}"
+
+
+async def test_a_refit_page_keeps_the_cursor_where_the_operator_moved_it_meanwhile(tmp_path):
+    # The refit's rows came after the operator moved: they put the cursor back where it was at
+    # the refit (test_read_only_refuses_every_write_path's t landed on no signal so).
+    async with monitor(tmp_path, size=(100, 30)) as mon:
+        await mon.show("io")
+        panel = mon.app.panel("io")
+        await mon.until(lambda: len(rows_of(mon, "io", "#io-table")) == panel.page)
+        table = panel.query_one("#io-table", DataTable)
+        table.focus()
+        page = panel.page
+        mon.sim.silent = True  # the refitted page is answered after the moves below
+        await mon.pilot.resize_terminal(100, 24)
+        await mon.until(lambda: panel.page < page, message="the page was never refitted")
+        await mon.press("down", "right", "right", "right", "right")  # row 1, bit 1
+        await mon.until(lambda: table.cursor_coordinate == (1, 4))
+        moved = byte_under_cursor(panel)
+        seen = record_after_each_answer(panel, lambda: (byte_under_cursor(panel), table.cursor_column),
+                                        lambda page: True)
+        mon.sim.silent = False
+        await mon.until(lambda: seen, message="the page was never read again")
+        assert seen[0] == (moved, 4), f"the operator's cursor on byte {moved}, bit 1 went to {seen[0]}"

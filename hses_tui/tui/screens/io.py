@@ -88,9 +88,8 @@ class IOScreen(NamedPages):
             return
         self._names_width = width
         table = self.query_one("#io-table", DataTable)
-        if self._cursor_at is None and table.row_count:
-            # The rows come back: the cursor stays on its byte and column.
-            self._cursor_at, self._column_to = self.byte_under_cursor(), table.cursor_column
+        if table.row_count:  # the rows come back: the cursor stays on its byte and column
+            self._kept_cell = (self.byte_under_cursor(), table.cursor_column)
         table.clear(columns=True)
         table.add_column("Signals", key="signals", width=9)
         table.add_column("Byte", key="byte", width=4)
@@ -110,10 +109,9 @@ class IOScreen(NamedPages):
         if byte is None or byte not in self.area:
             under = self.byte_under_cursor()
             byte = under if under is not None and under in self.area else self.start
-            self._column_to = self.query_one("#io-table", DataTable).cursor_column
         self.page = page
+        # The page holding the byte the cursor is on (or goes to).
         self.start = self.area.first + (byte - self.area.first) // page * page
-        self._cursor_at = byte  # the cursor stays on its byte
         self._kept_rows = bool(self.values)
         self._label()
         self.hses.poll_now()
@@ -181,7 +179,7 @@ class IOScreen(NamedPages):
 
     def _to_pages(self) -> None:
         """What the filter or the area's page lists now, read again."""
-        self.values = {}
+        self.values, self._kept_cell = {}, None
         self.query_one("#io-table", DataTable).clear()
         self._kept_rows = False
         self._label()
@@ -225,13 +223,15 @@ class IOScreen(NamedPages):
         self._label()
         self.hses.poll_now()
 
-    #: The byte the cursor goes to once its row is shown: a jump's, or the one under the cursor
-    #: when a refit or new columns came before the page's rows. None: nothing pending. Its column:
-    #: a named signal's bit, the one before new columns, else the cursor's (a bit's at least).
+    #: The byte a jump put the cursor on, until its row is shown for the page asked (None:
+    #: nothing pending; the cursor stays on the byte it is on, as drawn, whatever the rows), and
+    #: its column: a named signal's bit, else the cursor's (a bit's at least).
     _cursor_at: int | None = None
     _column_to: int | None = None
     #: The rows shown are not the page asked (a jump, a refit, another page: not read yet).
     _kept_rows = False
+    #: The byte and column the cursor was on when new columns took the rows away.
+    _kept_cell: tuple[int | None, int] | None = None
 
     # ------------------------------------------------------------------ read and show
     async def read(self, client: Any) -> IOPage | FoundPage:
@@ -278,14 +278,17 @@ class IOScreen(NamedPages):
             cells.append(self._names_cell(byte))
             rows.append((f"b{byte}", cells))
         table = self.query_one("#io-table", DataTable)
+        kept, self._kept_cell = self._kept_cell or (self.byte_under_cursor(), table.cursor_column), None
         sync_rows(table, rows)
         target = self._cursor_at
         placed = target is not None and f"b{target}" in table.rows
+        # At once, with the rows: a key handled before the next refresh (t, Enter, w) acts on the
+        # signal the cursor is drawn on (it was moved after a refresh: on row 0 meanwhile).
         if placed:
             column = max(table.cursor_column, 3) if self._column_to is None else self._column_to
-            # At once, with the rows: a key handled before the next refresh (t, Enter, w) acts on
-            # the signal the cursor is drawn on (it was moved after a refresh: on row 0 meanwhile).
             table.move_cursor(row=table.get_row_index(f"b{target}"), column=column, animate=False)
+        elif kept[0] is not None and f"b{kept[0]}" in table.rows:  # as drawn: the operator's
+            table.move_cursor(row=table.get_row_index(f"b{kept[0]}"), column=kept[1], animate=False)
         if answered or (placed and not self._kept_rows):
             self._cursor_at = self._column_to = None  # done (or again on the page asked's own rows)
         self._show_signal()
@@ -312,10 +315,9 @@ class IOScreen(NamedPages):
         set_text(self.query_one("#io-signal", Label), Text(text, no_wrap=True, overflow="ellipsis"))
 
     def byte_under_cursor(self) -> int | None:
-        """The byte of the row the cursor is on, as shown (the rows are ``values``, in order)."""
+        """The byte of the row the cursor is on, as drawn (its key: b<byte>)."""
         table = self.query_one("#io-table", DataTable)
-        shown = list(self.values)
-        return shown[table.cursor_row] if table.row_count and table.cursor_row < len(shown) else None
+        return int(str(table.ordered_rows[table.cursor_row].key.value)[1:]) if table.row_count else None
 
     def selected_signal(self) -> tuple[int, int] | None:
         """(byte, bit) under the cursor, or None when the cursor is not on a signal."""

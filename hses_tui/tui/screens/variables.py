@@ -100,8 +100,7 @@ class Variables(NamedPages):
             return False
         self._value_width, self._named = width, named
         table = self.query_one("#var-table", DataTable)
-        if self._cursor_at is None:
-            self._cursor_at = self.under_cursor()  # the rows come back: the cursor stays on its variable
+        self._kept_row = self.under_cursor() or self._kept_row  # the rows come back: it stays on its variable
         table.clear(columns=True)
         table.add_column("Address", key="address", width=ADDRESS_WIDTH)
         if named:
@@ -159,19 +158,20 @@ class Variables(NamedPages):
         self._cursor_at = Address(var, index)
         self._to_pages()
 
-    #: The variable the cursor goes to once its row is shown: a jump's, or the one under the
-    #: cursor when a refit or new columns came before the page's rows. None: nothing pending.
+    #: The variable a jump put the cursor on, until its row is shown for the page asked. None:
+    #: nothing pending (the cursor stays on the variable it is on, as drawn, whatever the rows).
     _cursor_at: Address | None = None
     #: The rows shown are the page before a refit (the new page is not read yet).
     _kept_rows = False
+    #: The variable the cursor was on when new columns took the rows away.
+    _kept_row: Address | None = None
 
     def fit_page(self, page: int) -> None:
         # A jump's variable not yet shown (go() then a refit before the rows came) is where it goes.
         target = self._cursor_at or self.under_cursor()
         at = target.index if target is not None and target.var is self.var else self.start
         self.page = page
-        self.start = at - at % page
-        self._cursor_at = Address(self.var, at)  # the cursor stays on its variable
+        self.start = at - at % page  # the page holding the variable the cursor is on (or goes to)
         self._kept_rows = bool(self.values)
         self._label()
         self.hses.poll_now()
@@ -214,7 +214,7 @@ class Variables(NamedPages):
                 and t.index < self.count(t.var)]
 
     def _to_pages(self) -> None:
-        self.values, self.filtered = {}, {}
+        self.values, self.filtered, self._kept_row = {}, {}, None
         self.query_one("#var-table", DataTable).clear()
         self._columns()  # the type's widest value
         self._label()
@@ -264,13 +264,15 @@ class Variables(NamedPages):
         rows = [(str(a), (Text(str(a)), *((self._name_cell(a),) if named else ()), Text(show_value(v))))
                 for a, v in self._shown()]
         table = self.query_one("#var-table", DataTable)
+        kept, self._kept_row = self._kept_row or self.under_cursor(), None  # as drawn: the operator's
         sync_rows(table, rows)
         target = self._cursor_at
         placed = target is not None and str(target) in table.rows
-        if placed:
+        goal = target if placed else kept
+        if goal is not None and str(goal) in table.rows:
             # At once, with the rows: a key handled before the next refresh (e, Enter, w) acts on
             # the row the cursor is drawn on (it was moved after a refresh: e opened P000 for P001).
-            table.move_cursor(row=table.get_row_index(str(target)), animate=False)
+            table.move_cursor(row=table.get_row_index(str(goal)), animate=False)
         if answered or (placed and not self._kept_rows):
             self._cursor_at = None  # done (rows kept from before a refit: again on the new page's)
         self.rows_shown()
