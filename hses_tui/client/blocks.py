@@ -81,22 +81,24 @@ class _Transfer:
 
     def __init__(self, client: "HSESClient", exchange: "Exchange", label: str,
                  progress: Progress | None) -> None:
+        config = client.config
+        port = exchange.channel
         self.client = client
         self.stats = client.stats
         self.exchange = exchange
         self.label = label
         self.progress = progress
-        self.loop = exchange.channel.loop  # the running loop (the blocking driver: its clock)
+        self.loop = loop = port.loop  # the running loop (the blocking driver: its clock)
         # Resolved from the socket callback, which then resumes the caller at once (waiter.py).
-        self.outcome = Waiter(self.loop)
-        self.timeout = client.config.file_timeout
-        self.block_retries = client.config.block_retries
-        self.stall = client.config.transfer_stall
+        self.outcome = Waiter(loop)
+        self.timeout = config.file_timeout
+        self.block_retries = config.block_retries
+        self.stall = config.transfer_stall
         self.repeats = 0
         self.last_send = self.last_progress = _monotonic()
         self._watched = False  # on a loop: its port's watch timer looks at it
         self._look_at = math.inf  # the blocking driver's next progress check (_run_blocking)
-        self._send = exchange.channel.send  # once per block: skip the Exchange hop
+        self._send = port.send  # once per block: skip the Exchange hop
         exchange.handler = self._on_answer
         exchange.on_abort = self.fail
 
