@@ -123,14 +123,15 @@ async def test_p_editor_frame_switch_converts_nothing_and_checks_angles(tmp_path
         await mon.until(lambda: isinstance(mon.app.screen, VariableEditor))
         editor = mon.app.screen
         assert editor.old.frame == Frame.ROBOT
-        assert "Rx deg" in mon.text() and "X mm" in mon.text()
+        # What the screen shows, once it is laid out (a new screen, a longer problem line): waited on.
+        await mon.until(lambda: "Rx deg" in mon.text() and "X mm" in mon.text())
         shown = [editor.query_one(f"#axis{a}", Input).value for a in range(6)]
         editor.query_one("#frame", Select).value = Frame.PULSE
         await mon.until(lambda: all(editor.query_one(f"#axis{a}", Input).value == "" for a in range(8)))
-        assert "nothing is converted" in mon.text()
+        await mon.until(lambda: "nothing is converted" in mon.text())
         editor.submit()
-        await mon.pilot.pause()
-        assert isinstance(mon.app.screen, VariableEditor) and "S is empty" in mon.text()
+        await mon.until(lambda: "S is empty" in mon.text())
+        assert isinstance(mon.app.screen, VariableEditor)
         editor.query_one("#frame", Select).value = Frame.ROBOT
         await mon.until(lambda: [editor.query_one(f"#axis{a}", Input).value for a in range(6)] == shown)
         editor.query_one("#axis3", Input).value = "200"
