@@ -7,6 +7,7 @@ from textual.widgets import DataTable, Input
 
 from hses_tui.tui.screens.dialogs import Confirm, TypedConfirm
 from hses_tui.tui.screens.picker import FilePicker
+from reliability.controller import big_job
 from tui_helpers import Monitor, monitor
 
 
@@ -105,3 +106,36 @@ async def test_delete_needs_the_typed_name(tmp_path):
         await mon.until(lambda: name not in mon.sim.state.files)
         await mon.until(lambda: name not in mon.app.panel("files").names)
         assert ("delete", name) in mon.sim.counters.files
+
+
+async def test_a_long_download_moves_the_bar_a_few_times_a_second_and_ends_full(tmp_path, monkeypatch):
+    # The progress callback comes for every block; the bar moves at most 20 times a second and
+    # on the last block, so a transfer does not wait on the screen (issue 14).
+    from time import monotonic
+
+    from textual.widgets import ProgressBar
+
+    from hses_tui.protocol.framing import MAX_DATA
+
+    moves: list[tuple[float | None, float]] = []
+    update = ProgressBar.update
+
+    def counted(self, **kwargs):
+        if self.id == "transfer-bar" and "progress" in kwargs:
+            moves.append((kwargs.get("total"), kwargs["progress"]))
+        return update(self, **kwargs)
+
+    monkeypatch.setattr(ProgressBar, "update", counted)
+    data = big_job(200_000)  # hundreds of blocks
+    async with monitor(tmp_path, prepare=lambda sim: sim.state.files.put("BIG.JBI", data)) as mon:
+        await select_file(mon, "BIG.JBI")
+        target = tmp_path / "downloads" / "BIG.JBI"
+        moves.clear()
+        started = monotonic()
+        await mon.press("d")
+        await mon.until(lambda: target.exists(), 30)
+        elapsed = monotonic() - started
+        assert target.read_bytes() == data
+        blocks = -(-len(data) // MAX_DATA)
+        assert moves[-1][1] == len(data), moves[-5:]  # the last block drawn: full
+        assert len(moves) <= 2 + elapsed * 20 + 1 < blocks, (moves, elapsed, blocks)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import fnmatch
 import re
 from pathlib import Path
+from time import monotonic
 from typing import Any
 
 from rich.text import Text
@@ -35,6 +36,7 @@ DEFAULT_PATTERN = "*.JBI"
 _LIST_PATTERN = re.compile(r"^\*\.[A-Za-z0-9]{1,3}$")
 #: Jobs larger than this are not previewed (a preview is a whole download).
 PREVIEW_LIMIT = 512 * 1024
+PROGRESS_EVERY = 0.05  # seconds between two moves of the transfer bar
 
 
 def list_and_filter(text: str, current: str = DEFAULT_PATTERN) -> tuple[str, str]:
@@ -120,6 +122,7 @@ class Files(Panel):
         self.all_names: list[str] = []  # the controller's list for the pattern, before the filter
         self.loaded = False
         self.previewed = ""
+        self._bar_drawn = 0.0  # when the transfer bar last moved (monotonic)
 
     def compose(self) -> ComposeResult:
         with Horizontal(classes="bar"):
@@ -298,8 +301,15 @@ class Files(Panel):
         self.query_one("#transfer-bar", ProgressBar).display = True
         self._transfer_line(label)
         self.query_one("#transfer-bar", ProgressBar).update(total=total, progress=0)
+        self._bar_drawn = 0.0
 
     def transfer_progress(self, done: int, total: int | None) -> None:
+        # Called for every block (a 1 MiB file: ~420): the bar moves at most 20 times a second,
+        # and on the last block, so the transfer does not wait on the screen (issue 14).
+        now = monotonic()
+        if now - self._bar_drawn < PROGRESS_EVERY and (total is None or done < total):
+            return
+        self._bar_drawn = now
         self.query_one("#transfer-bar", ProgressBar).update(total=total, progress=done)
 
     def transfer_finished(self, label: str) -> None:
