@@ -246,7 +246,7 @@ async def test_the_operators_file_list_goes_before_the_name_files(tmp_path):
         def reading(name: str) -> bool:
             return any(getattr(s, "name", "") == name for s in mon.sim.sim.files.sessions.values())
 
-        panel = mon.app.panel("files")
+        panel = await mon.app.ready_panel("files")  # built, not shown (a screen is built when first needed)
         saved_when_listed: list = []
         show_names = panel.show_names
 
@@ -279,7 +279,7 @@ async def test_variables_filter_by_name_lists_only_the_named_ones_with_live_valu
         await mon.until(lambda: _names_loaded(mon), message="the name files were never loaded")
         state = mon.sim.state
         state.b[10], state.d[0] = 42, 123456
-        panel = mon.app.panel("variables")
+        panel = await mon.app.ready_panel("variables")
         await mon.show("variables")
         await mon.press("question_mark")  # the help names the key
         await mon.until(lambda: "/ Filter by name" in squeezed(mon), message="the help does not name /")
@@ -305,7 +305,7 @@ async def test_variables_filter_by_name_lists_only_the_named_ones_with_live_valu
 async def test_io_filter_by_name_lists_the_bytes_of_any_area_with_the_name(tmp_path):
     async with monitor(tmp_path) as mon:
         await mon.until(lambda: _names_loaded(mon), message="the name files were never loaded")
-        panel = mon.app.panel("io")
+        panel = await mon.app.ready_panel("io")
         output = next(a for a in panel.areas if a.name == "general output").first
         mon.sim.state.io[output] = 0x01  # CLAMP (the first output) on
         await _filter(mon, "io", "clamp")  # CLAMP CLOSED (#00011) and CLAMP (the first output)
@@ -362,7 +362,7 @@ async def test_the_names_are_read_again_every_few_minutes_and_a_changed_file_is_
 async def test_a_variable_found_by_the_filter_is_edited_at_its_own_address(tmp_path):
     async with monitor(tmp_path, allow_writes=True) as mon:
         await mon.until(lambda: _names_loaded(mon), message="the name files were never loaded")
-        panel = mon.app.panel("variables")
+        panel = await mon.app.ready_panel("variables")
         await _filter(mon, "variables", "shift")  # SHIFT_TOTAL is D001: another type, not row 1 of B
         await mon.until(lambda: [str(a) for a in panel.filtered] == ["D001"], message="D001 not found")
         await mon.press("enter")

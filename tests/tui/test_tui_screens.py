@@ -202,7 +202,7 @@ async def test_io_last_page_with_an_odd_number_of_bytes_and_jump(tmp_path):
         assert "81" in line and line.count("●1") == 2
         io = mon.app.panel("io")  # a page is as tall as the table (named_pages.py)
         start = lambda: 7001 + 998 // io.page * io.page  # noqa: E731
-        await mon.until(lambda: f"{start()}-7999 of 7001-7999" in mon.text())
+        await mon.until(lambda: f"bytes {start()}-7999 in 7001-7999" in mon.text())
         assert "auxiliary relay, read only" in mon.text()
         table = io.query_one("#io-table")
         await mon.until(lambda: table.cursor_row == 7999 - start())
