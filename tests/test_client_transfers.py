@@ -12,16 +12,16 @@ import asyncio
 import contextlib
 import logging
 import random
-import threading
 import tracemalloc
 from pathlib import Path
 
 import pytest
+from cli_helpers import ThreadedSim
 from sim_helpers import running_sim, wait_until
 
 from hses_tui.client import (ClientConfig, HSESClient, Permissions, RepeatedBlockRefused,
                              TransferCancelled, TransferError, TransferTooLarge)
-from hses_tui.sim import Faults, SimConfig, Simulator, serve
+from hses_tui.sim import Faults, SimConfig
 from reliability.transfers import RepeatingProxy, job_of
 
 MIB = 1024 * 1024
@@ -226,31 +226,11 @@ async def test_cancelling_after_the_last_upload_block_went_out_is_outcome_unknow
 
 # -- the lock-step followed from the reader callback (transport.Port._follow, benchmark 4) ----------
 
-class _ThreadedSim:
-    """A RunningSimulator served by an event loop on a thread of its own."""
-
-    def __init__(self, config: SimConfig) -> None:
-        self.loop = asyncio.new_event_loop()
-        self._thread = threading.Thread(target=self.loop.run_forever, daemon=True)
-        self._thread.start()
-        self.running = self.call(serve(Simulator(config), "127.0.0.1", 0, 0, Faults()))
-        self.state, self.counters = self.running.state, self.running.counters
-
-    def call(self, coro):
-        return asyncio.run_coroutine_threadsafe(coro, self.loop).result(10)
-
-    def close(self) -> None:
-        self.call(self.running.close())
-        self.loop.call_soon_threadsafe(self.loop.stop)
-        self._thread.join(10)
-        self.loop.close()
-
-
 @contextlib.asynccontextmanager
 async def on_its_own_thread(**client_kw):
     """A simulator served from a thread of its own, which can answer while this loop's reader
     callback waits for the next block (the benchmark's simulator is a process of its own)."""
-    sim = _ThreadedSim(SimConfig(motion=False))
+    sim = ThreadedSim(SimConfig(motion=False))
     try:
         running = sim.running
         client = HSESClient(ClientConfig("127.0.0.1", robot_port=running.robot_address[1],
