@@ -37,8 +37,6 @@ import collections
 import heapq
 import math
 import socket
-import struct
-import sys
 import time
 from pathlib import Path
 from typing import Any, Callable, Coroutine, Iterable
@@ -47,7 +45,7 @@ from hses_tui import protocol as P
 from hses_tui.protocol import Division, Kind, Operation
 
 from .client import HSESClient, _Garbled
-from .transport import _RECV_SIZE, INBOX_LIMIT, Channel, Exchange, Port
+from .transport import _RECV_SIZE, INBOX_LIMIT, Channel, Exchange, Port, _timeval
 from .waiter import Waiter
 
 __all__ = ["BlockingClient", "run"]
@@ -245,13 +243,6 @@ class _BlockingPort(Port):
                     return False
                 continue
             return self._sort(data, addr)
-
-
-def _timeval(seconds: float) -> bytes:
-    micro = max(1, math.ceil(seconds * 1e6))  # a zero timeout would mean 'wait forever'
-    if sys.platform == "win32":  # a DWORD of milliseconds
-        return struct.pack("<L", max(1, math.ceil(micro / 1000)))
-    return struct.pack("@ll", *divmod(micro, 1_000_000))  # struct timeval
 
 
 class _Timer:

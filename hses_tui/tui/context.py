@@ -23,6 +23,10 @@ from hses_tui.session import PanelRead, Update
 from .widgets.job_listing import JobListingView
 
 
+#: Why ours (or the operator's preview) stopped: the operator's file work took the port. The
+#: Files screen tells it apart from Esc by these words.
+GIVE_WAY = "the operator's file work goes first"
+
 class ScreenContext:
     """Names and the executing job's listing for one app. ``names`` is always usable (empty: the
     bare address is shown)."""
@@ -124,16 +128,16 @@ class ScreenContext:
         so does the operator's preview (shown again when its row is selected again)."""
         for work in self._operator_work:
             if work.passing and not work.on_port:
-                work.stopped = work.stopped or "the operator's file work goes first"
+                work.stopped = work.stopped or GIVE_WAY
         client = self.app.client
         if client is None or not getattr(client, "transferring", False):
             return
         holder = self._on_port()
         if self._in_transfer:
             self._again.add(self._in_transfer)
-            client.cancel_transfer("the operator's file work goes first")
+            client.cancel_transfer(GIVE_WAY)
         elif holder is not None and holder.passing:
-            client.cancel_transfer("the operator's file work goes first")
+            client.cancel_transfer(GIVE_WAY)
 
     def cancel_operator_work(self) -> list[str]:
         """Esc: end the operator's file work, never ours: the transfer on the port, and what waits

@@ -26,6 +26,7 @@ from hses_tui.protocol import MAX_NAME, HSESError
 
 from hses_tui.context import parse_job
 
+from ..context import GIVE_WAY
 from ..jbi_syntax import file_text, line_text
 
 from ..widgets.steady_input import SteadyInput
@@ -231,7 +232,7 @@ class Files(Panel):
         except TransferCancelled as error:
             # It gave way to the operator's own file work (context.give_way's reason), or the
             # operator's Esc ended it (cancel_operator_work): nothing failed either way.
-            if "the operator's file work goes first" in str(error):
+            if GIVE_WAY in str(error):
                 words = "preview stopped for your file work (select it again after)"
             else:
                 words = "preview cancelled (select it again to preview it)"
