@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 from rich.text import Text
 from textual.geometry import Region
@@ -44,6 +44,23 @@ class BarState:
     extra: tuple[str, ...] = field(default_factory=tuple)
     alarm_text: str = ""  # the newest active alarm's code and name ("1377 ENCODER ..."), alarm_banner.py
     job_line: str = ""  # the executing job's current instruction ("L4 MOVL V=500"), tui/context.py
+
+
+class _Part(NamedTuple):
+    """A piece of the top line; the higher its priority, the sooner it gives way on a narrow terminal."""
+
+    priority: int
+    text: str
+    style: str = ""
+    short: tuple[int, str] | None = None  # a shorter wording kept longer (its own priority)
+
+    def at(self, drop: int) -> "_Part | None":
+        """This part as shown when every priority from ``drop`` up gives way (None: not shown)."""
+        if self.priority < drop:
+            return self
+        if self.short is not None and self.short[0] < drop:
+            return _Part(self.short[0], self.short[1], self.style)
+        return None
 
 
 def _age(seconds: float | None) -> str:
@@ -129,28 +146,32 @@ class StatusBar(Widget):
         ok, warn, bad, accent = c["success"], c["warning"], c["error"], c["accent"]
         link_style = {"ONLINE": ok, "TIMING OUT": warn}.get(s.link, bad)
         version = s.version.split()[0] if s.version.split() else ""
-        # (priority, text, style): on a narrow terminal the highest numbers go first.
-        parts: list[tuple[int, str, str]] = [(0, s.name or s.address, "bold")]
+        # On a narrow terminal the highest priorities go first, one at a time: the poll rate, the
+        # version, the address, the retries' long wording (the short one stays), the model, the
+        # round trip; the fleet's hint moves to the state line. The link state, the retry count,
+        # the data age and the badge stay.
+        parts: list[_Part] = [_Part(0, s.name or s.address, "bold")]
         if s.name and s.address and s.name != s.address:
-            parts.append((4, f" {s.address}", ""))
+            parts.append(_Part(6, f" {s.address}"))
         if s.model and s.model.casefold() not in s.name.casefold().split():  # "demo-02 YRC1000MICRO": once
-            parts.append((3, f" {s.model}", ""))
+            parts.append(_Part(4, f" {s.model}"))
         if version:
-            parts.append((5, f" {version}", ""))
-        parts += [(0, "  ", ""), (0, f" {s.link} ", f"bold reverse {link_style}")]
+            parts.append(_Part(7, f" {version}"))
+        parts += [_Part(0, "  "), _Part(0, f" {s.link} ", f"bold reverse {link_style}")]
         if s.link == "ONLINE" and self._rtt is not None:
-            parts.append((2, f" {self._rtt:.0f}ms", ""))
+            parts.append(_Part(3, f" {self._rtt:.0f}ms"))
         if s.retries and s.link != "OFFLINE":
-            parts.append((3, f"  {s.retries} retr{'y' if s.retries == 1 else 'ies'} in the last minute", ""))
-        parts += [(0, "  ", ""), (0, _age(s.age_s), f"bold {warn}" if s.stale else "")]
+            parts.append(_Part(5, f"  {s.retries} retr{'y' if s.retries == 1 else 'ies'} in the last minute",
+                               short=(1, f"  {s.retries} retr{'y' if s.retries == 1 else 'ies'}/min")))
+        parts += [_Part(0, "  "), _Part(0, _age(s.age_s), f"bold {warn}" if s.stale else "")]
         if s.stale:
-            parts += [(0, " ", ""), (0, " STALE ", f"bold reverse {warn}")]
-        parts.append((6, f"  every {s.interval_s:g}s", ""))
+            parts += [_Part(0, " "), _Part(0, " STALE ", f"bold reverse {warn}")]
+        parts.append(_Part(8, f"  every {s.interval_s:g}s"))
         # The fleet's hint ("0: 1 other in alarm", tui/fleet.py) here, kept last: after this
         # controller's alarm on the state line, 80 columns cut it to "0". No room: the state line.
-        parts += [(1, f"  {item}", "") for item in s.extra]
+        parts += [_Part(2, f"  {item}") for item in s.extra]
         if s.paused:
-            parts += [(0, "  ", ""), (0, " PAUSED ", f"bold reverse {warn}")]
+            parts += [_Part(0, "  "), _Part(0, " PAUSED ", f"bold reverse {warn}")]
         badge, badge_style = "READ-ONLY", f"bold reverse {ok}"
         if s.control and s.writes:
             badge, badge_style = "WRITES+CONTROL", f"bold reverse {bad}"
@@ -159,20 +180,21 @@ class StatusBar(Widget):
         elif s.writes:
             badge, badge_style = "WRITES", f"bold reverse {warn}"
         badge_text = Text(f" {badge} ", style=badge_style)
-        width = max(self.size.width - 2, 20)
+        # ``size`` is the content's: the padding (0 1) is already outside it.
+        width = max(self.size.width, 20)
         room = width - badge_text.cell_len - 1
-        for drop in (7, 6, 5, 4, 3, 2, 1):
-            kept = [p for p in parts if p[0] < drop]
-            if sum(len(t) for _, t, _ in kept) <= room:
+        for drop in range(9, 0, -1):
+            kept = [part for part in (p.at(drop) for p in parts) if part is not None]
+            if sum(len(p.text) for p in kept) <= room:
                 break
         top = Text(no_wrap=True, overflow="ellipsis")
-        for _, text, style in kept:
-            top.append(text, style=style)
+        for part in kept:
+            top.append(part.text, style=part.style)
         if top.cell_len > room:
             top.truncate(room, overflow="ellipsis")
         top.pad_right(room - top.cell_len + 1)
         top.append_text(badge_text)
-        spilled = [text for priority, text, _ in parts if priority == 1 and drop <= 1]
+        spilled = [p.text for p in parts if p.priority == 2 and drop <= 2]
 
         line = Text(no_wrap=True, overflow="ellipsis")
         st = s.status

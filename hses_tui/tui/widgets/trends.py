@@ -85,15 +85,18 @@ class TrendRow(Horizontal):
     def compose(self) -> ComposeResult:
         # The label may quote controller text (an axis name): shown, then cut to the column.
         yield Static(one_line(shown(self.label)[:LABEL - 1]), classes="trend-label")
-        yield Trend([], summary_function=max)
-        yield Static("", classes="trend-value")
+        # Kept, not queried at mount: a row removed (the app closing, the keys changed) before
+        # its Mount is handled has no children left to find (NoMatches, a traceback at close).
+        self._line, self._value = Trend([], summary_function=max), Static("", classes="trend-value")
+        yield self._line
+        yield self._value
 
     _line: Any = None
+    _value: Any = None
     _unit = ""
     _shown = ""
 
     def on_mount(self) -> None:
-        self._line, self._value = self.query_one(Trend), self.query_one(".trend-value", Static)
         self._draw()
 
     def on_resize(self) -> None:

@@ -1,0 +1,73 @@
+"""The app's small left-alone defects, each on the real app against the real simulator.
+
+1. The status bar at 80 columns keeps the link state, the retry count, the data age and the badge
+   while reads are retried; the address and the model give way first, one at a time.
+4. A trend row taken away before its Mount is handled (the app closing right after it started,
+   the trended keys changed in the same moment) is no traceback.
+"""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+from textual.app import App, ComposeResult
+from tui_helpers import monitor, screen_text
+
+from hses_tui.sim import Faults
+from hses_tui.tui.trend_series import Trends
+from hses_tui.tui.widgets.trends import TrendPanel
+
+RETRIES = re.compile(r"\d+ retr(y|ies)")
+
+
+def top(mon) -> str:
+    return mon.bar().splitlines()[0]
+
+
+@pytest.mark.parametrize("columns", [80, 100])
+async def test_the_bar_keeps_the_link_the_retries_and_the_age_while_reads_are_retried(tmp_path, columns):
+    faults = Faults(seed=5)
+    async with monitor(tmp_path, faults=faults, size=(columns, 24), interval=0.1, timeout=0.1) as mon:
+        await mon.until(lambda: "ONLINE" in mon.bar())
+        faults.loss = 0.3  # a lossy link: reads retried, the link TIMING OUT now and then
+        # While it times out, the retry count is the telling part: it stays with the link state.
+        await mon.until(lambda: "TIMING OUT" in top(mon) and RETRIES.search(top(mon)), 60.0,
+                        message="TIMING OUT never shown with the retry count")
+        line = top(mon)
+        assert "data" in line and "READ-ONLY" in line, line
+        faults.loss = 0.0
+        # Steady again, the retries of the last minute still counted: what gave way is the address
+        # ("127.0.0.1:port"), and at 80 columns the retries' long wording; the model stays.
+        await mon.until(lambda: "ONLINE" in top(mon) and RETRIES.search(top(mon)), 30.0,
+                        message="ONLINE never shown with the retry count")
+        line = top(mon)
+        assert "data" in line and "READ-ONLY" in line and "cell-test" in line, line
+        assert "YRC1000" in line, line  # the model stays while it fits
+        assert "127.0.0.1" not in line, line
+        wording = r"retr(y|ies) in the last minute" if columns == 100 else r"retr(y|ies)/min"
+        assert re.search(wording, line), line
+
+
+class TrendsApp(App):
+    def compose(self) -> ComposeResult:
+        yield TrendPanel()
+
+
+@pytest.mark.parametrize("then", ["other keys", "close"])
+async def test_a_trend_row_gone_before_it_is_mounted_is_no_traceback(then):
+    trends = Trends()
+    for key, value in (("speed", 100.0), ("torque S", -4.0)):
+        trends.add(key, 1.0, value, "%")
+    app = TrendsApp()
+    async with app.run_test(size=(80, 6)) as pilot:
+        panel = app.query_one(TrendPanel)
+        panel.show(trends, ["speed"])
+        if then == "other keys":  # in the same moment: the speed row is removed before its Mount
+            panel.show(trends, ["torque S"])
+            await pilot.pause()
+            assert "torque S" in screen_text(app) and "-4 %" in screen_text(app), screen_text(app)
+        else:
+            app.exit()
+    # run_test re-raises what the app raised: before, NoMatches from TrendRow.on_mount.
+    assert app.return_code in (0, None)
