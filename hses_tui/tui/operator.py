@@ -122,7 +122,7 @@ class OperatorFlows:
         body = Text(f"{label}:  {show_value(old)}  ->  {show_value(new)}\n\n"
                     f"on {self.controller_name} ({self.address_label}); it is read again first, and "
                     "not written if it changed meanwhile.")
-        if not await self.push_screen_wait(Confirm(f"Write {address}?", body, "Write")):
+        if not await self.push_screen_wait(Confirm(f"Write {address}?", body, "Write", kind="write")):
             return
         await self.write_checked(str(address), old, new,
                                  lambda: read_one(client, var, index),
@@ -155,7 +155,8 @@ class OperatorFlows:
             named = self.context.label(_signal(byte * 10 + bit))  # "#27010 EXT START" or the number
             body = Text(f"Network input {named}: {'ON' if old >> bit & 1 else 'OFF'} -> {state}\n"
                         f"(I/O byte {byte}: {old:08b} -> {new:08b})")
-            if not await self.push_screen_wait(Confirm(f"Set {signal} {state}?", body, f"Set {state}")):
+            if not await self.push_screen_wait(Confirm(f"Set {signal} {state}?", body, f"Set {state}",
+                                                       kind="write")):
                 return
             await self.write_checked(f"IO{byte} ({signal})", old, new, lambda: client.read_io(byte),
                                      lambda: client.write_io(byte, new), new)
@@ -258,9 +259,10 @@ class OperatorFlows:
                            "Nothing has been sent.")
             if not await self.push_screen_wait(Confirm(
                     f"{what}: the controller will refuse it", warning, "Send anyway",
-                    cancelled=f"{what}: not sent (the controller would refuse: {refusal})")):
+                    cancelled=f"{what}: not sent (the controller would refuse: {refusal})", kind="control")):
                 return
-        elif not await self.push_screen_wait(Confirm(f"{what}?", Text(f"{body}\n\n{where}"), "Send")):
+        elif not await self.push_screen_wait(Confirm(f"{what}?", Text(f"{body}\n\n{where}"), "Send",
+                                                     kind="control")):
             return
         self._said(await self.session.actions.control(what, call, old, new, command=CONTROL_COMMANDS[name]))
 

@@ -4,6 +4,11 @@
    while reads are retried; the address and the model give way first, one at a time.
 4. A trend row taken away before its Mount is handled (the app closing right after it started,
    the trended keys changed in the same moment) is no traceback.
+2a. Esc in the variable editor (before its confirmation) closes it and says "cancelled, nothing
+   sent", as a cancelled confirmation does (9f1c413).
+3. A control command cancelled is logged as CONTROL (a refused one too), a write as WRITE.
+5. Another I/O area: the cursor starts on its first byte (the page shown is the area's first),
+   not on the row number it had in the area left.
 """
 
 from __future__ import annotations
@@ -12,9 +17,13 @@ import re
 
 import pytest
 from textual.app import App, ComposeResult
+from textual.widgets import DataTable, Select
+from test_tui_writes import open_editor, replace_text, writes_sent
 from tui_helpers import monitor, screen_text
 
 from hses_tui.sim import Faults
+from hses_tui.tui.screens.dialogs import Confirm
+from hses_tui.tui.screens.editor import VariableEditor
 from hses_tui.tui.trend_series import Trends
 from hses_tui.tui.widgets.trends import TrendPanel
 
@@ -71,3 +80,53 @@ async def test_a_trend_row_gone_before_it_is_mounted_is_no_traceback(then):
             app.exit()
     # run_test re-raises what the app raised: before, NoMatches from TrendRow.on_mount.
     assert app.return_code in (0, None)
+
+
+async def test_another_io_area_puts_the_cursor_on_its_first_byte(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("io")
+        panel = mon.app.panel("io")
+        table = panel.query_one("#io-table", DataTable)
+        await mon.until(lambda: table.row_count == panel.page)
+        table.focus()
+        await mon.press("down", "down", "down", "right", "right", "right", "right")  # bit 1 of row 3
+        await mon.until(lambda: panel.byte_under_cursor() == panel.start + 3)
+        other = panel.areas[1]
+        panel.query_one("#area", Select).value = other.name  # the operator's choice in the list
+        await mon.until(lambda: panel.area is other and not panel._kept_rows
+                        and f"b{other.first}" in table.rows, message=f"the {other.name} area never came")
+        # Where the area's first page starts; the column (the bit looked at) stays.
+        assert panel.byte_under_cursor() == other.first, (panel.byte_under_cursor(), other.first)
+        assert table.cursor_column == 4
+        assert f"#{other.first * 10 + 1:05d}" in mon.text(), mon.text()  # the line under the table
+
+
+def cancels(mon) -> list[tuple[str, str]]:
+    return [(e.kind, e.text) for e in mon.app.session.events if "cancelled" in e.text or "not sent" in e.text]
+
+
+async def test_esc_in_the_variable_editor_says_cancelled_nothing_sent(tmp_path):
+    async with monitor(tmp_path, allow_writes=True) as mon:
+        await open_editor(mon, "B005")
+        await replace_text(mon, "#value", "7")
+        await mon.press("escape")
+        await mon.until(lambda: not isinstance(mon.app.screen, VariableEditor), message="Esc left the editor open")
+        await mon.until(lambda: "Edit B005: cancelled, nothing sent" in mon.notes(),
+                        message=f"the cancel was not said: {mon.notes()}")
+        assert cancels(mon) == [("write", "Edit B005: cancelled, nothing sent")]
+        assert writes_sent(mon) == []
+        # Its slot is given back: the editor opens again.
+        await open_editor(mon, "B005")
+
+
+async def test_a_control_command_cancelled_is_logged_as_control(tmp_path):
+    async with monitor(tmp_path, allow_control=True) as mon:  # TEACH: servo power would be refused
+        await mon.press("o")
+        await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+        await mon.press("enter")  # on Cancel
+        await mon.until(lambda: cancels(mon), message="the cancel was not logged")
+        assert [kind for kind, _ in cancels(mon)] == ["control"], cancels(mon)
+        await mon.show("log")
+        await mon.until(lambda: any("CONTROL" in line and "servo power: not sent" in line
+                                    for line in mon.text().splitlines()), message="not CONTROL on the Log")
+        assert mon.sim.counters.controls == []

@@ -28,6 +28,8 @@ class Dialog(ModalScreen[Result]):
     CANCELLED: Any = None
     #: Said (a toast and the Log) when the dialog is cancelled; "" says nothing (the caller does).
     cancel_words = ""
+    #: The Log's source of that line: the kind of work cancelled ("control", "write", "file").
+    cancel_kind = "app"
 
     @staticmethod
     def buttons(ok: str = "OK", variant: str = "primary") -> ComposeResult:
@@ -55,7 +57,7 @@ class Dialog(ModalScreen[Result]):
         words, self.cancel_words = self.cancel_words, ""  # said once (Esc pressed twice)
         if words:
             self.app.notify(words, title="Cancelled", markup=False, timeout=5)
-            self.app.log_event("app", words)  # type: ignore[attr-defined]
+            self.app.log_event(self.cancel_kind, words)  # type: ignore[attr-defined]
         self.dismiss(self.CANCELLED)
 
 
@@ -72,8 +74,9 @@ class Confirm(Dialog[bool]):
     DEFAULT_CSS = "Confirm #hint { margin-top: 1; }"
 
     def __init__(self, title: str, body: Text | str, confirm: str = "Confirm",
-                 cancelled: str | None = None) -> None:
+                 cancelled: str | None = None, kind: str = "app") -> None:
         super().__init__()
+        self.cancel_kind = kind
         self.title_text = title
         self.body = safe(body)  # may quote controller text
         self.confirm_label = confirm
@@ -100,8 +103,9 @@ class TypedConfirm(Dialog[bool]):
     CANCELLED = False
 
     def __init__(self, title: str, body: Text | str, word: str, confirm: str = "Confirm",
-                 cancelled: str | None = None) -> None:
+                 cancelled: str | None = None, kind: str = "app") -> None:
         super().__init__()
+        self.cancel_kind = kind
         self.title_text = title
         self.body = safe(body)  # may quote controller text
         self.word = word

@@ -61,6 +61,9 @@ class VariableEditor(Dialog["Any | None"]):
         self._frame = getattr(old, "frame", None)  # the frame the fields are in
         self.encoding = encoding
         self.s_width = s_width
+        # Esc or Cancel before the confirmation is said like a cancelled confirmation (dialogs.py):
+        # closed with nothing said looked like "nothing happened".
+        self.cancel_words, self.cancel_kind = f"Edit {address}: cancelled, nothing sent", "write"
 
     @property
     def var(self) -> VarType:

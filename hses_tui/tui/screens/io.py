@@ -155,6 +155,10 @@ class IOScreen(NamedPages):
                 self._close_filter()
                 self.area = area
                 self.start = area.first
+                # The area opens on its first page: the cursor on its first byte, in the column
+                # it was in (the row number of the area left means nothing here).
+                self._cursor_at = area.first
+                self._column_to = self.query_one("#io-table", DataTable).cursor_column
                 self._kept_rows = bool(self.values)
                 self._label()
                 self.hses.poll_now()
