@@ -330,3 +330,66 @@ async def test_small_files_one_after_another_arm_no_timer_each(monkeypatch) -> N
             assert await client.read_file("MASTER.JBI") == expected
         # Before: a timer per transfer (call_later, a heap push, a cancel): 50.
         assert armed[0] <= 5, armed[0]
+
+
+def count_awaited_outcomes(monkeypatch) -> list[int]:
+    """How many times a task waited on a transfer's outcome (each a wake-up of the task later)."""
+    from hses_tui.client import waiter
+
+    calls = [0]
+    original = waiter.Waiter.add_done_callback
+
+    def counted(self, fn, *, context=None) -> None:
+        calls[0] += 1
+        original(self, fn, context=context)
+
+    monkeypatch.setattr(waiter.Waiter, "add_done_callback", counted)
+    return calls
+
+
+async def test_small_files_in_a_follow_are_done_in_the_task_with_no_wake_up_each(
+        tmp_path: Path, monkeypatch) -> None:
+    from hses_tui.client import transport
+
+    # Generous bounds: on a loaded machine the simulator's thread may wait for a core a while.
+    monkeypatch.setattr(transport, "_FOLLOW_WAIT_S", 2.0, raising=False)
+    monkeypatch.setattr(transport, "_FOLLOW_BUDGET_S", 60.0, raising=False)
+    source = tmp_path / "UP.JBI"
+    source.write_bytes(job_of(300))
+    async with on_its_own_thread() as (sim, client):
+        expected = sim.state.files.get("MASTER.JBI")
+        awaited = count_awaited_outcomes(monkeypatch)
+        callbacks = count_reader_callbacks(monkeypatch)
+        for n in range(20):
+            assert await client.read_file("MASTER.JBI") == expected
+            assert await client.upload(source, f"UP{n:02d}.JBI") == f"UP{n:02d}.JBI"
+        assert all(sim.state.files.get(f"UP{n:02d}.JBI") == source.read_bytes() for n in range(20))
+        stats = client.stats
+        assert stats.discarded_late == stats.discarded_duplicate == stats.discarded_foreign == 0
+    # Before: each file's outcome awaited, its task woken by the answer's callback: 40. Now the
+    # files after the first are read by the task itself inside the reader callback's follow.
+    assert awaited[0] <= 3 and callbacks[0] <= 3, (awaited[0], callbacks[0])
+
+
+async def test_robot_port_reads_go_on_during_small_files_followed_in_the_task() -> None:
+    # The default bounds: the task reads its files inside the follow's 2 ms at most, then the
+    # loop has its turn (HOLD and the screen wait no longer than that).
+    async with on_its_own_thread() as (sim, client):
+        expected = sim.state.files.get("MASTER.JBI")
+        done = asyncio.Event()
+        reads = [0]
+
+        async def poll() -> None:
+            while not done.is_set():
+                assert (await client.read_status()) is not None
+                reads[0] += 1
+
+        poller = asyncio.ensure_future(poll())
+        await wait_until(lambda: reads[0] >= 1)
+        before = reads[0]
+        for _ in range(300):
+            assert await client.read_file("MASTER.JBI") == expected
+        during = reads[0] - before
+        done.set()
+        await poller
+    assert during >= 2, during  # the reads came between the files, not after them

@@ -102,41 +102,48 @@ class _Transfer:
         exchange.handler = self._on_answer
         exchange.on_abort = self.fail
 
-    async def run(self, first: bytes | None = None) -> Any:
-        """Send ``first`` (None: the caller sent the opening request already, just before making
-        this transfer, so that the controller starts on it meanwhile) and wait for the outcome.
-
-        A cancelled task gets a CancelledError whose argument is the TransferCancelled that says
-        what became of the transfer (the CLI prints it after ctrl-c).
-        """
+    def begin(self) -> Waiter:
+        """On a loop: make this the transfer under way (followed from its port's reader callback,
+        ``transport.Port._follow``; looked at by its port's timer, ``Port.watch``) and return
+        its outcome, which the caller's own coroutine awaits, with ``end`` in a ``finally``: no
+        coroutine of the transfer's own (a small job file is one block and pays every coroutine
+        layer per round trip: bench 4). The opening request has been sent. Begun inside the
+        port's follow (the task resumed by it), the answers are read at once, in the task, for
+        what is left of the follow's budget (``Port.follow_now``): a small file is then done
+        before this returns, and the outcome need not be awaited. A cancelled task raises
+        ``interrupted``'s error."""
         self.client._transfer = self
-        try:
-            if first is not None:
-                self.send(first)
-            port = self.exchange.channel
-            if getattr(port, "receive_one", None) is not None:  # the blocking driver's port
-                return self._run_blocking(port)
-            port.follow = self  # its reader callback waits for our next block (transport.py)
-            self._watched = True
-            port.watch(self.timeout)  # progress checks: the port's timer, armed if need be
-            try:
-                return await self.outcome
-            except asyncio.CancelledError as cancel:
-                if cancel.args:
-                    raise
-                raise asyncio.CancelledError(self.cancelled("interrupted")) from None
-        finally:
-            self._watched = False
-            exchange = self.exchange
-            exchange.handler = None
-            exchange.on_abort = None
-            if exchange.channel.follow is self:
-                exchange.channel.follow = None
-            if self.client._transfer is self:
-                self.client._transfer = None
+        port = self.exchange.channel
+        port.follow = self
+        self._watched = True
+        port.watch(self.timeout)  # progress checks: the port's timer, armed if need be
+        if port._follow_end:
+            port.follow_now(self)
+        return self.outcome
+
+    def end(self) -> None:
+        """The transfer is over (or its task cancelled): nothing follows or watches it any more;
+        the caller closes the exchange next."""
+        self._watched = False
+        exchange = self.exchange
+        exchange.handler = None
+        exchange.on_abort = None
+        port = exchange.channel
+        if port.follow is self:
+            port.follow = None
+        client = self.client
+        if client._transfer is self:
+            client._transfer = None
+
+    def interrupted(self, cancel: BaseException) -> BaseException:
+        """What the awaiting task raises when cancelled: a CancelledError whose argument is the
+        TransferCancelled that says what became of the transfer (the CLI prints it)."""
+        if cancel.args:
+            return cancel
+        return asyncio.CancelledError(self.cancelled("interrupted"))
 
     def run_now(self) -> Any:
-        """``run`` on the blocking driver's port, as a plain function (no coroutine per
+        """The transfer on the blocking driver's port, as a plain function (no coroutine per
         transfer): the opening request has been sent; read the port until the outcome."""
         client = self.client
         client._transfer = self

@@ -705,22 +705,17 @@ class HSESClient:
         async with self._file_lock:
             return await _files.list_files(self, pattern)
 
-    async def read_file(self, name: str, progress: Progress | None = None) -> bytes:
+    # read_file, download and upload return the files module's own coroutine, which takes the
+    # file lock itself: one coroutine per file, not one per layer (a small job file is one
+    # block and pays each layer per round trip: bench 4). Nothing runs before it is awaited.
+    def read_file(self, name: str, progress: Progress | None = None) -> Awaitable[bytes]:
         """The whole content of one controller file (in memory)."""
-        # The lock's acquire and release without ``async with`` (two coroutines less per file:
-        # a small job file is one block, bench 4); the same lock, the same order.
-        lock = self._file_lock
-        await lock.acquire()
-        try:
-            return await _files.read_file(self, name, progress)
-        finally:
-            lock.release()
+        return _files.read_file(self, name, progress, self._file_lock)
 
-    async def download(self, name: str, dest: "str | Path", progress: Progress | None = None,
-                       overwrite: bool = False) -> Path:
+    def download(self, name: str, dest: "str | Path", progress: Progress | None = None,
+                 overwrite: bool = False) -> Awaitable[Path]:
         """Save a controller file into folder or file ``dest``; atomic, never a partial file."""
-        async with self._file_lock:
-            return await _files.download(self, name, Path(dest), progress, overwrite)
+        return _files.download(self, name, dest, progress, overwrite, self._file_lock)
 
     async def download_cmos_backup(self, dest: "str | Path", progress: Progress | None = None,
                                    overwrite: bool = False,
@@ -733,18 +728,10 @@ class HSESClient:
             return await _files.download_cmos_backup(self, Path(dest), progress, overwrite,
                                                      first_block_timeout)
 
-    async def upload(self, local_path: "str | Path", name: str | None = None,
-                     progress: Progress | None = None) -> str:
+    def upload(self, local_path: "str | Path", name: str | None = None,
+               progress: Progress | None = None) -> Awaitable[str]:
         """Load a local file into the controller (a write). Returns the name it was stored as."""
-        path = local_path if isinstance(local_path, Path) else Path(local_path)
-        if not self.permissions.writes:
-            self.check_permitted(Kind.WRITE, f"upload {name or path.name}")
-        lock = self._file_lock  # as read_file
-        await lock.acquire()
-        try:
-            return await _files.upload(self, path, name, progress)
-        finally:
-            lock.release()
+        return _files.upload(self, local_path, name, progress, self._file_lock)
 
     async def delete(self, name: str) -> None:
         """Delete a controller file (a write: sent once, OutcomeUnknown on timeout)."""

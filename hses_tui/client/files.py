@@ -18,9 +18,9 @@ import logging
 import os
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Any, Callable, Coroutine
 
-from hses_tui.protocol import (ControllerError, InvalidRequest, Service, UnknownStatus,
+from hses_tui.protocol import (ControllerError, InvalidRequest, Kind, Service, UnknownStatus,
                                check_file_name, encode_name, file_data, file_request,
                                parse_file_list)
 from hses_tui.protocol.framing import ANSWER_STATUSES, LAST_BLOCK, MAX_DATA
@@ -101,31 +101,58 @@ def _no_answer(client: "HSESClient", label: str, attempts: int,
 
 async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes, label: str,
                           progress: Progress | None, *, first_timeout: float | None = None,
-                          attempts: int | None = None) -> bytes:
+                          attempts: int | None = None, lock: "asyncio.Lock | None" = None,
+                          name: str | None = None) -> bytes:
     """Run a controller -> PC transfer (list or save) and return the concatenated data.
-    (``receive_now`` is the same for the blocking driver, as a plain function.)"""
-    channel = client._file_channel()
-    attempts = 1 + client.config.retries if attempts is None else attempts
-    for attempt in range(attempts):
-        if attempt:
-            client.stats.retries += 1
-        exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
-        timed_out = False
-        try:
+
+    The whole read is this one coroutine: the file lock (``lock``, taken here when given), each
+    attempt's transfer awaited here (``_Transfer.begin``); a small job file is one block and
+    would pay every coroutine layer per round trip (bench 4). ``name``: a file's save, its name
+    checked here (``payload`` and ``label`` follow from it). ``receive_now`` is the same for the
+    blocking driver, as a plain function; its own coroutines (a list) come here too and run
+    their transfer with ``run_now``."""
+    if name is not None:
+        name = check_file_name(name)
+        payload = _checked_name_bytes(client, name)
+        label = f"download {name}"
+    if lock is not None:
+        await lock.acquire()
+    try:
+        channel = client._file_channel()
+        blocking = getattr(channel, "open_now", None) is not None  # the blocking driver's
+        attempts = 1 + client.config.retries if attempts is None else attempts
+        for attempt in range(attempts):
+            if attempt:
+                client.stats.retries += 1
+            exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
+            timed_out = False
             try:
-                transfer = _start_download(client, exchange, service, payload, label, progress,
-                                           first_timeout)
-                return await transfer.run()
-            except NothingArrived:
-                timed_out = True  # nothing came: start again with a new id (a list/save only reads)
-            except (TransferError, UnknownStatus, asyncio.CancelledError):
-                timed_out = True  # blocks for this id may still come: retire it (quarantine)
-                raise
-            except OSError as exc:
-                raise _unreachable(client, label, exc) from None
-        finally:
-            exchange.close(timed_out=timed_out)
-    raise _no_answer(client, label, attempts, first_timeout)
+                try:
+                    transfer = _start_download(client, exchange, service, payload, label,
+                                               progress, first_timeout)
+                    if blocking:
+                        return transfer.run_now()
+                    try:
+                        outcome = transfer.begin()
+                        # Done already when begun inside the port's follow (Port.follow_now).
+                        return outcome.result() if outcome.done() else await outcome
+                    except asyncio.CancelledError as cancel:
+                        raise transfer.interrupted(cancel) from None
+                    finally:
+                        transfer.end()
+                except NothingArrived:
+                    timed_out = True  # nothing came: again with a new id (a list/save only reads)
+                except (TransferError, UnknownStatus, asyncio.CancelledError):
+                    timed_out = True  # blocks for this id may still come: retire it (quarantine)
+                    raise
+                except OSError as exc:
+                    raise _unreachable(client, label, exc) from None
+            finally:
+                exchange.close(timed_out=timed_out)
+        raise _no_answer(client, label, attempts, first_timeout)
+    finally:
+        if lock is not None:
+            lock.release()
 
 
 def receive_now(client: "HSESClient", service: Service, payload: bytes, label: str,
@@ -176,10 +203,11 @@ async def list_files(client: "HSESClient", pattern: str = "*.JBI") -> FileListin
     return FileListing(names, refused)
 
 
-async def read_file(client: "HSESClient", name: str, progress: Progress | None = None) -> bytes:
-    name = check_file_name(name)
-    return await _receive_blocks(client, Service.FILE_SAVE, _checked_name_bytes(client, name),
-                                 f"download {name}", progress)
+def read_file(client: "HSESClient", name: str, progress: Progress | None = None,
+              lock: "asyncio.Lock | None" = None) -> Coroutine[Any, Any, bytes]:
+    """The coroutine that reads one controller file, under ``lock`` when given (the client's
+    file lock): ``_receive_blocks`` itself, not a coroutine around it (bench 4)."""
+    return _receive_blocks(client, Service.FILE_SAVE, b"", "", progress, lock=lock, name=name)
 
 
 def read_file_now(client: "HSESClient", name: str, progress: Progress | None = None) -> bytes:
@@ -245,12 +273,19 @@ def _download_target(name: str, dest: Path, overwrite: bool) -> Path:
     return target
 
 
-async def download(client: "HSESClient", name: str, dest: Path, progress: Progress | None,
-                   overwrite: bool) -> Path:
-    target = _download_target(name, dest, overwrite)
-    data = await read_file(client, name, progress)
-    write_atomically(target, data, overwrite=overwrite)
-    return target
+async def download(client: "HSESClient", name: str, dest: "str | Path", progress: Progress | None,
+                   overwrite: bool, lock: "asyncio.Lock | None" = None) -> Path:
+    """Save one controller file into folder or file ``dest``, under ``lock`` when given."""
+    if lock is not None:
+        await lock.acquire()
+    try:
+        target = _download_target(name, Path(dest), overwrite)
+        data = await _receive_blocks(client, Service.FILE_SAVE, b"", "", progress, name=name)
+        write_atomically(target, data, overwrite=overwrite)
+        return target
+    finally:
+        if lock is not None:
+            lock.release()
 
 
 def download_now(client: "HSESClient", name: str, dest: Path, progress: Progress | None,
@@ -360,25 +395,49 @@ def _start_upload(client: "HSESClient", exchange: "Exchange", label: str, name_b
     return Upload(client, exchange, label, blocks, datagrams, len(data), progress)
 
 
-async def upload(client: "HSESClient", local_path: Path, name: str | None,
-                 progress: Progress | None) -> str:
-    name, data, name_bytes = _upload_source(client, local_path, name)
-    channel = client._file_channel()
-    service = Service.FILE_LOAD
-    label = f"upload {name}"
-    exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
-    timed_out = False
+async def upload(client: "HSESClient", local_path: "str | Path", name: str | None,
+                 progress: Progress | None, lock: "asyncio.Lock | None" = None) -> str:
+    """Load a local file into the controller (a write: permitted or refused first), under
+    ``lock`` when given; the whole upload is this one coroutine (``_receive_blocks``' why)."""
+    path = local_path if isinstance(local_path, Path) else Path(local_path)
+    if not client.permissions.writes:
+        client.check_permitted(Kind.WRITE, f"upload {name or path.name}")
+    if lock is not None:
+        await lock.acquire()
     try:
+        name, data, name_bytes = _upload_source(client, path, name)
+        channel = client._file_channel()
+        service = Service.FILE_LOAD
+        label = f"upload {name}"
+        exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
+        timed_out = False
         try:
-            await _start_upload(client, exchange, label, name_bytes, data, progress).run()
-        except (TransferError, asyncio.CancelledError):
-            timed_out = True  # ACKs for this id may still come: retire it (quarantine)
-            raise
-        except OSError as exc:
-            raise _unreachable(client, label, exc) from None
-        return name
+            try:
+                transfer = _start_upload(client, exchange, label, name_bytes, data, progress)
+                if getattr(channel, "open_now", None) is not None:  # the blocking driver's
+                    transfer.run_now()
+                    return name
+                try:
+                    outcome = transfer.begin()
+                    if outcome.done():  # begun inside the port's follow (Port.follow_now)
+                        outcome.result()
+                    else:
+                        await outcome
+                except asyncio.CancelledError as cancel:
+                    raise transfer.interrupted(cancel) from None
+                finally:
+                    transfer.end()
+            except (TransferError, asyncio.CancelledError):
+                timed_out = True  # ACKs for this id may still come: retire it (quarantine)
+                raise
+            except OSError as exc:
+                raise _unreachable(client, label, exc) from None
+            return name
+        finally:
+            exchange.close(timed_out=timed_out)
     finally:
-        exchange.close(timed_out=timed_out)
+        if lock is not None:
+            lock.release()
 
 
 def upload_now(client: "HSESClient", local_path: Path, name: str | None,

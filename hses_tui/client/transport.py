@@ -153,6 +153,9 @@ class Port:
         self._skip = 0
         self._backoff = 1
         self._wait_set = False  # SO_RCVTIMEO = _FOLLOW_WAIT_S (no effect while non-blocking)
+        # While ``_follow`` runs (the socket blocking, with the wait): when its budget ends. The
+        # task it resumes may read on until then (``follow_now``); 0 outside a follow.
+        self._follow_end = 0.0
         # One timer for the progress checks of the transfers on this port, one after another
         # (a timer per small file was a call_later, a heap push and a cancel each: benchmark 4).
         self._watch: Any = None
@@ -210,19 +213,18 @@ class Port:
                 return
             self._wait_set = True
         recvfrom = sock.recvfrom
-        end = _monotonic() + _FOLLOW_BUDGET_S
+        self._follow_end = _monotonic() + _FOLLOW_BUDGET_S
         sock.setblocking(True)
         try:
             while True:
                 transfer = self.follow
-                if transfer is None or self.closed or transfer.outcome.done():
+                if (transfer is None or self.closed or transfer.outcome.done()
+                        or _monotonic() >= self._follow_end):  # follow_now may have ended it
                     return
                 try:
                     data, addr = recvfrom(_RECV_SIZE)
                 except (BlockingIOError, TimeoutError):  # nothing within the wait
-                    self.missed += 1
-                    self._skip = self._backoff
-                    self._backoff = min(self._backoff * 2, _FOLLOW_BACKOFF_MAX)
+                    self._saw_nothing()
                     return
                 except InterruptedError:
                     continue
@@ -230,11 +232,46 @@ class Port:
                     return
                 self._backoff = 1
                 self._dispatch(data, addr, True)
-                if _monotonic() >= end:
-                    return
         finally:
+            self._follow_end = 0.0
             if not self.closed:
                 sock.setblocking(False)  # the loop's reads never block
+
+    def follow_now(self, transfer: Any) -> None:
+        """``_follow`` from the task: a transfer begun by the task that ``_follow`` resumed (the
+        next small file, its request just sent) reads its answers here, in that task, for what
+        is left of ``_follow``'s budget: the file is done with no wait on its outcome, no
+        wake-up of the task and no loop pass (benchmark 4: a small job file is one block, and
+        the task's wake-up per file was most of what the asyncio client ran beyond the blocking
+        driver). Outside ``_follow`` (the socket not blocking) it does nothing. Every datagram is
+        sorted as in ``_on_readable``; a wait that sees nothing ends the follow (the task then
+        awaits the outcome, and ``_follow`` gives the loop its turn)."""
+        end = self._follow_end
+        if not end or transfer is not self.follow:
+            return
+        recvfrom = self.sock.recvfrom
+        outcome = transfer.outcome
+        while not outcome.done() and not self.closed:
+            if _monotonic() >= end:
+                return
+            try:
+                data, addr = recvfrom(_RECV_SIZE)
+            except (BlockingIOError, TimeoutError):
+                self._saw_nothing()
+                self._follow_end = 0.0
+                return
+            except InterruptedError:
+                continue
+            except OSError:
+                return
+            self._backoff = 1
+            self._dispatch(data, addr, True)
+
+    def _saw_nothing(self) -> None:
+        """A follow's wait saw nothing: the next datagrams come through the loop (doubling)."""
+        self.missed += 1
+        self._skip = self._backoff
+        self._backoff = min(self._backoff * 2, _FOLLOW_BACKOFF_MAX)
 
     def watch(self, within: float) -> None:
         """Have the progress of the transfer under way (``follow``) looked at ``within`` seconds
