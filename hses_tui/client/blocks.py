@@ -5,7 +5,8 @@ the datagram callback, before any bookkeeping, instead of waking a coroutine per
 caller, awaiting the outcome, is resumed in the callback that brings the last one (waiter.py).
 While a transfer runs on a loop, its port's reader callback waits briefly for the next block
 itself (``transport.Port._follow``, bounded): a fast controller's blocks come in a few
-callbacks, not one pass of the event loop each. On the blocking driver the transfer reads its
+callbacks, not one pass of the event loop each, and the next small file, begun by the task that
+callback resumed, reads its own answers within the same bound (``Port.follow_now``). On the blocking driver the transfer reads its
 port itself (``run_now``). The rules below are the same on both.
 
 The file port counts in ``client.stats`` but does not move the link state (ONLINE / TIMING OUT
