@@ -80,7 +80,7 @@ def _start_download(client: "HSESClient", exchange: "Exchange", service: Service
                     first_timeout: float | None) -> Download:
     """Send the request first: the transfer is set up while the controller works on it (nothing
     is read before the transfer takes its answers)."""
-    exchange.send(file_request(service, exchange.request_id, payload))
+    exchange.channel.send(file_request(service, exchange.request_id, payload))  # no Exchange hop
     return Download(client, exchange, service, label, progress, first_timeout)
 
 
@@ -135,7 +135,7 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
                     try:
                         outcome = transfer.begin()
                         # Done already when begun inside the port's follow (Port.follow_now).
-                        return outcome.result() if outcome.done() else await outcome
+                        return outcome.result() if outcome._state else await outcome
                     except asyncio.CancelledError as cancel:
                         raise transfer.interrupted(cancel) from None
                     finally:
@@ -379,7 +379,7 @@ def _start_upload(client: "HSESClient", exchange: "Exchange", label: str, name_b
     service = Service.FILE_LOAD
     request_id = exchange.request_id
     request = file_request(service, request_id, name_bytes)
-    exchange.send(request)
+    exchange.channel.send(request)  # no Exchange hop
     size = len(data)
     if size <= MAX_DATA:  # one block (every job file): no loop, no slicing
         return Upload(client, exchange, label, [0, 1 | LAST_BLOCK],
@@ -419,7 +419,7 @@ async def upload(client: "HSESClient", local_path: "str | Path", name: str | Non
                     return name
                 try:
                     outcome = transfer.begin()
-                    if outcome.done():  # begun inside the port's follow (Port.follow_now)
+                    if outcome._state:  # done: begun inside the port's follow (Port.follow_now)
                         outcome.result()
                     else:
                         await outcome

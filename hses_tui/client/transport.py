@@ -218,7 +218,7 @@ class Port:
         try:
             while True:
                 transfer = self.follow
-                if (transfer is None or self.closed or transfer.outcome.done()
+                if (transfer is None or self.closed or transfer.outcome._state  # done
                         or _monotonic() >= self._follow_end):  # follow_now may have ended it
                     return
                 try:
@@ -251,7 +251,7 @@ class Port:
             return
         recvfrom = self.sock.recvfrom
         outcome = transfer.outcome
-        while not outcome.done() and not self.closed:
+        while not outcome._state and not self.closed:  # the Waiter's state: no call per datagram
             if _monotonic() >= end:
                 return
             try:

@@ -36,6 +36,8 @@ def _current_task(loop):
 class Waiter:
     """One answer to wait for, with a deadline the channel's timer enforces."""
 
+    # ``_state`` is 0 while pending: the file port's follow and the transfers read it directly
+    # (transport.py, files.py), once per datagram or file, rather than calling ``done()``.
     __slots__ = ("_loop", "_state", "_result", "_exception", "_callbacks", "deadline",
                  "_asyncio_future_blocking")
 
