@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-from typing import Any, AsyncIterator
+from typing import Any, AsyncIterator, Awaitable
 
 from hses_tui.client.errors import TransferCancelled
 from hses_tui.context import ControllerFiles, JobListing, Names, cached_job, cached_names, load_job, load_names
@@ -102,12 +102,13 @@ class ScreenContext:
         return work.what if work is not None else ""
 
     @contextlib.asynccontextmanager
-    async def operators(self, what: str, passing: bool = False) -> AsyncIterator[None]:
+    async def operators(self, what: str, passing: bool = False) -> AsyncIterator["_Work"]:
         """The operator's file work (a list, a preview, a transfer, a delete): ours gives way, and
         theirs goes one at a time in the order it came, so ``operator_work`` names the one on the
         port (several may be under way: a download asked for while a list runs waits behind it).
         One stopped while waiting never starts: TransferCancelled at its turn. ``passing``: a
-        preview, which gives way to the operator's next file work too."""
+        preview, which gives way to the operator's next file work too. Its call awaited through
+        the work's ``run`` is cancelled by Esc also before its transfer begins."""
         work = _Work(what, passing)
         self.give_way()
         self._operator_work.append(work)
@@ -118,7 +119,7 @@ class ScreenContext:
                 if work.stopped:
                     raise TransferCancelled(f"{what}: {work.stopped}")
                 work.on_port = True
-                yield
+                yield work
         finally:
             self._operator_work.remove(work)
 
@@ -150,9 +151,17 @@ class ScreenContext:
                 if not work.stopped:
                     work.stopped = "cancelled by the operator"
                     said.append(f"{work.what}: cancelled by the operator before it started")
-            elif (client is not None and not self._in_transfer and getattr(client, "transferring", False)
-                  and client.cancel_transfer("cancelled by the operator")):
-                said.append(f"{work.what}: cancelled by the operator")
+            elif client is not None and not self._in_transfer and getattr(client, "transferring", False):
+                if client.cancel_transfer("cancelled by the operator"):
+                    said.append(f"{work.what}: cancelled by the operator")
+            elif (work.task is not None and not work.task.done() and not work.stopped
+                  and not getattr(client, "transferring", False)):
+                # Its turn came, no transfer begun (the port still held by ours giving way, a
+                # request id): its first request is not out, nothing of it can be kept. Only a
+                # transfer's work has a task (``run``); a delete is one request: never cut.
+                work.stopped = "cancelled by the operator"
+                work.task.cancel()
+                said.append(f"{work.what}: cancelled by the operator before it started")
         return said
 
     def _busy(self) -> bool:
@@ -322,12 +331,27 @@ class _Work:
     """One piece of the operator's file work: ``on_port`` once its turn came; ``stopped``: why it
     will never start (Esc, or a preview giving way), "" while it may."""
 
-    __slots__ = ("what", "passing", "on_port", "stopped")
+    __slots__ = ("what", "passing", "on_port", "stopped", "task")
 
     def __init__(self, what: str, passing: bool) -> None:
         self.what, self.passing = what, passing
         self.on_port = False
         self.stopped = ""
+        self.task: asyncio.Task[Any] | None = None
+
+    async def run(self, call: Awaitable[Any]) -> Any:
+        """``call``'s result, awaited as a task of its own: Esc before its transfer begins cancels
+        that task (``cancel_operator_work``), said as TransferCancelled like an Esc during it."""
+        task = self.task = asyncio.ensure_future(call)
+        try:
+            return await task
+        except asyncio.CancelledError:
+            outer = asyncio.current_task()
+            if self.stopped and task.cancelled() and not (outer is not None and outer.cancelling()):
+                raise TransferCancelled(f"{self.what}: {self.stopped}") from None
+            raise  # the app closing: the worker itself is cancelled
+        finally:
+            self.task = None
 
 
 class _Behind:

@@ -59,8 +59,8 @@ class FileFlows:
             return
         panel.show_problem(f"reading the list of {pattern} ...")
         try:
-            async with self.context.operators(f"file list {pattern}"):  # before the background's name files
-                names = await self.client.list_files(pattern)
+            async with self.context.operators(f"file list {pattern}") as work:  # before the background's name files
+                names = await work.run(self.client.list_files(pattern))
         except (HSESError, ValueError) as error:
             panel.show_problem(explain(error, f"file list {pattern}"))
             return
@@ -82,12 +82,13 @@ class FileFlows:
         for line in cancelled:
             self.log_event("file", line)
 
-    async def _on_port(self: "AppShell", what: str, action: Any, *args: Any) -> Outcome:
+    async def _on_port(self: "AppShell", what: str, action: Any, *args: Any, transfer: bool = True) -> Outcome:
         """``action``'s outcome, in its turn after the operator's file work before it (a list, a
-        preview); cancelled while waiting (Esc): nothing was sent."""
+        preview); cancelled while waiting (Esc): nothing was sent. A ``transfer`` is cancelled by
+        Esc also in its turn before its first request (a delete, one request, never is)."""
         try:
-            async with self.context.operators(what):
-                return await action(*args)
+            async with self.context.operators(what) as work:
+                return await (work.run(action(*args)) if transfer else action(*args))
         except TransferCancelled as error:
             return Outcome.failed(error, what)
 
@@ -175,7 +176,7 @@ class FileFlows:
             body = Text(f"Delete {name} from {self.controller_name}? This cannot be undone.")
             if not await self.push_screen_wait(TypedConfirm(f"Delete {name}?", body, name, "Delete")):
                 return
-            outcome = await self._on_port(f"delete {name}", self.session.actions.delete, name)
+            outcome = await self._on_port(f"delete {name}", self.session.actions.delete, name, transfer=False)
             self._said(outcome)
             if outcome.done:
                 self.list_files(self.panel("files").pattern)

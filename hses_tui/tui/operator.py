@@ -268,9 +268,11 @@ class OperatorFlows:
 
     async def _job_names(self: "AppShell", client: Any) -> list[str] | None:
         """The controller's jobs (a file list: a read), ``.JBI`` stripped, in name order; None
-        (and said) when the list cannot be read."""
+        (and said) when the list cannot be read. The operator's file work (tui/context.py): the
+        app's own name files give way to it, the Files screen names it, Esc cancels it."""
         try:
-            names = await client.list_files("*.JBI")
+            async with self.context.operators("job list *.JBI") as job_list:
+                names = await job_list.run(client.list_files("*.JBI"))
         except (HSESError, ValueError) as error:
             self.notify(explain(error, "the job list") + " Nothing was sent.", severity="warning",
                         markup=False, timeout=8)

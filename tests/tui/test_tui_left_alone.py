@@ -6,6 +6,10 @@
    the trended keys changed in the same moment) is no traceback.
 2a. Esc in the variable editor (before its confirmation) closes it and says "cancelled, nothing
    sent", as a cancelled confirmation does (9f1c413).
+2b. The job select's list (a file list on the file port) is the operator's file work: the app's
+   own name files give way to it, the Files screen names it, and Esc cancels it.
+2c. Esc in the moment between a transfer's turn and its first request (the file port still held
+   a moment) cancels it: nothing asked, nothing saved.
 3. A control command cancelled is logged as CONTROL (a refused one too), a write as WRITE.
 5. Another I/O area: the cursor starts on its first byte (the page shown is the area's first),
    not on the row number it had in the area left.
@@ -19,9 +23,11 @@ import pytest
 from textual.app import App, ComposeResult
 from textual.widgets import DataTable, Select
 from test_tui_writes import open_editor, replace_text, writes_sent
+from test_tui_files import select_file
 from tui_helpers import monitor, screen_text
 
 from hses_tui.sim import Faults
+from hses_tui.tui.screens.choice import Choice
 from hses_tui.tui.screens.dialogs import Confirm
 from hses_tui.tui.screens.editor import VariableEditor
 from hses_tui.tui.trend_series import Trends
@@ -130,3 +136,53 @@ async def test_a_control_command_cancelled_is_logged_as_control(tmp_path):
         await mon.until(lambda: any("CONTROL" in line and "servo power: not sent" in line
                                     for line in mon.text().splitlines()), message="not CONTROL on the Log")
         assert mon.sim.counters.controls == []
+
+
+async def test_the_job_select_list_is_operator_file_work_and_esc_cancels_it(tmp_path):
+    faults = Faults()
+    async with monitor(tmp_path, faults=faults, allow_control=True) as mon:
+        context = mon.app.context
+        await mon.until(lambda: context.report is not None and not context._busy(), message="names never in")
+        faults.file_port_silent = True  # the list's answer does not come: it stays on the port
+        await mon.press("j")
+        await mon.until(lambda: context.operator_work == "job list *.JBI" and mon.app.client.transferring,
+                        message="the job list is not the operator's file work")
+        await mon.press("escape")
+        await mon.until(lambda: any(n.startswith("the job list") for n in mon.notes()) and not context.operator_work)
+        said = [n for n in mon.notes() if n.startswith("the job list")]
+        assert len(said) == 1 and "cancelled" in said[0] and "Nothing was sent" in said[0], said
+        assert not isinstance(mon.app.screen, Choice) and not mon.app.client.transferring
+        faults.file_port_silent = False
+        await mon.press("j")  # the control slot was given back: the list is read again
+        await mon.until(lambda: isinstance(mon.app.screen, Choice), message="the job list never opened")
+
+
+async def test_esc_before_a_downloads_first_request_cancels_it(tmp_path):
+    async with monitor(tmp_path) as mon:
+        name, client, context = "TEST.JBI", mon.app.client, mon.app.context
+        await select_file(mon, name)
+        await mon.until(lambda: not context._busy())  # its preview read (a save of TEST.JBI) done
+
+        def saves() -> int:
+            return len([f for f in mon.sim.counters.files if f == ("save", name)])
+
+        before = saves()
+        # The file port held a moment longer, as by the app's own name file giving way: the
+        # download's turn comes (it is the operator's work on the port) before its first request.
+        await client._file_lock.acquire()
+        try:
+            await mon.press("d")
+            await mon.until(lambda: context.operator_work == f"download {name}")
+            assert not client.transferring
+            await mon.press("escape")
+        finally:
+            client._file_lock.release()
+        panel = mon.app.panel("files")
+        await mon.until(lambda: not context.operator_work and not client.transferring
+                        and (f"download {name}: cancelled" in mon.text() or f"downloaded {name}" in mon.text()))
+        assert f"download {name}: cancelled; nothing was saved" in mon.text(), mon.text()
+        assert not (tmp_path / "downloads" / name).exists()
+        assert saves() == before  # not asked for
+        await mon.until(lambda: any(e.text == f"download {name}: cancelled by the operator before it started"
+                                    for e in mon.app.session.events))
+        assert panel.selected() == name
