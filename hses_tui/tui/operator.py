@@ -213,8 +213,8 @@ class OperatorFlows:
                 "SERVO ON: power to the robot's motors." if on else "SERVO OFF: the motors lose power.")
         elif name == "cycle":
             now = status.cycle if status is not None else None
-            picked = await self.push_screen_wait(Choice(
-                "Set cycle", "The cycle mode:", [(c.label, c) for c in Cycle], current=now))
+            picked = await self.push_screen_wait(_said_if_cancelled(Choice(
+                "Set cycle", "The cycle mode:", [(c.label, c) for c in Cycle], current=now), what))
             if picked is None:
                 return
             cycle = Cycle(picked)
@@ -226,9 +226,9 @@ class OperatorFlows:
             if jobs is None:
                 return
             running = self.context.job_name
-            text = await self.push_screen_wait(Choice(
+            text = await self.push_screen_wait(_said_if_cancelled(Choice(
                 "Select job", "A job of the controller's list:", [(j, j) for j in jobs],
-                current=running, filter=True))
+                current=running, filter=True), what))
             if text is None:
                 return
             problem = _check_job(text, client.config.encoding)
@@ -241,9 +241,9 @@ class OperatorFlows:
         elif name == "start":
             call, body = client.start_job, f"START {await _job_words(client)}. The robot will move."
         elif name == "message":
-            text = await self.push_screen_wait(Prompt(
+            text = await self.push_screen_wait(_said_if_cancelled(Prompt(
                 "Pendant message", "Text to show on the pendant (30 characters at most):",
-                check=lambda t: _check_message(t, client.config.encoding)))
+                check=lambda t: _check_message(t, client.config.encoding)), what))
             if text is None:
                 return
             new = text
@@ -281,6 +281,13 @@ class OperatorFlows:
 
 
 # ---------------------------------------------------------------------- what a dialog names
+def _said_if_cancelled(dialog: Any, what: str) -> Any:
+    """A control command's list or prompt, cancelled, says so (CONTROL in the Log), as its
+    confirmation does: closed with nothing said looked like "nothing happened"."""
+    dialog.cancel_words, dialog.cancel_kind = f"{what}: cancelled, nothing sent", "control"
+    return dialog
+
+
 def _signal(logical: int) -> Any:
     from hses_tui.context import Signal
     return Signal(logical)

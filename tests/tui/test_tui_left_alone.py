@@ -186,3 +186,16 @@ async def test_esc_before_a_downloads_first_request_cancels_it(tmp_path):
         await mon.until(lambda: any(e.text == f"download {name}: cancelled by the operator before it started"
                                     for e in mon.app.session.events))
         assert panel.selected() == name
+
+
+async def test_the_job_select_list_cancelled_says_so_as_control(tmp_path):
+    async with monitor(tmp_path, allow_control=True) as mon:
+        await mon.press("j")
+        choice = await mon.until(lambda: isinstance(mon.app.screen, Choice) and mon.app.screen)
+        await mon.until(lambda: choice.query_one("#choices").option_count == len(choice.choices))
+        await mon.press("escape")
+        await mon.until(lambda: not isinstance(mon.app.screen, Choice))
+        await mon.until(lambda: "job select: cancelled, nothing sent" in mon.notes(),
+                        message=f"the cancel was not said: {mon.notes()}")
+        assert cancels(mon) == [("control", "job select: cancelled, nothing sent")]
+        assert mon.sim.counters.controls == []
