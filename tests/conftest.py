@@ -15,12 +15,22 @@ posts a callback to the app and to every widget of the screen (60-130) and waits
 run it: 3-10 ms of CPU a call, nearly all for widgets with nothing queued. Here only the ones with work
 waiting get one (a message queued or being handled, idle callbacks, or a widget not started yet):
 the same condition, "everything queued so far has been handled".
+
+The garbage collector: a third of a pilot test's CPU was full collections (gen 2), each walking
+every object of the worker: the ~80,000 of the imports, and up to 1,024 dead widgets' style caches
+that Textual 8.2.8 keeps alive (``StylesCache.get_inner_outer`` is an ``lru_cache`` on a method, so
+its key holds the instance and every strip it cached: Textualize/textual#6665), growing by ~10,000
+objects a test. The imports are frozen once collected (``gc.freeze``: never garbage, never walked
+again) and that cache is emptied after each test (it maps two colours to two styles: emptied, it is
+refilled with the same values). Nothing a test sees changes; gc still runs at its thresholds.
 """
 
 from __future__ import annotations
 
 import asyncio
+import gc
 import os
+import sys
 from typing import Any
 
 import pytest
@@ -33,6 +43,21 @@ def pytest_xdist_auto_num_workers(config: pytest.Config) -> int | None:
     if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
         return None
     return 2 * len(os.sched_getaffinity(0))
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Every test module is imported: what is alive now lives to the end of the worker."""
+    gc.collect()
+    gc.freeze()
+
+
+@pytest.fixture(autouse=True)
+def _textual_style_cache_emptied() -> Any:
+    yield
+    styles_cache = sys.modules.get("textual._styles_cache")  # only where a test imported Textual
+    if styles_cache is not None:
+        styles_cache.StylesCache.get_inner_outer.cache_clear()
 
 
 #: Textual's idle test in steps of this many seconds (its own: 1/50 s), same CPU share.
