@@ -108,34 +108,83 @@ async def test_delete_needs_the_typed_name(tmp_path):
         assert ("delete", name) in mon.sim.counters.files
 
 
-async def test_a_long_download_moves_the_bar_a_few_times_a_second_and_ends_full(tmp_path, monkeypatch):
-    # The progress callback comes for every block; the bar moves at most 20 times a second and
-    # on the last block, so a transfer does not wait on the screen (issue 14).
-    from time import monotonic
+async def test_a_long_files_preview_shows_its_first_lines_and_says_how_many_more(tmp_path):
+    # Every repaint of the preview renders all of its lines (the STALE dimming restyles the whole
+    # screen): a 9,000-line preview took seconds a repaint on a loaded machine, the reads went
+    # stale, the screen dimmed and was repainted again, and a download of that file crawled at a
+    # block every 2-5 s behind it (CI). At most PREVIEW_LINES lines, and what is left out is said.
+    from textual.containers import VerticalScroll
+    from textual.widgets import Static
 
+    from hses_tui.tui.screens.files import PREVIEW_LINES
+
+    data = big_job(200_000)  # 9,094 lines
+    async with monitor(tmp_path, prepare=lambda sim: sim.state.files.put("BIG.JBI", data)) as mon:
+        await select_file(mon, "BIG.JBI")
+        await mon.until(lambda: "BIG.JBI  200008 bytes" in mon.text(), 30)
+        panel = mon.app.panel("files")
+        preview = panel.query_one("#preview", Static)
+        await mon.until(lambda: preview.size.height > 1)
+        assert preview.size.height <= PREVIEW_LINES + 1, preview.size
+        panel.query_one("#preview-box", VerticalScroll).scroll_end(animate=False)
+        await mon.until(lambda: "8,894 more lines: d downloads the whole file" in mon.text())
+
+
+async def test_a_long_download_moves_the_bar_a_few_times_a_second_and_ends_full(tmp_path, monkeypatch):
+    # The progress callback comes for every block; the bar moves at most every PROGRESS_EVERY
+    # seconds and on the last block, so a transfer does not wait on the screen (issue 14). Each
+    # move is checked against the clock reading the screen itself decided by (files.monotonic),
+    # never against the test's wall time: the download lasts 0.1 s or 10 s as the machine allows.
     from textual.widgets import ProgressBar
 
     from hses_tui.protocol.framing import MAX_DATA
+    from hses_tui.tui.screens import files
 
-    moves: list[tuple[float | None, float]] = []
-    update = ProgressBar.update
+    clock, read = files.monotonic, [0.0]
+
+    def reading() -> float:
+        read[0] = clock()
+        return read[0]
+
+    monkeypatch.setattr(files, "monotonic", reading)
+    moves: list[tuple[float, float | None, float]] = []  # (the screen's clock, total, progress)
+    calls: list[float] = []  # the screen's clock at each progress callback
+    update, progress, inside = ProgressBar.update, files.Files.transfer_progress, [False]
 
     def counted(self, **kwargs):
-        if self.id == "transfer-bar" and "progress" in kwargs:
-            moves.append((kwargs.get("total"), kwargs["progress"]))
-        return update(self, **kwargs)
+        # The app's own calls only: ProgressBar's watchers call update again from inside (its
+        # progress watcher: update(progress=...)); counted, the CI saw 479 twice and a full bar
+        # followed by (None, full), which the app never drew.
+        if self.id == "transfer-bar" and "progress" in kwargs and not inside[0]:
+            moves.append((read[0], kwargs.get("total"), kwargs["progress"]))
+        outer, inside[0] = inside[0], True
+        try:
+            return update(self, **kwargs)
+        finally:
+            inside[0] = outer
+
+    def called(self, done, total):
+        progress(self, done, total)
+        calls.append(read[0])
 
     monkeypatch.setattr(ProgressBar, "update", counted)
+    monkeypatch.setattr(files.Files, "transfer_progress", called)
     data = big_job(200_000)  # hundreds of blocks
     async with monitor(tmp_path, prepare=lambda sim: sim.state.files.put("BIG.JBI", data)) as mon:
         await select_file(mon, "BIG.JBI")
         target = tmp_path / "downloads" / "BIG.JBI"
         moves.clear()
-        started = monotonic()
         await mon.press("d")
         await mon.until(lambda: target.exists(), 30)
-        elapsed = monotonic() - started
         assert target.read_bytes() == data
-        blocks = -(-len(data) // MAX_DATA)
-        assert moves[-1][1] == len(data), moves[-5:]  # the last block drawn: full
-        assert len(moves) <= 2 + elapsed * 20 + 1 < blocks, (moves, elapsed, blocks)
+        assert len(calls) == -(-len(data) // MAX_DATA)  # one callback a block
+        assert moves[0][1:] == (None, 0), moves[:3]  # the bar starts empty, total unknown
+        assert moves[-1][1:] == (len(data), len(data)), moves[-3:]  # the last block drawn: full
+        drawn = [p for _, _, p in moves]
+        assert drawn == sorted(drawn), moves  # never backwards
+        between = moves[1:-1]  # the moves the throttle decided (the first and the full one are not)
+        gaps = [b[0] - a[0] for a, b in zip(between, between[1:])]
+        assert all(gap >= files.PROGRESS_EVERY for gap in gaps), (gaps, moves)
+        # Far fewer moves than blocks, unless the blocks came further apart than the throttle.
+        if calls[-1] - calls[0] < (len(calls) - 2) * files.PROGRESS_EVERY:
+            assert len(moves) < len(calls), (len(moves), len(calls))

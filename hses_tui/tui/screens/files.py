@@ -37,6 +37,10 @@ DEFAULT_PATTERN = "*.JBI"
 _LIST_PATTERN = re.compile(r"^\*\.[A-Za-z0-9]{1,3}$")
 #: Jobs larger than this are not previewed (a preview is a whole download).
 PREVIEW_LIMIT = 512 * 1024
+#: Lines of a file shown in its preview. Every repaint of the preview renders all of its lines
+#: (a restyle does: the STALE dimming), and a 200 kB job (9,000 lines) took seconds a repaint on
+#: a loaded machine while the file transfer and the reads waited behind it.
+PREVIEW_LINES = 200
 PROGRESS_EVERY = 0.05  # seconds between two moves of the transfer bar
 
 
@@ -87,16 +91,29 @@ def preview_body(data: bytes, encoding: str) -> Text:
     position data (``//POS``) is left out. Not a job: the text as it is, highlighted."""
     job = parse_job(data[:PREVIEW_LIMIT], encoding)
     if not job.lines:
-        return file_text(data[:PREVIEW_LIMIT].decode(encoding, errors="replace"))
-    width = len(str(len(job.lines)))
+        lines = data[:PREVIEW_LIMIT].decode(encoding, errors="replace").splitlines(keepends=True)
+        out = file_text("".join(lines[:PREVIEW_LINES]))
+        if len(lines) > PREVIEW_LINES:
+            out.rstrip()
+            out.append("\n").append_text(_more(len(lines) - PREVIEW_LINES, "file"))
+        return out
+    shown = job.lines[:PREVIEW_LINES]
+    width = len(str(len(shown)))
     rows = [Text(f"//NAME {job.name}" + (f"   ///DATE {job.date}" if job.date else ""), style="dim")]
-    for line in job.lines:
+    for line in shown:
         row = Text(f"{line.number:>{width}} ", style="dim", no_wrap=True, overflow="ellipsis")
         row.append_text(line_text(line.text))
         rows.append(row)
+    if len(job.lines) > len(shown):
+        rows.append(_more(len(job.lines) - len(shown), "job"))
     out = Text("\n").join(rows)
     out.no_wrap, out.overflow = True, "ellipsis"
     return out
+
+
+def _more(lines: int, what: str) -> Text:
+    # Short: the preview's pane is half the screen; a wrapped note reads as two.
+    return Text(f"... {lines:,} more lines: d downloads the whole {what}", style="dim italic")
 
 
 class Files(Panel):
