@@ -179,12 +179,13 @@ async def test_esc_leaves_the_background_name_files_loading_and_the_names_arrive
 async def test_esc_cancels_the_operators_file_list_and_the_log_says_which(tmp_path):
     from hses_tui.sim.files import LIST
 
-    def prepare(sim):
-        for n in range(400):  # a list of 5 kB: 16-byte blocks at 5 ms a request, 2 s or more
-            sim.state.files.put(f"JOB{n:04}.JBI", big_job(100))
-
-    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0),
-                       prepare=prepare) as mon:
+    # A list that never ends (its blocks again and again, 16 bytes every 5 ms): it is on the port
+    # until Esc. A list of 2 s (400 names) was over before the wait below began: going to the
+    # screen is a key and two pilot pauses, each up to 1 s while a transfer keeps the process
+    # busy (textual/_wait.py), and the list starts with the key. The background's *.DAT list is
+    # endless too; the operator's list makes it give way (context.give_way), as any would.
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16, endless_list=True),
+                       Faults(service_ms=5.0)) as mon:
         await mon.show("files")
         await mon.until(lambda: mon.app.context.operator_work.startswith("file list")
                         and _sending(mon.sim, LIST), message="the operator's list never went out")
