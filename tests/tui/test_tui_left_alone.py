@@ -199,3 +199,11 @@ async def test_the_job_select_list_cancelled_says_so_as_control(tmp_path):
                         message=f"the cancel was not said: {mon.notes()}")
         assert cancels(mon) == [("control", "job select: cancelled, nothing sent")]
         assert mon.sim.counters.controls == []
+
+
+async def test_the_help_says_what_esc_does(tmp_path):
+    # Esc cancels the operator's file work on every screen (app binding): the help did not say so.
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        await mon.press("question_mark")
+        await mon.until(lambda: "this help" in mon.text())
+        assert "Esc" in mon.text() and "cancel your file work" in mon.text(), mon.text()

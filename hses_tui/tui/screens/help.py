@@ -16,6 +16,8 @@ GLOBAL_KEYS = (
     ("+ / -", "poll faster / slower"),
     ("ctrl+p", "commands by name: screens, poll interval, names, arming writes or control, files, "
                "alarm reset, hold, servo, job, theme, screenshot"),
+    ("Esc", "cancel your file work: the list, download or upload under way and what waits "
+            "behind it (nothing partial is kept)"),
     ("? / F1", "this help"),
     ("ctrl+q / q", "quit"),
 )
