@@ -52,12 +52,16 @@ def pytest_collection_finish(session: pytest.Session) -> None:
     gc.freeze()
 
 
-@pytest.fixture(autouse=True)
-def _textual_style_cache_emptied() -> Any:
-    yield
+def empty_textual_style_cache() -> None:
     styles_cache = sys.modules.get("textual._styles_cache")  # only where a test imported Textual
     if styles_cache is not None:
         styles_cache.StylesCache.get_inner_outer.cache_clear()
+
+
+@pytest.fixture(autouse=True)
+def _textual_style_cache_emptied() -> Any:
+    yield
+    empty_textual_style_cache()
 
 
 #: Textual's idle test in steps of this many seconds (its own: 1/50 s), same CPU share.

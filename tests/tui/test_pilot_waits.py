@@ -67,3 +67,33 @@ async def test_an_idle_screen_gets_no_callback_and_the_wait_ends_at_once():
         seen.clear()
         assert await pilot._wait_for_screen()
         assert not [m for m in seen if type(m).__name__ == "Callback"]
+
+
+async def test_an_ended_apps_style_caches_are_freed_once_textuals_cache_is_emptied(request):
+    # tests/conftest.py empties StylesCache.get_inner_outer after each test: an lru_cache on a
+    # method, it keeps every widget's StylesCache it was called with (Textualize/textual#6665),
+    # and each full collection walked them. Fails if the emptying does nothing.
+    import gc
+    import weakref
+
+    tests_conftest = next(plugin for plugin in request.config.pluginmanager.get_plugins()
+                          if str(getattr(plugin, "__file__", "")).endswith("tests/conftest.py"))
+    empty_textual_style_cache = tests_conftest.empty_textual_style_cache
+
+    async def run() -> list[weakref.ref]:  # in a task: its context (Textual's active_app) ends with it
+        async with Small().run_test() as pilot:
+            await pilot.pause()
+            return [weakref.ref(widget._styles_cache) for widget in pilot.app.query(Static)]
+
+    caches = await asyncio.create_task(run())
+    gc.collect()
+    assert any(ref() is not None for ref in caches), "Textual no longer keeps them: drop the emptying"
+    empty_textual_style_cache()
+    gc.collect()
+    assert all(ref() is None for ref in caches)
+
+
+def test_the_workers_imports_are_frozen_out_of_the_collectors_walks():
+    import gc
+
+    assert gc.get_freeze_count() > 10_000
