@@ -116,7 +116,9 @@ class FileFlows:
                 overwrite = True
             panel.transfer_started(f"download {name} (Esc cancels)", None)
             self._transfer_cancelled = False
-            outcome = await self._on_port(f"download {name}", self.session.actions.download, name, folder,
+            # The file's own path: a download folder that does not exist is said, not taken for
+            # the file to write (client/files.target_path: a path that is no folder is the file).
+            outcome = await self._on_port(f"download {name}", self.session.actions.download, name, target,
                                           panel.transfer_progress, overwrite)
             self._ended("download", name, outcome)
             if outcome.done:

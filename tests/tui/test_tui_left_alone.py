@@ -207,3 +207,16 @@ async def test_the_help_says_what_esc_does(tmp_path):
         await mon.press("question_mark")
         await mon.until(lambda: "this help" in mon.text())
         assert "Esc" in mon.text() and "cancel your file work" in mon.text(), mon.text()
+
+
+async def test_a_download_into_a_folder_that_does_not_exist_says_so_and_writes_nothing(tmp_path):
+    # Seen in the 80x24 tryout: --download-dir naming no folder saved TEST.JBI as a file of the
+    # folder's name (the client takes a path that is no folder as the file to write).
+    missing = tmp_path / "no-such-folder"
+    async with monitor(tmp_path, download_dir=missing) as mon:
+        await select_file(mon, "TEST.JBI")
+        await mon.press("d")
+        await mon.until(lambda: any("does not exist" in n for n in mon.notes()),
+                        message=f"not said: {mon.notes()}")
+        assert not missing.exists()  # no file of the folder's name either
+        assert "no-such-folder" in next(n for n in mon.notes() if "does not exist" in n)
