@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import errno
 
-from hses_tui.client import NoAnswer, NotPermitted, OutcomeUnknown, TransferError, Unreachable
+from hses_tui.client import LocalFileError, NoAnswer, NotPermitted, OutcomeUnknown, TransferError, Unreachable
 from hses_tui.protocol import ControllerError, HSESError, InvalidRequest, ProtocolError, UnknownStatus
 
 __all__ = ["sentence", "explain", "reason_of"]
@@ -61,6 +61,8 @@ def explain(error: BaseException, what: str = "") -> str:
         return f"{prefix}refused by the controller: {error.meaning} ({error.code_text}).{hint}"
     if isinstance(error, InvalidRequest):
         return f"{prefix}{sentence(error)} Nothing was sent."
+    if isinstance(error, LocalFileError):  # this computer's file or folder: no transfer failed
+        return f"{prefix}{sentence(error)}"
     if isinstance(error, TransferError):
         return f"{prefix}transfer failed: {error}"
     if isinstance(error, ProtocolError):

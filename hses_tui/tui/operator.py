@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any, Awaitable, Callable
 from rich.text import Text
 from textual import work
 
+from hses_tui.client.errors import TransferCancelled
 from hses_tui.protocol import Address, Cycle, HSESError
 from hses_tui.session import Outcome, expected_refusal
 
@@ -273,6 +274,9 @@ class OperatorFlows:
         try:
             async with self.context.operators("job list *.JBI") as job_list:
                 names = await job_list.run(client.list_files("*.JBI"))
+        except TransferCancelled:  # Esc: the Log has the line (file_flows.action_cancel_transfer)
+            self.notify("the job list: cancelled, nothing sent", title="Cancelled", markup=False, timeout=5)
+            return None
         except (HSESError, ValueError) as error:
             self.notify(explain(error, "the job list") + " Nothing was sent.", severity="warning",
                         markup=False, timeout=8)

@@ -150,7 +150,7 @@ async def test_the_job_select_list_is_operator_file_work_and_esc_cancels_it(tmp_
         await mon.press("escape")
         await mon.until(lambda: any(n.startswith("the job list") for n in mon.notes()) and not context.operator_work)
         said = [n for n in mon.notes() if n.startswith("the job list")]
-        assert len(said) == 1 and "cancelled" in said[0] and "Nothing was sent" in said[0], said
+        assert said == ["the job list: cancelled, nothing sent"], said
         assert not isinstance(mon.app.screen, Choice) and not mon.app.client.transferring
         faults.file_port_silent = False
         await mon.press("j")  # the control slot was given back: the list is read again
@@ -219,4 +219,5 @@ async def test_a_download_into_a_folder_that_does_not_exist_says_so_and_writes_n
         await mon.until(lambda: any("does not exist" in n for n in mon.notes()),
                         message=f"not said: {mon.notes()}")
         assert not missing.exists()  # no file of the folder's name either
+        assert not any("transfer failed" in n for n in mon.notes()), mon.notes()  # none was made
         assert "no-such-folder" in next(n for n in mon.notes() if "does not exist" in n)
