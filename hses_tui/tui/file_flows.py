@@ -61,6 +61,9 @@ class FileFlows:
         try:
             async with self.context.operators(f"file list {pattern}") as work:  # before the background's name files
                 names = await work.run(self.client.list_files(pattern))
+        except TransferCancelled:  # Esc (the Log has the line): no "transfer failed" about it
+            panel.show_problem(f"file list {pattern}: cancelled; r lists again")
+            return
         except (HSESError, ValueError) as error:
             panel.show_problem(explain(error, f"file list {pattern}"))
             return

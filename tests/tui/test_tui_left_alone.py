@@ -221,3 +221,17 @@ async def test_a_download_into_a_folder_that_does_not_exist_says_so_and_writes_n
         assert not missing.exists()  # no file of the folder's name either
         assert not any("transfer failed" in n for n in mon.notes()), mon.notes()  # none was made
         assert "no-such-folder" in next(n for n in mon.notes() if "does not exist" in n)
+
+
+async def test_a_file_list_ended_by_esc_says_cancelled_in_the_operators_words(tmp_path):
+    faults = Faults()
+    async with monitor(tmp_path, faults=faults) as mon:
+        await mon.show("files")
+        panel, context = mon.app.panel("files"), mon.app.context
+        await mon.until(lambda: "TEST.JBI" in panel.names and not context._busy())
+        faults.file_port_silent = True  # the list's answer does not come: it stays on the port
+        await mon.press("r")
+        await mon.until(lambda: context.operator_work == "file list *.JBI" and mon.app.client.transferring)
+        await mon.press("escape")
+        await mon.until(lambda: "file list *.JBI: cancelled; r lists again" in mon.text(), message="not said")
+        assert "transfer failed" not in mon.text()
