@@ -52,6 +52,11 @@ __all__ = ["BlockingClient", "run"]
 
 _monotonic = time.monotonic
 _perf_counter = time.perf_counter
+# perf_counter times a round trip (client.py's _send); on Linux and macOS it is the monotonic
+# clock itself, so one reading after an answer serves both (on Windows' Python 3.11 monotonic
+# ticks every 15.6 ms: there the round trip has its own reading).
+_SAME_CLOCK = (time.get_clock_info("perf_counter").implementation
+               == time.get_clock_info("monotonic").implementation)
 _SLACK_S = 0.005
 # A port unread for longer (or a tenth of the hold, if less) is drained before it sends.
 _DRAIN_AFTER_S = 0.5
@@ -98,6 +103,7 @@ _call = tuple.__new__
 
 
 _RETRY = object()  # an attempt of a read ended without a value: the next attempt may go
+_READ = Kind.READ
 
 
 class _BlockingExchange(Exchange):
@@ -170,6 +176,12 @@ class _BlockingPort(Port):
             self._dispatch(data, addr, False)
 
     def _arm(self, seconds: float) -> None:
+        """Set the socket's receive timeout: ``seconds``, ``_LONGEST_WAIT_S`` at most (a longer
+        deadline is waited for in turns of that, the socket left as it is)."""
+        if seconds > _LONGEST_WAIT_S:
+            if self._armed == _LONGEST_WAIT_S:
+                return
+            seconds = _LONGEST_WAIT_S
         try:
             self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _timeval(seconds))
         except OSError:  # no SO_RCVTIMEO here: Python's own timeout (poll before each call)
@@ -213,16 +225,14 @@ class _BlockingPort(Port):
         while True:
             if self.closed:
                 raise ConnectionError("the client was closed")
-            now = _monotonic()
+            now = self._read_at = _monotonic()
             left = deadline - now
-            if left > _LONGEST_WAIT_S:
-                left = _LONGEST_WAIT_S
-            self._read_at = now
             try:
                 if left > 0:
-                    # A timeout up to 5 ms past the deadline is kept (no syscall to change it).
+                    # The socket's timeout is changed only when it is not within 5 ms past the
+                    # deadline (no system call on the path of every request: bench 1).
                     if not 0.0 <= self._armed - left <= _SLACK_S:
-                        self._arm(left)
+                        self._arm(left + _SLACK_S / 2)
                     data, addr = recvfrom(_RECV_SIZE)
                 else:
                     # After the deadline one last look without blocking: in a burst, an answer
@@ -534,23 +544,26 @@ class BlockingClient(HSESClient):
         """``op``'s attempts ``first`` .. ``attempts - 1`` (all it may have: ``_admit``), one
         after the other."""
         if not attempts:
-            attempts = self._admit(op)
+            # _admit's answer for a read without its call (the path of every poll: bench 1); a
+            # write or control command is checked there, and has one attempt.
+            attempts = 1 + self.config.retries if op.kind is _READ else self._admit(op)
         channel = self._robot
         if channel is None:
             raise RuntimeError("the client is not open (use 'with client' or open())")
         timeout = self.config.timeout
+        service = op.service
         for attempt in range(first, attempts):
             if attempt:
                 self.stats.retries += 1
                 run(self._pause(self.config.retry_delay))
-            exchange = channel.try_open_exchange(op.service) or channel.open_now(op.service)
+            now = _monotonic()  # the id's take and the deadline: one reading
+            exchange = channel.try_open_exchange(service, now) or channel.open_now(service)
             try:
                 sent_at = self._send(op, exchange)
             except BaseException:
                 exchange.close()
                 raise
-            value = self._conclude(op, exchange, sent_at, _monotonic() + timeout,
-                                   attempt == attempts - 1)
+            value = self._conclude(op, exchange, sent_at, now + timeout, attempt == attempts - 1)
             if value is not _RETRY:
                 return value
         raise self._unanswered(op, attempts)
@@ -569,8 +582,12 @@ class BlockingClient(HSESClient):
                     answer, value = self._fitting_now(op, exchange, misfit,
                                                       sent_at + self.config.timeout)
                 if not answer.status:
-                    exchange.close()
-                    self._link.answered(_perf_counter() - sent_at)
+                    # One clock reading for the id's release, the link's last answer and, where
+                    # perf_counter is the monotonic clock, the round trip.
+                    now = _monotonic()
+                    rtt = (now if _SAME_CLOCK else _perf_counter()) - sent_at
+                    exchange.close(now=now)
+                    self._link.answered(rtt, now)
                     return value
         except TimeoutError:
             exchange.close(timed_out=True)
@@ -621,8 +638,8 @@ class BlockingClient(HSESClient):
         channel = self._robot
         if channel is None:
             raise RuntimeError("the client is not open (use 'with client' or open())")
-        limit = self.config.max_in_flight
-        timeout = self.config.timeout
+        config = self.config
+        limit, timeout, retries = config.max_in_flight, config.timeout, config.retries
         conclude, request = self._conclude, self._request
         results: list[Any] = []  # the answers are taken in the order sent: results in order
         waiting: collections.deque = collections.deque()  # sent: (op, attempts, exchange, ...)
@@ -632,14 +649,16 @@ class BlockingClient(HSESClient):
                     op1, attempts1, exchange1, sent_at1, deadline1 = waiting.popleft()
                     value = conclude(op1, exchange1, sent_at1, deadline1, attempts1 == 1)
                     results.append(request(op1, attempts1, 1) if value is _RETRY else value)
-                attempts = self._admit(op)
-                exchange = channel.try_open_exchange(op.service) or channel.open_now(op.service)
+                attempts = 1 + retries if op.kind is _READ else self._admit(op)  # as _request
+                now = _monotonic()
+                exchange = (channel.try_open_exchange(op.service, now)
+                            or channel.open_now(op.service))
                 try:
                     sent_at = self._send(op, exchange)
                 except BaseException:
                     exchange.close()
                     raise
-                waiting.append((op, attempts, exchange, sent_at, _monotonic() + timeout))
+                waiting.append((op, attempts, exchange, sent_at, now + timeout))
             while waiting:  # each first attempt concluded; the further ones if it needs them
                 op1, attempts1, exchange1, sent_at1, deadline1 = waiting.popleft()
                 value = conclude(op1, exchange1, sent_at1, deadline1, attempts1 == 1)

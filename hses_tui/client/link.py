@@ -121,13 +121,15 @@ class Link:
         if listener in self._listeners:
             self._listeners.remove(listener)
 
-    def answered(self, rtt_s: float) -> None:
+    def answered(self, rtt_s: float, now: float = 0.0) -> None:
+        """An answer came ``rtt_s`` after its request; ``now``: the caller's monotonic reading
+        of when (the blocking driver's one reading per answer: bench 1), else read here."""
         stats = self.stats
         stats.answered += 1
         rtt_ms = stats.rtt_last_ms = rtt_s * 1000.0
         average = stats.rtt_avg_ms
         stats.rtt_avg_ms = rtt_ms if average is None else average + self.RTT_WEIGHT * (rtt_ms - average)
-        now = stats.last_ok = _monotonic()
+        now = stats.last_ok = now or _monotonic()
         if self._state is _ONLINE:
             # Every answer of a healthy link ends here, with no more writes: a link is ONLINE
             # only with no failure since (timed_out leaves ONLINE at once), and the answers in a

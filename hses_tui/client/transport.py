@@ -110,15 +110,16 @@ class Exchange:
         finally:
             self._waiter = None
 
-    def close(self, *, timed_out: bool = False) -> None:
-        """Release the id; it stays unused for ``hold`` and any answer still coming is discarded."""
+    def close(self, *, timed_out: bool = False, now: float = 0.0) -> None:
+        """Release the id; it stays unused for ``hold`` and any answer still coming is discarded.
+        ``now``: the caller's monotonic reading, if it has one (else read here)."""
         if not self._closed:
             self._closed = True
             port = self.channel
             request_id = self.request_id
             # The id is held until given back below: nobody else can be in flight on it.
             port.in_flight.pop(request_id, None)
-            port.book.give_back(request_id, _monotonic(), timed_out)
+            port.book.give_back(request_id, now or _monotonic(), timed_out)
 
     def __enter__(self) -> "Exchange":
         return self
@@ -408,12 +409,12 @@ class Channel:
         return asyncio.get_running_loop()
 
     # -- exchanges ------------------------------------------------------------------------------
-    def try_open_exchange(self, service: int | None = None) -> Exchange | None:
+    def try_open_exchange(self, service: int | None = None, now: float = 0.0) -> Exchange | None:
         """A request id on one of the ports, registered for ``service`` (only answers carrying
         ``service | 0x80`` are delivered); None when every id of every port is too fresh and no
-        port can be added now."""
+        port can be added now. ``now``: the caller's monotonic reading, if it has one."""
         port = self.ports[self._current]
-        now = _monotonic()
+        now = now or _monotonic()
         request_id = port.book.take(now)
         if request_id is None:
             port = self._turn(now)

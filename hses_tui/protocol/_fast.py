@@ -18,3 +18,18 @@ def trusted(cls: type[T], fields: dict[str, Any]) -> T:
     obj = _new(cls)
     obj.__dict__.update(fields)
     return obj
+
+
+SEEN_MAX = 256  # values kept per table; a moving robot's positions never repeat, so it is emptied
+
+
+def remember(table: dict, key: Any, value: T) -> T:
+    """``value`` (frozen) kept in ``table`` under ``key``, the bytes it was decoded from: a
+    controller polled ten times a second answers the same bytes again and again (an idle robot's
+    status, job, alarm slot, position), and equal answers then share one value, made once. A
+    decoder looks ``key`` up first; decoding a value was most of a dashboard read's CPU (bench 1,
+    bench 2)."""
+    if len(table) >= SEEN_MAX:
+        table.clear()
+    table[key] = value
+    return value

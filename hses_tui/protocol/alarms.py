@@ -6,7 +6,7 @@ import struct
 from dataclasses import dataclass, field
 from enum import IntEnum
 
-from ._fast import trusted
+from ._fast import remember, trusted
 from .errors import ProtocolError
 from .text import DEFAULT_ENCODING, Text
 
@@ -56,7 +56,16 @@ class Alarm:
 
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "Alarm":
-        data = bytes(data)
+        key = (data, encoding) if type(data) is bytes and cls is Alarm else None
+        if key is not None:
+            seen = _SEEN.get(key)  # the same answer as before: its value (_fast.remember)
+            if seen is not None:
+                return seen
+            return remember(_SEEN, key, cls._decode(data, encoding))
+        return cls._decode(bytes(data), encoding)
+
+    @classmethod
+    def _decode(cls, data: bytes, encoding: str) -> "Alarm":
         if len(data) not in (cls.SIZE, cls.DETAIL_SIZE):
             raise ProtocolError(f"alarm: expected 60 or 268 bytes of data, got {len(data)}")
         code, sub, kind = struct.unpack_from("<III", data)
@@ -77,3 +86,6 @@ class Alarm:
             out += (self.sub_code_info.field(16) + (self.sub_code_data or Text(b"")).field(96)
                     + (self.sub_code_reverse or Text(b"")).field(96))
         return out
+
+
+_SEEN: dict[tuple[bytes, str], Alarm] = {}

@@ -6,7 +6,7 @@ import re
 import struct
 from dataclasses import dataclass, field
 
-from ._fast import trusted
+from ._fast import remember, trusted
 from .errors import InvalidRequest, ProtocolError
 from .text import DEFAULT_ENCODING, Text
 from .values import _need
@@ -101,10 +101,15 @@ class AxisValues:
 
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "AxisValues":
+        if type(data) is bytes and cls is AxisValues:
+            seen = _SEEN.get(data)  # the same answer as before (a still robot): its value
+            if seen is not None:
+                return seen
         # The dissector and fs100 tolerate 24/28-byte answers (§5.8).
         data = _need(data, 32, "axis values", at_least=24)
         if len(data) == 32:  # the usual answer, on the path of every dashboard poll
-            return trusted(cls, {"values": _EIGHT.unpack(data)})
+            values = trusted(cls, {"values": _EIGHT.unpack(data)})
+            return remember(_SEEN, data, values) if cls is AxisValues else values
         return cls._words(data)
 
     @classmethod
@@ -131,3 +136,6 @@ class AxisValues:
     def encode(self) -> bytes:
         values = tuple(self.values) + (0,) * (8 - len(self.values))
         return struct.pack("<8i", *values[:8])
+
+
+_SEEN: dict[bytes, AxisValues] = {}  # AxisValues.decode's values by their data bytes (_fast.remember)

@@ -21,8 +21,10 @@ RESERVE_2 = b"99999999"
 # answer: service, status, added-status size, padding, added status 1, added status 2.
 _REQUEST = struct.Struct("<4sHHBBBBI8sHHBBH")
 _ANSWER = struct.Struct("<4sHHBBBBI8sBBBBHH")
-# The answer's fields a decoder looks at (reserve 1, reserve 2 and the padding skipped).
-_ANSWER_FIELDS = struct.Struct("<4sHHxBBBI8xBBBxHH")
+# The answer's fields a decoder looks at (reserve 1, reserve 2 and the padding skipped); the
+# identifier and the header size as one 6-byte string: one comparison on the path of every answer.
+_ANSWER_FIELDS = struct.Struct("<6sHxBBBI8xBBBxHH")
+_HEAD = IDENTIFIER + HEADER_SIZE.to_bytes(2, "little")
 _tuple_new = tuple.__new__
 
 
@@ -180,8 +182,12 @@ def _as_bytes(datagram: bytes) -> bytes:
             raise ProtocolError("a datagram must be bytes")
         datagram = bytes(datagram)
     if len(datagram) < HEADER_SIZE:
-        raise ProtocolError(f"datagram of {len(datagram)} bytes is shorter than the 32-byte header")
+        raise _too_short(datagram)
     return datagram
+
+
+def _too_short(datagram: bytes) -> ProtocolError:
+    return ProtocolError(f"datagram of {len(datagram)} bytes is shorter than the 32-byte header")
 
 
 def decode_request(datagram: bytes) -> RequestPacket:
@@ -220,15 +226,20 @@ _NO_WORDS = ()
 
 def decode_answer(datagram: bytes) -> AnswerPacket:
     """Parse a datagram laid out as an answer. Raises ProtocolError for anything malformed."""
-    if type(datagram) is not bytes or len(datagram) < HEADER_SIZE:
+    if type(datagram) is not bytes:
         datagram = _as_bytes(datagram)
-    (ident, header_size, data_size, division, ack, request_id, block, service, status, size,
-     word1, word2) = _ANSWER_FIELDS.unpack_from(datagram)
-    # One comparison of every field on the path of every answer; the messages only when one fails.
-    if ident != IDENTIFIER or header_size != HEADER_SIZE or data_size != len(datagram) - HEADER_SIZE \
-            or data_size > MAX_DATA or ack != 1 or not 0 < division < 3 or not service & 0x80 \
-            or size > (2 if status else 0):
-        _check_answer(datagram, ident, header_size, data_size, division, ack, service, status, size)
+    try:
+        (head, data_size, division, ack, request_id, block, service, status, size, word1,
+         word2) = _ANSWER_FIELDS.unpack_from(datagram)
+    except struct.error:  # shorter than the header (no length test on the path of every answer)
+        raise _too_short(datagram) from None
+    # One comparison of every field on the path of every answer (the 8-bit and 16-bit fields
+    # come out of the struct in range); the checks one by one, each with its message, only when
+    # one fails.
+    if head != _HEAD or data_size != len(datagram) - HEADER_SIZE or data_size > MAX_DATA \
+            or ack != 1 or not 0 < division < 3 or not service & 0x80 or size > (2 if status else 0):
+        _check_answer(datagram, head[:4], int.from_bytes(head[4:], "little"), data_size, division,
+                      ack, service, status, size)
     return _tuple_new(AnswerPacket, (division, request_id, service, status,
                                      _NO_WORDS if not size else (word1,) if size == 1 else (word1, word2),
                                      datagram[HEADER_SIZE:], block, ack))

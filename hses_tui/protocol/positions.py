@@ -6,7 +6,7 @@ import struct
 from dataclasses import dataclass, field
 from enum import IntEnum
 
-from ._fast import trusted
+from ._fast import remember, trusted
 from .encoding import DEFAULT_ENCODING
 from .errors import InvalidRequest, ProtocolError
 from .values import _need
@@ -79,6 +79,15 @@ class Position:
 
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "Position":
+        if type(data) is bytes and cls is Position:
+            seen = _SEEN.get(data)  # the same answer as before (a still robot): its value
+            if seen is not None:
+                return seen
+            return remember(_SEEN, data, cls._decode(data))
+        return cls._decode(data)
+
+    @classmethod
+    def _decode(cls, data: bytes) -> "Position":
         # Accept 44-52 bytes: some controllers omit axes 7/8 (§4.2).
         data = _need(data, 52, "position", at_least=44)
         if len(data) % 4:
@@ -122,6 +131,9 @@ class Position:
         """A copy with axes given in display units (mm / deg / pulse), rounded to raw counts."""
         raw = tuple(round(v / _scale(self.frame, i)[0]) for i, v in enumerate(values))
         return Position(self.frame, raw, self.figure, self.tool, self.user_frame, self.extended_figure)
+
+
+_SEEN: dict[bytes, Position] = {}  # Position.decode's values by their data bytes (_fast.remember)
 
 
 @dataclass(frozen=True)

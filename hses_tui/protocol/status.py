@@ -59,8 +59,25 @@ class Status(Frozen):
 
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "Status":
-        d1, d2 = _TWO_WORDS.unpack(_need(data, 8, "status"))
-        return cls(d1, d2)
+        # The status is read ten times a second and seldom changes: equal answers share one
+        # frozen value (_SEEN, by the 8 bytes), made once. Making it (unpack, the object, two
+        # frozen fields) was most of a status read's decoding (bench 1).
+        if type(data) is bytes and cls is Status:
+            status = _SEEN.get(data)
+            if status is not None:
+                return status
+        try:
+            d1, d2 = _TWO_WORDS.unpack(data)
+        except (struct.error, TypeError):  # not 8 bytes: _need says why
+            d1, d2 = _TWO_WORDS.unpack(_need(data, 8, "status"))
+        status = _new(cls)
+        _set_data1(status, d1)  # through the slots: the class refuses attribute assignment
+        _set_data2(status, d2)
+        if cls is Status and type(data) is bytes:
+            if len(_SEEN) >= _SEEN_MAX:
+                _SEEN.clear()
+            _SEEN[data] = status
+        return status
 
     def encode(self) -> bytes:
         return struct.pack("<II", self.data1, self.data2)
@@ -112,3 +129,10 @@ class Status(Frozen):
     def bits(self) -> dict[str, bool]:
         """Every defined bit by name (for tables and --json)."""
         return {name: getattr(self, name) for name in _DATA1 + tuple(n for n in _DATA2 if n)}
+
+
+_new = object.__new__
+_SEEN: dict[bytes, Status] = {}  # Status.decode's values by their 8 data bytes
+_SEEN_MAX = 256
+_set_data1 = Status.data1.__set__  # type: ignore[attr-defined]
+_set_data2 = Status.data2.__set__  # type: ignore[attr-defined]
