@@ -21,6 +21,7 @@ import re
 
 import pytest
 from textual.app import App, ComposeResult
+from textual.containers import Vertical
 from textual.widgets import DataTable, Select
 from test_tui_writes import open_editor, replace_text, writes_sent
 from test_tui_files import select_file
@@ -32,6 +33,7 @@ from hses_tui.tui.screens.dialogs import Confirm
 from hses_tui.tui.screens.editor import VariableEditor
 from hses_tui.tui.trend_series import Trends
 from hses_tui.tui.widgets.trends import TrendPanel
+from hses_tui.tui.widgets.watch_list import WatchList
 
 RETRIES = re.compile(r"\d+ retr(y|ies)")
 
@@ -86,6 +88,24 @@ async def test_a_trend_row_gone_before_it_is_mounted_is_no_traceback(then):
             app.exit()
     # run_test re-raises what the app raised: before, NoMatches from TrendRow.on_mount.
     assert app.return_code in (0, None)
+
+
+class WatchApp(App):
+    def compose(self) -> ComposeResult:
+        yield Vertical(id="box")
+
+
+@pytest.mark.parametrize("then", ["removed", "close"])
+async def test_a_watch_list_gone_before_it_is_mounted_is_no_traceback(then):
+    app = WatchApp()
+    async with app.run_test(size=(80, 6)):
+        watch = WatchList()
+        app.query_one("#box").mount(watch)
+        if then == "removed":
+            watch.remove()
+        else:
+            app.exit()
+    assert app.return_code in (0, None)  # before: NoMatches '.watch-head' from WatchList.on_mount
 
 
 async def test_another_io_area_puts_the_cursor_on_its_first_byte(tmp_path):

@@ -86,6 +86,8 @@ class WatchList(Vertical):
     _now: float | None = None
 
     def on_mount(self) -> None:
+        if not self.children:  # removed before its Mount was handled (the app closing): no traceback
+            return
         self._head()
         self.refresh_rows(None)
 
