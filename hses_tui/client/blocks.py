@@ -6,8 +6,9 @@ caller, awaiting the outcome, is resumed in the callback that brings the last on
 While a transfer runs on a loop, its port's reader callback waits briefly for the next block
 itself (``transport.Port._follow``, bounded): a fast controller's blocks come in a few
 callbacks, not one pass of the event loop each, and the next small file, begun by the task that
-callback resumed, reads its own answers within the same bound (``Port.follow_now``). On the blocking driver the transfer reads its
-port itself (``run_now``). The rules below are the same on both.
+callback resumed, reads its own answers within the same bound (``Port.follow_now``). On the
+blocking driver the transfer reads its port itself (``run_now``). The rules below are the same
+on both.
 
 The file port counts in ``client.stats`` but does not move the link state (ONLINE / TIMING OUT
 / OFFLINE): that describes the robot port the monitor polls; a silent file port alone must not
