@@ -47,7 +47,8 @@ if mode.startswith("b"):
     from hses_tui.client.blocking import BlockingClient, run
     with BlockingClient(config, Permissions(writes=True)) as client:
         for name in names[:20]:
-            run(client.read_file(name)); run(client.upload(folder / ("U" + name[1:]), "A" + name[1:]))
+            run(client.read_file(name))
+            run(client.upload(folder / ("U" + name[1:]), "A" + name[1:]))
         for name in names:
             if mode == "bdl":
                 assert run(client.read_file(name)) == small[name]
@@ -73,7 +74,8 @@ json.dump({"missed": missed}, open(out, "w"))
 '''
 
 
-def instructions(tree: Path, robot: int, files: int, mode: str, count: int, scale: float) -> tuple[int, dict]:
+def instructions(tree: Path, robot: int, files: int, mode: str, count: int,
+                 scale: float) -> tuple[int, dict]:
     with tempfile.TemporaryDirectory() as tmp:
         out, stats = Path(tmp) / "callgrind.out", Path(tmp) / "stats.json"
         done = subprocess.run(
