@@ -144,8 +144,11 @@ def yrcom_loop(port: int, count: int, seconds: float) -> tuple[int, float, float
 
 
 def run(quick: bool = False, smoke: bool = False) -> list[Row]:
-    count = 200 if smoke else 1_000 if quick else 4_000
-    rounds = 1 if smoke else 3 if quick else 7
+    # Many short rounds rather than a few long ones: the goal's figure is the blocking driver's
+    # CPU over yrcom's in the same round, the median of those ratios (the VM's speed drifts by
+    # 10-30 % within minutes: a ratio of two medians taken minutes apart moved +-8 % between runs).
+    count = 200 if smoke else 600 if quick else 1_500
+    rounds = 1 if smoke else 5 if quick else 15
     seconds = 2.0 if quick or smoke else 10.0
     # The four loops take turns, ``rounds`` times, and each figure is the median of its rounds:
     # on a shared machine a burst of other load then hits one round of each, not one loop.
@@ -167,10 +170,13 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
             runs["free"].append(asyncio.run(client_loop(port, file_port, count, seconds, id_reuse_age=0.0)))
             sim_cpu["base"] += middle - before
             sim_cpu["ours"] += sim.cpu_seconds() - middle
-            runs["blocking"].append(blocking_client_loop(port, file_port, count, seconds,
-                                                         id_reuse_age=0.0))
+            # The pair of the goal back to back, the one that goes first turning every round.
+            pair = [lambda: runs["blocking"].append(blocking_client_loop(
+                port, file_port, count, seconds, id_reuse_age=0.0))]
             if peer:
-                runs["yrcom"].append(yrcom_loop(port, count, seconds))
+                pair.append(lambda: runs["yrcom"].append(yrcom_loop(port, count, seconds)))
+            for measure in (pair if len(runs["blocking"]) % 2 == 0 else pair[::-1]):
+                measure()
             runs["blocking_default"].append(blocking_client_loop(port, file_port, count, seconds))
             runs["paced"].append(blocking_loop(port, count, seconds, paced=True))
             runs["ours"].append(asyncio.run(client_loop(port, file_port, count, seconds)))
@@ -200,12 +206,17 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
     rows = []
     if peer:
         y_us = us("yrcom")
+        # The goal's figure: the median of the ratios of the same round (see run's first lines).
+        ratios = [(k[2] / k[0]) / (y[2] / y[0]) for k, y in zip(runs["blocking"], runs["yrcom"])]
+        ratio = statistics.median(ratios)
         rows += [
-            Row(NAME, "blocking driver: CPU per request", k_us, "us", y_us, "yrcom 0.3.1",
-                goals.REQUEST_CPU.text, goals.REQUEST_CPU.met(k_us / y_us),
+            Row(NAME, "blocking driver: CPU per request", ratio * y_us, "us", y_us, "yrcom 0.3.1",
+                goals.REQUEST_CPU.text, goals.REQUEST_CPU.met(ratio),
                 {"range_us": spread("blocking"), "yrcom_range_us": spread("yrcom"),
                  "rounds": rounds, "both": "full speed (id_reuse_age=0)",
-                 "blocking_loop_us": b_us}),
+                 "blocking_loop_us": b_us, "median_us": k_us,
+                 "ratio": "median of the per-round ratios "
+                          f"{min(ratios):.2f}-{max(ratios):.2f}x (the figure is yrcom's median times it)"}),
             Row(NAME, "yrcom 0.3.1: CPU per request", y_us, "us", b_us, "blocking socket loop",
                 extra={"range_us": spread("yrcom"), "requests_per_s": rate("yrcom")}),
             Row(NAME, "asyncio client (the app's): CPU per request", f_us, "us", y_us,

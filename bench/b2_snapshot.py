@@ -157,24 +157,31 @@ def snapshot_cpu(port: int, file_port: int, snapshots: int, rounds: int) -> dict
                 await client.gather(ops)
             return cpu_now() - cpu0
 
-    for _ in range(rounds):
-        cpu, n = blocking_loop_burst(port, snapshots)
-        out["loop"].append(cpu / n * 1e6)
+    def blocking_round() -> None:
         with BlockingClient(config) as client:
             blocking_burst(client, ops)
             cpu0 = cpu_now()
             for _ in range(snapshots):
                 blocking_burst(client, ops)
             out["blocking"].append((cpu_now() - cpu0) / snapshots * 1e6)
-        out["asyncio"].append(asyncio.run(asyncio_round()) / snapshots * 1e6)
-        if peer is not None:
-            yrcom, snapshot = peer
-            with yrcom.HsesClient(LOOPBACK, port=port, timeout=2.0) as client:
+
+    def peer_round() -> None:
+        yrcom, snapshot = peer
+        with yrcom.HsesClient(LOOPBACK, port=port, timeout=2.0) as client:
+            snapshot(client)
+            cpu0 = cpu_now()
+            for _ in range(snapshots):
                 snapshot(client)
-                cpu0 = cpu_now()
-                for _ in range(snapshots):
-                    snapshot(client)
-                out["yrcom"].append((cpu_now() - cpu0) / snapshots * 1e6)
+            out["yrcom"].append((cpu_now() - cpu0) / snapshots * 1e6)
+
+    for n in range(rounds):
+        cpu, count = blocking_loop_burst(port, snapshots)
+        out["loop"].append(cpu / count * 1e6)
+        # The goal's pair back to back, the one that goes first turning every round.
+        pair = [blocking_round] + ([peer_round] if peer is not None else [])
+        for measure in (pair if n % 2 == 0 else pair[::-1]):
+            measure()
+        out["asyncio"].append(asyncio.run(asyncio_round()) / snapshots * 1e6)
     return out
 
 
@@ -236,16 +243,22 @@ def run(quick: bool = False, smoke: bool = False) -> list[Row]:
                              "snapshots_per_s": 1 / value}))
     with SimProcess(config={"demo": True, "motion": True}) as sim:
         port, file_port = sim.addresses[0]
-        cpu = snapshot_cpu(port, file_port, 30 if smoke else 300 if quick else 1500,
-                           1 if smoke else 3 if quick else 7)
+        # Many short rounds, the goal's figure the median of the same round's ratios (as bench 1).
+        cpu = snapshot_cpu(port, file_port, 30 if smoke else 150 if quick else 500,
+                           1 if smoke else 5 if quick else 15)
     med = {k: statistics.median(v) for k, v in cpu.items() if v}
     spread = {k: f"{min(v):.0f}-{max(v):.0f}" for k, v in cpu.items() if v}
     if "yrcom" in med:
-        rows.append(Row(NAME, "full speed: blocking driver CPU per snapshot", med["blocking"], "us",
-                        med["yrcom"], "yrcom 0.3.1 burst", goals.SNAPSHOT_CPU.text,
-                        goals.SNAPSHOT_CPU.met(med["blocking"] / med["yrcom"]),
+        ratios = [ours / peer for ours, peer in zip(cpu["blocking"], cpu["yrcom"])]
+        ratio = statistics.median(ratios)
+        rows.append(Row(NAME, "full speed: blocking driver CPU per snapshot", ratio * med["yrcom"],
+                        "us", med["yrcom"], "yrcom 0.3.1 burst", goals.SNAPSHOT_CPU.text,
+                        goals.SNAPSHOT_CPU.met(ratio),
                         {"range_us": spread["blocking"], "yrcom_range_us": spread["yrcom"],
-                         "loop_us": med["loop"]}))
+                         "loop_us": med["loop"], "median_us": med["blocking"],
+                         "ratio": "median of the per-round ratios "
+                                  f"{min(ratios):.2f}-{max(ratios):.2f}x (the figure is yrcom's "
+                                  "median times it)"}))
         rows.append(Row(NAME, "full speed: asyncio client CPU per snapshot", med["asyncio"], "us",
                         med["yrcom"], "yrcom 0.3.1 burst", extra={"range_us": spread["asyncio"]}))
     rows.append(Row(NAME, "full speed: blocking driver CPU per snapshot, against the floor",
