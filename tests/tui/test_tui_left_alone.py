@@ -226,7 +226,7 @@ async def test_the_help_says_what_esc_does(tmp_path):
     async with monitor(tmp_path, size=(80, 24)) as mon:
         await mon.press("question_mark")
         await mon.until(lambda: "this help" in mon.text())
-        assert "Esc" in mon.text() and "cancel your file work" in mon.text(), mon.text()
+        assert "Esc" in mon.text() and "cancel your file list or transfer" in mon.text(), mon.text()
 
 
 async def test_a_download_into_a_folder_that_does_not_exist_says_so_and_writes_nothing(tmp_path):

@@ -16,8 +16,7 @@ GLOBAL_KEYS = (
     ("+ / -", "poll faster / slower"),
     ("ctrl+p", "commands by name: screens, poll interval, names, arming writes or control, files, "
                "alarm reset, hold, servo, job, theme, screenshot"),
-    ("Esc", "cancel your file work: the list, download or upload under way and what waits "
-            "behind it (nothing partial is kept)"),
+    ("Esc", "cancel your file list or transfer under way"),  # one line at 80 columns
     ("? / F1", "this help"),
     ("ctrl+q / q", "quit"),
 )
