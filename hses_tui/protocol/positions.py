@@ -79,15 +79,11 @@ class Position:
 
     @classmethod
     def decode(cls, data: bytes, encoding: str = DEFAULT_ENCODING) -> "Position":
-        if type(data) is bytes and cls is Position:
-            seen = _SEEN.get(data)  # the same answer as before (a still robot): its value
+        key = data if type(data) is bytes and cls is Position else None
+        if key is not None:
+            seen = _SEEN.get(key)  # the same answer as before (a still robot): its value
             if seen is not None:
                 return seen
-            return remember(_SEEN, data, cls._decode(data))
-        return cls._decode(data)
-
-    @classmethod
-    def _decode(cls, data: bytes) -> "Position":
         # Accept 44-52 bytes: some controllers omit axes 7/8 (§4.2).
         data = _need(data, 52, "position", at_least=44)
         if len(data) % 4:
@@ -104,7 +100,8 @@ class Position:
                    "tool": words[2], "user_frame": words[3], "extended_figure": words[4]}
         if len(words) < 13:
             fields_["received"] = len(words) - 5
-        return trusted(cls, fields_)
+        position = trusted(cls, fields_)
+        return position if key is None else remember(_SEEN, key, position)
 
     def axis(self, index: int) -> int | None:
         """Raw axis ``index`` (0-based), or None when the answer did not carry it."""
