@@ -229,3 +229,15 @@ def test_an_interrupted_backup_writes_the_manifest_of_what_is_saved(sim, tmp_pat
     assert len(saved) + len(manifest["failed"]) == total
     assert all("interrupted" in f["error"] for f in manifest["failed"])
     assert f"backup interrupted: {len(saved)} file(s) saved" in err
+
+
+def test_files_get_into_a_configured_download_folder_that_does_not_exist(sim, run, isolated: Path,
+                                                                         tmp_path: Path) -> None:
+    # The settings' download_dir is a folder by meaning: a missing one is said, not taken as the
+    # file's own path (the file saved under the folder's name).
+    missing = tmp_path / "backups"
+    isolated.write_text(f'download_dir = "{missing}"\n', encoding="utf-8")
+    code, out, err = run("files", "get", "MASTER.JBI")
+    assert code != 0 and out == ""
+    assert f"the download folder {missing} does not exist" in err, err
+    assert list(tmp_path.iterdir()) == []  # nothing written, under no name

@@ -270,6 +270,9 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
         dest = Path(args.dest) if args.dest else settings.download_dir
         if args.dest and args.dest.endswith(("/", os.sep)) and not dest.is_dir():
             raise LocalFileError(f"the folder {args.dest} does not exist; nothing was downloaded")
+        if not args.dest and not dest.is_dir():  # the settings' download_dir is a folder, never the file
+            raise LocalFileError(f"the download folder {dest} does not exist (download_dir in the "
+                                 "settings): create it or give a destination; nothing was downloaded")
         with progress_reporter(f"get {args.name}", True) as progress, _says_what_became():
             path = await client.download(args.name, dest, progress, overwrite=args.overwrite)
         data = path.read_bytes()
