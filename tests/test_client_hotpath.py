@@ -58,12 +58,13 @@ def test_the_tables_of_values_are_bounded() -> None:
 
 
 def test_a_malformed_answer_is_refused_as_before_and_not_kept() -> None:
-    for decode, same, _ in CASES:
+    tables = (status._SEEN, job._SEEN, alarms._SEEN, positions._SEEN, axes._SEEN)
+    bad = [bytes(same) + b"\0\0\0\0\0" for _, same, _ in CASES]
+    for (decode, _, _), data in zip(CASES, bad):
         with pytest.raises(P.ProtocolError):
-            decode(bytes(same) + b"\0\0\0\0\0")
-    assert all(len(key if isinstance(key, bytes) else key[0]) in (8, 32, 44, 52, 60)
-               for table in (status._SEEN, job._SEEN, alarms._SEEN, positions._SEEN, axes._SEEN)
-               for key in table)
+            decode(data)
+    kept = {key if isinstance(key, bytes) else key[0] for table in tables for key in table}
+    assert not kept & set(bad)
 
 
 async def test_a_changed_controller_reads_changed_through_the_blocking_driver() -> None:
