@@ -18,17 +18,14 @@ from typing import Any
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, VerticalScroll
-from textual.widgets import DataTable, Input, Label, ProgressBar, Static
+from textual.containers import Horizontal, Vertical
+from textual.widgets import DataTable, Input, Label, ProgressBar
 
 from hses_tui.client import TransferCancelled
 from hses_tui.protocol import MAX_NAME, HSESError
 
-from hses_tui.context import parse_job
-
 from ..context import GIVE_WAY
-from ..jbi_syntax import file_text, line_text
-
+from ..widgets.file_preview import FilePreview
 from ..widgets.steady_input import SteadyInput
 from ..widgets.tables import set_text, sync_rows
 from .base import Panel
@@ -37,10 +34,6 @@ DEFAULT_PATTERN = "*.JBI"
 _LIST_PATTERN = re.compile(r"^\*\.[A-Za-z0-9]{1,3}$")
 #: Jobs larger than this are not previewed (a preview is a whole download).
 PREVIEW_LIMIT = 512 * 1024
-#: Lines of a file shown in its preview. Every repaint of the preview renders all of its lines
-#: (a restyle does: the STALE dimming), and a 200 kB job (9,000 lines) took seconds a repaint on
-#: a loaded machine while the file transfer and the reads waited behind it.
-PREVIEW_LINES = 200
 PROGRESS_EVERY = 0.05  # seconds between two moves of the transfer bar
 
 
@@ -86,36 +79,6 @@ def compare_local(local: Path, data: bytes) -> str:
     return "local copy: different" + (f" (dated {ours}; the controller's {theirs})" if ours or theirs else "")
 
 
-def preview_body(data: bytes, encoding: str) -> Text:
-    """A job's instructions, numbered as the pendant counts them (NOP = 0), highlighted; its
-    position data (``//POS``) is left out. Not a job: the text as it is, highlighted."""
-    job = parse_job(data[:PREVIEW_LIMIT], encoding)
-    if not job.lines:
-        lines = data[:PREVIEW_LIMIT].decode(encoding, errors="replace").splitlines(keepends=True)
-        out = file_text("".join(lines[:PREVIEW_LINES]))
-        if len(lines) > PREVIEW_LINES:
-            out.rstrip()
-            out.append("\n").append_text(_more(len(lines) - PREVIEW_LINES, "file"))
-        return out
-    shown = job.lines[:PREVIEW_LINES]
-    width = len(str(len(shown)))
-    rows = [Text(f"//NAME {job.name}" + (f"   ///DATE {job.date}" if job.date else ""), style="dim")]
-    for line in shown:
-        row = Text(f"{line.number:>{width}} ", style="dim", no_wrap=True, overflow="ellipsis")
-        row.append_text(line_text(line.text))
-        rows.append(row)
-    if len(job.lines) > len(shown):
-        rows.append(_more(len(job.lines) - len(shown), "job"))
-    out = Text("\n").join(rows)
-    out.no_wrap, out.overflow = True, "ellipsis"
-    return out
-
-
-def _more(lines: int, what: str) -> Text:
-    # Short: the preview's pane is half the screen; a wrapped note reads as two.
-    return Text(f"... {lines:,} more lines: d downloads the whole {what}", style="dim italic")
-
-
 class Files(Panel):
     """File list (not polled: read on entry, on Enter in the filter and with r)."""
 
@@ -155,11 +118,9 @@ class Files(Panel):
             # ("MAST" for MASTER.JBI) after the column grows.
             table.add_column("Name", key="name", width=MAX_NAME)
             yield table
-            box = VerticalScroll(id="preview-box")
-            box.can_focus = False  # the list keeps the keyboard (a focusable box in a hidden pane pulls it back)
-            with box:
+            with Vertical(id="preview-box"):
                 yield Label("", id="preview-info")
-                yield Static("", id="preview")
+                yield FilePreview(id="preview")  # Tab into it to scroll the whole job
         with Horizontal(id="transfer", classes="bar"):
             yield Label("", id="transfer-label")
             yield ProgressBar(id="transfer-bar", show_eta=False)
@@ -212,7 +173,7 @@ class Files(Panel):
         set_text(self.query_one("#files-info", Label), Text(info, no_wrap=True, overflow="ellipsis"))
         if not self.names:
             self.previewed = ""
-            self._preview_text(self._nothing_words(pattern), Text(""))
+            self._preview_text(self._nothing_words(pattern))
 
     def _nothing_words(self, pattern: str) -> str:
         """What an empty list means, and what to do (in the preview's place: an 80-column bar
@@ -230,17 +191,17 @@ class Files(Panel):
         if name and name != self.previewed:
             self.previewed = name
             if name.upper().endswith(".JBI"):
-                self._preview_text(f"{name}: reading ...", Text(""))
+                self._preview_text(f"{name}: reading ...")
                 self.run_worker(self._preview(name), group="preview", exclusive=True, exit_on_error=False)
             else:
-                self._preview_text(f"{name}: only jobs (.JBI) are previewed", Text(""))
+                self._preview_text(f"{name}: only jobs (.JBI) are previewed")
 
     async def _preview(self, name: str) -> None:
         client = self.hses.client
         if client is None:
             return
         if getattr(client, "transferring", False):
-            self._preview_text(f"{name}: no preview while a transfer runs (select it again after)", Text(""))
+            self._preview_text(f"{name}: no preview while a transfer runs (select it again after)")
             self.previewed = ""
             return
         try:
@@ -253,19 +214,20 @@ class Files(Panel):
                 words = "preview stopped for your file work (select it again after)"
             else:
                 words = "preview cancelled (select it again to preview it)"
-            self._preview_text(f"{name}: {words}", Text(""))
+            self._preview_text(f"{name}: {words}")
             self.previewed = ""
             return
         except HSESError as error:
             from ..words import explain
-            self._preview_text(f"{name}: no preview: {explain(error)}", Text(""))
+            self._preview_text(f"{name}: no preview: {explain(error)}")
             self.previewed = ""
             return
         if name != self.previewed:
             return
         self._preview_data = (name, data)
         encoding = getattr(getattr(client, "config", None), "encoding", "cp932")
-        self._preview_text(self._preview_info(name, data), preview_body(data, encoding))
+        self._preview_text(self._preview_info(name, data))
+        self.query_one("#preview", FilePreview).show(data, encoding, PREVIEW_LIMIT)
 
     _preview_data: tuple[str, bytes] = ("", b"")  # the job previewed: its name and content
 
@@ -279,9 +241,10 @@ class Files(Panel):
         if name == self.previewed == shown:
             set_text(self.query_one("#preview-info", Label), Text(self._preview_info(name, data), style="bold"))
 
-    def _preview_text(self, info: str, body: Text) -> None:
+    def _preview_text(self, info: str) -> None:
+        """The preview's info line; its body emptied (a job read shows it after)."""
         set_text(self.query_one("#preview-info", Label), Text(info, style="bold"))
-        set_text(self.query_one("#preview", Static), body)
+        self.query_one("#preview", FilePreview).clear()
 
     def show_problem(self, text: str) -> None:
         set_text(self.query_one("#files-info", Label), Text(text))
