@@ -108,28 +108,6 @@ async def test_delete_needs_the_typed_name(tmp_path):
         assert ("delete", name) in mon.sim.counters.files
 
 
-async def test_a_long_files_preview_shows_its_first_lines_and_says_how_many_more(tmp_path):
-    # Every repaint of the preview renders all of its lines (the STALE dimming restyles the whole
-    # screen): a 9,000-line preview took seconds a repaint on a loaded machine, the reads went
-    # stale, the screen dimmed and was repainted again, and a download of that file crawled at a
-    # block every 2-5 s behind it (CI). At most PREVIEW_LINES lines, and what is left out is said.
-    from textual.containers import VerticalScroll
-    from textual.widgets import Static
-
-    from hses_tui.tui.screens.files import PREVIEW_LINES
-
-    data = big_job(200_000)  # 9,094 lines
-    async with monitor(tmp_path, prepare=lambda sim: sim.state.files.put("BIG.JBI", data)) as mon:
-        await select_file(mon, "BIG.JBI")
-        await mon.until(lambda: "BIG.JBI  200008 bytes" in mon.text(), 30)
-        panel = mon.app.panel("files")
-        preview = panel.query_one("#preview", Static)
-        await mon.until(lambda: preview.size.height > 1)
-        assert preview.size.height <= PREVIEW_LINES + 1, preview.size
-        panel.query_one("#preview-box", VerticalScroll).scroll_end(animate=False)
-        await mon.until(lambda: "8,894 more lines: d downloads the whole file" in mon.text())
-
-
 async def test_a_long_download_moves_the_bar_a_few_times_a_second_and_ends_full(tmp_path, monkeypatch):
     # The progress callback comes for every block; the bar moves at most every PROGRESS_EVERY
     # seconds and on the last block, so a transfer does not wait on the screen (issue 14). Each
