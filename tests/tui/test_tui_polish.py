@@ -76,8 +76,10 @@ async def test_a_history_filter_that_finds_nothing_says_so_under_the_header_not_
             at = next((i for i, line in enumerate(lines) if line.split()[:2] == ["Category", "Code"]), None)
             return lines[at + 1] if at is not None else ""
 
-        await mon.until(lambda: "no alarms match 'ZZZ'" in mon.text(), message=mon.text())
-        assert under_header().startswith("  no alarms match 'ZZZ'"), under_header()
+        # The row under the header itself: the words elsewhere first (a repaint between two
+        # screen reads on a loaded machine) made a check after the wait fail (CI-like load).
+        await mon.until(lambda: under_header().startswith("  no alarms match 'ZZZ'"),
+                        message="the words are not under the header")
         await mon.press("backspace", "backspace", "backspace")
         await mon.until(lambda: "WIRE STICK" in mon.text() and "match" not in mon.text())
 
