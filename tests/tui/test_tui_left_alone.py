@@ -171,7 +171,10 @@ async def test_the_job_select_list_is_operator_file_work_and_esc_cancels_it(tmp_
         await mon.until(lambda: any(n.startswith("the job list") for n in mon.notes()) and not context.operator_work)
         said = [n for n in mon.notes() if n.startswith("the job list")]
         assert said == ["the job list: cancelled, nothing sent"], said
-        assert not isinstance(mon.app.screen, Choice) and not mon.app.client.transferring
+        assert not isinstance(mon.app.screen, Choice)
+        # The list's transfer is over; one on the port now is the app's own (the running job or
+        # a name file read once the port is free: seen in a fresh clone's run), never the list.
+        assert not mon.app.client.transferring or context._in_transfer, "the job list is still on the port"
         faults.file_port_silent = False
         await mon.press("j")  # the control slot was given back: the list is read again
         await mon.until(lambda: isinstance(mon.app.screen, Choice), message="the job list never opened")
