@@ -133,3 +133,23 @@ async def test_a_file_beyond_the_preview_limit_says_what_is_left_out(tmp_path, m
         await mon.until(lambda: f"... 4,000 of {size:,} bytes shown;" in mon.text()
                         and "d downloads the whole file" in mon.text(), message=mon.text())
         assert preview.virtual_size.height < 200 and f"{LAST + 1} END" not in mon.text()
+
+
+async def test_a_job_selected_while_the_apps_own_names_are_read_is_previewed(tmp_path):
+    # The app's own reads (name files, the running job) give way to the operator's preview
+    # (context.operators, passing): the screen refused it as if the operator's transfer ran
+    # ("no preview while a transfer runs"), seen when the start's name files were still coming.
+    from hses_tui.sim import Faults, SimConfig
+
+    async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0)) as mon:
+        context, client = mon.app.context, mon.app.client
+        await mon.show("files")
+        panel = mon.app.panel("files")
+        await mon.until(lambda: "TEST.JBI" in panel.names, 30)
+        await mon.until(lambda: context._in_transfer and client.transferring, 30,
+                        message="the app's own name files never on the port")
+        table = panel.query_one("#file-table", DataTable)
+        table.focus()
+        table.move_cursor(row=panel.names.index("TEST.JBI"))
+        await mon.until(lambda: "//NAME TEST" in mon.text(), 30, message="the job was never previewed")
+        assert "no preview while a transfer runs" not in mon.text()

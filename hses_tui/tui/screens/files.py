@@ -200,7 +200,9 @@ class Files(Panel):
         client = self.hses.client
         if client is None:
             return
-        if getattr(client, "transferring", False):
+        # Refused only beside the operator's own file work: the app's own reads (name files, the
+        # running job) give way to a preview (context.operators below).
+        if self.hses.context.operator_work or self.hses.session.slots.held("file"):
             self._preview_text(f"{name}: no preview while a transfer runs (select it again after)")
             self.previewed = ""
             return
