@@ -242,9 +242,13 @@ class Alarms(Panel):
             words = f"no {what} match {needle!r}" if needle and self.entries else f"no {what} in the history"
             self.query_one("#history-none", Label).update(Text(words, style="dim"))
         table = self.query_one("#history", DataTable)
-        table.set_class(not rows, "-empty")  # the header alone, the sentence right under it
-        self.query_one("#history-none", Label).display = not rows
         self._show_rows(table, rows)
+        # The header alone, the sentence right under it. After the rows: an auto height taken
+        # while the old rows were still in left the sentence a screen below (seen under load).
+        table.set_class(not rows, "-empty")
+        if not rows:
+            table.refresh(layout=True)
+        self.query_one("#history-none", Label).display = not rows
 
     def on_input_changed(self, event: Input.Changed) -> None:
         if event.input.id == "history-filter":
