@@ -10,6 +10,7 @@ from textual import events
 from textual.widgets import DataTable
 
 from hses_tui.tui.widgets.file_preview import FilePreview
+from test_tui_files import select_file
 from tui_helpers import Monitor, monitor
 
 LAST = 9_000  # MOVJ lines: NOP is line 0, END is LAST + 1
@@ -25,12 +26,8 @@ def long_job() -> bytes:
 
 
 async def preview_of_long_job(mon: Monitor) -> Any:
-    await mon.show("files")
+    await select_file(mon, "LONG.JBI")
     panel = mon.app.panel("files")
-    await mon.until(lambda: "LONG.JBI" in panel.names)
-    table = panel.query_one("#file-table", DataTable)
-    table.focus()
-    table.move_cursor(row=panel.names.index("LONG.JBI"))
     await mon.until(lambda: "LONG.JBI  " in mon.text() and "//NAME LONG" in mon.text(), 30,
                     message="the job was never previewed")
     return panel.query_one("#preview")
@@ -107,12 +104,8 @@ async def test_a_restyle_renders_only_the_rows_on_screen(tmp_path):
 async def test_a_file_that_is_no_job_is_shown_as_its_text(tmp_path):
     text = "".join(f"NOTE {n} \x07bell\r\n" for n in range(3_000)).encode("ascii")
     async with monitor(tmp_path, prepare=lambda sim: sim.state.files.put("NOTES.JBI", text)) as mon:
-        await mon.show("files")
+        await select_file(mon, "NOTES.JBI")
         panel = mon.app.panel("files")
-        await mon.until(lambda: "NOTES.JBI" in panel.names)
-        table = panel.query_one("#file-table", DataTable)
-        table.focus()
-        table.move_cursor(row=panel.names.index("NOTES.JBI"))
         await mon.until(lambda: "NOTES.JBI  " in mon.text(), 30, message="never previewed")
         preview = panel.query_one("#preview", FilePreview)
         await mon.until(lambda: "NOTE 0 " in mon.text(), message=mon.text())
