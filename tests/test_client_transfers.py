@@ -242,6 +242,14 @@ async def on_its_own_thread(**client_kw):
         sim.close()
 
 
+def generous_follow(monkeypatch) -> None:
+    """Generous follow bounds: on a loaded machine the simulator's thread may wait for a core a while."""
+    from hses_tui.client import transport
+
+    monkeypatch.setattr(transport, "_FOLLOW_WAIT_S", 2.0, raising=False)
+    monkeypatch.setattr(transport, "_FOLLOW_BUDGET_S", 60.0, raising=False)
+
+
 def count_reader_callbacks(monkeypatch) -> list[int]:
     """How many times the loop called a port's reader callback (a pass of the loop each)."""
     from hses_tui.client import transport
@@ -259,11 +267,7 @@ def count_reader_callbacks(monkeypatch) -> list[int]:
 
 async def test_a_transfers_blocks_come_in_one_reader_callback_not_one_loop_pass_each(
         tmp_path: Path, monkeypatch) -> None:
-    from hses_tui.client import transport
-
-    # Generous bounds: on a loaded machine the simulator's thread may wait for a core a while.
-    monkeypatch.setattr(transport, "_FOLLOW_WAIT_S", 2.0, raising=False)
-    monkeypatch.setattr(transport, "_FOLLOW_BUDGET_S", 60.0, raising=False)
+    generous_follow(monkeypatch)
     calls = count_reader_callbacks(monkeypatch)
     source = tmp_path / "UP.JBI"
     source.write_bytes(job_of(100_000))
@@ -349,11 +353,7 @@ def count_awaited_outcomes(monkeypatch) -> list[int]:
 
 async def test_small_files_in_a_follow_are_done_in_the_task_with_no_wake_up_each(
         tmp_path: Path, monkeypatch) -> None:
-    from hses_tui.client import transport
-
-    # Generous bounds: on a loaded machine the simulator's thread may wait for a core a while.
-    monkeypatch.setattr(transport, "_FOLLOW_WAIT_S", 2.0, raising=False)
-    monkeypatch.setattr(transport, "_FOLLOW_BUDGET_S", 60.0, raising=False)
+    generous_follow(monkeypatch)
     source = tmp_path / "UP.JBI"
     source.write_bytes(job_of(300))
     async with on_its_own_thread() as (sim, client):
