@@ -5,6 +5,7 @@ from __future__ import annotations
 import struct
 from enum import Enum, IntEnum
 
+from ._fast import remember
 from ._plain import Frozen, _set
 from .encoding import DEFAULT_ENCODING
 from .values import _need
@@ -74,9 +75,7 @@ class Status(Frozen):
         _set_data1(status, d1)  # through the slots: the class refuses attribute assignment
         _set_data2(status, d2)
         if cls is Status and type(data) is bytes:
-            if len(_SEEN) >= _SEEN_MAX:
-                _SEEN.clear()
-            _SEEN[data] = status
+            return remember(_SEEN, data, status)
         return status
 
     def encode(self) -> bytes:
@@ -133,6 +132,5 @@ class Status(Frozen):
 
 _new = object.__new__
 _SEEN: dict[bytes, Status] = {}  # Status.decode's values by their 8 data bytes
-_SEEN_MAX = 256
 _set_data1 = Status.data1.__set__  # type: ignore[attr-defined]
 _set_data2 = Status.data2.__set__  # type: ignore[attr-defined]
