@@ -18,7 +18,20 @@ FILE_SERVICES = (Service.FILE_DELETE, Service.FILE_LOAD, Service.FILE_SAVE, Serv
 MAX_NAME = 36  # a 32-character job name plus ".JBI" (§4.1, §9.5)
 BLOCK_MASK = 0x7FFF_FFFF
 
-_ACK = struct.Struct("<4sHHBBBBI8sHHBBH")  # a whole request header (framing.py), no data
+# A file request's whole header (framing.py's request layout) in the fewest fields: the identifier
+# and header size as one string, reserve 1 and the division as one, reserve 2 with the command,
+# instance and attribute (all 0 on the file port, §9) as one: a transfer packs one per datagram.
+_FILE_HEADER = struct.Struct("<6sH2sBBI13sB2x")
+_HEAD = IDENTIFIER + HEADER_SIZE.to_bytes(2, "little")
+_RESERVE_DIVISION = bytes((RESERVE_1, Division.FILE))
+_RESERVE_ZEROS = RESERVE_2 + bytes(5)
+# A plain ASCII name, which check_file_name accepts with one match (every file of a backup is
+# checked): letters, digits, '_' and '-', dots only between them (no "..", none at the end).
+# Anything else goes through the full check.
+_plain_name = re.compile(r"[0-9A-Za-z_-]+(?:\.[0-9A-Za-z_-]+)*").fullmatch
+# Encodings that write those characters as ASCII (check_encoding's names): such a name is its
+# UTF-8 bytes, encoded without a codec lookup.
+_ASCII_NAMES = frozenset(("cp932", "shift_jis", "euc_jp", "ascii", "utf-8", "iso8859-1", "cp1252"))
 _BAD_NAME = re.compile(r"[\x00-\x1f\x7f/\\:*?\"<>|\ufffd]")
 _BAD_PATTERN = re.compile(r"[\x00-\x1f\x7f/\\:\"<>|\ufffd]")
 # Characters that look like a folder separator or a dot but are not: "..\u2215x" or "JOB\u2024JBI"
@@ -44,6 +57,8 @@ def check_file_name(name: str) -> str:
     them, no "..", no NUL, control (C0, C1), bidi, zero-width or separator characters, no wildcard,
     at most 36 characters.
     """
+    if type(name) is str and len(name) <= MAX_NAME and _plain_name(name):
+        return name
     if not isinstance(name, str) or not name:
         raise InvalidRequest("a file name must not be empty")
     if len(name) > MAX_NAME:
@@ -68,6 +83,14 @@ def check_pattern(pattern: str) -> str:
     return pattern
 
 
+def file_name_bytes(name: str, encoding: str = DEFAULT_ENCODING) -> bytes:
+    """``encode_name`` for a file name: a plain ASCII name in an ASCII-compatible encoding is
+    checked by one match and encoded without a codec lookup (once per file of a transfer)."""
+    if type(name) is str and len(name) <= MAX_NAME and encoding in _ASCII_NAMES and _plain_name(name):
+        return name.encode()
+    return encode_name(name, encoding)
+
+
 def encode_name(name: str, encoding: str = DEFAULT_ENCODING, *, pattern: bool = False) -> bytes:
     """The name as the request's data part: pendant encoding, no trailing NUL (a NUL gives E49D, §9)."""
     (check_pattern if pattern else check_file_name)(name)
@@ -84,8 +107,8 @@ def file_request(service: Service, request_id: int, data: bytes) -> bytes:
     if (type(request_id) is int and 0 <= request_id <= 0xFF and 0 <= service <= 0xFF
             and type(data) is bytes and len(data) <= MAX_DATA):
         # One per file of every transfer: packed directly, as file_ack (same bytes).
-        return _ACK.pack(IDENTIFIER, HEADER_SIZE, len(data), RESERVE_1, Division.FILE, 0, request_id, 0,
-                         RESERVE_2, 0, 0, 0, service, 0) + data
+        return _FILE_HEADER.pack(_HEAD, len(data), _RESERVE_DIVISION, 0, request_id, 0, _RESERVE_ZEROS,
+                                 service) + data
     return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, data).encode()
 
 
@@ -93,8 +116,7 @@ def file_ack(service: Service, request_id: int, block: int) -> bytes:
     """The client's ACK of a controller data block: ACK 1, the same block number, no data."""
     if type(request_id) is int and 0 <= request_id <= 0xFF and 0 <= service <= 0xFF:
         # Sent once per block of every download: packed directly (same bytes, bench/codec.py).
-        return _ACK.pack(IDENTIFIER, HEADER_SIZE, 0, RESERVE_1, Division.FILE, 1, request_id, block, RESERVE_2,
-                         0, 0, 0, service, 0)
+        return _FILE_HEADER.pack(_HEAD, 0, _RESERVE_DIVISION, 1, request_id, block, _RESERVE_ZEROS, service)
     return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, b"", ack=1, block=block).encode()
 
 
@@ -104,8 +126,8 @@ def file_data(service: Service, request_id: int, block: int, chunk: bytes, last:
     if (type(request_id) is int and 0 <= request_id <= 0xFF and 0 <= service <= 0xFF
             and 0 <= number <= 0xFFFF_FFFF and type(chunk) is bytes and len(chunk) <= MAX_DATA):
         # One per block of every upload: packed directly, as file_ack (same bytes).
-        return _ACK.pack(IDENTIFIER, HEADER_SIZE, len(chunk), RESERVE_1, Division.FILE, 1, request_id, number,
-                         RESERVE_2, 0, 0, 0, service, 0) + chunk
+        return _FILE_HEADER.pack(_HEAD, len(chunk), _RESERVE_DIVISION, 1, request_id, number,
+                                 _RESERVE_ZEROS, service) + chunk
     return RequestPacket(Division.FILE, request_id, 0, 0, 0, service, chunk, ack=1, block=number).encode()
 
 
