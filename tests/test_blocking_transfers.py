@@ -183,6 +183,9 @@ async def test_small_transfers_take_their_answers_without_the_ports_per_datagram
         (tmp_path / f"U{i}.JBI").write_bytes(b"/JOB\r\n//NAME U%d\r\nNOP\r\nEND\r\n" % i)
     calls = {"receive_one": 0, "_deliver": 0, "_sort": 0}
 
+    def noted(done: int, total: int | None) -> None:
+        pass
+
     def counting(cls, name):
         original = getattr(cls, name)
 
@@ -204,9 +207,11 @@ async def test_small_transfers_take_their_answers_without_the_ports_per_datagram
                     originals.append((cls, name, original))
                     setattr(cls, name, counted)
                 try:
+                    # With a progress callback: the general transfer (without one, a file of one
+                    # block is client/oneblock.py's, tests/test_oneblock.py).
                     for i in range(10):
-                        run(client.upload(tmp_path / f"U{i}.JBI", f"K{i}.JBI"))
-                    return [run(client.read_file(f"J{i}.JBI")) for i in range(10)]
+                        run(client.upload(tmp_path / f"U{i}.JBI", f"K{i}.JBI", noted))
+                    return [run(client.read_file(f"J{i}.JBI", noted)) for i in range(10)]
                 finally:
                     for cls, name, original in originals:
                         setattr(cls, name, original)

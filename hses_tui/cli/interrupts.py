@@ -29,6 +29,9 @@ def _safe_points() -> set:
     blocks = sys.modules.get("hses_tui.client.blocks")
     if blocks is not None:
         codes.add(blocks._Transfer._on_answer.__code__)
+    oneblock = sys.modules.get("hses_tui.client.oneblock")
+    if oneblock is not None:  # between a one-block upload's block sent and noted sent
+        codes.add(oneblock._send_block.__code__)
     files = sys.modules.get("hses_tui.client.files")
     if files is not None:
         codes.add(files.write_atomically.__code__)

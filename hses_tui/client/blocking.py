@@ -218,6 +218,19 @@ class _BlockingPort(Port):
             found[0]._deliver(found[1])
         return found is not False
 
+    def read_once(self, seconds: float, now: float) -> "tuple[bytes, Any] | None":
+        """One datagram as it came (data, source), waited for ``seconds`` from ``now`` at most: one
+        ``recvfrom``, unsorted (the caller sorts it); None when nothing came or the read failed
+        (a timeout, a signal, an ICMP error, the port closed): the caller's general path reads
+        on (``_next``). A one-block transfer's fast path (client/oneblock.py)."""
+        if not 0.0 <= self._armed - seconds <= _SLACK_S:
+            self._arm(seconds + _SLACK_S / 2)
+        self._read_at = now
+        try:
+            return self.sock.recvfrom(_RECV_SIZE)
+        except OSError:
+            return None
+
     def _next(self, deadline: float):
         """The next datagram, sorted (``Port._sort``: an (exchange, answer) pair, or None for a
         stray, counted); False when ``deadline`` has passed with nothing left to read."""
@@ -455,6 +468,17 @@ def _files() -> Any:
     return files
 
 
+_ONEBLOCK: Any = None  # client/oneblock.py: a file of one block without a progress callback
+
+
+def _oneblock() -> Any:
+    global _ONEBLOCK
+    from . import oneblock
+
+    _ONEBLOCK = oneblock
+    return oneblock
+
+
 class BlockingClient(HSESClient):
     """``HSESClient`` on blocking sockets; drive its coroutines with ``run()``."""
 
@@ -470,12 +494,20 @@ class BlockingClient(HSESClient):
     # the module is looked up once, the lock is its flag, and the transfer reads its port itself
     # (``files.*_now``, ``_Transfer.run_now``). The coroutines (list, delete, the CMOS backup) are
     # ``HSESClient``'s, under the same flag.
+    # Without a progress callback (the backup, scripts) a file of one block, every small job
+    # file, is one function (``oneblock``): its other cases go on as the general transfer.
     def read_file(self, name: str, progress: Any = None) -> Any:  # type: ignore[override]
+        if progress is None:
+            return _call(_Call, (self._one_transfer, ((_ONEBLOCK or _oneblock()).read_file,
+                                                      (self, name))))
         return _call(_Call, (self._one_transfer, ((_FILES or _files()).read_file_now,
                                                   (self, name, progress))))
 
     def download(self, name: str, dest: Any, progress: Any = None,  # type: ignore[override]
                  overwrite: bool = False) -> Any:
+        if progress is None:
+            return _call(_Call, (self._one_transfer, ((_ONEBLOCK or _oneblock()).download,
+                                                      (self, name, Path(dest), overwrite))))
         return _call(_Call, (self._one_transfer, ((_FILES or _files()).download_now,
                                                   (self, name, Path(dest), progress, overwrite))))
 
@@ -488,6 +520,8 @@ class BlockingClient(HSESClient):
         path = local_path if isinstance(local_path, Path) else Path(local_path)
         if not self.permissions.writes:  # a write: permitted or refused before anything is read
             self.check_permitted(Kind.WRITE, f"upload {name or path.name}")
+        if progress is None:
+            return self._one_transfer(((_ONEBLOCK or _oneblock()).upload, (self, path, name)))
         return self._one_transfer(((_FILES or _files()).upload_now, (self, path, name, progress)))
 
     def _one_transfer(self, call: tuple) -> Any:
