@@ -6,7 +6,9 @@ One benchmark simulator (bench.simproc, its own process: not counted); for each 
 this one) and mode, the client runs 50 and then 250 small job files after a warm-up under
 ``valgrind --tool=callgrind`` (PYTHONHASHSEED=0), and the difference over 200 files is the
 figure: start-up and imports cancel out. Modes: ``dl`` / ``up`` the asyncio client's
-``read_file`` / ``upload``, ``bdl`` / ``bup`` the blocking driver's.
+``read_file`` / ``upload``, ``bdl`` / ``bup`` the blocking driver's, ``ydl`` / ``yup`` the peer's
+(yrcom 0.3.1's ``read_file`` / ``write_file``, the source read with ``read_bytes`` as bench 4
+does; run it with this tree only).
 
 ``--scale``: valgrind runs the client about 50 times slower than natively, so the file port's
 follow (transport.Port._follow: a 0.5 ms wait, a 2 ms budget) would cover about one file where
@@ -43,7 +45,21 @@ folder = Path(tempfile.mkdtemp(prefix="cg-"))
 for name, data in small.items():
     (folder / ("U" + name[1:])).write_bytes(data)
 config = ClientConfig("127.0.0.1", robot_port=robot, file_port=files)
-if mode.startswith("b"):
+if mode.startswith("y"):  # the peer, yrcom 0.3.1, as bench 4 runs it (its success path)
+    import yrcom
+    peer = yrcom.HsesFileClient("127.0.0.1", port=files, timeout=2.0)
+    peer.open()
+    for name in names[:20]:
+        peer.read_file(name)
+        peer.write_file("A" + name[1:], (folder / ("U" + name[1:])).read_bytes())
+    for name in names:
+        if mode == "ydl":
+            assert peer.read_file(name) == small[name]
+        else:
+            peer.write_file("A" + name[1:], (folder / ("U" + name[1:])).read_bytes())
+    peer.close()
+    missed = 0
+elif mode.startswith("b"):
     from hses_tui.client.blocking import BlockingClient, run
     with BlockingClient(config, Permissions(writes=True)) as client:
         for name in names[:20]:

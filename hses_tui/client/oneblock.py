@@ -14,7 +14,8 @@ block, a refusal, an undefined status, a stray, a malformed datagram, nothing wi
 ``Download`` or ``Upload`` that the general path would have had at that point: its repeats, stall
 limit, size limit, late-duplicate counting, interruption and OUTCOME UNKNOWN words are the ones
 every transfer has. Only without a progress callback (the CLI's backup and scripts; ``files
-get/put`` show a bar and take the general path).
+get/put`` show a bar and take the general path); an IPv6 source address (four fields, where the
+controller's address has two) always takes the general path, whose ``_sort`` compares two.
 """
 
 from __future__ import annotations
