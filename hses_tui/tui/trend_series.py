@@ -3,7 +3,13 @@
 A sample is (the monotonic time of the read, the value), added once per read (the same read is
 never counted twice) and at most once every 2 s, so two hours fit in 3600 samples whatever the
 poll rate (and a Dashboard sparkline moves, costing bytes over SSH, once every 2 s: bench 5). Nothing is carried forward over a gap: while a part is not read, its trend does not
-grow, and the Trends view's time axis shows the real times of the samples. No Textual here.
+grow, and the Trends view's time axis shows the real times of the samples.
+
+Each series also keeps its latest read (``last``), every read and not only the sampled ones: the
+number beside a trend is that, the value the table beside it shows, not a sample up to 2 s old.
+A read that brought no number for the value (the part refused, an axis a short answer did not
+carry, a watched variable the controller would not give) clears it and says why (``why``), so no
+old number stands as the latest. No Textual here.
 """
 
 from __future__ import annotations
@@ -26,18 +32,36 @@ class Series:
     label: str
     unit: str = ""
     samples: collections.deque = field(default_factory=lambda: collections.deque(maxlen=KEEP))
+    #: Per sample, the (lowest, highest) of the reads from it to the next: the Trends view's min and
+    #: max are those of the reads, not only of the samples (a peak between two samples counts).
+    extremes: collections.deque = field(default_factory=lambda: collections.deque(maxlen=KEEP))
     _last_read: float | None = None
+    #: The latest read's value (None when that read brought none), its time, and why it is None.
+    last: float | None = None
+    last_at: float | None = None
+    why: str = ""
 
     def add(self, at: float, value: float) -> bool:
-        """Take the value of a read made at ``at``; False when it was not kept (the same read
-        again, too soon after the last sample, or not a finite number)."""
+        """Take the value of a read made at ``at``; False when it was not kept as a sample (the
+        same read again, too soon after the last sample, or not a finite number)."""
+        if self.last_at is None or at >= self.last_at:
+            self.last, self.last_at, self.why = float(value), at, ""
         if at == self._last_read or not math.isfinite(value):
             return False
         if self.samples and at - self.samples[-1][0] < SPACING:
+            if at > self._last_read:  # a later read between two samples: into the newest's extremes
+                lo, hi = self.extremes[-1]
+                self.extremes[-1] = (min(lo, value), max(hi, value))
             return False
         self._last_read = at
         self.samples.append((at, float(value)))
+        self.extremes.append((float(value), float(value)))
         return True
+
+    def missing(self, at: float, why: str) -> None:
+        """The read made at ``at`` brought no value for this one (``why``: "refused", ...)."""
+        if self.last_at is None or at >= self.last_at:
+            self.last, self.last_at, self.why = None, at, why
 
     def values(self, last: int | None = None) -> list[float]:
         """The newest ``last`` values (all of them when None), oldest first."""
@@ -46,6 +70,13 @@ class Series:
 
     def since(self, start: float) -> list[tuple[float, float]]:
         return [(t, v) for t, v in self.samples if t >= start]
+
+    def range_since(self, start: float) -> tuple[float, float] | None:
+        """The (lowest, highest) read from the first sample at or after ``start`` on; None if none."""
+        kept = [e for (t, _), e in zip(self.samples, self.extremes) if t >= start]
+        if not kept:
+            return None
+        return min(lo for lo, _ in kept), max(hi for _, hi in kept)
 
     @property
     def latest(self) -> float | None:
@@ -63,6 +94,12 @@ class Trends:
         if series is None:
             series = self.series[key] = Series(label or key, unit)
         return series.add(at, value)
+
+    def missing(self, key: str, at: float, why: str) -> None:
+        """A read that brought no value for ``key`` (a value never trended has nothing to mark)."""
+        series = self.series.get(key)
+        if series is not None:
+            series.missing(at, why)
 
     def get(self, key: str) -> Series | None:
         return self.series.get(key)

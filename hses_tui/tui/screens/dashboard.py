@@ -119,6 +119,8 @@ class Dashboard(Overview, Panel):
         following = groups[(groups.index(self.group) + 1) % len(groups)] if self.group in groups else groups[0]
         if following != self.group:
             self.group, self._names = following, None
+            # The torque trends are one group's axes: another group's are other values (overview.py).
+            self.trends.drop(self.trends.keys("torque "))
             self.app.poll_now()
         self.app.notify(f"Dashboard shows {self.group}" + ("" if len(groups) > 1 else " (the only group)"),
                         timeout=2)

@@ -23,6 +23,7 @@ from hses_tui.config import ConfigError
 from hses_tui.protocol import InvalidRequest
 
 from ..trend_series import SPACING, Trends
+from ..values import Unavailable
 from ..watch_items import Item, numeric, parse_item, parse_items, read_items
 from ..widgets.alarm_banner import AlarmBanner
 from ..widgets.panel_switch import PanelSwitch
@@ -124,13 +125,19 @@ class Overview(SizeLayout):
         now = self.hses.session.clock.monotonic()  # type: ignore[attr-defined]
         self._part(WatchList).refresh_rows(now)  # type: ignore[attr-defined]
         painted = time.monotonic()  # the real time: a test's fixed session clock stands still
-        rows_change = self._part(TrendPanel).keys != self.trend_keys()
+        panel = self._part(TrendPanel)
+        rows_change = panel.keys != self.trend_keys()
         if rows_change or painted - self._trend_paint >= SPACING:  # a trend gains at most a sample so often
             self._trend_paint = painted
             self._paint_trends(now)
-        # A trend's latest value is as old as its part's read: it dims with it (issue 10 item 2).
-        for row in self._part(TrendPanel).rows().values():
-            row.set_class(bool(notes.get(TREND_PART.get(row.key.split(" ")[0], ""))), "-stale-part")
+        else:
+            panel.show_latest(self.trends)  # the number beside it is the latest read, at every paint
+        # A trend's latest value is as old as its part's read: it dims with it (issue 10 item 2),
+        # and by itself when its latest read brought no value ("- refused").
+        for key, row in panel.rows().items():
+            series = self.trends.get(key)
+            row.set_class(bool(notes.get(TREND_PART.get(key.split(" ")[0], "")))
+                          or (series is not None and series.last is None), "-stale-part")
 
     # ------------------------------------------------------------------ the watch list
     async def read_watch(self, client: Any) -> dict[str, Any]:
@@ -150,18 +157,30 @@ class Overview(SizeLayout):
             watch = self._part(WatchList)
             watch.show_values(data, at, session.clock.monotonic())
             for item in watch.items:
-                number = numeric(data.get(str(item)))
+                value = data.get(str(item))
+                number = numeric(value)
                 if number is not None:
                     self.trends.add(f"watch {item}", at, number, label=str(item))
+                elif isinstance(value, Unavailable):  # refused this round: its old number is not the latest
+                    self.trends.missing(f"watch {item}", at, "refused")
             return True
-        if key == "torque" and getattr(data, "torque", None) is not None:
+        if getattr(data, "group", None) != self.group:  # type: ignore[attr-defined]
+            return False  # read before the operator switched groups: not this group's trend
+        if key == "torque":
+            torque = getattr(data, "torque", None)
             names = (self._names or (None,))[0] or ()  # type: ignore[attr-defined]
             for axis in range(8):
-                value = data.torque.axis(axis)
+                value = torque.axis(axis) if torque is not None else None
                 if value is not None and axis < len(names) and names[axis]:
                     self.trends.add(f"torque {axis}", at, value, "%", label=f"torque {names[axis]}")
-        if key == "job" and getattr(data, "job", None) is not None:
-            self.trends.add("speed", at, data.job.speed_override_percent, "%", label="speed")
+                elif value is None:  # refused, or an axis a short answer did not carry (§5.8)
+                    self.trends.missing(f"torque {axis}", at, "refused" if torque is None else "no value")
+        if key == "job":
+            job = getattr(data, "job", None)
+            if job is not None:
+                self.trends.add("speed", at, job.speed_override_percent, "%", label="speed")
+            else:
+                self.trends.missing("speed", at, "refused")
         return False
 
     def trend_keys(self) -> list[str]:
@@ -253,8 +272,9 @@ class Overview(SizeLayout):
     def action_trends(self) -> None:
         from .trends import TrendView
 
-        self.app.push_screen(TrendView(self.trends, self.trend_keys(),  # type: ignore[attr-defined]
-                                       self.hses.session.clock))  # type: ignore[attr-defined]
+        session = self.hses.session  # type: ignore[attr-defined]
+        self.app.push_screen(TrendView(self.trends, self.trend_keys(), session.clock,  # type: ignore
+                                       lambda key: session.freshness(TREND_PART.get(key.split(" ")[0], key))))
 
 
 def _sub_code() -> Any:

@@ -3,11 +3,13 @@
 The values are those of the Dashboard's trends (torque per axis, speed override, watched numbers),
 samples of good reads only. The time axis gives the real age of the samples at its ends and
 middle (a gap in the reads squeezes the plot; the labels stay true). ``z`` changes the time span.
+The range line's latest is the latest read (as on the Dashboard), marked with its part's STALE
+words and dimmed while that part is stale; its max and min are those of every read in the span.
 """
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 from rich.text import Text
 from textual.app import ComposeResult
@@ -69,9 +71,13 @@ class TrendView(Screen):
     TrendView #trend-axis { height: 1; color: $text-muted; }
     """
 
-    def __init__(self, trends: Trends, keys: Sequence[str], clock: Any) -> None:
+    def __init__(self, trends: Trends, keys: Sequence[str], clock: Any,
+                 freshness: Callable[[str], str] | None = None) -> None:
+        """``freshness(key)``: "" while the part ``key`` is read from is fresh, else its header's
+        words ("STALE 4 s: no answer to the R1 torque read")."""
         super().__init__()
         self.trends, self.keys, self.clock = trends, list(keys), clock
+        self.freshness = freshness or (lambda key: "")
         self.span = SPANS[1]
         self.key = self.keys[0] if self.keys else ""
 
@@ -115,6 +121,16 @@ class TrendView(Screen):
     def action_close(self) -> None:
         self.dismiss()
 
+    @staticmethod
+    def _latest(series: Any, unit: str, now: float, note: str) -> str:
+        """``latest 5 %``: the latest read (not the newest sample), how old when not just read,
+        ``STALE`` when its part is; ``latest - (refused)`` when that read brought no value."""
+        if series.last is None:
+            return f"latest - ({series.why or 'not read'})"
+        old = now - series.last_at
+        mark = note.split(":")[0] if note else "" if old < 3 else f"read {old:.0f} s ago"
+        return f"latest {series.last:g}{unit}" + (f" ({mark})" if mark else "")
+
     def draw(self) -> None:
         below = self._bar_below()
         if below is not None:
@@ -130,17 +146,20 @@ class TrendView(Screen):
         # One sample is drawn as a full block by Sparkline; as two it is a flat line, as it should be.
         self.query_one("#trend-line", Sparkline).data = values * 2 if len(values) == 1 else values
         unit = f" {series.unit}" if series and series.unit else ""
+        note = self.freshness(self.key) if series else ""
         if samples:
-            lo, hi = min(values), max(values)
-            old = now - samples[-1][0]  # no new sample while its part is not read: say how old the latest is
-            latest = f"latest {values[-1]:g}{unit}" + ("" if old < 3 else f" (read {old:.0f} s ago)")
+            lo, hi = series.range_since(now - self.span) or (min(values), max(values))
             room = self.query_one("#trend-range").size.width or self.app.size.width - 26
             count = f"{len(values)} sample{'s' if len(values) != 1 else ''}"
-            head = Text(fit([latest, f"max {hi:g}{unit}", f"min {lo:g}{unit}", count], room),
-                        no_wrap=True, overflow="ellipsis")
+            head = Text(fit([self._latest(series, unit, now, note), f"max {hi:g}{unit}", f"min {lo:g}{unit}",
+                             count], room), no_wrap=True, overflow="ellipsis")
+            if note:  # the part's read failed or is old: why, as the Dashboard's header says it
+                head.append("\n" + note)
             axis = time_axis(self.query_one("#trend-axis").size.width, samples[0][0], samples[-1][0], now)
         else:
             head = Text("no samples in this time span (values are sampled while the Dashboard is read)")
             axis = ""
+        for part in ("#trend-range", "#trend-line"):
+            self.query_one(part).set_class(bool(note) or bool(series and series.last is None), "-stale-part")
         set_text(self.query_one("#trend-range", Static), head)
         set_text(self.query_one("#trend-axis", Static), Text(axis))

@@ -1,8 +1,10 @@
 """Sparklines of torque per axis, speed override and watched numbers on the Dashboard (issue 11 §5).
 
 One row per value: its label, Textual's Sparkline of its newest samples (one column a sample, so
-the terminal's width sets how far back it goes) and its latest value. The header says how much
-time the rows cover. Rows are added and removed as values appear (axes, the watch list).
+the terminal's width sets how far back it goes) and its latest read (trend_series.Series.last: the
+value the table beside it shows, not the newest sample, which may be 2 s older), or "- refused"
+when that read brought none. The row is redrawn only when its text changes (bytes over SSH, bench
+5). Rows are added and removed as values appear (axes, the watch list).
 """
 
 from __future__ import annotations
@@ -30,6 +32,13 @@ def _number(value: float | None) -> str:
     if value is None:
         return "-"
     return f"{value:.0f}" if float(value).is_integer() else f"{value:.2f}"
+
+
+def latest_text(value: float | None, unit: str, why: str = "") -> str:
+    """The number beside a trend: ``-4 %``; ``- refused`` when the latest read brought none."""
+    if value is None:
+        return f"- {why}" if why else "-"
+    return _number(value) + (f" {unit}" if unit else "")
 
 
 class _Merged:
@@ -108,23 +117,35 @@ class TrendRow(Horizontal):
         width = self._line.outer_size.width if self._line is not None else 0
         return max(1, width or self.app.size.width - LABEL - VALUE - 4)
 
-    def show(self, values: Sequence[float], unit: str) -> None:
+    _latest = ""
+
+    def show(self, values: Sequence[float], unit: str, latest: str | None = None) -> None:
+        """The samples for the sparkline; ``latest``: the text beside it (latest_text), which
+        show_latest changes between two samples."""
         data = list(values)
+        if latest is not None:
+            self._latest = latest
         if data != self._data or unit != self._unit:
             self._data, self._unit = data, unit
             if self._line is not None:  # else on_mount draws it
                 self._draw()
+        elif latest is not None:
+            self.show_latest(latest)
+
+    def show_latest(self, text: str) -> None:
+        """The number beside the trend, redrawn only when its text changes (bytes over SSH)."""
+        self._latest = text
+        if self._value is not None and text != self._shown:
+            self._shown = text
+            # Its size is fixed (CSS): no layout pass of the whole screen for a new number (bench 5).
+            self._value.update(safe(Text(text)), layout=False)
 
     def _draw(self) -> None:
-        data, unit = self._data, self._unit
+        data = self._data
         # One sample is drawn as a full bar by Sparkline; as two it is a flat line, as it should be.
         # A short history is padded on the left when drawn (Trend.render).
         self._line.data = data * 2 if len(data) == 1 else data
-        value = f"{_number(data[-1] if data else None)}{(' ' + unit) if unit and data else ''}"
-        if value != self._shown:
-            self._shown = value
-            # Its size is fixed (CSS): no layout pass of the whole screen for a new number (bench 5).
-            self._value.update(safe(Text(value)), layout=False)
+        self.show_latest(self._latest)
 
 
 class TrendPanel(Vertical):
@@ -147,23 +168,33 @@ class TrendPanel(Vertical):
             self._rows = {row.key: row for row in self.query(TrendRow)}
         return dict(self._rows)
 
+    def show_latest(self, trends: Trends) -> None:
+        """Every row's number from its latest read (between two sparkline paints)."""
+        for key, row in (self._rows or {}).items():
+            series = trends.series.get(key)
+            if series is not None:
+                row.show_latest(latest_text(series.last, series.unit, series.why))
+
     def show(self, trends: Trends, keys: Sequence[str], labels: dict[str, str] | None = None,
              now: float | None = None) -> None:
         rows = self.rows()
         self.keys = list(keys)
+        wanted = {key: (labels or {}).get(key) or trends.series[key].label for key in keys}
         for key, row in list(rows.items()):
-            if key not in keys:
+            # A key now labelled otherwise (another group's axis 1 is not "torque L"): a new row.
+            if wanted.get(key) != row.label:
                 row.remove()
                 del rows[key]
         for key in keys:
             if key not in rows:
-                label = (labels or {}).get(key) or trends.series[key].label
+                label = wanted[key]
                 rows[key] = TrendRow(key, label)
                 self.mount(rows[key])
         self._rows = dict(rows)
         for key in keys:
             series, row = trends.series[key], rows[key]
-            row.show(series.values(row.columns()), series.unit)
+            row.show(series.values(row.columns()), series.unit,
+                     latest_text(series.last, series.unit, series.why))
         # A steady header (a changing one is a repaint a second): the span is in the Trends view.
         head = "Trends  newest right, a column a read (at most one every 2 s)  v: Trends view"
         if self._head != head:
