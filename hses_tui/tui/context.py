@@ -155,10 +155,11 @@ class ScreenContext:
                 if client.cancel_transfer("cancelled by the operator"):
                     said.append(f"{work.what}: cancelled by the operator")
             elif (work.task is not None and not work.task.done() and not work.stopped
-                  and not getattr(client, "transferring", False)):
-                # Its turn came, no transfer begun (the port still held by ours giving way, a
-                # request id): its first request is not out, nothing of it can be kept. Only a
-                # transfer's work has a task (``run``); a delete is one request: never cut.
+                  and (self._in_transfer or not getattr(client, "transferring", False))):
+                # Its turn came, no transfer of its own begun (the port still held by ours, on it
+                # or giving way; a request id): its first request is not out, nothing of it can
+                # be kept. Only a transfer's work has a task (``run``); a delete is one request:
+                # never cut.
                 work.stopped = "cancelled by the operator"
                 work.task.cancel()
                 said.append(f"{work.what}: cancelled by the operator before it started")

@@ -377,3 +377,49 @@ async def test_a_variable_found_by_the_filter_is_edited_at_its_own_address(tmp_p
         await mon.click("#ok")
         await mon.until(lambda: mon.sim.state.d[1] == old + 7, message="D001 was not written")
         await mon.until(lambda: f"D001 SHIFT_TOTAL {old + 7}" in squeezed(mon))
+
+
+async def test_esc_on_an_upload_waiting_behind_the_apps_own_name_file_cancels_it(tmp_path):
+    """Regression: Esc while the operator's upload had its turn but the app's own name file still
+    held the file port (a transfer under way, ours: ``_in_transfer``) was caught by no branch of
+    ``cancel_operator_work``: nothing was said, and the upload went out once the name file ended.
+    The moment is held open here: the client's file lock is held while ours waits for it (so the
+    upload comes while ours has no transfer to give way), then ours stays on a silent port."""
+    from hses_tui.sim import Faults
+
+    faults = Faults()
+    async with monitor(tmp_path, faults=faults, allow_writes=True, file_timeout=30.0) as mon:
+        context, client = mon.app.context, mon.app.client
+        # The names and the running job's listing read, nothing of ours waiting for the port.
+        await mon.until(lambda: _names_loaded(mon) and context.job is not None and context.job_note == ""
+                        and not context._busy(), message="names or the job listing never in")
+        (tmp_path / "downloads" / "NEW.JBI").write_bytes(b"/JOB\r\n//NAME NEW\r\n//INST\r\nNOP\r\nEND\r\n")
+        await client._file_lock.acquire()
+        try:
+            faults.file_port_silent = True  # ours, once on the port, stays there
+            context.reload_names()  # what the palette's "Reload names" does
+            await mon.until(lambda: context._in_transfer == "names", message="the names never asked for the port")
+            mon.app.with_panel("files", lambda _: mon.app.upload_file())  # what the palette's "Upload" does
+            await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
+            mon.app.screen.query_one("#path", Input).focus()
+            await mon.type("NEW.JBI")
+            await mon.press("enter")
+            await mon.until(lambda: isinstance(mon.app.screen, Confirm))
+            await mon.click("#ok")
+            await mon.until(lambda: context.operator_work == "upload NEW.JBI", message="the upload never had its turn")
+        finally:
+            client._file_lock.release()
+        # Ours took the port first (it was waiting for it): the upload waits behind its transfer.
+        await mon.until(lambda: client.transferring and context._in_transfer == "names")
+        assert context.operator_work == "upload NEW.JBI"
+        await mon.press("escape")
+        await mon.until(lambda: "upload NEW.JBI: cancelled by the operator before it started"
+                        in [e.text for e in mon.app.session.events],
+                        message=str([e.text for e in mon.app.session.events]))
+        await mon.until(lambda: not context.operator_work and not context._operator_work)
+        await mon.until(lambda: any("upload NEW.JBI" in n and "cancelled" in n for n in mon.notes()),
+                        message=str(mon.notes()))  # said to the operator (a toast: Files is not shown)
+        faults.file_port_silent = False
+        assert ("load", "NEW.JBI") not in mon.sim.counters.files
+        assert mon.sim.state.files.get("NEW.JBI") is None
+
