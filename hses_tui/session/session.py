@@ -184,7 +184,8 @@ class ControllerSession:
 
     def retries_last_minute(self) -> int:
         """Read attempts that had to be repeated in the last 60 s (counted apart from the round trip)."""
-        if not self._retries:
+        # Counted at each status read: paused (or no read for a minute), none were in the last minute.
+        if not self._retries or self._retries[-1][0] < self.clock.monotonic() - 60.0:
             return 0
         return self._retries[-1][1] - self._retries[0][1]
 
@@ -213,7 +214,11 @@ class ControllerSession:
         elif isinstance(update, AlarmsRead):
             self._alarms_read(update)
         elif isinstance(update, PanelRead):
-            self.readings[update.panel] = self.reading(update.panel).good(update.data, update.at)
+            reading = self.reading(update.panel)
+            # None is "nothing new this round" (the System screen between its 5-s reads): no read,
+            # so it does not clear a failure; the part stays STALE with its reason until a real one.
+            if update.data is not None or not reading.problem:
+                self.readings[update.panel] = reading.good(update.data, update.at)
         elif isinstance(update, ReadFailed):
             self.readings[update.panel] = self.reading(update.panel).failed(update.reason, update.at)
             self._count_retries(update.at)

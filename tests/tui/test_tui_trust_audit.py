@@ -1,0 +1,47 @@
+"""Derived and kept values beyond the trends (trust audit): each is the latest read, or marked.
+
+- The System screen reads its slow data every 5 s and says "nothing new" (None) between: that
+  cleared a failed read's STALE at the next round, so the hour meters of a read that got no
+  answer were shown as fresh (hses_tui/session/session.py, PanelRead).
+- "N retries in the last minute" was counted at each status read only: paused, it kept saying
+  so for as long as the pause lasted (session.retries_last_minute).
+"""
+
+from __future__ import annotations
+
+import re
+
+from hses_tui.sim import Faults
+from hses_tui.tui.clock import FixedClock
+from tui_helpers import monitor
+
+from reliability.freshness import drop_commands, header
+
+HOUR_METER = 0x88  # PROTOCOL.md §5.20
+
+
+async def test_a_system_read_without_answer_stays_stale_until_a_read_answers(tmp_path):
+    async with monitor(tmp_path) as mon:
+        await mon.show("system")
+        await mon.until(lambda: "control power on" in mon.text() and header(mon, "system") == "")
+        with drop_commands(mon.sim, {HOUR_METER}) as dropped:
+            await mon.until(lambda: "no answer" in header(mon, "system"), timeout=20)
+            # Before, the next round's "nothing new" made it fresh again within 0.25 s: it never aged.
+            await mon.until(lambda: re.search(r"STALE [3-9] s", header(mon, "system")), timeout=10,
+                            message=f"the System header: {header(mon, 'system')!r}")
+            assert mon.app.panel("system").has_class("-stale-part")
+            assert "STALE" in mon.bar()
+            assert dropped["dropped"] >= 1
+        await mon.until(lambda: header(mon, "system") == "", timeout=20)
+
+
+async def test_paused_for_a_minute_the_bar_counts_no_retries_in_the_last_minute(tmp_path):
+    clock = FixedClock()
+    async with monitor(tmp_path, clock=clock, faults=Faults(answer_loss=0.3, seed=3)) as mon:
+        await mon.until(lambda: re.search(r"retr(y|ies)", mon.bar()), timeout=20, message="no retry counted")
+        mon.sim.faults = Faults()
+        await mon.press("space")
+        await mon.until(lambda: "PAUSED" in mon.bar())
+        clock.advance(61.0)  # a minute later, with no read since
+        await mon.until(lambda: not re.search(r"retr(y|ies)", mon.bar()), timeout=8,
+                        message=f"the bar: {mon.bar()!r}")
