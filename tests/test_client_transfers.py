@@ -290,6 +290,35 @@ async def test_a_transfers_blocks_come_in_one_reader_callback_not_one_loop_pass_
     assert received > 418 + 210 + 20
 
 
+async def test_a_followed_transfers_answers_reach_it_without_the_exchanges_hop(
+        tmp_path: Path, monkeypatch) -> None:
+    from hses_tui.client import transport
+
+    generous_follow(monkeypatch)
+    hops = {"_dispatch": 0, "_deliver": 0}
+    for owner, name in ((transport.Port, "_dispatch"), (transport.Exchange, "_deliver")):
+        original = getattr(owner, name)
+
+        def counted(self, *args, _original=original, _name=name):
+            hops[_name] += 1
+            return _original(self, *args)
+
+        monkeypatch.setattr(owner, name, counted)
+    source = tmp_path / "UP.JBI"
+    source.write_bytes(job_of(100_000))
+    async with on_its_own_thread() as (sim, client):
+        sim.state.files.put("BIG.DAT", DATA)
+        assert await client.read_file("BIG.DAT") == DATA  # 418 blocks, each ACKed
+        await client.upload(source)  # 210 blocks, each answered
+        assert sim.state.files.get("UP.JBI") == source.read_bytes()
+        stats = client.stats
+        assert stats.discarded_late == stats.discarded_duplicate == stats.discarded_foreign == 0
+    # Every datagram still sorted (Port._sort); inside the follow the transfer's own answers go
+    # to it directly. Before: one _dispatch and one _deliver per datagram, 629 each. Now only the
+    # datagrams a reader callback takes before its follow (one or two a callback).
+    assert hops["_dispatch"] <= 8 and hops["_deliver"] <= 8, hops
+
+
 async def test_a_controller_that_does_not_answer_in_the_wait_is_followed_less_and_less(
         monkeypatch) -> None:
     calls = count_reader_callbacks(monkeypatch)

@@ -118,9 +118,11 @@ class _Transfer:
         port = self.exchange.channel
         port.follow = self
         self._watched = True
-        port.watch(self.timeout)  # progress checks: the port's timer, armed if need be
         if port._follow_end:
             port.follow_now(self)
+            if self.outcome._state:  # done in the follow: nothing to watch
+                return self.outcome
+        port.watch(self.timeout)  # progress checks: the port's timer, armed if need be
         return self.outcome
 
     def end(self) -> None:
@@ -214,7 +216,7 @@ class _Transfer:
 
     # -- the socket side ------------------------------------------------------------------------
     def _on_answer(self, answer: AnswerPacket) -> None:
-        if self.outcome.done():
+        if self.outcome._state:  # done (the Waiter's state: no call per answer)
             self.stats.discarded_duplicate += 1
             return
         try:

@@ -26,6 +26,7 @@ from hses_tui.protocol import (ControllerError, InvalidRequest, Kind, Service, U
 from hses_tui.protocol.framing import ANSWER_STATUSES, LAST_BLOCK, MAX_DATA
 from hses_tui.protocol.text import check_encoding
 
+from . import followed
 from ._aio import asyncio
 from .blocks import Download, NothingArrived, Upload
 from .errors import LocalFileError, OutcomeUnknown, TransferError, Unreachable, known_model
@@ -38,6 +39,7 @@ __all__ = ["FileListing", "list_files", "read_file", "download", "upload", "dele
            "download_cmos_backup", "read_file_now", "download_now", "upload_now", "receive_now"]
 
 log = logging.getLogger(__name__)
+_SAVE = Service.FILE_SAVE
 NO_MATCH = 0xE2A7  # "file not in the requested file list"
 Progress = Callable[[int, "int | None"], None]
 
@@ -128,10 +130,18 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
             timed_out = False
             try:
                 try:
-                    transfer = _start_download(client, exchange, service, payload, label,
-                                               progress, first_timeout)
                     if blocking:
-                        return transfer.run_now()
+                        return _start_download(client, exchange, service, payload, label,
+                                               progress, first_timeout).run_now()
+                    if (exchange.channel._follow_end and service is _SAVE
+                            and first_timeout is None):
+                        # Begun inside the port's follow: a one-block file read right here.
+                        transfer = followed.read(client, exchange, payload, label, progress)
+                        if type(transfer) is bytes:
+                            return transfer
+                    else:
+                        transfer = _start_download(client, exchange, service, payload, label,
+                                                   progress, first_timeout)
                     try:
                         outcome = transfer.begin()
                         # Done already when begun inside the port's follow (Port.follow_now).
@@ -413,10 +423,23 @@ async def upload(client: "HSESClient", local_path: "str | Path", name: str | Non
         timed_out = False
         try:
             try:
-                transfer = _start_upload(client, exchange, label, name_bytes, data, progress)
-                if getattr(channel, "open_now", None) is not None:  # the blocking driver's
-                    transfer.run_now()
-                    return name
+                port = exchange.channel
+                if port._follow_end and len(data) <= MAX_DATA:
+                    # Begun inside the port's follow: a one-block load done right here, the
+                    # request sent first and the block built while the controller answers it.
+                    request_id = exchange.request_id
+                    request = file_request(service, request_id, name_bytes)
+                    port.send(request)
+                    transfer = followed.load(client, exchange, label, request,
+                                             file_data(service, request_id, 1, data, True),
+                                             len(data), progress)
+                    if transfer is None:
+                        return name
+                else:
+                    transfer = _start_upload(client, exchange, label, name_bytes, data, progress)
+                    if getattr(channel, "open_now", None) is not None:  # the blocking driver's
+                        transfer.run_now()
+                        return name
                 try:
                     outcome = transfer.begin()
                     if outcome._state:  # done: begun inside the port's follow (Port.follow_now)

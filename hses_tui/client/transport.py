@@ -214,6 +214,7 @@ class Port:
                 return
             self._wait_set = True
         recvfrom = sock.recvfrom
+        sort = self._sort
         self._follow_end = _monotonic() + _FOLLOW_BUDGET_S
         sock.setblocking(True)
         try:
@@ -232,7 +233,12 @@ class Port:
                 except OSError:  # as in _on_readable: the exchange times out if it must
                     return
                 self._backoff = 1
-                self._dispatch(data, addr, True)
+                found = sort(data, addr)
+                if found is not None:
+                    if found[0] is transfer.exchange:
+                        transfer._on_answer(found[1])  # its handler, without the exchange's hop
+                    else:
+                        found[0]._deliver(found[1], True)
         finally:
             self._follow_end = 0.0
             if not self.closed:
@@ -251,7 +257,10 @@ class Port:
         if not end or transfer is not self.follow:
             return
         recvfrom = self.sock.recvfrom
+        sort = self._sort
         outcome = transfer.outcome
+        exchange = transfer.exchange
+        on_answer = transfer._on_answer  # the exchange's handler while it is followed
         while not outcome._state and not self.closed:  # the Waiter's state: no call per datagram
             if _monotonic() >= end:
                 return
@@ -266,7 +275,32 @@ class Port:
             except OSError:
                 return
             self._backoff = 1
-            self._dispatch(data, addr, True)
+            found = sort(data, addr)
+            if found is not None:  # sorted as every datagram; our own answer with no hop
+                if found[0] is exchange:
+                    on_answer(found[1])
+                else:
+                    found[0]._deliver(found[1], True)
+
+    def read_followed(self) -> "tuple[bytes, Any] | None":
+        """One datagram as it came (data, source), for a file begun by the task that ``_follow``
+        resumed (client/followed.py): one ``recvfrom`` with the follow's wait, unsorted (the caller
+        sorts it). None outside ``_follow``, once its budget is spent, when nothing came within
+        the wait (the follow then ends and backs off, as in ``follow_now``) or the read failed:
+        the caller's general transfer takes it from there."""
+        end = self._follow_end
+        if not end or self.closed or _monotonic() >= end:
+            return None
+        try:
+            found = self.sock.recvfrom(_RECV_SIZE)
+        except (BlockingIOError, TimeoutError):
+            self._saw_nothing()
+            self._follow_end = 0.0
+            return None
+        except OSError:  # as in _on_readable: the exchange times out if it must
+            return None
+        self._backoff = 1
+        return found
 
     def _saw_nothing(self) -> None:
         """A follow's wait saw nothing: the next datagrams come through the loop (doubling)."""
