@@ -17,6 +17,7 @@ from hses_tui.sim import RunningSimulator, SimConfig
 from hses_tui.tui.fleet import FleetApp
 from hses_tui.tui.messages import StatusUpdated
 from hses_tui.tui.screens.dialogs import Confirm
+from test_tui_palette_and_audit import run_command
 from tui_helpers import Monitor, settings_for
 
 STATUS = (0x72, 0x01)
@@ -170,10 +171,7 @@ async def test_the_screens_of_the_controller_opened_never_show_another_ones_data
 
 
 async def arm_from_palette(mon: Monitor, kind: str) -> Confirm:
-    await mon.press("ctrl+p")
-    await mon.type(f"Arm {kind}")
-    await mon.until(lambda: f"Arm {kind}" in mon.text())
-    await mon.press("enter")
+    await run_command(mon, f"Arm {kind}")
     return await mon.until(lambda: isinstance(mon.app.screen, Confirm) and mon.app.screen)
 
 
@@ -248,10 +246,7 @@ async def test_a_controller_that_cannot_be_opened_says_why_and_the_palette_opens
             await mon.until(lambda: "NOT OPENED" in row(mon, "cell-x") and "ONLINE" in row(mon, "cell-1"))
             assert "cannot open the connection to" in row(mon, "cell-x") and "nosuch.invalid" in mon.text()
             await open_controller_refused(mon, "cell-x")
-            await mon.press("ctrl+p")
-            await mon.type("Open cell-1")
-            await mon.until(lambda: "Open cell-1" in mon.text())
-            await mon.press("enter")
+            await run_command(mon, "Open cell-1")
             await mon.until(lambda: not app.overview_shown and "cell-1" in mon.bar().splitlines()[0])
 
 

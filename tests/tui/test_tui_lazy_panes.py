@@ -9,6 +9,7 @@ from hses_tui.sim import SimConfig
 from hses_tui.tui.panels import PANELS
 from hses_tui.tui.screens.base import Panel
 from hses_tui.tui.screens.picker import FilePicker
+from test_tui_palette_and_audit import run_command
 from tui_helpers import monitor
 
 #: The tab line at 80x24, as the app drew it when it built every screen at start (before panes.py).
@@ -65,10 +66,7 @@ async def test_a_screen_first_shown_after_its_data_arrived_shows_it_at_once(tmp_
 async def test_the_palettes_commands_reach_screens_not_built_yet(tmp_path):
     async with monitor(tmp_path, allow_writes=True) as mon:
         app = mon.app
-        await mon.press("ctrl+p")
-        await mon.type("Export the alarm history")
-        await mon.until(lambda: "Export the alarm history" in mon.text())
-        await mon.press("enter")  # the Alarms screen, never shown: its history was never read
+        await run_command(mon, "Export the alarm history")  # the Alarms screen, never shown: its history was never read
         await mon.until(lambda: any(n.startswith("Nothing to export yet") for n in mon.notes()),
                         message="the export from the palette said nothing")
         assert app.active_id == "dashboard"

@@ -12,10 +12,29 @@ from hses_tui.tui.clock import FixedClock
 from tui_helpers import Monitor, monitor
 
 
+def palette_highlights(mon: Monitor, title: str) -> bool:
+    """The command palette's highlighted command is ``title`` ("Go to System" for "Go to System
+    (6)"): what Enter runs. The typed words
+    are on screen before the palette has searched them (its results come in batches, from a
+    worker): Enter then ran the command highlighted for the words before, or none (under load,
+    the fleet's arming test: 2026-12-15)."""
+    from textual.command import CommandList, CommandPalette
+
+    screen = mon.app.screen
+    if not isinstance(screen, CommandPalette):
+        return False
+    commands = screen.query_one(CommandList)
+    if commands.highlighted is None:
+        return False
+    hit = getattr(commands.get_option_at_index(commands.highlighted), "hit", None)
+    return hit is not None and str(hit.text).startswith(title)
+
+
 async def run_command(mon: Monitor, title: str) -> None:
+    """Ctrl+P, the command's words, Enter once the palette highlights that command."""
     await mon.press("ctrl+p")
     await mon.type(title)
-    await mon.until(lambda: title in mon.text())
+    await mon.until(lambda: palette_highlights(mon, title), message=f"the palette never offered {title}")
     await mon.press("enter")
 
 

@@ -4,6 +4,7 @@ what a professional tool would not show, pinned on what the screen shows."""
 from __future__ import annotations
 
 from test_tui_overview import watch_rows
+from test_tui_palette_and_audit import run_command
 from tui_helpers import monitor
 
 
@@ -100,10 +101,7 @@ async def test_exporting_the_alarm_history_from_another_screen_says_to_open_the_
     # while the Alarms screen is shown, so waiting never helped.
     async with monitor(tmp_path, size=(120, 40)) as mon:
         await mon.until(lambda: "Figure" in mon.text())
-        await mon.press("ctrl+p")
-        await mon.type("Export the alarm history")
-        await mon.until(lambda: "Export the alarm history" in mon.text())
-        await mon.press("enter")
+        await run_command(mon, "Export the alarm history")
         await mon.until(lambda: any("Open it (2), then export" in n for n in mon.notes()), message=str(mon.notes()))
         assert not (tmp_path / "downloads").exists() or not list((tmp_path / "downloads").iterdir())
         await mon.show("alarms")

@@ -7,6 +7,7 @@ from test_tui_replay import Replay, focused_in, settings
 
 from hses_tui.record import Recording
 from hses_tui.tui.replay import ReplayApp
+from test_tui_palette_and_audit import run_command
 from tui_helpers import monitor
 
 
@@ -44,10 +45,7 @@ async def test_a_replay_leaves_its_empty_files_screen_for_system(tmp_path):
 async def _arm_dialog(mon, kind: str):
     from hses_tui.tui.screens.dialogs import Confirm
 
-    await mon.press("ctrl+p")
-    await mon.type(f"Arm {kind}")
-    await mon.until(lambda: f"Arm {kind}" in mon.text())
-    await mon.press("enter")
+    await run_command(mon, f"Arm {kind}")
     return await mon.until(lambda: isinstance(mon.app.screen, Confirm) and mon.app.screen)
 
 

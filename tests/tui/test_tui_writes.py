@@ -11,6 +11,7 @@ from textual.widgets import DataTable, Input
 from hses_tui.sim import SimConfig
 from hses_tui.tui.screens.dialogs import Confirm, TypedConfirm
 from hses_tui.tui.screens.editor import VariableEditor
+from test_tui_palette_and_audit import run_command
 from tui_helpers import Monitor, monitor
 
 
@@ -216,10 +217,7 @@ async def test_read_only_refuses_every_write_path(tmp_path):
 
 async def test_arming_writes_in_the_app_after_a_confirmation(tmp_path):
     async with monitor(tmp_path) as mon:
-        await mon.press("ctrl+p")
-        await mon.type("Arm writes")
-        await mon.until(lambda: "Arm writes" in mon.text())
-        await mon.press("enter")
+        await run_command(mon, "Arm writes")
         await confirm(mon)
         await mon.until(lambda: "WRITES" in mon.text().splitlines()[0])
         assert mon.app.client.permissions.writes and not mon.app.client.permissions.control
