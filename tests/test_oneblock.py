@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from hses_tui.client import (ClientConfig, Permissions, TransferCancelled,
                              TransferError, Unreachable)
@@ -256,3 +257,37 @@ async def test_a_ctrl_c_in_a_one_block_download_saves_nothing(tmp_path: Path) ->
             stats = client.stats
     assert str(error) == "download J.JBI: interrupted. Nothing was saved."
     assert stats.discarded_late == 1 and list(tmp_path.iterdir()) == []
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.integers(1, 255), st.binary(max_size=479), st.lists(st.tuples(st.integers(0, 40),
+                                                                        st.integers(0, 255)),
+                                                              max_size=3),
+       st.integers(-3, 3))
+def test_the_one_comparison_accepts_exactly_what_the_decoder_and_sort_accept(
+        request_id: int, data: bytes, flips: list[tuple[int, int]], cut: int) -> None:
+    """A save's only block, some header bytes changed and its length cut or grown: the fast
+    path's comparison (oneblock._KEY against the expected fields) takes it exactly when
+    decode_answer takes it with division 2, ACK 1, this id, block 1 | bit 31, the save's answer
+    service, status 0 and no added status (what decode_answer and Port._sort require of it)."""
+    from hses_tui.client import oneblock as O
+    from hses_tui.protocol import AnswerPacket, ProtocolError, decode_answer
+
+    datagram = bytearray(AnswerPacket(2, request_id, SAVE | 0x80, data=data,
+                                      block=LAST_BLOCK | 1).encode())
+    for at, value in flips:
+        if at < len(datagram):
+            datagram[at] = value
+    datagram = bytes(datagram[:len(datagram) + cut] if cut < 0 else datagram + b"x" * cut)
+    fast = (O.HEADER_SIZE <= len(datagram) <= O._LONGEST
+            and O._KEY.unpack_from(datagram) == (O._HEAD, len(datagram) - O.HEADER_SIZE,
+                                                  O._IDS[request_id], O._ONLY, O._SAVED))
+    try:
+        answer = decode_answer(datagram)
+    except ProtocolError:
+        slow = False
+    else:
+        slow = ((answer.division, answer.ack, answer.request_id, answer.block, answer.service,
+                 answer.status, answer.added_status)
+                == (2, 1, request_id, LAST_BLOCK | 1, SAVE | 0x80, 0, ()))
+    assert fast == slow
