@@ -299,3 +299,16 @@ async def test_cmos_backup_is_requested_once(tmp_path: Path) -> None:
         with pytest.raises(Unreachable, match="1 attempt"):
             await client.download_cmos_backup(tmp_path, first_block_timeout=0.1)
         assert sim.faults.stats["silent_drop"] == 1 and leftovers(tmp_path) == []
+
+
+async def test_the_files_module_is_a_plain_global_once_imported() -> None:
+    # client.py's ``_files`` stands in for the files module until first used (``status`` never
+    # loads it), then is the module itself: no ``Later.__getattr__`` call per transfer.
+    from hses_tui.client import _aio, client as client_module, files
+
+    namespace: dict = {}
+    namespace["later"] = later = _aio.Later("json", namespace, "later")
+    assert later.dumps([1]) == "[1]" and namespace["later"].__name__ == "json"
+    async with connected() as (sim, client):
+        assert await client.read_file("MASTER.JBI") == sim.state.files.get("MASTER.JBI")
+    assert client_module._files is files

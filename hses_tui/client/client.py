@@ -22,8 +22,8 @@ from .errors import NotPermitted, OutcomeUnknown, Unreachable, known_model
 from .link import Link, LinkState, LinkStats
 from .transport import Channel, open_channel
 
-_detect: Any = Later("hses_tui.client.detect")  # imported when first used: status needs neither
-_files: Any = Later("hses_tui.client.files")
+_detect: Any = Later("hses_tui.client.detect", globals(), "_detect")  # imported when first used:
+_files: Any = Later("hses_tui.client.files", globals(), "_files")  # status needs neither
 
 __all__ = ["ClientConfig", "Permissions", "HSESClient"]
 

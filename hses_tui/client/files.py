@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any, Callable, Coroutine
 from hses_tui.protocol import (ControllerError, InvalidRequest, Kind, Service, UnknownStatus,
                                check_file_name, encode_name, file_data, file_request,
                                parse_file_list)
+from hses_tui.protocol.files import file_name_bytes
 from hses_tui.protocol.framing import ANSWER_STATUSES, LAST_BLOCK, MAX_DATA
 from hses_tui.protocol.text import check_encoding
 
@@ -114,8 +115,7 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
     blocking driver, as a plain function; its own coroutines (a list) come here too and run
     their transfer with ``run_now``."""
     if name is not None:
-        name = check_file_name(name)
-        payload = _checked_name_bytes(client, name)
+        payload = file_name_bytes(name, client.config.encoding)  # the name checked here
         label = f"download {name}"
     if lock is not None:
         await lock.acquire()
@@ -415,7 +415,15 @@ async def upload(client: "HSESClient", local_path: "str | Path", name: str | Non
     if lock is not None:
         await lock.acquire()
     try:
-        name, data, name_bytes = _upload_source(client, path, name)
+        if name is None:
+            name = path.name
+        # The name checked first, then the whole file read (a source vanishing later cannot
+        # matter): a bad name or an unreadable file fails here, with nothing sent.
+        name_bytes = file_name_bytes(name, client.config.encoding)
+        try:
+            data = _read_whole(path)
+        except OSError as exc:
+            raise _local_error(exc, f"cannot read {path}") from None
         channel = client._file_channel()
         service = Service.FILE_LOAD
         label = f"upload {name}"
