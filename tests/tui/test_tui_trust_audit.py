@@ -45,3 +45,20 @@ async def test_paused_for_a_minute_the_bar_counts_no_retries_in_the_last_minute(
         clock.advance(61.0)  # a minute later, with no read since
         await mon.until(lambda: not re.search(r"retr(y|ies)", mon.bar()), timeout=8,
                         message=f"the bar: {mon.bar()!r}")
+
+
+async def test_an_alarm_still_on_the_banner_after_its_clearing_read_failed_is_dimmed(tmp_path):
+    """The alarm bits go off, the read that would clear the list gets no answer: the banner still
+    lists the alarm (the last good read). It was dimmed only while a bit said ALARM, so it stood
+    there as active, undimmed, with nothing in the header."""
+    async with monitor(tmp_path) as mon:
+        mon.sim.state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=2)
+        banner = mon.app.panel("dashboard").query_one("#alarm-banner")
+        await mon.until(lambda: "4107" in mon.text() and header(mon, "dashboard") == "")
+        with drop_commands(mon.sim, {0x70, 0x30A}):  # the active alarm reads (PROTOCOL.md §5.1)
+            mon.sim.state.clear_alarms()
+            await mon.until(lambda: not mon.app.session.status.alarm)
+            await mon.until(lambda: "Active alarms" in header(mon, "dashboard"), timeout=10,
+                            message=f"the header: {header(mon, 'dashboard')!r}")
+            assert "4107" in mon.text() and banner.has_class("-stale-part")
+        await mon.until(lambda: "4107" not in mon.text() and header(mon, "dashboard") == "")

@@ -114,9 +114,12 @@ class Overview(SizeLayout):
         parts = dict(super().parts())  # type: ignore[misc]
         if self._part(WatchList).items:  # type: ignore[attr-defined]
             parts["watch"] = "#watch-list"
-        status = self.hses.session.status  # type: ignore[attr-defined]
-        if status is not None and (status.alarm or status.error):
-            parts["alarms"] = "#alarm-banner"  # the list is read while the bits say so
+        session = self.hses.session  # type: ignore[attr-defined]
+        status = session.status
+        # The list is read while the bits say so, and once more after: while the banner still
+        # lists an alarm (that read failed), it is as old as the list's last good read.
+        if status is not None and (status.alarm or status.error) or session.alarms:
+            parts["alarms"] = "#alarm-banner"
         return parts
 
     def show_freshness(self, notes: dict[str, str]) -> None:
