@@ -26,6 +26,17 @@ from hses_tui.sim import Faults, SimConfig, Simulator, serve
 #: The flags a CLI test talks to the simulator with: short timeouts, one retry.
 TIMING = ("--timeout", "0.3", "--file-timeout", "0.3", "--retries", "1")
 
+#: A recording's sync flush in a test's recorder process (the product's: 2 s, record/writer.py).
+TEST_FLUSH_S = 0.2
+
+
+def hses_tui_argv(*argv: str, flush_s: float = TEST_FLUSH_S) -> list[str]:
+    """``python -m hses_tui *argv`` as a process, its recordings flushed every ``flush_s``
+    seconds: a test that waits for what is on disk waits 0.2 s a flush, not 2 (issue 14)."""
+    code = ("import sys, hses_tui.record.writer as w; w.FLUSH_S = float(sys.argv[1]); "
+            "from hses_tui.cli import main; raise SystemExit(main(sys.argv[2:]))")
+    return [sys.executable, "-c", code, str(flush_s), *argv]
+
 
 class ThreadedSim:
     """A RunningSimulator on 127.0.0.1 served by an event loop in a background thread."""
@@ -93,4 +104,4 @@ def run(sim: ThreadedSim, capsys: pytest.CaptureFixture[str]) -> Callable[..., t
     return invoke
 
 
-__all__ = ["TIMING", "ThreadedSim", "isolated", "run", "sim"]
+__all__ = ["TEST_FLUSH_S", "TIMING", "ThreadedSim", "hses_tui_argv", "isolated", "run", "sim"]

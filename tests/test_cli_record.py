@@ -9,7 +9,7 @@ import io
 import os
 import sys
 
-from cli_helpers import isolated  # noqa: F401 (fixtures)
+from cli_helpers import hses_tui_argv, isolated  # noqa: F401 (fixtures)
 from sim_helpers import running_sim, wait_until
 
 from hses_tui.cli import main
@@ -27,7 +27,7 @@ class Lines:
     @classmethod
     async def start(cls, *argv: str) -> "Lines":
         process = await asyncio.create_subprocess_exec(
-            sys.executable, "-m", "hses_tui", *argv, stdout=asyncio.subprocess.PIPE,
+            *hses_tui_argv(*argv), stdout=asyncio.subprocess.PIPE,
             stderr=asyncio.subprocess.PIPE, env=dict(os.environ))  # config and cache: the fixture's
         return cls(process)
 
@@ -163,8 +163,8 @@ async def test_record_on_a_full_disk_stops_with_exit_2_and_keeps_what_was_flushe
     path = tmp_path / "full.hsesrec"
     async with running_sim(SimConfig.demo_preset(motion=True)) as sim:
         process = await asyncio.create_subprocess_exec(
-            sys.executable, "-m", "hses_tui", "record", *sim_args(sim), str(path), "--interval", "0.05",
-            "--snapshot", "0.5", "--duration", "120", stdout=asyncio.subprocess.PIPE,
+            *hses_tui_argv("record", *sim_args(sim), str(path), "--interval", "0.05",
+                           "--snapshot", "0.5", "--duration", "120"), stdout=asyncio.subprocess.PIPE,
             stderr=asyncio.subprocess.PIPE, preexec_fn=small_disk)
         out, err = await asyncio.wait_for(process.communicate(), 150)
     text = err.decode()

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_helpers import hses_tui_argv
 from sim_helpers import running_sim, wait_until
 
 from hses_tui.client import ClientConfig, HSESClient
@@ -252,10 +253,10 @@ async def test_a_recording_process_killed_with_sigkill_leaves_a_readable_file(tm
     (tmp_path / "none.toml").write_text("", encoding="utf-8")
     async with running_sim(SimConfig(motion=False)) as sim:
         sim.state.d[10] = 1
-        _, port = sim.robot_address
-        process = await asyncio.create_subprocess_exec(
-            sys.executable, "-m", "hses_tui", "record", "--host", "127.0.0.1", "--port", str(port),
-            str(path), "--interval", "0.05", "--watch", "D010",
+        (_, port), (_, file_port) = sim.robot_address, sim.file_address
+        process = await asyncio.create_subprocess_exec(  # the file port: its name files, not a timeout
+            *hses_tui_argv("record", "--host", "127.0.0.1", "--port", str(port), "--file-port",
+                           str(file_port), str(path), "--interval", "0.05", "--watch", "D010"),
             stdout=asyncio.subprocess.DEVNULL, stderr=asyncio.subprocess.PIPE,
             env={**os.environ, "HSES_TUI_CONFIG": str(tmp_path / "none.toml")})
         try:

@@ -24,6 +24,9 @@ from hses_tui.jsonsafe import finite
 
 FORMAT = "hses-tui recording"
 VERSION = 1
+#: Seconds between sync flushes when the caller gives none: at most this much is lost to a crash.
+#: Settable so that a test of a recorder process need not wait 2 s a flush (issue 14: the suite).
+FLUSH_S = 2.0
 
 
 class RecordingError(Exception):
@@ -35,9 +38,10 @@ class RecordingWriter:
     new gzip member. Everything before the last flush survives a crash."""
 
     def __init__(self, path: "str | os.PathLike[str]", header: dict[str, Any], *,
-                 flush_s: float = 2.0, max_bytes: int = 64 * 1024 * 1024, keep: int = 3,
+                 flush_s: float | None = None, max_bytes: int = 64 * 1024 * 1024, keep: int = 3,
                  overwrite: bool = False, clock: Callable[[], float] = time.monotonic) -> None:
         self.path = Path(path)
+        flush_s = FLUSH_S if flush_s is None else flush_s
         if max_bytes < 4096 or keep < 0 or flush_s <= 0:
             raise ValueError("max_bytes >= 4096, keep >= 0 and flush_s > 0")
         self.header = {"format": FORMAT, "version": VERSION, **header}
