@@ -174,8 +174,10 @@ async def _one_driver(coroutine: bool) -> tuple[list, dict]:
 
 
 async def test_the_blocking_plain_path_and_the_coroutine_agree_on_the_same_faults() -> None:
-    plain, plain_stats = await _one_driver(coroutine=False)
-    coroutine, coroutine_stats = await _one_driver(coroutine=True)
+    # Side by side, each on its own simulator and thread (the faults are seeded per simulator):
+    # the lost datagrams' timeouts are waited out once, not twice (issue 14: the suite).
+    (plain, plain_stats), (coroutine, coroutine_stats) = await asyncio.gather(
+        _one_driver(coroutine=False), _one_driver(coroutine=True))
     assert plain == coroutine
     assert plain_stats == coroutine_stats
     kinds = {outcome[0] for outcome in plain}

@@ -169,6 +169,7 @@ async def test_esc_leaves_the_background_name_files_loading_and_the_names_arrive
             (f for f in NAME_FILES if _sending(mon.sim, name=f)), None), message="no name file was ever being read")
         assert not mon.app.context.operator_work
         await mon.press("escape")  # the operator leaves a screen: not a word to the names' download
+        mon.sim.faults.service_ms = 0.0  # the Esc found it under way: the rest at full speed (issue 14)
         await mon.until(lambda: mon.app.context.report is not None and mon.app.context.report.fresh,
                         timeout=60, message=f"the names never arrived: {mon.app.context.report}")
         assert mon.sim.counters.files.count(("save", busy)) == 1  # read once, to its end
