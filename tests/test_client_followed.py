@@ -95,8 +95,8 @@ async def followed_client(proxy: bool = False, **client_kw):
 
 
 async def into_a_follow(client: HSESClient, expected: bytes, name: str = "MASTER.JBI") -> None:
-    """Two small files: the first one's answer comes before any follow, the second one's inside
-    the reader callback's follow; the task's next file is then begun in it."""
+    """Small files until the task's next file is begun inside the reader callback's follow (the
+    first one's answer is taken inside it; a second one for a margin)."""
     for _ in range(2):
         assert await client.read_file(name) == expected
 
@@ -151,6 +151,20 @@ async def test_small_files_in_a_follow_make_no_transfer_object_each(tmp_path: Pa
     assert made[0] <= 3, made[0]
 
 
+async def test_a_runs_second_small_file_is_begun_inside_the_follow(monkeypatch) -> None:
+    generous_follow(monkeypatch)
+    async with followed_client() as (sim, client, _):
+        expected = sim.state.files.get("MASTER.JBI")
+        seen = count_handovers(monkeypatch)
+        made = count_transfers(monkeypatch)
+        for _ in range(3):
+            assert await client.read_file("MASTER.JBI") == expected
+    # The first file's answer comes in a reader callback, which takes it inside its follow: the
+    # task it resumes begins the second file there. Before: the answer was taken first and the
+    # follow begun after, so the second file was begun outside it (two transfer objects).
+    assert made[0] == 1 and seen == ["done", "done"], (made[0], seen)
+
+
 async def test_a_followed_files_other_answers_end_as_the_general_transfer_ends_them(
         tmp_path: Path, monkeypatch) -> None:
     generous_follow(monkeypatch)
@@ -163,8 +177,7 @@ async def test_a_followed_files_other_answers_end_as_the_general_transfer_ends_t
         seen = count_handovers(monkeypatch)
 
         async def in_a_follow(action):
-            """``action`` begun by the task a follow resumed (after two small files: the first
-            one's answer comes before any follow, the second one's inside it)."""
+            """``action`` begun by the task a follow resumed (after small files)."""
             await into_a_follow(client, expected)
             return await action()
 

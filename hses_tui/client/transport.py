@@ -180,6 +180,11 @@ class Port:
                 # An ICMP error on a connected path, or the socket going away: no request id, so
                 # the waiting exchange simply times out, which is the honest outcome.
                 return
+            if self.follow is not None and not self._skip:
+                # A transfer under way: its answer taken inside the follow already, so that the
+                # task it resumes begins its next file there (client/followed.py).
+                self._follow(data, addr)
+                return
             self._dispatch(data, addr, True)
             budget -= 1
             if budget <= 0 or self.closed:
@@ -190,7 +195,7 @@ class Port:
             else:
                 self._follow()
 
-    def _follow(self) -> None:
+    def _follow(self, data: bytes = b"", addr: Any = None) -> None:
         """A transfer is under way: its answer to what it just sent (the next block, or the ACK
         of its block) usually comes within tens of microseconds, so wait for it here, briefly,
         rather than in another pass of the event loop (the loop's pass per block was most of
@@ -204,13 +209,16 @@ class Port:
         the loop has its turn. A wait that sees nothing (a controller slower than that, or one
         that answers from this very loop: the in-process simulator) stops following for a
         number of datagrams that doubles each time, so a slow controller costs a wait now and
-        then, never one per block. Every datagram is sorted as in ``_on_readable``."""
+        then, never one per block. Every datagram is sorted as in ``_on_readable``; ``data``
+        (from ``addr``): one the reader callback has read already, taken first."""
         sock = self.sock
         if not self._wait_set:
             try:
                 sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _timeval(_FOLLOW_WAIT_S))
             except OSError:  # no receive timeout here: never follow (a wait could block)
                 self._skip = self._backoff = _FOLLOW_BACKOFF_MAX
+                if addr is not None:
+                    self._dispatch(data, addr, True)
                 return
             self._wait_set = True
         recvfrom = sock.recvfrom
@@ -218,6 +226,8 @@ class Port:
         self._follow_end = _monotonic() + _FOLLOW_BUDGET_S
         sock.setblocking(True)
         try:
+            if addr is not None:
+                self._dispatch(data, addr, True)
             while True:
                 transfer = self.follow
                 if (transfer is None or self.closed or transfer.outcome._state  # done
