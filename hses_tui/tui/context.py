@@ -314,7 +314,9 @@ class ScreenContext:
         self._refresh_names_when_due()
 
     def _show_line(self) -> None:
-        fresh = not self.app.session.stale("job")
+        session = self.app.session
+        # Fresh, and that read brought a job: after a refused job read the line is not known.
+        fresh = not session.stale("job") and getattr(session.reading("job").value, "job", None) is not None
         try:
             self.app.bar.change(job_line=self.instruction() if fresh else "")
         except Exception:  # before compose / after unmount

@@ -62,3 +62,20 @@ async def test_an_alarm_still_on_the_banner_after_its_clearing_read_failed_is_di
                             message=f"the header: {header(mon, 'dashboard')!r}")
             assert "4107" in mon.text() and banner.has_class("-stale-part")
         await mon.until(lambda: "4107" not in mon.text() and header(mon, "dashboard") == "")
+
+
+async def test_a_refused_job_read_leaves_no_old_instruction_as_current(tmp_path):
+    """The job read refused (a good answer, no job): the Dashboard says "JOB not available"; the
+    status line kept the last line's instruction ("L2 CALL JOB:WELD-A01") as if it ran now."""
+    from test_tui_trust_trends import refuse_commands
+
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        mon.sim.state.job.line = 2
+        listing = mon.app.panel("dashboard").query_one("#job-listing")
+        await mon.until(lambda: "L2 CALL JOB:WELD-A01" in mon.text().splitlines()[1])
+        with refuse_commands(mon.sim, {0x73}):  # the executing job's information (PROTOCOL.md §5.4)
+            await mon.until(lambda: "JOB   not available" in mon.text())
+            await mon.until(lambda: "L2 CALL" not in mon.text().splitlines()[1], timeout=8,
+                            message=f"the status line: {mon.text().splitlines()[1]!r}")
+            assert listing.has_class("-stale-part")  # the listing's marked line is not current either
+        await mon.until(lambda: "L2 CALL JOB:WELD-A01" in mon.text().splitlines()[1])

@@ -125,6 +125,9 @@ class Overview(SizeLayout):
     def show_freshness(self, notes: dict[str, str]) -> None:
         self._follow_session()
         super().show_freshness(notes)  # type: ignore[misc]
+        job = getattr(self, "_parts", {}).get("job")
+        if job is not None and job.job is None:  # the job read refused: the listing's line is not current
+            self.query_one("#job-listing").add_class("-stale-part")  # type: ignore[attr-defined]
         now = self.hses.session.clock.monotonic()  # type: ignore[attr-defined]
         self._part(WatchList).refresh_rows(now)  # type: ignore[attr-defined]
         painted = time.monotonic()  # the real time: a test's fixed session clock stands still
