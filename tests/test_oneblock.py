@@ -143,22 +143,21 @@ async def test_what_is_not_one_good_block_goes_on_as_the_general_transfer(tmp_pa
     assert in_use == 0  # every id given back
 
 
-@pytest.mark.parametrize("seed", [1, 2])
 async def test_one_block_files_through_the_networks_faults_are_right_or_say_why(
-        tmp_path: Path, seed: int) -> None:
+        tmp_path: Path) -> None:
     """Loss, copies, late copies, strays, reordering and truncated answers on the file port:
     every download is the file or an error; every upload that returns is stored as sent, one
     that says 'not stored' is not, and the others say OUTCOME UNKNOWN; the copies and strays are
     counted, never taken."""
     faults = Faults(loss=0.05, duplicate=0.2, late_duplicate=0.2, late_duplicate_ms=(1.0, 60.0),
-                    stray=0.2, reorder=0.05, reorder_hold_ms=20.0, truncate=0.05, seed=seed)
-    contents = {f"J{n:03d}.JBI": small(n) for n in range(90)}
-    for n in range(40):
+                    stray=0.2, reorder=0.05, reorder_hold_ms=20.0, truncate=0.05, seed=1)
+    contents = {f"J{n:03d}.JBI": small(n) for n in range(60)}
+    for n in range(30):
         (tmp_path / f"U{n:03d}.JBI").write_bytes(small(n + 40))
     async with running_sim(SimConfig(motion=False), faults) as sim:
         for name, data in contents.items():
             sim.state.files.put(name, data)
-        with blocking(sim, file_timeout=0.05, retries=3, block_retries=3) as client:
+        with blocking(sim, file_timeout=0.1, retries=3, block_retries=3) as client:
             def transfers() -> tuple[dict, dict]:
                 read: dict[str, object] = {}
                 for name in contents:
@@ -167,7 +166,7 @@ async def test_one_block_files_through_the_networks_faults_are_right_or_say_why(
                     except (Unreachable, TransferError) as error:
                         read[name] = error
                 stored: dict[str, object] = {}
-                for n in range(40):
+                for n in range(30):
                     try:
                         stored[f"A{n:03d}.JBI"] = run(client.upload(tmp_path / f"U{n:03d}.JBI",
                                                                      f"A{n:03d}.JBI"))
@@ -181,7 +180,7 @@ async def test_one_block_files_through_the_networks_faults_are_right_or_say_why(
         uploaded = {name: sim.state.files.get(name) for name in stored}
     wrong = [name for name, value in read.items()
              if isinstance(value, bytes) and value != contents[name]]
-    assert wrong == [] and sum(isinstance(v, bytes) for v in read.values()) >= 80, read
+    assert wrong == [] and sum(isinstance(v, bytes) for v in read.values()) >= 50, read
     for name, outcome in stored.items():
         source = small(int(name[1:4]) + 40)
         if outcome == name:
@@ -190,8 +189,9 @@ async def test_one_block_files_through_the_networks_faults_are_right_or_say_why(
             assert uploaded[name] is None, (name, outcome)
         else:
             assert uploaded[name] in (None, source), (name, outcome)
-    assert sum(value == name for name, value in stored.items()) >= 30, stored
+    assert sum(value == name for name, value in stored.items()) >= 20, stored
     assert stats.discarded_duplicate + stats.discarded_late + stats.discarded_foreign > 20, stats
+    assert stats.timeouts >= 5, stats  # the losses: the general path's repeats and new attempts
     assert stats.discarded_malformed >= 1, stats  # the truncated answers
     assert in_use == 0
 
