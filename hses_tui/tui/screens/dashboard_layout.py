@@ -36,10 +36,7 @@ class SizeLayout:
     _part: Any  # screens/overview.py: the Dashboard's banner, watch list, trends or panel line
 
     def on_resize(self) -> None:
-        width, height = self.app.size  # type: ignore[attr-defined]
-        self._set_classes({"-wide": width >= WIDE, "-narrow": width < WIDE, "-widest": width >= WIDEST,
-                           "-short": height < SHORT, "-tall": TALL <= height < TALLER, "-taller": height >= TALLER,
-                           **self._lower_classes()})
+        self._set_classes(self._size_classes())  # set at mount already (``_show_lower``) for this size
         banner = self._part(AlarmBanner)
         if banner.compact != (self.app.size.height < SHORT):  # type: ignore[attr-defined]
             banner.compact = not banner.compact
@@ -70,9 +67,18 @@ class SizeLayout:
         current, narrow = self.lower(), self._narrow()
         return {f"-lower-{key}": narrow and key == current for key in LOWER}
 
+    def _size_classes(self) -> dict[str, bool]:
+        """The classes for the app's size and the lower panel: the app's size is known at mount,
+        so the first resize finds them set (a second restyle of the Dashboard's tree at every
+        start, 30 widgets, before: issue 14)."""
+        width, height = self.app.size  # type: ignore[attr-defined]
+        return {"-wide": width >= WIDE, "-narrow": width < WIDE, "-widest": width >= WIDEST,
+                "-short": height < SHORT, "-tall": TALL <= height < TALLER, "-taller": height >= TALLER,
+                **self._lower_classes()}
+
     def _show_lower(self) -> None:
         current, narrow = self.lower(), self._narrow()
-        self._set_classes(self._lower_classes())
+        self._set_classes(self._size_classes())
         if narrow:
             self._part(PanelSwitch).show(current, len(self._part(WatchList).items))
         # A focused table that is hidden (narrowed, or another panel shown) would take the keys
