@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import asyncio
 import random
+import signal
 import time
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from hses_tui.client.blocking import BlockingClient, run
 from hses_tui.protocol import LAST_BLOCK, ControllerError, Service, file_ack, file_data, file_request
 from hses_tui.sim import Faults, SimConfig
 
+from cli_helpers import sim  # noqa: F401 (the simulator on a thread: signals need the main thread)
 from sim_helpers import LOOPBACK, running_sim
 
 SAVE, LOAD = Service.FILE_SAVE, Service.FILE_LOAD
@@ -291,3 +293,35 @@ def test_the_one_comparison_accepts_exactly_what_the_decoder_and_sort_accept(
                  answer.status, answer.added_status)
                 == (2, 1, request_id, LAST_BLOCK | 1, SAVE | 0x80, 0, ()))
     assert fast == slow
+
+
+def test_a_signal_between_the_only_block_sent_and_noted_waits_for_the_next_read(
+        sim, tmp_path: Path, monkeypatch) -> None:  # noqa: F811 (cli_helpers' fixture)
+    """SIGINT under the CLI's deferral (cli/interrupts.py) right after the only block of an
+    upload left, before the upload noted it: held to the next read, so the upload says OUTCOME
+    UNKNOWN, never 'the last block was never sent' (_send_block is a safe point)."""
+    from hses_tui.cli.interrupts import DeferredInterrupts
+    from hses_tui.client import oneblock as O
+
+    source = tmp_path / "UP.JBI"
+    source.write_bytes(small(5))
+    readings = 0
+
+    def clock() -> float:
+        nonlocal readings
+        readings += 1
+        if readings == 2:  # the first after the request: the one in _send_block
+            signal.raise_signal(signal.SIGINT)
+        return time.monotonic()
+
+    client = BlockingClient(ClientConfig("127.0.0.1", robot_port=sim.running.robot_address[1],
+                                         file_port=sim.running.file_address[1], timeout=0.3,
+                                         file_timeout=0.3), Permissions(writes=True))
+    with client, pytest.raises(KeyboardInterrupt) as caught:
+        with DeferredInterrupts() as interrupts:
+            interrupts.attach(client)
+            monkeypatch.setattr(O, "_monotonic", clock)
+            run(client.upload(source, "UP.JBI"))
+    what = caught.value.args[0]
+    assert readings >= 2 and isinstance(what, TransferCancelled) and what.outcome_unknown, what
+    assert "interrupted after the last block was sent" in str(what)
