@@ -138,7 +138,9 @@ class TrendRow(Horizontal):
         if self._value is not None and text != self._shown:
             self._shown = text
             # Its size is fixed (CSS): no layout pass of the whole screen for a new number (bench 5).
-            self._value.update(safe(Text(text)), layout=False)
+            # Right-aligned here, not by content-align: that pads in a segment of its own, one more
+            # escape sequence at every new number (86 -> 49 bytes each over SSH).
+            self._value.update(safe(Text(text.rjust(VALUE))), layout=False)
 
     def _draw(self) -> None:
         data = self._data
