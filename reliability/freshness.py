@@ -9,6 +9,7 @@ commands named (as if each of those requests were lost), everything else is answ
 from __future__ import annotations
 
 import contextlib
+import re
 import time
 from pathlib import Path
 from typing import Any, Iterator
@@ -63,12 +64,28 @@ async def one_read_dropped(folder: Path, scale: Scale) -> Row:
             # A page holds as many rows as the table shows (screens/named_pages.py): wait for it.
             await run.until(lambda: table.row_count > 0 and table.row_count == panel.page
                             and len(panel.values) == panel.page, 10.0, "no variable page")
-            last = f"B{panel.page - 1:03d}"
+            before = panel.page
             with drop_commands(sim, {0x302}) as count:
                 t0 = time.monotonic()
                 await run.until(lambda: "STALE" in header(run, "variables"), 10.0, "never said STALE")
                 figures["t_panel_stale"] = time.monotonic() - t0
-                figures["says why"] = f"no answer to the B000-{last} read" in header(run, "variables")
+
+                # The reason names the page read that got no answer. A page is as many rows as the
+                # table shows, and the header takes a line when it shows (22 rows, 21 with it): the
+                # page before the drop, the page now or the rows held (a header shown a moment
+                # before the drop, STALE by age under load, made the page 21 and the read 22).
+                # STALE alone (by age) may come before the reason under load: wait for it.
+                def why() -> bool:
+                    said = re.search(r"no answer to the B000-B(\d{3}) read", header(run, "variables"))
+                    return said is not None and int(said.group(1)) + 1 in {before, panel.page, table.row_count}
+
+                try:
+                    await run.until(why, 10.0)
+                except AssertionError:
+                    pass
+                figures["header"] = header(run, "variables")
+                figures["page"] = (before, panel.page, table.row_count, len(panel.values))
+                figures["says why"] = why()
                 figures["dimmed"] = panel.has_class("-stale-part")
                 try:  # the bar's age is the oldest visible part's: STALE once past a few rounds
                     await run.until(lambda: "STALE" in run.bar(), 10.0)

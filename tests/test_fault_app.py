@@ -122,7 +122,8 @@ async def test_one_dropped_read_dims_its_panel_and_says_why(tmp_path):
     from reliability import freshness
 
     row = await freshness.one_read_dropped(tmp_path, SCALE)
-    assert row.figures["says why"] and row.figures["dimmed"] and row.figures["bar says STALE"]
+    assert row.figures["says why"] and row.figures["dimmed"] and row.figures["bar says STALE"], (
+        row.figures["header"], row.figures["page"], row.figures)
     assert row.ok is True, row.result
 
 
