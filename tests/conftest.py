@@ -37,12 +37,15 @@ import pytest
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_xdist_auto_num_workers(config: pytest.Config) -> int | None:
-    """``-n auto`` (pyproject.toml's addopts): two workers a core. Half of a worker's time is a
-    wait on a clock (timeouts, paced simulators, subprocesses): with one a core, 2 cores averaged
-    1.16 busy (issue 14: the suite in 3 minutes). PYTEST_XDIST_AUTO_NUM_WORKERS still decides."""
+    """``-n auto`` (pyproject.toml's addopts): three workers a core. Two thirds of a worker's
+    time is a wait on a clock (timeouts, paced simulators, subprocesses): with one a core, 2 cores
+    averaged 1.16 busy, with two 1.3-1.4 (a third of the cores' time idle); a model of the probe's
+    per-test figures (tests/probe.py) gave 190 s at 4 workers (the run: 195 s), 137 s at 6, 118 s
+    at 8, where each worker's collection and the CPU contention grow (issue 14: the suite in
+    3 minutes). PYTEST_XDIST_AUTO_NUM_WORKERS still decides."""
     if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
         return None
-    return 2 * len(os.sched_getaffinity(0))
+    return 3 * len(os.sched_getaffinity(0))
 
 
 @pytest.hookimpl(trylast=True)
