@@ -166,8 +166,10 @@ class ScreenContext:
         return said
 
     def _busy(self) -> bool:
+        # ``_in_transfer`` too: ours one at a time, so it always names the one of ours on the port
+        # (a name file and the job read passing a free port in one moment: give_way cut the wrong one).
         client = self.app.client
-        return bool(getattr(client, "transferring", False) or self._operator_work
+        return bool(self._in_transfer or getattr(client, "transferring", False) or self._operator_work
                     or self.app.session.slots.held("file"))
 
     async def _port_free(self) -> None:

@@ -423,3 +423,50 @@ async def test_esc_on_an_upload_waiting_behind_the_apps_own_name_file_cancels_it
         assert ("load", "NEW.JBI") not in mon.sim.counters.files
         assert mon.sim.state.files.get("NEW.JBI") is None
 
+
+
+def _sending(mon: Monitor, name: str = "") -> bool:
+    """The simulator is sending a file (``name``: that one) right now."""
+    from hses_tui.sim.files import SAVE
+
+    return any(s.service == SAVE and (not name or s.name == name)
+               for s in mon.sim.sim.files.sessions.values() if hasattr(s, "service"))
+
+
+async def test_the_apps_own_reads_take_the_port_one_at_a_time_and_give_way_to_the_operator(tmp_path):
+    """Regression: a name file and the running job's listing could both find the port free in one
+    moment (here the name files wait for the client's file lock when the job changes). The job
+    read then waited on the lock with ``_in_transfer`` saying "job", the name file ended and
+    cleared it, the next name file set "names" while the job was read: the operator's download
+    made the job read give way as if it were the name file, then waited behind the next name
+    file (endless here): never sent."""
+    import dataclasses
+
+    from textual.worker import WorkerState
+
+    async with monitor(tmp_path) as mon:
+        context, client = mon.app.context, mon.app.client
+        await mon.app.ready_panel("files")  # built, not shown (d is pressed there)
+        await mon.until(lambda: _names_loaded(mon) and context.job is not None and context.job_note == ""
+                        and not context._busy(), message="names or the job listing never in")
+        await client._file_lock.acquire()
+        try:
+            context.reload_names()  # what the palette's "Reload names" does
+            await mon.until(lambda: context._in_transfer == "names", message="the names never asked for the port")
+            mon.sim.state.job.job = b"WELD-A01"  # the job read wants the port too, in the same moment
+            # Its worker running: it has looked at the port (its first step does, at once).
+            await mon.until(lambda: context.job_name == "WELD-A01" and any(
+                w.group == "job listing" and w.state == WorkerState.RUNNING for w in mon.app.workers))
+            # From now on a file sent never ends (its blocks again and again): whichever of ours
+            # is on the port stays there until it gives way.
+            mon.sim.sim.config = dataclasses.replace(mon.sim.sim.config, endless_download=True)
+        finally:
+            client._file_lock.release()
+        await mon.until(lambda: client.transferring and _sending(mon), message="none of ours on the port")
+        mon.app.download_file("TEST.JBI")  # what d does on the Files screen
+        await mon.until(lambda: _sending(mon, "TEST.JBI"), message="the operator's download never went out")
+        await mon.press("escape")
+        await mon.until(lambda: "download TEST.JBI: cancelled by the operator" in [e.text for e in mon.app.session.events],
+                        message=str([e.text for e in mon.app.session.events]))
+        await mon.until(lambda: not context.operator_work)
+        assert not (tmp_path / "downloads" / "TEST.JBI").exists()
