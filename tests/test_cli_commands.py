@@ -341,6 +341,22 @@ def test_download_into_a_read_only_folder(sim, run, tmp_path: Path) -> None:
     assert code == 2 and "read-only" in err and list(folder.iterdir()) == []
 
 
+def test_backup_into_a_read_only_folder_downloads_nothing(sim, run, tmp_path: Path) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    undo = readonly_folder(folder)
+    if undo is None:
+        pytest.skip("cannot make a read-only folder here")
+    try:
+        code, out, err = run("backup", str(folder))
+    finally:
+        undo()
+    # One message before any transfer, not one failure per file after its download.
+    assert code == 2 and "choose a folder you can write to" in err, err
+    assert err.count(str(folder)) == 1 and "MASTER.JBI" not in err and out == ""
+    assert sim.counters.files == [] and list(folder.iterdir()) == []
+
+
 @contextlib.contextmanager
 def tiny_disk(path: Path, size: str = "8k"):
     path.mkdir()

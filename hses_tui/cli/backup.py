@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -174,14 +175,24 @@ class Backup:
                 f"{rest}; manifest {self.folder / MANIFEST}")
 
 
+def _writable_folder(folder: Path) -> None:
+    """Make the folder and prove a file can be written in it before anything is downloaded: a
+    read-only folder would otherwise fail every file after its transfer, one by one."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder, prefix=".hses-tui-probe."):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise LocalFileError(f"cannot write into {folder}: {reason}; choose a folder you can "
+                             "write to. Nothing was downloaded.") from None
+
+
 async def cmd_backup(client: HSESClient, args, out: Output) -> int:
     if args.cmos and not args.cmos_timeout > 0:
         raise UsageError("--cmos-timeout must be a positive number of seconds")
     folder = Path(args.dir)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise LocalFileError(f"cannot create {folder}: {exc.strerror or exc}") from None
+    _writable_folder(folder)
     listing = await client.list_files(args.pattern)
     run = Backup(client, folder, args)
     identity: dict[str, Any] = {"host": client.config.host, "port": client.config.robot_port,
