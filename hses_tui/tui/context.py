@@ -271,8 +271,11 @@ class ScreenContext:
         if listing is not None or self.job is None:
             self.job = listing
         self.job_note = note
-        self.tasks = await self._sub_tasks()
-        self._show_job()
+        self._show_job()  # now: the sub tasks' reads (up to 15 requests) come after it
+        tasks = await self._sub_tasks()
+        if name == self.job_name:
+            self.tasks = tasks
+            self._show_job()
 
     async def _sub_tasks(self) -> list[str]:
         """The jobs of the sub tasks that have one (0x73 instances 2.., PROTOCOL.md §5.4): reads,

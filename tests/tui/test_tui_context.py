@@ -470,3 +470,36 @@ async def test_the_apps_own_reads_take_the_port_one_at_a_time_and_give_way_to_th
                         message=str([e.text for e in mon.app.session.events]))
         await mon.until(lambda: not context.operator_work)
         assert not (tmp_path / "downloads" / "TEST.JBI").exists()
+
+
+async def test_the_called_jobs_listing_is_shown_once_downloaded_not_after_the_sub_tasks_reads(tmp_path):
+    """Regression (the listing stayed "(downloading)" 15 s at load 19): after the job's download
+    the sub tasks are read (0x73 instances 2-16 on a YRC1000: 15 requests on the robot port, each
+    in its turn with the poll) and the listing was shown only after them. Here the first sub task
+    read gets no answer (30 s timeout): the downloaded listing is shown meanwhile."""
+    held = {"seen": 0}
+
+    def hold_sub_task_reads(sim) -> None:
+        inner = sim.sim
+        handle = inner.handle_robot
+
+        def holding(datagram: bytes, addr):
+            # Command 0x73 (job info) at bytes 24-25, its instance at 26-27 (PROTOCOL.md §2):
+            # instance 1 is the master task the dashboard reads, 2.. the sub tasks.
+            if (len(datagram) >= 32 and int.from_bytes(datagram[24:26], "little") == 0x73
+                    and int.from_bytes(datagram[26:28], "little") >= 2 and held.get("on")):
+                held["seen"] += 1
+                return []
+            return handle(datagram, addr)
+
+        inner.handle_robot = holding
+
+    async with monitor(tmp_path, size=(160, 50), prepare=hold_sub_task_reads, timeout=30.0) as mon:
+        await mon.until(lambda: mon.app.context.job_name == "MASTER" and mon.app.context.job is not None)
+        held["on"] = True
+        mon.sim.state.job.job, mon.sim.state.job.line = b"WELD-A02", 2
+        called = mon.sim.state.files.get("WELD-A02.JBI").decode().split("\r\n")
+        second = called[called.index("NOP") + 2]
+        await mon.until(lambda: held["seen"] > 0, message="the sub tasks were never read")
+        await mon.until(lambda: f"> 2 {second}" in squeezed(mon), message="the downloaded listing not shown")
+        assert "(downloading)" not in mon.text()
