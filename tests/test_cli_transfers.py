@@ -231,6 +231,24 @@ def test_an_interrupted_backup_writes_the_manifest_of_what_is_saved(sim, tmp_pat
     assert f"backup interrupted: {len(saved)} file(s) saved" in err
 
 
+def test_a_backup_interrupted_after_its_last_file_still_writes_the_manifest(sim,
+                                                                           tmp_path: Path) -> None:
+    # Every file saved, then the controller's identity (0x89 on the robot port, here silent) is
+    # being read when ctrl-c comes: the files are on disk, so the manifest must say what they are.
+    sim.running.faults.robot_port_silent = True
+    total = len([n for n in sim.state.files.names() if n.endswith(".JBI")])
+    process = _start(sim, "backup", str(tmp_path), "--timeout", "5")
+    _wait_for(lambda: len([x for x in sim.counters.files if x[0] == "save"]) == total
+              and sim.running.faults.stats["silent_drop"] >= 1, process)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=30)
+    err = " ".join(err.split())
+    assert process.returncode == 130 and "Traceback" not in err
+    manifest = manifest_of(tmp_path)
+    assert manifest["interrupted"] is True and manifest["failed"] == []
+    assert len(manifest["files"]) == total and f"backup interrupted: {total} file(s) saved" in err
+
+
 def test_files_get_into_a_configured_download_folder_that_does_not_exist(sim, run, isolated: Path,
                                                                          tmp_path: Path) -> None:
     # The settings' download_dir is a folder by meaning: a missing one is said, not taken as the

@@ -188,6 +188,14 @@ def _writable_folder(folder: Path) -> None:
                              "write to. Nothing was downloaded.") from None
 
 
+async def _identify(client: HSESClient, identity: dict[str, Any]) -> None:
+    try:
+        system = await client.read_system_info(11)
+        identity.update(model=system.model.text, software_version=system.software_version.text)
+    except (P.ControllerError, P.ProtocolError, Unreachable):
+        pass  # the files are what matters; identity beyond the address is a bonus
+
+
 async def cmd_backup(client: HSESClient, args, out: Output) -> int:
     if args.cmos and not args.cmos_timeout > 0:
         raise UsageError("--cmos-timeout must be a positive number of seconds")
@@ -214,6 +222,8 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
             current = CMOS_BACKUP_NAME
             await run.cmos()
         current = ""
+        if run.lost is None:  # inside the try: a ctrl-c here still writes the manifest
+            await _identify(client, identity)
     except BaseException as stop:
         if not _is_interrupt(stop):
             raise
@@ -232,13 +242,6 @@ async def cmd_backup(client: HSESClient, args, out: Output) -> int:
         raise
     if run.lost is not None:
         run.skip_rest(names, "the controller stopped answering")
-    else:
-        try:
-            system = await client.read_system_info(11)
-            identity.update(model=system.model.text,
-                            software_version=system.software_version.text)
-        except (P.ControllerError, P.ProtocolError, Unreachable):
-            pass  # the files are what matters; identity beyond the address is a bonus
     manifest = run.write(identity)
     if out.as_json:
         out.json(manifest)
