@@ -151,6 +151,12 @@ async def test_position_field_validation(tmp_path):
         await replace_text(mon, "#axis0", "12,5")
         await mon.click("#ok")
         await mon.until(lambda: "X: '12,5' is not a number" in problem(mon))  # fields named by frame
+        assert "write it with a decimal point, such as 12.5" in problem(mon)  # what to do instead
+        await replace_text(mon, "#axis0", "12.5")
+        await replace_text(mon, "#figure", "4.5")
+        await mon.click("#ok")
+        await mon.until(lambda: "figure: '4.5' is not a whole number" in problem(mon))
+        assert "type one without a decimal point" in problem(mon)
         await mon.press("escape")
         assert writes_sent(mon) == []
 

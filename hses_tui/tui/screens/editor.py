@@ -37,13 +37,22 @@ def _number(text: str, what: str, *, integer: bool = False, low: float | None = 
     try:
         value: float = int(text.strip(), 0) if integer else float(text)
     except ValueError:
-        kind = "a whole number" if integer else "a number"
-        raise InvalidRequest(f"{what}: {text!r} is not {kind}") from None
+        raise InvalidRequest(f"{what}: {text!r} is not {_what_to_type(text, integer)}") from None
     if value != value or value in (float("inf"), float("-inf")):
         raise InvalidRequest(f"{what}: {text!r} is not a finite number")
     if (low is not None and value < low) or (high is not None and value > high):
         raise InvalidRequest(f"{what}: {value:g} is outside {low:g}..{high:g}")
     return value
+
+
+def _what_to_type(text: str, integer: bool) -> str:
+    """The refusal's second half: what to type instead. A decimal comma is common on a site PC;
+    the dot form is not offered as the value (1,200 may mean 1200 mm or 1.2 mm)."""
+    if integer:
+        return "a whole number: type one without a decimal point"
+    if "," in text:
+        return "a number: write it with a decimal point, such as 12.5 (not 12,5)"
+    return "a number: type one such as 12.5 or -0.25"
 
 
 class VariableEditor(Dialog["Any | None"]):
