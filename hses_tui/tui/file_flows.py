@@ -114,7 +114,8 @@ class FileFlows:
                 body = Text(f"{target} exists already. Replace it with {name} from the controller?")
                 # A local copy is ours to replace: yes / no (typed names stay for the controller's files).
                 if not await self.push_screen_wait(Confirm("Overwrite local file?", body, "Overwrite",
-                                                           cancelled=f"download {name}: cancelled, nothing saved")):
+                                                           cancelled=f"download {name}: cancelled, nothing saved",
+                                                           kept="the local file is kept")):
                     return
                 overwrite = True
             panel.transfer_started(f"download {name} (Esc cancels)", None)

@@ -49,6 +49,9 @@ async def test_download_over_an_existing_local_file_asks_yes_or_no(tmp_path):
         await mon.press("d")
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         assert "exists already" in mon.text()
+        # A download sends nothing either way: Cancel keeps the local copy, and the hint says so.
+        hint = str(mon.app.screen.query_one("#hint").render())
+        assert "Esc: the local file is kept." in hint and "nothing is sent" not in hint, hint
         await mon.press("escape")
         await mon.until(lambda: not isinstance(mon.app.screen, Confirm))
         assert target.read_bytes() == b"old local copy"

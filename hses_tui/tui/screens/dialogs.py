@@ -74,19 +74,20 @@ class Confirm(Dialog[bool]):
     DEFAULT_CSS = "Confirm #hint { margin-top: 1; }"
 
     def __init__(self, title: str, body: Text | str, confirm: str = "Confirm",
-                 cancelled: str | None = None, kind: str = "app") -> None:
+                 cancelled: str | None = None, kind: str = "app", kept: str = "nothing is sent") -> None:
         super().__init__()
         self.cancel_kind = kind
         self.title_text = title
         self.body = safe(body)  # may quote controller text
         self.confirm_label = confirm
         self.cancel_words = cancelled_words(title, cancelled)
+        self.kept = kept  # what Cancel leaves as it is, said in the hint ("nothing is sent")
 
     def compose(self) -> ComposeResult:
         with Vertical(classes="dialog"):
             yield Label(Text(self.title_text, style="bold"))
             yield Static(self.body, id="body")
-            yield Label(Text(f"Tab then Enter: {self.confirm_label}.  Enter on Cancel or Esc: nothing is sent.",
+            yield Label(Text(f"Tab then Enter: {self.confirm_label}.  Enter on Cancel or Esc: {self.kept}.",
                              style="dim"), id="hint")
             yield from self.buttons(self.confirm_label, "warning")
 
