@@ -198,10 +198,10 @@ def _poll_thread(get: Lookup) -> list[tuple]:
 
 def _suite(seconds: float | None, tests: int | None) -> list[tuple]:
     if seconds is None:
-        return [("the README's test command (`pytest`, two workers a core)", "not measured in this run (--suite-seconds)",
+        return [("the README's test command (`pytest`, three workers a core)", "not measured in this run (--suite-seconds)",
                  "-", goals.SUITE_SECONDS.text, "-")]
     count = f", {tests:,} tests" if tests else ""
-    return [(f"the README's test command (`pytest`, two workers a core{count})", _minutes(seconds),
+    return [(f"the README's test command (`pytest`, three workers a core{count})", _minutes(seconds),
              "measured by the lead just before this run, same machine", goals.SUITE_SECONDS.text,
              _met(goals.SUITE_SECONDS.met(seconds)))]
 
