@@ -73,11 +73,13 @@ async def one_read_dropped(folder: Path, scale: Scale) -> Row:
                 # The reason names the page read that got no answer. A page is as many rows as the
                 # table shows, and the header takes a line when it shows (22 rows, 21 with it): the
                 # page before the drop, the page now or the rows held (a header shown a moment
-                # before the drop, STALE by age under load, made the page 21 and the read 22).
-                # STALE alone (by age) may come before the reason under load: wait for it.
+                # before the drop, STALE by age under load, made the page 21); a plural B read is
+                # of an even count (PROTOCOL.md §6: 21 rows are the B000-B021 read). STALE alone
+                # (by age) may come before the reason under load: wait for the reason.
                 def why() -> bool:
                     said = re.search(r"no answer to the B000-B(\d{3}) read", header(run, "variables"))
-                    return said is not None and int(said.group(1)) + 1 in {before, panel.page, table.row_count}
+                    pages = {before, panel.page, table.row_count}
+                    return said is not None and int(said.group(1)) + 1 in pages | {p + p % 2 for p in pages}
 
                 try:
                     await run.until(why, 10.0)
