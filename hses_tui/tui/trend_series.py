@@ -9,7 +9,8 @@ Each series also keeps its latest read (``last``), every read and not only the s
 number beside a trend is that, the value the table beside it shows, not a sample up to 2 s old.
 A read that brought no number for the value (the part refused, an axis a short answer did not
 carry, a watched variable the controller would not give) clears it and says why (``why``), so no
-old number stands as the latest. No Textual here.
+old number stands as the latest. A read older than the last (a replay moved back) drops the
+samples after it. No Textual here.
 """
 
 from __future__ import annotations
@@ -44,8 +45,8 @@ class Series:
     def add(self, at: float, value: float) -> bool:
         """Take the value of a read made at ``at``; False when it was not kept as a sample (the
         same read again, too soon after the last sample, or not a finite number)."""
-        if self.last_at is None or at >= self.last_at:
-            self.last, self.last_at, self.why = float(value), at, ""
+        self._back_to(at)
+        self.last, self.last_at, self.why = float(value), at, ""
         if at == self._last_read or not math.isfinite(value):
             return False
         if self.samples and at - self.samples[-1][0] < SPACING:
@@ -60,8 +61,17 @@ class Series:
 
     def missing(self, at: float, why: str) -> None:
         """The read made at ``at`` brought no value for this one (``why``: "refused", ...)."""
+        self._back_to(at)
+        self.last, self.last_at, self.why = None, at, why
+
+    def _back_to(self, at: float) -> None:
+        """A read older than the last one (a replay moved back in time): what came after it goes."""
         if self.last_at is None or at >= self.last_at:
-            self.last, self.last_at, self.why = None, at, why
+            return
+        while self.samples and self.samples[-1][0] > at:
+            self.samples.pop()
+            self.extremes.pop()
+        self._last_read = self.samples[-1][0] if self.samples else None
 
     def values(self, last: int | None = None) -> list[float]:
         """The newest ``last`` values (all of them when None), oldest first."""
