@@ -133,8 +133,8 @@ def _alarm_cell(session: Any, status: Any) -> str:
         newest = max(alarms, key=lambda a: str(a.time))
         more = f" (+{len(alarms) - 1})" if len(alarms) > 1 else ""
         return f"{newest.code:04d} {newest.name}{more}"
-    if status.alarm:
-        return "ALARM (list not read yet)"
+    if status.alarm:  # the list's last read failed or is old: not "never read" when it was
+        return "ALARM (list not read yet)" if session.reading("alarms").at is None else "ALARM (list STALE)"
     return "ERROR"
 
 

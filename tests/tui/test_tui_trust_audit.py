@@ -79,3 +79,17 @@ async def test_a_refused_job_read_leaves_no_old_instruction_as_current(tmp_path)
                             message=f"the status line: {mon.text().splitlines()[1]!r}")
             assert listing.has_class("-stale-part")  # the listing's marked line is not current either
         await mon.until(lambda: "L2 CALL JOB:WELD-A01" in mon.text().splitlines()[1])
+
+
+async def test_the_fleet_says_an_alarm_list_is_stale_not_that_it_was_never_read(tmp_path):
+    from test_tui_fleet import fleet_monitor, row
+
+    from hses_tui.sim import SimConfig
+
+    async with fleet_monitor(tmp_path, [SimConfig(motion=False)] * 2) as (mon, sims):
+        sims[1].sim.state.raise_alarm(4107, "OUT OF RANGE (ABSO DATA)", data=2)
+        await mon.until(lambda: "4107 OUT OF RANGE" in row(mon, "cell-2"))
+        with drop_commands(sims[1], {0x70, 0x30A}):  # its active alarm reads (PROTOCOL.md §5.1)
+            await mon.until(lambda: "4107" not in row(mon, "cell-2"), timeout=10)
+            assert "ALARM (list STALE)" in row(mon, "cell-2"), row(mon, "cell-2")
+        await mon.until(lambda: "4107 OUT OF RANGE" in row(mon, "cell-2"))
