@@ -63,3 +63,20 @@ async def test_the_round_trip_is_the_last_attempt_and_retries_are_counted_apart(
         assert int(shown.group(1)) < 100, mon.bar()
         assert re.search(r"(\d+) retries in the last minute", mon.bar())
         assert mon.app.session.retries_last_minute() >= 4
+
+
+async def test_offline_the_state_line_says_last_known_and_loses_its_colours(tmp_path):
+    # The controller gone: RUNNING / SERVO ON stay as last heard, and a green RUNNING read as
+    # "it runs". Offline, the line says it is the last state known, dimmed, no colour of its own.
+    async with monitor(tmp_path, config=SimConfig(demo=True)) as mon:
+        bar = mon.app.query_one("StatusBar")
+        await mon.until(lambda: "RUNNING" in mon.bar().splitlines()[1])
+        assert not mon.bar().splitlines()[1].startswith("last known")
+        with drop_commands(mon.sim, {0x72}):
+            await mon.until(lambda: "OFFLINE" in mon.bar())
+            line = bar.render().split("\n")[1]
+            assert line.plain.lstrip().startswith("last known: PLAY"), line.plain
+            styles = {str(span.style) for span in line.spans} | {str(line.style)}
+            assert "RUNNING" in line.plain and styles <= {"dim", ""}, styles
+        await mon.until(lambda: "ONLINE" in mon.bar())
+        assert "last known" not in mon.bar()

@@ -243,4 +243,8 @@ class StatusBar(Widget):
             line.append(f"  {s.problem}", style=warn)
         if s.job_line:
             line.append(f"  {s.job_line}")
+        if s.link == "OFFLINE":
+            # No answer for a while: the state is the last one heard, not the cell's now. Said, and
+            # shown without its colours (a green RUNNING read as "it runs").
+            line = Text(f"last known: {line.plain}", style="dim", no_wrap=True, overflow="ellipsis")
         return Text("\n").join([top, line])
