@@ -156,3 +156,23 @@ async def test_enter_on_an_empty_watch_prompt_says_what_to_type(tmp_path):
         await mon.press("enter")
         await mon.until(lambda: "Type what to watch" in " ".join(mon.text().split()))
         assert "''" not in mon.text() and isinstance(mon.app.screen, Prompt)
+
+
+async def test_active_alarms_never_read_are_not_said_to_be_none(tmp_path):
+    # The controller answers the status but never the active alarms (from the first read on):
+    # the Alarms screen said "no active alarm" (dimmed) under "NOT READ YET", which nothing read.
+    import contextlib
+
+    from reliability.freshness import drop_commands
+
+    with contextlib.ExitStack() as stack:
+        def prepare(sim):
+            sim.state.raise_alarm(4107, "OUT OF RANGE")
+            stack.enter_context(drop_commands(sim, {0x70, 0x30A}))
+
+        async with monitor(tmp_path, prepare=prepare) as mon:
+            await mon.show("alarms")
+            await mon.until(lambda: "active alarms not read yet" in mon.text(), message=mon.text())
+            assert "no active alarm" not in mon.text()
+            stack.close()  # answered again: the alarm is shown
+            await mon.until(lambda: "OUT OF RANGE" in mon.text(), message=mon.text())

@@ -26,6 +26,7 @@ MERGED_ENTRIES = 10
 #: The history's first choice: every category, newest first (context/alarms.py merge_history).
 ALL = "all"
 CATEGORY_WIDTH = 13  # "user (system)"
+NONE_ACTIVE, NOT_READ = "no active alarm", "active alarms not read yet"
 TYPE_FROM = 100  # columns from which the history has a Type column
 AXES = "SLURBTEW"
 #: The history categories of 0x71 as the pendant names them.
@@ -120,7 +121,8 @@ class Alarms(Panel):
         self._columns(active)
         yield active
         # In the table's place when there is none: a sentence, not a cell under the Name column.
-        none = Label(Text("no active alarm", style="dim"), id="active-none")
+        # Until a read of the alarms is known (show_freshness), "no active alarm" is not said.
+        none = Label(Text(NOT_READ, style="dim"), id="active-none")
         none.display = False  # until the alarms are read: before that, nothing is known
         yield none
         with Horizontal(classes="bar"):
@@ -213,6 +215,17 @@ class Alarms(Panel):
         if history is None:
             return None
         return AlarmData(history, category)
+
+    def show_freshness(self, notes: dict[str, str]) -> None:
+        super().show_freshness(notes)
+        # An empty list before the first read (the session's start, a screen built late) is no
+        # news: "no active alarm" only once the alarms were read, if only long ago (then dimmed).
+        words = NOT_READ if notes.get("alarms", "").startswith("NOT READ YET") else NONE_ACTIVE
+        if words != self._active_words:
+            self._active_words = words
+            self.query_one("#active-none", Label).update(Text(words, style="dim"))
+
+    _active_words = NOT_READ
 
     def show_active(self, alarms: list[Any]) -> None:
         rows = [(f"a{i}", alarm_row(a)) for i, a in enumerate(x for x in alarms if not x.empty)]
