@@ -176,3 +176,21 @@ async def test_active_alarms_never_read_are_not_said_to_be_none(tmp_path):
             assert "no active alarm" not in mon.text()
             stack.close()  # answered again: the alarm is shown
             await mon.until(lambda: "OUT OF RANGE" in mon.text(), message=mon.text())
+
+
+async def test_a_log_entry_made_while_another_screen_is_shown_is_drawn_whole(tmp_path):
+    # The Log opened once, then Files: Esc on a file list that gets no answer logs a line while
+    # the Log is hidden (0 columns wide). Back on the Log it read " FILE" alone: no time, no text.
+    import re
+
+    async with monitor(tmp_path, prepare=lambda sim: setattr(sim.faults, "file_port_silent", True),
+                       size=(120, 30)) as mon:
+        await mon.show("log")
+        await mon.until(lambda: "ONLINE: controller answers" in mon.text())
+        await mon.show("files")
+        await mon.until(lambda: "reading the list" in mon.text())
+        await mon.press("escape")
+        await mon.until(lambda: any(e.kind == "file" for e in mon.app.events))
+        await mon.show("log")
+        pattern = re.compile(r"\d\d:\d\d:\d\d FILE +file list \*\.JBI: cancelled by the operator")
+        await mon.until(lambda: pattern.search(mon.text()), message=mon.text())

@@ -64,10 +64,18 @@ class EventLog(Panel):
             self._filled = True
             for entry in self.hses.events[-MAX_LINES:]:
                 self._write(entry)
+        elif not self._wrapped_at:  # entries came while hidden: all drawn again once laid out
+            self.call_after_refresh(self._rewrap)
 
     def add(self, entry: LogEntry) -> None:
-        if self._filled:
-            self._write(entry)
+        if not self._filled:
+            return
+        if not self.query_one("#events", RichLog).scrollable_content_region.width:
+            # Hidden (another screen shown): no width to draw at; drawn at 0 columns the entry
+            # was its kind alone ("FILE", no time, no text). Drawn again when shown (_rewrap).
+            self._wrapped_at = 0
+            return
+        self._write(entry)
 
     _wrapped_at = 0  # the width the shown entries were wrapped at
 
