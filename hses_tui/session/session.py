@@ -74,6 +74,8 @@ class ControllerSession:
         self._paused = False
         self._listeners: list[Listener] = []
         self._retries: collections.deque[tuple[float, int]] = collections.deque()
+        #: The parts read less often than every round (``register(every=)``) -> their cadence, s.
+        self._every: dict[str, float] = {}
         if client is not None:
             self.connect(client)
 
@@ -116,9 +118,15 @@ class ControllerSession:
             raise RuntimeError("this session has no client to poll")
         await self.poller.run()
 
-    def register(self, panel: str, read: Read) -> None:
-        """Read ``read(client)`` every round for ``panel``; its results and age are kept under that name."""
+    def register(self, panel: str, read: Read, every: float | None = None) -> None:
+        """Read ``read(client)`` every round for ``panel``; its results and age are kept under that name.
+        ``every``: the read brings data only every so many seconds (None, "nothing new", between):
+        the part's age is still its last good read's, and it is stale only that much later."""
         self.readings.setdefault(panel, Reading())
+        if every is None:
+            self._every.pop(panel, None)
+        else:
+            self._every[panel] = float(every)
         if self.poller is not None:
             self.poller.register(panel, read)
 
@@ -168,12 +176,22 @@ class ControllerSession:
     def age(self, panel: str) -> float | None:
         return self.reading(panel).age(self.clock.monotonic())
 
+    def stale_after_for(self, panel: str) -> float:
+        """When ``panel``'s data is stale: a part read every 5 s (the System screen) is allowed its
+        cadence on top of the rounds any part may miss, so it does not go STALE between its reads."""
+        return self.stale_after + self._every.get(panel, 0.0)
+
+    def too_old(self, panel: str) -> bool:
+        """Never read, or older than its own threshold (a failed read alone is not "too old")."""
+        age = self.age(panel)
+        return age is None or age > self.stale_after_for(panel)
+
     def stale(self, panel: str) -> bool:
-        return self.reading(panel).stale(self.clock.monotonic(), self.stale_after)
+        return self.reading(panel).stale(self.clock.monotonic(), self.stale_after_for(panel))
 
     def freshness(self, panel: str) -> str:
         """"" when ``panel`` is fresh; else its header's words ("STALE 12 s: no answer to ...")."""
-        return self.reading(panel).describe(self.clock.monotonic(), self.stale_after)
+        return self.reading(panel).describe(self.clock.monotonic(), self.stale_after_for(panel))
 
     def oldest_age(self, panels: tuple[str, ...] | list[str]) -> float | None:
         """The age of the oldest of ``panels`` (None if one was never read)."""
@@ -215,10 +233,15 @@ class ControllerSession:
             self._alarms_read(update)
         elif isinstance(update, PanelRead):
             reading = self.reading(update.panel)
-            # None is "nothing new this round" (the System screen between its 5-s reads): no read,
-            # so it does not clear a failure; the part stays STALE with its reason until a real one.
-            if update.data is not None or not reading.problem:
+            # None is "nothing new this round": no read, so it does not clear a failure (the part
+            # stays STALE with its reason until a real one). A part with a cadence (the System
+            # screen between its 5-s reads) keeps its last good read's value and age: the data on
+            # screen is that old. Without one (the alarm history, read again at each new alarm the
+            # round's active-alarm read finds), the round confirmed what is shown.
+            if update.data is not None:
                 self.readings[update.panel] = reading.good(update.data, update.at)
+            elif not reading.problem and update.panel not in self._every:
+                self.readings[update.panel] = reading.good(reading.value, update.at)
         elif isinstance(update, ReadFailed):
             self.readings[update.panel] = self.reading(update.panel).failed(update.reason, update.at)
             self._count_retries(update.at)

@@ -105,7 +105,8 @@ class Navigation:
             return
         for key in self._registered - reads.keys():
             self.session.unregister(key)
+        every = self.panel(screen_id).EVERY
         for key, read in reads.items():
             self._owner[key] = screen_id
-            self.session.register(key, read)
+            self.session.register(key, read, every=every.get(key))
         self._registered = set(reads)

@@ -207,9 +207,10 @@ class ScreenUpdates:
         status_stale = session.stale("status") or offline
         parts = ["status", *self._visible_parts()]
         age = session.oldest_age(parts)  # the bar's age is the oldest visible part's
-        # The bar's STALE goes by that age (a part whose last read failed dims and says so at
-        # once, in its own header; one lost read on a lossy link does not blink the whole bar).
-        stale = offline or age is None or age > session.stale_after
+        # The bar's STALE goes by the ages, each part's against its own threshold (a part read
+        # every 5 s is not STALE at 3 s); a part whose last read failed dims and says so at once,
+        # in its own header; one lost read on a lossy link does not blink the whole bar.
+        stale = offline or age is None or any(session.too_old(part) for part in parts)
         self.bar.change(age_s=age, stale=stale, paused=self.paused_shown, interval_s=self._interval,
                         retries=session.retries_last_minute())
         self.query_one("#panes", TabbedContent).set_class(status_stale, "-stale")

@@ -30,7 +30,9 @@ async def test_a_system_read_without_answer_stays_stale_until_a_read_answers(tmp
             await mon.until(lambda: re.search(r"STALE [3-9] s", header(mon, "system")), timeout=10,
                             message=f"the System header: {header(mon, 'system')!r}")
             assert mon.app.panel("system").has_class("-stale-part")
-            assert "STALE" in mon.bar()
+            # The bar goes by the part's own threshold: its 5 s cadence plus the rounds any part
+            # may miss (session.stale_after_for), not at 2 s as an every-round part.
+            await mon.until(lambda: "STALE" in mon.bar(), timeout=15, message=f"the bar: {mon.bar()!r}")
             assert dropped["dropped"] >= 1
         await mon.until(lambda: header(mon, "system") == "", timeout=20)
 

@@ -24,6 +24,9 @@ class Panel(Vertical):
     TITLE: ClassVar[str] = ""
     POLLED: ClassVar[bool] = True
     PARTS: ClassVar[dict[str, str]] = {}
+    #: A part whose read brings data only every so many seconds (None between): its cadence, so
+    #: its age stays its last read's and it goes STALE only that much later (session.register).
+    EVERY: ClassVar[dict[str, float]] = {}
     can_focus = True
     #: Every screen: pin the value under the cursor to the Dashboard's watch list (screens/overview.py).
     BINDINGS = [Binding("w", "watch", "Watch (pin to the Dashboard)", show=False)]

@@ -42,6 +42,7 @@ class System(Panel):
 
     SCREEN_ID = "system"
     TITLE = "System"
+    EVERY = {"system": REFRESH_S}
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
