@@ -194,3 +194,21 @@ async def test_a_log_entry_made_while_another_screen_is_shown_is_drawn_whole(tmp
         await mon.show("log")
         pattern = re.compile(r"\d\d:\d\d:\d\d FILE +file list \*\.JBI: cancelled by the operator")
         await mon.until(lambda: pattern.search(mon.text()), message=mon.text())
+
+
+async def test_a_file_list_without_answer_says_what_to_check_at_80_columns(tmp_path):
+    # The problem sat in the one-line bar beside the pattern: at 80 columns it read "file list
+    # *.JBI: no answer from the" and what to check was cut off. It wraps under its own start.
+    async with monitor(tmp_path, prepare=lambda sim: setattr(sim.faults, "file_port_silent", True),
+                       size=(80, 24)) as mon:
+        await mon.show("files")
+        await mon.until(lambda: "no answer" in mon.text(), timeout=60)
+        words = " ".join(mon.text().split())
+        assert "no answer from the controller. Check the network, the address and that HSES is enabled." \
+            in words, mon.text()
+        mon.sim.faults.file_port_silent = False
+        await mon.press("r")  # a list's count is one line again: the table right under it
+        await mon.until(lambda: "10 file(s) matching" in mon.text())
+        lines = mon.text().splitlines()
+        at = next(n for n, line in enumerate(lines) if "10 file(s) matching" in line)
+        assert lines[at + 1].strip() == "" and lines[at + 2].split()[0] == "Name", mon.text()

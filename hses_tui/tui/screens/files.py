@@ -106,7 +106,7 @@ class Files(Panel):
         self._bar_drawn = 0.0  # when the transfer bar last moved (monotonic)
 
     def compose(self) -> ComposeResult:
-        with Horizontal(classes="bar"):
+        with Horizontal(classes="bar", id="files-bar"):
             yield Label("Pattern", classes="heading")
             yield SteadyInput(value=DEFAULT_PATTERN, id="pattern", max_length=32, compact=True,
                               placeholder="*.JBI, WELD or WELD*.JBI")
