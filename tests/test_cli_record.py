@@ -98,6 +98,23 @@ async def test_watch_changes_prints_only_changes_and_marks_a_lost_answer(tmp_pat
     assert code == 3 and "without an answer" in err  # a gap happened: exit as for a timeout
 
 
+async def test_watch_of_addresses_alone_asks_the_file_port_nothing(tmp_path) -> None:
+    # As read: B010 is an address, its name only decorates (from the cached copy). watch asked
+    # for the name files anyway and, the file port silent, waited out its timeouts first.
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.b[10] = 5
+        first = await Lines.start("watch", *sim_args(sim), "PART_COUNT", "--count", "1")
+        assert (await first.next()).endswith("B010=5")  # a name: the files downloaded, cached
+        assert (await first.finish())[0] == 0
+        sim.faults.file_port_silent = True
+        before = sim.faults.stats["silent_drop"]
+        watch = await Lines.start("watch", *sim_args(sim), "B010", "--csv", "--count", "1")
+        assert next(csv.reader([await watch.next()]))[1] == "B010 PART_COUNT"  # the cached name
+        code, _, err = await watch.finish()
+    assert code == 0 and "file list failed" not in err, err
+    assert sim.faults.stats["silent_drop"] == before  # not one datagram to the file port
+
+
 def test_watch_refuses_a_typo_or_an_unknown_name(capsys) -> None:
     assert main(["watch", "--host", "127.0.0.1", "--port", "9", "Q000"]) == 2  # nothing sent
     assert "is not a variable address" in capsys.readouterr().err

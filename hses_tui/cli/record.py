@@ -183,7 +183,8 @@ class _stop_signals:
 
 # ---------------------------------------------------------------------------------- watch
 async def cmd_watch(client: HSESClient, args: Any, settings: Any) -> int:
-    watch = await watchlist.resolve(client, args.addresses, settings, not args.no_names)
+    watch = await watchlist.resolve(client, args.addresses, settings, not args.no_names,
+                                    cached_unless_named=True)
     names = watch.labels
     interval = settings.interval
     out = sys.stdout

@@ -43,11 +43,19 @@ class WatchList:
 
 
 async def resolve(client: Any, texts: Sequence[str], settings: Any, use_names: bool,
-                  signals: bool = True) -> WatchList:
-    """The watch list of ``texts``; names looked up on the controller when ``use_names``."""
+                  signals: bool = True, cached_unless_named: bool = False) -> WatchList:
+    """The watch list of ``texts``; names looked up on the controller when ``use_names``.
+
+    ``cached_unless_named`` (watch): as ``read``, addresses alone take their names from the
+    cached copy, no transfer; only a name among them downloads the name files (watch B010 waited
+    out three file-port timeouts before its first line where the file port did not answer)."""
     parsed = names_cli.parse_targets(texts)
     report = None
-    if use_names:
+    if use_names and cached_unless_named and not any(t.name for t in parsed):
+        from hses_tui.context import cached_names
+        report = cached_names(names_cli._controller_files(client), settings.names_file,
+                              client.config.encoding)
+    elif use_names:
         report = await names_cli._load(client, settings)
         names_cli._note_where_names_came_from(report)
     watch = WatchList()
