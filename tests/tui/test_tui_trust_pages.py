@@ -8,7 +8,7 @@ from __future__ import annotations
 from hses_tui.tui.clock import FixedClock
 from tui_helpers import monitor
 
-from reliability.freshness import header
+from reliability.freshness import drop_commands, header
 
 
 async def test_the_system_screen_between_its_5s_reads_shows_the_age_of_its_data(tmp_path):
@@ -30,3 +30,36 @@ async def test_the_system_screen_between_its_5s_reads_shows_the_age_of_its_data(
         clock.advance(2.5)  # past its 5 s: read again, the age is the new read's
         await mon.until(lambda: "data <1s old" in mon.bar() and session.reading("system").at > read_at,
                         message=f"the bar: {mon.bar()!r}")
+
+
+IO_READ = 0x300  # the plural I/O read (PROTOCOL.md §6); one byte alone is 0x78
+
+
+def io_label(mon) -> str:
+    return str(mon.app.panel("io").query_one("#io-range").content)
+
+
+async def test_an_io_page_not_read_yet_is_not_labelled_as_the_rows_shown(tmp_path):
+    """PgDn while the I/O reads fail: the label said "bytes 21-40" above the (dimmed) rows of
+    bytes 1-20. The label must say what the rows are."""
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        await mon.show("io")
+        panel = mon.app.panel("io")
+        await mon.until(lambda: "#00010-17" in mon.text() and not panel._kept_rows)
+        first, page = min(panel.values), panel.page
+        shown = f"bytes {first}-{first + page - 1}"
+        assert io_label(mon).startswith(shown)
+        with drop_commands(mon.sim, {IO_READ, 0x78}):
+            await mon.press("pagedown")
+            await mon.until(lambda: "no answer" in header(mon, "io"), message=f"the header: {header(mon, 'io')!r}")
+            # The header's line may refit the page (named_pages.py): the range asked is the panel's.
+            start, last = panel.start, panel.start + panel.page - 1
+            assert start > first and min(panel.values) == first  # the old rows stay, dimmed
+            label = io_label(mon)
+            assert label.startswith(f"{shown} shown"), label
+            assert f"{start}-{last} not read yet" in label, label
+            assert f"bytes {start}-" not in label, label
+        # Answered: the label is the rows' range again (a refit may have moved the page since).
+        await mon.until(lambda: not panel._kept_rows and header(mon, "io") == ""
+                        and io_label(mon).startswith(f"bytes {min(panel.values)}-{max(panel.values)} in"),
+                        message=f"the label: {io_label(mon)!r}")

@@ -146,6 +146,11 @@ class IOScreen(NamedPages):
             # "in" the area's range, not "of" its count ("8201-8220 of 20" reads as a mistake).
             last = min(self.start + self.page - 1, self.area.last)
             text = f"bytes {self.start}-{last} in {self.area.first}-{self.area.last}"
+            shown = (min(self.values), max(self.values)) if self._kept_rows and self.values else None
+            if shown is not None and shown != (self.start, last):
+                # The rows are still the page before (its read not answered yet, or failing):
+                # the label says what they are, never the page asked above rows it does not hold.
+                text = f"bytes {shown[0]}-{shown[1]} shown, {self.start}-{last} not read yet"
         set_text(self.query_one("#io-range", Label), Text(text, no_wrap=True, overflow="ellipsis"))
         self._show_signal()
 
@@ -257,8 +262,10 @@ class IOScreen(NamedPages):
             return  # an answer for a page the operator has already left
         else:
             self.values = {data.start + i: v for i, v in enumerate(data.values)}
-        self._kept_rows = False
+        relabel, self._kept_rows = self._kept_rows, False
         self._show_rows(answered=True)
+        if relabel:
+            self._label()  # the rows are the page asked now
 
     def _names_cell(self, byte: int) -> Text:
         names = self.names.byte_names(byte) if self.names else ()
