@@ -70,6 +70,9 @@ def test_names_without_the_file_port_use_the_cache_or_exit_3(sim, run) -> None:
     code, out, err = run("read", "part_count", "--json")
     assert code == 0 and json.loads(out)["names_from"]["VARNAME.DAT"] == "cache"
     assert "note: names:" in err and "cache" in err  # said, not silent
+    # the one reason once, for the three files together (it was repeated for each file)
+    assert err.count("the file list failed") == 1, err
+    assert "IONAME.DAT, EXIONAME.DAT, VARNAME.DAT cache" in " ".join(err.split()), err
     code, out, _ = run("names", "--cached", "--json")
     assert code == 0 and json.loads(out)["variables"]["B010"] == "PART_COUNT"
 

@@ -135,7 +135,13 @@ def _resolve(targets: list[_Target], report: "NamesReport | None", where: str) -
 
 def _note_where_names_came_from(report: "NamesReport") -> None:
     if not report.fresh:
-        error(f"note: {report.summary()}")
+        # Files with the same source and reason said together: a silent file port gave the one
+        # long "file list failed: ... Check ..." three times over, once per name file.
+        said: dict[tuple[str, str], list[str]] = {}
+        for f in report.files:
+            said.setdefault((f.source, f.detail if f.source != "controller" else ""), []).append(f.file)
+        error("note: names: " + "; ".join(f"{', '.join(files)} {source}" + (f" ({detail})" if detail else "")
+                                          for (source, detail), files in said.items()))
     warned = [f"{f.file} ({len(f.warnings)})" for f in report.files if f.warnings]
     if warned:
         error(f"note: parts of {', '.join(warned)} were skipped; `hses-tui names` shows why")
