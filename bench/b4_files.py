@@ -102,6 +102,12 @@ def spread(samples: list[tuple[float, float]]) -> str:
     return f"{min(walls):.3g}-{max(walls):.3g}"
 
 
+def follow_missed(client: HSESClient) -> int:
+    """The asyncio client's follow waits that saw nothing so far (transport.Port.missed): each
+    sends the next datagrams through the event loop for a while (the back-off)."""
+    return sum(port.missed for port in client._file.ports)
+
+
 def _peer(file_port: int):
     try:
         import yrcom
@@ -138,6 +144,7 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
     small = {f"J{n:04d}.JBI": small_job(n) for n in range(jobs)}
     small_bytes = sum(map(len, small.values()))
     samples: dict[str, list[tuple[float, float]]] = {}
+    missed_by: dict[str, int] = {}  # the asyncio client's follow waits that saw nothing, by case
     faults = {"service_ms": service_ms} if service_ms else {}
     with SimProcess(config={"motion": False}, faults=faults, files=True) as sim, \
             tempfile.TemporaryDirectory() as tmp:
@@ -242,8 +249,11 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
                             shift = turn % len(turns)
                             turn += 1
                             for who, fn, is_async in turns[shift:] + turns[:shift]:
+                                missed = follow_missed(client)
                                 wall, cpu = await atimed(fn(names)) if is_async else timed(lambda: fn(names))
                                 spent[who] = (spent[who][0] + wall, spent[who][1] + cpu)
+                                if is_async:
+                                    missed_by[what] = missed_by.get(what, 0) + follow_missed(client) - missed
                         for who, sample in spent.items():
                             samples.setdefault(f"{who} {what}", []).append(sample)
                 # What `hses-tui files get` / backup do: to disk, atomically (temp file, fsync, rename).
@@ -268,7 +278,8 @@ def _run(service_ms: float, quick: bool, smoke: bool) -> list[Row]:
         extra = {"bytes": size, "cpu_s": o_cpu, "baseline_cpu_s": b_cpu, "seconds": o_wall,
                  "baseline_seconds": b_wall, "repeats": repeats,
                  "range_s": spread(samples["ours " + what]),
-                 "baseline_range_s": spread(samples["base " + what])}
+                 "baseline_range_s": spread(samples["base " + what]),
+                 "follow_missed": missed_by.get(what, 0)}
         rows.append(Row(NAME, f"{label}, asyncio client: MB/s", size / o_wall / 1e6, "MB/s",
                         size / b_wall / 1e6, "lock-step socket loop", ">= 0.9x",
                         size / o_wall >= 0.9 * size / b_wall, extra))
