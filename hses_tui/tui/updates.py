@@ -243,3 +243,6 @@ class ScreenUpdates:
         if str(note.content) != text:
             note.update(Text(text))
         note.display = bool(text)
+        # The header's line is the blank one under a paged screen's bar (app.tcss): the table keeps
+        # its height, so the page does not shrink and grow by a row as a part goes stale and fresh.
+        panel.set_class(bool(text), "-freshness-shown")

@@ -19,7 +19,7 @@ async def test_a_variables_page_whose_read_fails_is_dimmed_and_says_why(tmp_path
         await mon.until(lambda: len(panel.values) == panel.page and panel.values[3] == 42)
         assert header(mon, "variables") == "" and not panel.has_class("-stale-part")
         with drop_commands(mon.sim, {0x302}) as dropped:  # the plural B read, nothing else
-            # A page is as tall as the table (named_pages.py): the STALE line above it takes a row.
+            # The STALE line takes the blank line under the bar: the page keeps its size (trust2).
             await mon.until(lambda: re.search(r"no answer to the B000-B0\d\d read", header(mon, "variables")))
             assert header(mon, "variables").startswith("STALE")
             assert panel.has_class("-stale-part")

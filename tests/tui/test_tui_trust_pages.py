@@ -63,3 +63,26 @@ async def test_an_io_page_not_read_yet_is_not_labelled_as_the_rows_shown(tmp_pat
         await mon.until(lambda: not panel._kept_rows and header(mon, "io") == ""
                         and io_label(mon).startswith(f"bytes {min(panel.values)}-{max(panel.values)} in"),
                         message=f"the label: {io_label(mon)!r}")
+
+
+async def test_the_variables_page_keeps_its_size_while_the_header_shows_and_hides(tmp_path):
+    """The page follows the table's height: the STALE header's line took a row from the table, so
+    the page went 16 -> 15 -> 16 rows as a part went stale and fresh, the table jumped by a row
+    and another range was asked. Now the header takes the blank line under the screen's bar."""
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        await mon.show("variables")
+        panel = mon.app.panel("variables")
+        await mon.until(lambda: len(panel.values) == panel.page and not panel._kept_rows)
+        page = panel.page
+        last = f"B{page - 1:03d}"
+        assert page >= 15 and last in mon.text()  # 80x24: the table's whole height, as before
+        with drop_commands(mon.sim, {0x302}) as dropped:  # the plural B read
+            await mon.until(lambda: "no answer" in header(mon, "variables"))
+            count = dropped["seen"]
+            await mon.until(lambda: dropped["seen"] >= count + 2)  # rounds with the header shown
+            assert panel.page == page and panel.start == 0, (panel.page, panel.start)
+            assert f"B000-B{page - 1:03d}" in header(mon, "variables"), header(mon, "variables")
+            assert last in mon.text()  # the page's last row is still on screen, dimmed
+        await mon.until(lambda: header(mon, "variables") == "" and not panel.has_class("-stale-part"))
+        await mon.until(lambda: len(panel.values) == page and not panel._kept_rows)
+        assert panel.page == page and last in mon.text()
