@@ -161,6 +161,24 @@ async def test_record_then_replay_csv_between_two_times(tmp_path) -> None:
     assert rows[1][1:3] == ["WELD", "2"] and {r[2] for r in rows[1:]} == {"2"}
 
 
+async def test_a_recording_with_watched_values_says_the_link_as_it_was(tmp_path) -> None:
+    # The watched values are read once before the first round (a refused address fails there):
+    # the client was ONLINE before the session listened to it, and every round said OFFLINE.
+    path = tmp_path / "cell.hsesrec"
+    async with running_sim(SimConfig(motion=False)) as sim:
+        rec = await Lines.start("record", *sim_args(sim), str(path), "--interval", "0.05",
+                                "--duration", "1s", "--snapshot", "0.2", "--watch", "D010",
+                                "--no-names")
+        code, _, err = await rec.finish()
+    assert code == 0, err
+    out = io.StringIO()
+    import contextlib
+    with contextlib.redirect_stdout(out):
+        assert main(["replay", str(path), "--csv", "link", "D010"]) == 0
+    links = {row[1] for row in list(csv.reader(io.StringIO(out.getvalue())))[1:]}
+    assert links == {"ONLINE"}, out.getvalue()
+
+
 def test_replay_refuses_what_is_not_a_recording(tmp_path, capsys) -> None:
     bogus = tmp_path / "x.hsesrec"
     bogus.write_text("hello")

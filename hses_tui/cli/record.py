@@ -123,6 +123,9 @@ async def cmd_record(client: HSESClient, args: Any, settings: Any) -> int:
     # A session without an app polls (the same rounds as the monitor's --record).
     session = ControllerSession(header["controller"], client, interval=interval,
                                 address=client.address)
+    # The session hears the link's changes from now on; the watched values' first read (and the
+    # name files) made the client ONLINE already: without this every round said OFFLINE.
+    session.refresh_link()
     error(f"recording {client.address} every {interval:g} s into {path}; ctrl-c stops")
     why = "interrupted"
     stop_on = _stop_signals()
