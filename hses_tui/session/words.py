@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import errno
 
-from hses_tui.client import LocalFileError, NoAnswer, NotPermitted, OutcomeUnknown, TransferError, Unreachable
+from hses_tui.client import (LocalFileError, NoAnswer, NotPermitted, OutcomeUnknown, TransferCancelled, TransferError,
+                             Unreachable)
 from hses_tui.protocol import ControllerError, HSESError, InvalidRequest, ProtocolError, UnknownStatus
 
 __all__ = ["sentence", "explain", "reason_of"]
@@ -63,6 +64,12 @@ def explain(error: BaseException, what: str = "") -> str:
         return f"{prefix}{sentence(error)} Nothing was sent."
     if isinstance(error, LocalFileError):  # this computer's file or folder: no transfer failed
         return f"{prefix}{sentence(error)}"
+    if isinstance(error, TransferCancelled):
+        # The operator's Esc, no failure: the client's words say what was kept or stored
+        # (client/blocks.py: "... the last block was never sent, so the controller did not store
+        # the file"), and they start with what was asked ("upload X: cancelled by the operator").
+        text = str(error)
+        return sentence(text if what and text.startswith(what) else f"{prefix}{text}")
     if isinstance(error, TransferError):
         return f"{prefix}transfer failed: {error}"
     if isinstance(error, ProtocolError):

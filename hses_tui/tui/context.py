@@ -140,6 +140,9 @@ class ScreenContext:
         elif holder is not None and holder.passing:
             client.cancel_transfer(GIVE_WAY)
 
+    #: Why an operator's file work stopped before its first request went out (Esc).
+    STOPPED = "cancelled by the operator before it started; nothing was sent"
+
     def cancel_operator_work(self) -> list[str]:
         """Esc: end the operator's file work, never ours: the transfer on the port, and what waits
         behind it never starts (a stop is for all of it: an upload queued behind a list must
@@ -149,7 +152,7 @@ class ScreenContext:
         for work in self._operator_work:
             if not work.on_port:
                 if not work.stopped:
-                    work.stopped = "cancelled by the operator"
+                    work.stopped = self.STOPPED  # its toast (session/words.explain) says so
                     said.append(f"{work.what}: cancelled by the operator before it started")
             elif client is not None and not self._in_transfer and getattr(client, "transferring", False):
                 if client.cancel_transfer("cancelled by the operator"):
@@ -160,7 +163,7 @@ class ScreenContext:
                 # or giving way; a request id): its first request is not out, nothing of it can
                 # be kept. Only a transfer's work has a task (``run``); a delete is one request:
                 # never cut.
-                work.stopped = "cancelled by the operator"
+                work.stopped = self.STOPPED
                 work.task.cancel()
                 said.append(f"{work.what}: cancelled by the operator before it started")
         return said
