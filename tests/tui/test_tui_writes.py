@@ -120,6 +120,8 @@ async def test_compare_on_confirm_notices_a_change_by_someone_else(tmp_path):
 async def test_edit_real_string_and_position(tmp_path):
     async with monitor(tmp_path, allow_writes=True) as mon:
         await open_editor(mon, "R001")
+        # one pair of brackets: the description's own ("(real (32-bit float))" before)
+        assert "Edit R001 · real (32-bit float)" in mon.text(), mon.text()
         await replace_text(mon, "#value", "2.5")
         await mon.press("enter")
         await confirm(mon)

@@ -83,7 +83,8 @@ class VariableEditor(Dialog["Any | None"]):
         with Vertical(classes="dialog", id="editor"):
             # The name comes from the controller's VARNAME.DAT: shown, like any controller text.
             title = f"{self.address} {shown(self.var_name)}" if self.var_name else str(self.address)
-            yield Label(Text(f"Edit {title}  ({var.description})", style="bold"))
+            # " · ", not "( )": a description may have its own brackets ("real (32-bit float)").
+            yield Label(Text(f"Edit {title} · {var.description}", style="bold"))
             yield Label(Text("Now: " + show_value(self.shown_old)))
             if var.positional:
                 frames = [Frame.PULSE, Frame.BASE, Frame.ROBOT, Frame.TOOL, Frame.USER] if var is VarType.P \
