@@ -312,6 +312,14 @@ def test_usage_errors_exit_2(run) -> None:
     assert code == 0 and "status" in out
 
 
+def test_an_unknown_host_name_says_what_to_check(capsys) -> None:
+    # "cannot reach nosuch.invalid: Name or service not known" said what, not what to do.
+    assert main(["status", "--host", "nosuch.invalid"]) == 3  # .invalid never resolves (RFC 6761)
+    err = capsys.readouterr().err
+    assert "the host name is not known" in err and "give the controller's IP address" in err, err
+    assert "Traceback" not in err
+
+
 def test_app_without_host_is_a_usage_error(run) -> None:
     code, _, err = run(connect=False)
     assert code == 2 and "--demo" in err

@@ -98,6 +98,17 @@ def _names_cli(args):
     return names_cli if names_cli.handles(args) else None
 
 
+def _cannot_reach(host: str, exc: OSError) -> Unreachable:
+    """Opening the client failed before anything was sent: why, and what to check."""
+    import socket
+
+    if isinstance(exc, socket.gaierror):  # the name did not resolve
+        return Unreachable(f"cannot reach {host}: the host name is not known ({exc.strerror or exc}). "
+                           "Check its spelling, or give the controller's IP address (--host 192.168.255.1).")
+    return Unreachable(f"cannot reach {host}: {exc.strerror or exc}. Check the address and the "
+                       "network connection to the controller.")
+
+
 def _blocking(args) -> bool:
     return args.command not in _ON_AN_EVENT_LOOP
 
@@ -109,7 +120,7 @@ def _run_blocking(args, settings: Settings, out: Output, interrupts) -> int:
     try:
         run(client.open())
     except OSError as exc:
-        raise Unreachable(f"cannot reach {settings.host}: {exc.strerror or exc}") from None
+        raise _cannot_reach(settings.host, exc) from None
     interrupts.attach(client)  # a Ctrl-C noted at a safe point is raised before the next read
     try:
         if args.command == "files":
@@ -134,7 +145,7 @@ async def _run_command(args, settings: Settings, out: Output) -> int:
     try:
         await client.open()
     except OSError as exc:
-        raise Unreachable(f"cannot reach {settings.host}: {exc.strerror or exc}") from None
+        raise _cannot_reach(settings.host, exc) from None
     try:
         return await record_cli.run(client, args, settings)
     finally:
