@@ -101,8 +101,8 @@ class FileFlows:
 
     @work(group="transfer", exit_on_error=False)
     async def _download(self: "AppShell", name: str) -> None:
-        panel = self.panel("files")
         try:
+            panel = self.panel("files")  # inside: if it raises (not built, gone), the slot is given back
             folder = self.download_dir
             try:
                 target = folder / check_file_name(name)
