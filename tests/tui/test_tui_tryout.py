@@ -212,3 +212,29 @@ async def test_a_file_list_without_answer_says_what_to_check_at_80_columns(tmp_p
         lines = mon.text().splitlines()
         at = next(n for n, line in enumerate(lines) if "10 file(s) matching" in line)
         assert lines[at + 1].strip() == "" and lines[at + 2].split()[0] == "Name", mon.text()
+
+
+async def test_the_dashboard_does_not_say_no_alarm_before_the_status_was_read(tmp_path):
+    # No status answer yet (an unknown host, a controller not answering from the start): the
+    # Dashboard's first line said "No active alarm or error" under "Status ... NOT READ YET".
+    from hses_tui.sim import SimConfig
+    from hses_tui.tui.app import HsesApp
+    from reliability.common import settings_for
+    from reliability.freshness import drop_commands
+    from sim_helpers import running_sim
+    from tui_helpers import Monitor
+
+    import contextlib
+
+    async with running_sim(SimConfig(motion=False)) as sim:
+        sim.state.raise_alarm(4107, "OUT OF RANGE")
+        with contextlib.ExitStack() as silence:
+            silence.enter_context(drop_commands(sim, {0x72, 0x70}))
+            app = HsesApp(settings_for(sim, tmp_path))
+            async with app.run_test(size=(100, 30)) as pilot:
+                mon = Monitor(app, pilot, sim, [])
+                banner = app.query_one("#alarm-banner")
+                await mon.until(lambda: "Alarm state not read yet" in str(banner.render()), message=mon.text())
+                assert "No active alarm" not in mon.text()
+                silence.close()  # answered again: the alarm is shown
+                await mon.until(lambda: "OUT OF RANGE" in str(banner.render()), message=mon.text())

@@ -72,7 +72,8 @@ class AlarmBanner(Static):
         """``sub_code(alarm)``: the sub-code as the Alarms screen writes it (its ``sub_code``)."""
         present = [a for a in alarms if not getattr(a, "empty", False)]
         flags = (bool(getattr(status, "alarm", False)), bool(getattr(status, "error", False)))
-        key = (tuple((a.code, a.data, str(a.time), str(a.name)) for a in present), flags, self.compact)
+        key = (tuple((a.code, a.data, str(a.time), str(a.name)) for a in present), flags, self.compact,
+               status is None)
         if key == self._shown:
             return  # unchanged: no repaint, no bytes over SSH
         self._shown = key
@@ -93,7 +94,7 @@ class AlarmBanner(Static):
             text.append(f" {what} ", style=f"bold reverse {bad}")
             text.append(" on: the alarm list is being read (the Alarms screen, 2, has the history)")
         quiet = not text
-        if quiet:
-            text.append("No active alarm or error")
+        if quiet:  # before the first status read nothing says there is none
+            text.append("No active alarm or error" if status is not None else "Alarm state not read yet")
         self.set_class(quiet, "-quiet")
         set_text(self, text)
