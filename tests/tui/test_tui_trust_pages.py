@@ -75,14 +75,17 @@ async def test_the_variables_page_keeps_its_size_while_the_header_shows_and_hide
         await mon.until(lambda: len(panel.values) == panel.page and not panel._kept_rows)
         page = panel.page
         last = f"B{page - 1:03d}"
-        assert page >= 15 and last in mon.text()  # 80x24: the table's whole height, as before
+        def row_shown() -> bool:  # the page's last row on screen (not the header's "B000-B015")
+            return any(line.split()[:1] == [last] for line in mon.text().splitlines())
+
+        assert page >= 15 and row_shown()  # 80x24: the table's whole height, as before
         with drop_commands(mon.sim, {0x302}) as dropped:  # the plural B read
             await mon.until(lambda: "no answer" in header(mon, "variables"))
             count = dropped["seen"]
             await mon.until(lambda: dropped["seen"] >= count + 2)  # rounds with the header shown
             assert panel.page == page and panel.start == 0, (panel.page, panel.start)
             assert f"B000-B{page - 1:03d}" in header(mon, "variables"), header(mon, "variables")
-            assert last in mon.text()  # the page's last row is still on screen, dimmed
+            assert row_shown()  # the page's last row is still on screen, dimmed
         await mon.until(lambda: header(mon, "variables") == "" and not panel.has_class("-stale-part"))
         await mon.until(lambda: len(panel.values) == page and not panel._kept_rows)
-        assert panel.page == page and last in mon.text()
+        assert panel.page == page and row_shown()
