@@ -11,6 +11,7 @@ stored that should not be, OUTCOME UNKNOWN when the only block's ACK never came.
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import socket
 import threading
@@ -151,8 +152,58 @@ async def test_small_files_in_a_follow_make_no_transfer_object_each(tmp_path: Pa
     assert made[0] <= 3, made[0]
 
 
-async def test_a_runs_second_small_file_is_begun_inside_the_follow(monkeypatch) -> None:
+async def test_a_runs_first_small_file_is_followed_from_the_task(monkeypatch) -> None:
     generous_follow(monkeypatch)
+    async with followed_client() as (sim, client, _):
+        expected = sim.state.files.get("MASTER.JBI")
+        seen = count_handovers(monkeypatch)
+        made = count_transfers(monkeypatch)
+        for _ in range(3):
+            assert await client.read_file("MASTER.JBI") == expected
+            await asyncio.sleep(0)  # the loop's turn: whatever follow there was is over
+            port = client._file.current
+            # The loop's reads never block: the task's follow ended with the loop's turn.
+            assert port._follow_end == 0.0 and not port.sock.getblocking()
+    # Before: the first file of a run was awaited through the loop (a transfer object each).
+    assert made[0] == 0 and seen == ["done"] * 3, (made[0], seen)
+
+
+async def test_a_small_file_begun_with_the_budget_spent_gives_the_loop_its_turn_first(
+        tmp_path: Path, monkeypatch) -> None:
+    generous_follow(monkeypatch)
+    source = tmp_path / "UP.JBI"
+    source.write_bytes(job_of(300))
+    async with followed_client() as (sim, client, _):
+        expected = sim.state.files.get("MASTER.JBI")
+        made = count_transfers(monkeypatch)
+        turns = [0]
+        loop = asyncio.get_running_loop()
+        ticks = []
+
+        def tick() -> None:  # a handle of the loop's: it runs only when the loop has its turn
+            ticks.append(1)
+
+        assert await client.read_file("MASTER.JBI") == expected  # a follow under way from here
+        for n in range(10):
+            loop.call_soon(tick)
+            before = len(ticks)
+            for port in client._file.ports:
+                if port._follow_end:
+                    port._follow_end = 1e-9  # as if the task had run on for the whole budget
+            assert await client.read_file("MASTER.JBI") == expected
+            await client.upload(source, f"SPENT{n}.JBI")
+            turns[0] += len(ticks) > before
+        assert all(sim.state.files.get(f"SPENT{n}.JBI") == source.read_bytes() for n in range(10))
+    # Each time the loop had its turn before the file, and the file was still followed from the
+    # task (before: awaited through the loop, a transfer object each time).
+    assert turns[0] == 10 and made[0] == 0, (turns[0], made[0])
+
+
+async def test_a_runs_second_small_file_is_begun_inside_the_follow(monkeypatch) -> None:
+    from hses_tui.client import transport
+
+    generous_follow(monkeypatch)
+    monkeypatch.setattr(transport, "_DONTWAIT", 0)  # no follow begun by a task (as on Windows)
     async with followed_client() as (sim, client, _):
         expected = sim.state.files.get("MASTER.JBI")
         seen = count_handovers(monkeypatch)

@@ -17,6 +17,7 @@ import errno
 import logging
 import os
 import tempfile
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Coroutine
 
@@ -41,6 +42,7 @@ __all__ = ["FileListing", "list_files", "read_file", "download", "upload", "dele
 
 log = logging.getLogger(__name__)
 _SAVE = Service.FILE_SAVE
+_monotonic = time.monotonic
 NO_MATCH = 0xE2A7  # "file not in the requested file list"
 Progress = Callable[[int, "int | None"], None]
 
@@ -85,6 +87,14 @@ def _start_download(client: "HSESClient", exchange: "Exchange", service: Service
     is read before the transfer takes its answers)."""
     exchange.channel.send(file_request(service, exchange.request_id, payload))  # no Exchange hop
     return Download(client, exchange, service, label, progress, first_timeout)
+
+
+async def _loops_turn(port: Any) -> None:
+    """A small file begun inside a follow whose budget is spent (the task ran on in it): the
+    loop has its turn first, as the budget says (one pass, not the general path's await of the
+    answer), then the file is followed from the task (``Port.follow_in_task``)."""
+    await asyncio.sleep(0)
+    port.follow_in_task()
 
 
 def _unreachable(client: "HSESClient", label: str, exc: OSError, more: str = "") -> Unreachable:
@@ -133,9 +143,12 @@ async def _receive_blocks(client: "HSESClient", service: Service, payload: bytes
                     if blocking:
                         return _start_download(client, exchange, service, payload, label,
                                                progress, first_timeout).run_now()
-                    if (exchange.channel._follow_end and service is _SAVE
-                            and first_timeout is None):
-                        # Begun inside the port's follow: a one-block file read right here.
+                    port = exchange.channel
+                    if (service is _SAVE and first_timeout is None
+                            and (port._follow_end or port.follow_in_task())):
+                        # Inside the port's follow: a one-block file read right here.
+                        if _monotonic() >= port._follow_end:  # its budget spent: the loop's
+                            await _loops_turn(port)  # turn first, then a follow of our own
                         transfer = followed.read(client, exchange, payload, label, progress)
                         if type(transfer) is bytes:
                             return transfer
@@ -425,6 +438,7 @@ async def upload(client: "HSESClient", local_path: "str | Path", name: str | Non
         except OSError as exc:
             raise _local_error(exc, f"cannot read {path}") from None
         channel = client._file_channel()
+        blocking = getattr(channel, "open_now", None) is not None  # the blocking driver's
         service = Service.FILE_LOAD
         label = f"upload {name}"
         exchange = channel.try_open_exchange(service) or await channel.open_exchange(service)
@@ -432,9 +446,12 @@ async def upload(client: "HSESClient", local_path: "str | Path", name: str | Non
         try:
             try:
                 port = exchange.channel
-                if port._follow_end and len(data) <= MAX_DATA:
-                    # Begun inside the port's follow: a one-block load done right here, the
-                    # request sent first and the block built while the controller answers it.
+                if len(data) <= MAX_DATA and not blocking and (port._follow_end
+                                                               or port.follow_in_task()):
+                    # Inside the port's follow: a one-block load done right here, the request
+                    # sent first and the block built while the controller answers it.
+                    if _monotonic() >= port._follow_end:  # its budget spent: the loop's turn
+                        await _loops_turn(port)  # first, then a follow of our own
                     request_id = exchange.request_id
                     request = file_request(service, request_id, name_bytes)
                     port.send(request)
@@ -445,7 +462,7 @@ async def upload(client: "HSESClient", local_path: "str | Path", name: str | Non
                         return name
                 else:
                     transfer = _start_upload(client, exchange, label, name_bytes, data, progress)
-                    if getattr(channel, "open_now", None) is not None:  # the blocking driver's
+                    if blocking:
                         transfer.run_now()
                         return name
                 try:

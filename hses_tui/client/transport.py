@@ -48,6 +48,10 @@ _TIMER_SLACK_S = 0.001
 _FOLLOW_WAIT_S = 0.0005
 _FOLLOW_BUDGET_S = 0.002
 _FOLLOW_BACKOFF_MAX = 4096  # datagrams taken through the loop after a wait that saw nothing
+# The reader callback's reads never block, whatever the socket's mode (a follow begun by a task,
+# ``Port.follow_in_task``, leaves it blocking until the loop's turn comes); without the flag
+# (Windows) no task begins a follow.
+_DONTWAIT = getattr(socket, "MSG_DONTWAIT", 0)
 _monotonic = time.monotonic
 
 
@@ -157,6 +161,7 @@ class Port:
         # While ``_follow`` runs (the socket blocking, with the wait): when its budget ends. The
         # task it resumes may read on until then (``follow_now``); 0 outside a follow.
         self._follow_end = 0.0
+        self._in_task = False  # the follow under way was begun by a task (``follow_in_task``)
         # One timer for the progress checks of the transfers on this port, one after another
         # (a timer per small file was a call_later, a heap push and a cancel each: benchmark 4).
         self._watch: Any = None
@@ -173,7 +178,7 @@ class Port:
         recvfrom = self.sock.recvfrom
         while True:
             try:
-                data, addr = recvfrom(_RECV_SIZE)
+                data, addr = recvfrom(_RECV_SIZE, _DONTWAIT)
             except (BlockingIOError, InterruptedError):
                 return
             except OSError:
@@ -251,6 +256,7 @@ class Port:
                         found[0]._deliver(found[1], True)
         finally:
             self._follow_end = 0.0
+            self._in_task = False  # a task's follow, if one was under way, ended with this one
             if not self.closed:
                 sock.setblocking(False)  # the loop's reads never block
 
@@ -291,6 +297,40 @@ class Port:
                     on_answer(found[1])
                 else:
                     found[0]._deliver(found[1], True)
+
+    def follow_in_task(self) -> bool:
+        """Begin a follow from the task (none under way): a small file begun by a task that no
+        follow resumed (the first of a run, or one after the task awaited something else) then
+        reads its answers in the task as the files after it do (client/followed.py), rather than
+        awaiting them through a pass of the loop. The same wait, budget and back-off as
+        ``_follow``. It ends at the loop's next turn (``_end_follow_in_task``, queued now: it
+        runs only once the task has yielded), or with a ``_follow`` that begins before that; the
+        reader callback's reads never block meanwhile (``_DONTWAIT``). False when it cannot be
+        begun (backing off, no receive timeout, no ``MSG_DONTWAIT``, closed)."""
+        if self._follow_end or self._skip or not _DONTWAIT or self.closed:
+            return False
+        sock = self.sock
+        if not self._wait_set:
+            try:
+                sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _timeval(_FOLLOW_WAIT_S))
+            except OSError:  # no receive timeout here: never follow (a wait could block)
+                self._skip = self._backoff = _FOLLOW_BACKOFF_MAX
+                return False
+            self._wait_set = True
+        self._follow_end = _monotonic() + _FOLLOW_BUDGET_S
+        self._in_task = True
+        sock.setblocking(True)
+        self.loop.call_soon(self._end_follow_in_task)
+        return True
+
+    def _end_follow_in_task(self) -> None:
+        """The loop's turn has come (the task that began a follow has yielded): that follow is
+        over, and the socket is the loop's, non-blocking, again."""
+        if self._in_task:
+            self._in_task = False
+            self._follow_end = 0.0
+            if not self.closed:
+                self.sock.setblocking(False)
 
     def read_followed(self) -> "tuple[bytes, Any] | None":
         """One datagram as it came (data, source), for a file begun by the task that ``_follow``
