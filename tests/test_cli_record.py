@@ -168,7 +168,7 @@ async def test_a_recording_with_watched_values_says_the_link_as_it_was(tmp_path)
     async with running_sim(SimConfig(motion=False)) as sim:
         rec = await Lines.start("record", *sim_args(sim), str(path), "--interval", "0.05",
                                 "--duration", "1s", "--snapshot", "0.2", "--watch", "D010",
-                                "--no-names")
+                                "D010", "--no-names")
         code, _, err = await rec.finish()
     assert code == 0, err
     out = io.StringIO()
@@ -177,6 +177,8 @@ async def test_a_recording_with_watched_values_says_the_link_as_it_was(tmp_path)
         assert main(["replay", str(path), "--csv", "link", "D010"]) == 0
     links = {row[1] for row in list(csv.reader(io.StringIO(out.getvalue())))[1:]}
     assert links == {"ONLINE"}, out.getvalue()
+    # one variable asked twice is watched once (the header listed it twice, each round read it twice)
+    assert Recording.open(path).header["watch"] == [{"address": "D010"}]
 
 
 def test_replay_refuses_what_is_not_a_recording(tmp_path, capsys) -> None:

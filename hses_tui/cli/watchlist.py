@@ -66,7 +66,8 @@ async def resolve(client: Any, texts: Sequence[str], settings: Any, use_names: b
             label = str(t.signal)
             watch.signals.append(t.signal)
         else:
-            watch.targets.append((t.var, t.start, t.count))
+            if (t.var, t.start, t.count) not in watch.targets:  # B010 and PART_COUNT: read once
+                watch.targets.append((t.var, t.start, t.count))
             label = ""
         for i in range(t.count if t.signal is None else 1):
             one = label or str(P.Address(t.var, t.start + i))
