@@ -252,6 +252,14 @@ def test_backup_partial_failure_is_reported_per_file(sim, run, tmp_path: Path) -
     assert "MASTER.JBI" in [f["name"] for f in manifest["files"]]
 
 
+def test_a_write_whose_first_read_gets_no_answer_says_nothing_was_written(sim, run) -> None:
+    sim.running.faults.robot_port_silent = True
+    code, _, err = run("write", "--allow-writes", "B005=4", "--timeout", "0.05", "--retries", "0")
+    err = " ".join(err.split())
+    assert code == 3 and "write: nothing was written" in err and "no answer" in err, err
+    assert sim.counters.writes == []
+
+
 def test_control_refused_without_allow_control(sim, run) -> None:
     for action in (["reset"], ["servo", "on"], ["start"], ["message", "HI"]):
         code, _, err = run("control", *action)

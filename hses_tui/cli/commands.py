@@ -176,7 +176,13 @@ async def cmd_write(client: HSESClient, args, out: Output) -> int:
     s_width, encoding = client.s_width, client.config.encoding
     ops = [P.write_variable(var, index, value, s_width=s_width, encoding=encoding)
            for var, index, value in parsed]
-    old = [await client.read_variable(var, index) for var, index, _ in parsed]
+    try:
+        old = [await client.read_variable(var, index) for var, index, _ in parsed]
+    except (Unreachable, P.ProtocolError, P.ControllerError):
+        # The reason follows (main); first what became of the write: "read B005: no answer"
+        # alone left open whether B005 was written.
+        error("write: nothing was written (each value is read before it is written, and that read failed):")
+        raise
     report: list[dict[str, Any]] = []
     status = EXIT_OK
     for (var, index, value), op, before in zip(parsed, ops, old):
