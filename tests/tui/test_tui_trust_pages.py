@@ -89,3 +89,27 @@ async def test_the_variables_page_keeps_its_size_while_the_header_shows_and_hide
         await mon.until(lambda: header(mon, "variables") == "" and not panel.has_class("-stale-part"))
         await mon.until(lambda: len(panel.values) == page and not panel._kept_rows)
         assert panel.page == page and row_shown()
+
+
+async def test_an_answer_of_the_page_size_before_a_refit_is_not_shown_under_the_new_label(tmp_path):
+    """The first page is read before the table is laid out (16 rows), then the table fits 15:
+    the 16-row answer, same start, was shown under the label "bytes 1-15" (seen under load).
+    An answer whose size is not the page asked is dropped, as one for a page left."""
+    from hses_tui.protocol import VarType
+    from hses_tui.tui.screens.page_reads import IOPage, VariablePage
+
+    async with monitor(tmp_path, size=(80, 24)) as mon:
+        await mon.show("io")
+        io = mon.app.panel("io")
+        await mon.until(lambda: len(io.values) == io.page and not io._kept_rows)
+        before, label = dict(io.values), io_label(mon)
+        io.show(IOPage(io.area.name, io.start, [0xFF] * (io.page + 1)))  # the size before a refit
+        await mon.pilot.pause()
+        assert io.values == before and io_label(mon) == label, (len(io.values), io_label(mon))
+        await mon.show("variables")
+        var = mon.app.panel("variables")
+        await mon.until(lambda: len(var.values) == var.page and not var._kept_rows)
+        before = dict(var.values)
+        var.show(VariablePage(VarType.B, var.start, [7] * (var.page + 1)))
+        await mon.pilot.pause()
+        assert var.values == before, len(var.values)

@@ -258,8 +258,9 @@ class IOScreen(NamedPages):
             if data.text != self.filter or data.start != self.found.start:
                 return  # an answer for a filter or page the operator has left
             self.values = dict(zip(data.found, data.values))
-        elif self.filter or data.area != self.area.name or data.start != self.start:
-            return  # an answer for a page the operator has already left
+        elif (self.filter or data.area != self.area.name or data.start != self.start
+              or len(data.values) != min(self.page, self.area.last - self.start + 1)):
+            return  # an answer for a page the operator has already left (or of the size before a refit)
         else:
             self.values = {data.start + i: v for i, v in enumerate(data.values)}
         relabel, self._kept_rows = self._kept_rows, False

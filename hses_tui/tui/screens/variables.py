@@ -243,8 +243,9 @@ class Variables(NamedPages):
             if data.text != self.filter or data.start != self.found.start:
                 return  # answer for a filter or page the operator has left
             self.filtered = dict(zip(data.found, data.values))
-        elif self.filter or data.var is not self.var or data.start != self.start:
-            return  # answer for a page the operator has left
+        elif (self.filter or data.var is not self.var or data.start != self.start
+              or len(data.values) != min(self.page, self.count(data.var) - data.start)):
+            return  # answer for a page the operator has left (or of the size before a refit)
         else:
             self.values = {data.start + i: v for i, v in enumerate(data.values)}
         self._kept_rows = False
