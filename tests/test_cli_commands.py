@@ -252,6 +252,13 @@ def test_backup_partial_failure_is_reported_per_file(sim, run, tmp_path: Path) -
     assert "MASTER.JBI" in [f["name"] for f in manifest["files"]]
 
 
+def test_a_decimal_comma_in_a_real_value_says_how_to_write_it(sim, run) -> None:
+    code, _, err = run("write", "--allow-writes", "B005=3", "R002=1,5")
+    err = " ".join(err.split())
+    assert code == 2 and "R002: '1,5' is not a number: write it with a decimal point" in err, err
+    assert "Nothing was sent" in err and sim.counters.writes == []  # all or nothing: B005 neither
+
+
 def test_a_write_whose_first_read_gets_no_answer_says_nothing_was_written(sim, run) -> None:
     sim.running.faults.robot_port_silent = True
     code, _, err = run("write", "--allow-writes", "B005=4", "--timeout", "0.05", "--retries", "0")

@@ -48,7 +48,13 @@ def _precheck(args, settings: Settings) -> None:
             address = P.parse_address(name.strip())
             if address.var.positional:
                 raise UsageError(f"{address}: position variables are edited in the app, axis by axis")
-            address.var.parse_value(raw, settings.encoding, 32)
+            try:
+                address.var.parse_value(raw, settings.encoding, 32)
+            except P.InvalidRequest as exc:
+                if address.var is P.VarType.R and "," in raw:  # a decimal comma: say how it is written
+                    raise P.InvalidRequest(f"{address}: {exc}: write it with a decimal point, such "
+                                           "as 1.5 (not 1,5)") from None
+                raise
     if command == "read":
         from . import names as names_cli
         names_cli.check_read(args.addresses)
