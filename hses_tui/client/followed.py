@@ -5,8 +5,9 @@ in the state it has reached.
 A job file of up to 479 bytes is one block (PROTOCOL.md §9.3): a download is the request, the
 controller's only block and our ACK; an upload the request, its answer, our only block and its
 ACK. On the asyncio client the next small file is begun by the task that the file port's follow
-resumed (``transport.Port._follow``), with the socket blocking for the follow's short wait; the
-general path then still paid, per file, a transfer object and its Waiter, ``begin``/``end``, the
+resumed (``transport.Port._follow``), or by a task that begins a follow itself
+(``Port.follow_in_task``: no follow under way), with the socket blocking for the follow's short
+wait; the general path then still paid, per file, a transfer object and its Waiter, ``begin``/``end``, the
 answer's decoding and sorting (``decode_answer``, ``Port._sort``) and the transfer's handler per
 datagram (bench/RESULTS.md, issue 14: the app's small uploads). Here each expected answer is
 read with one ``recvfrom`` (``Port.read_followed``: the follow's wait and budget, as
