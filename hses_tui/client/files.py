@@ -16,7 +16,6 @@ from __future__ import annotations
 import errno
 import logging
 import os
-import tempfile
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, Coroutine
@@ -320,6 +319,24 @@ def download_now(client: "HSESClient", name: str, dest: Path, progress: Progress
     return target
 
 
+_O_NEW = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+
+
+def create_beside(target: Path) -> tuple[int, Path]:
+    """A new temporary file beside ``target`` (``.NAME.xxxxxxxx.part``), open for writing.
+
+    Made with mode 0o666 less the user's umask, as any new file: ``tempfile.mkstemp`` makes
+    0o600, which left every downloaded job, backup and alarm export readable by its owner alone.
+    """
+    for _ in range(100):
+        path = target.with_name(f".{target.name}.{os.urandom(4).hex()}.part")
+        try:
+            return os.open(path, _O_NEW, 0o666), path
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no free temporary name", str(target.parent))
+
+
 def write_atomically(target: Path, data: bytes, *, overwrite: bool) -> None:
     """Write to a temporary file beside ``target``, verify, then put it in place in one step.
 
@@ -327,10 +344,9 @@ def write_atomically(target: Path, data: bytes, *, overwrite: bool) -> None:
     that appeared meanwhile. On any failure the temporary file is removed: nothing partial stays.
     """
     try:
-        fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".part")
+        fd, tmp = create_beside(target)
     except OSError as exc:
         raise _local_error(exc, f"cannot write into {target.parent}") from None
-    tmp = Path(tmp_name)
     try:
         try:
             with os.fdopen(fd, "wb") as out:

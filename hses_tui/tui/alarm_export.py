@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from datetime import datetime
 from pathlib import Path
 from typing import Iterable
 
+from hses_tui.client.files import create_beside
 from hses_tui.context import HistoryEntry, history_csv
 from hses_tui.protocol import shown
 
@@ -29,7 +29,7 @@ def export_history(entries: Iterable[HistoryEntry], folder: Path, controller: st
     text = history_csv(entries, clean=lambda value: str(shown(value)))
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / file_name(controller, when)
-    handle, temporary = tempfile.mkstemp(prefix=".alarm-history-", suffix=".part", dir=folder)
+    handle, temporary = create_beside(path)  # the user's umask, as any new file
     try:
         with os.fdopen(handle, "w", encoding="utf-8", newline="") as out:
             out.write(text)
