@@ -362,6 +362,8 @@ def test_download_into_a_read_only_folder(sim, run, tmp_path: Path) -> None:
     finally:
         undo()
     assert code == 2 and "read-only" in err and list(folder.iterdir()) == []
+    # Said before the transfer, with what to do, not after the file came (tryout).
+    assert "choose a folder you can write to" in err and sim.counters.files == [], err
 
 
 def test_backup_into_a_read_only_folder_downloads_nothing(sim, run, tmp_path: Path) -> None:

@@ -264,10 +264,15 @@ async def download_cmos_backup(client: "HSESClient", dest: Path, progress: Progr
 
 
 def _local_error(exc: OSError, what: str) -> LocalFileError:
+    # ``what`` says whether it was a read ("cannot read ...") or a write: the advice follows it.
+    writing = not what.startswith("cannot read")
     if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
         reason = "not enough space on the disk (or file size limit)"
-    elif exc.errno in (errno.EACCES, errno.EPERM, errno.EROFS):
-        reason = "permission denied (the folder is read-only)"
+    elif exc.errno == errno.EROFS:
+        reason = "the disk is mounted read-only"
+    elif exc.errno in (errno.EACCES, errno.EPERM):
+        reason = ("permission denied: choose a folder you can write to" if writing
+                  else "permission denied: the file is not readable by you")
     elif exc.errno == errno.ENOENT:
         reason = "no such file or folder"
     elif exc.errno == errno.ENOTDIR:
@@ -292,6 +297,10 @@ def _download_target(name: str, dest: Path, overwrite: bool) -> Path:
     if not overwrite and target.exists():
         raise LocalFileError(f"{target} already exists; not overwritten (use overwrite / "
                              "--overwrite to replace it). Nothing was downloaded.")
+    # Before the transfer, not after it: a folder that cannot take the file is said at once.
+    if not os.access(target.parent, os.W_OK | os.X_OK):
+        raise LocalFileError(f"cannot save into {target.parent}: the folder is read-only for you; "
+                             "choose a folder you can write to. Nothing was downloaded.")
     return target
 
 
