@@ -521,3 +521,15 @@ def test_control_characters_from_the_controller_never_reach_the_terminal(sim, ru
     code, out, _ = run("read", "S003", "--json")
     assert json.loads(out)["S003"] == "\x1b[2JCLEAR\x07"  # JSON keeps the text, escaped
     assert "\x1b" not in out
+
+
+def test_a_put_whose_job_inside_is_named_otherwise_says_so(sim, run, tmp_path: Path) -> None:
+    """TEST.OLD.JBI holding //NAME TEST may be stored as job TEST (context.inner_name): a script's
+    put says so on stderr (its confirmation, on a terminal, asks with the same words)."""
+    local = tmp_path / "TEST.OLD.JBI"
+    local.write_bytes(JOB.replace(b"//NAME NEWJOB", b"//NAME TEST"))
+    code, _, err = run("files", "put", str(local), "--allow-writes")
+    assert code == 0 and sim.state.files.get("TEST.OLD.JBI") == local.read_bytes()
+    assert "its //NAME line says TEST: the controller may store it as job TEST" in err, err
+    code, _, err = run("files", "put", str(tmp_path / "NEWJOB.JBI"), "--allow-writes")
+    assert code == 2 and "//NAME" not in err  # not readable: the upload's own error says why

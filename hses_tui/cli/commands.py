@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import sys
 from typing import TYPE_CHECKING, Any, Callable, Iterator, Sequence
 
 from hses_tui import protocol as P
@@ -288,6 +289,11 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
         return EXIT_OK
     if action == "put":
         source = Path(args.file)
+        from .main import asks
+        if not asks(args):  # else the confirmation said it
+            note = named_inside(args, settings.encoding)
+            if note:
+                sys.stderr.write(f"hses-tui: note: upload {source}{note}\n")
         with progress_reporter(f"put {source.name}", True) as progress, _says_what_became():
             name = await client.upload(source, args.name, progress)
         out.json({"name": name, "source": str(source)}) if out.as_json else out.line(
@@ -296,6 +302,25 @@ async def cmd_files(client: HSESClient, args, out: Output, settings: Settings) -
     await client.delete(args.name)
     out.json({"deleted": args.name}) if out.as_json else out.line(f"deleted {args.name}")
     return EXIT_OK
+
+
+def named_inside(args, encoding: str = "cp932") -> str:
+    """`` (its //NAME line says TEST: ...)`` when the job inside is named otherwise than the file
+    it is loaded as: the controller may store it under that name (context.inner_name)."""
+    from pathlib import Path
+
+    from hses_tui.context import inner_name
+    from hses_tui.protocol import shown
+
+    source = Path(args.file)
+    try:
+        with source.open("rb") as local:
+            job = inner_name(args.name or source.name, local.read(4096), encoding)
+    except OSError:
+        return ""  # the upload says why it cannot read it
+    if job is None:
+        return ""
+    return f" (its //NAME line says {shown(job)}: the controller may store it as job {shown(job)})"
 
 
 async def cmd_control(client: HSESClient, args, out: Output) -> int:

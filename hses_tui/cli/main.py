@@ -69,17 +69,25 @@ def _what_changes(args) -> str:
     if args.command == "write":
         return "write " + ", ".join(args.assignments)
     if args.command == "files":
-        return f"upload {args.file}" if args.files_command == "put" else f"delete {args.name}"
+        if args.files_command == "put":
+            from .commands import named_inside
+            return f"upload {args.file}{named_inside(args)}"
+        return f"delete {args.name}"
     detail = {"hold": getattr(args, "state", ""), "servo": getattr(args, "state", ""),
               "cycle": getattr(args, "cycle", ""), "select": getattr(args, "job", ""),
               "message": repr(getattr(args, "text", ""))}.get(args.action, "")
     return f"{args.action} {detail}".strip()
 
 
+def asks(args) -> bool:
+    """Whether a change is confirmed on the terminal before it is sent (``_confirm``)."""
+    return not getattr(args, "yes", False) and sys.stdin.isatty()
+
+
 def _confirm(args, settings: Settings) -> None:
     """On a terminal, a change is confirmed first (team rule: a switch *and* a confirmation).
     Scripts (stdin not a terminal) and ``--yes`` rely on the --allow-* switch alone."""
-    if getattr(args, "yes", False) or not sys.stdin.isatty():
+    if not asks(args):
         return
     where = f"{settings.name or settings.host} ({settings.host}:{settings.robot_port})"
     sys.stderr.write(f"{_what_changes(args)} on {where}? [y/N] ")  # stdout stays for --json

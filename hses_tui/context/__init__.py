@@ -19,7 +19,7 @@ A core package: no textual, no rich (tests/test_import_hygiene.py).
 from .alarms import PENDANT_NAMES, HistoryEntry, history_csv, merge_history, read_merged_history
 from .cache import CachedFile, ControllerFiles, controller_key
 from .ionames import IONames, parse_ioname
-from .jobs import NUMBERING, JobLine, JobListing, parse_job
+from .jobs import NUMBERING, JobLine, JobListing, inner_name, parse_job
 from .loading import (NAME_FILES, FileOutcome, NamesReport, cached_job, cached_names, load_job, load_names,
                       parse_names)
 from .names import AmbiguousName, Names, Target
@@ -30,7 +30,7 @@ from .varnames import VarNameEntry, VarNames, parse_varname
 __all__ = [
     "PENDANT_NAMES", "HistoryEntry", "history_csv", "merge_history", "read_merged_history",
     "CachedFile", "ControllerFiles", "controller_key", "IONames", "parse_ioname", "NUMBERING",
-    "JobLine", "JobListing", "parse_job", "NAME_FILES", "FileOutcome", "NamesReport",
+    "JobLine", "JobListing", "parse_job", "inner_name", "NAME_FILES", "FileOutcome", "NamesReport",
     "cached_names", "load_names", "parse_names", "cached_job", "load_job", "AmbiguousName", "Names", "Target", "REMEDIES",
     "Remedy", "remedy_for", "Signal", "looks_like_signal", "parse_signal", "VarNameEntry",
     "VarNames", "parse_varname",

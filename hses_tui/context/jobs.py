@@ -52,6 +52,20 @@ def parse_job(data: bytes | str, encoding: str = "cp932") -> JobListing:
     return job
 
 
+def inner_name(file_name: str, data: bytes, encoding: str = "cp932") -> str | None:
+    """The job name a .JBI's ``//NAME`` line (in ``data``, the file or its first 4 kB) gives when it is not the file name's (``TEST`` inside
+    ``TEST.OLD.JBI``), else None. A controller files a loaded job by that name, so an upload under
+    another file name may land as, and replace, the job it names (no source here says either way:
+    the operator is told before the upload, FILES.md)."""
+    if not file_name.upper().endswith(".JBI"):
+        return None
+    head = data[:4096].split(b"//INST", 1)[0]  # //NAME is in the header, before //INST
+    name = parse_job(head, encoding).name
+    if not name or name.upper() == file_name[:-4].upper():
+        return None
+    return name
+
+
 def _parse(lines: list[str], job: JobListing) -> None:
     in_inst = ended = False
     for line in lines:

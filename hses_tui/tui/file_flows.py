@@ -13,7 +13,8 @@ from rich.text import Text
 from textual import work
 
 from hses_tui.client.errors import TransferCancelled
-from hses_tui.protocol import HSESError, InvalidRequest, check_file_name
+from hses_tui.context import inner_name
+from hses_tui.protocol import HSESError, InvalidRequest, check_file_name, shown
 from hses_tui.session import Outcome
 
 from .screens.dialogs import Confirm, TypedConfirm
@@ -150,13 +151,26 @@ class FileFlows:
         try:
             name = check_file_name(path.name)
             size = path.stat().st_size
+            encoding = getattr(getattr(self.client, "config", None), "encoding", "cp932")
+            with path.open("rb") as source:  # the header alone: //NAME comes before //INST
+                job = inner_name(name, source.read(4096), encoding)
         except (InvalidRequest, OSError) as error:
             self._said(Outcome.failed(error, f"upload {path.name}"))
             return
-        exists = any(n.upper() == name.upper() for n in panel.all_names or panel.names)  # unfiltered
+        names = {n.upper() for n in panel.all_names or panel.names}  # unfiltered
+        exists = name.upper() in names
+        replaces = exists
         body = Text(f"Load {path} ({size} bytes) into the controller as {name}.")
         if exists:
             body.append(f"\n{name} exists on the controller and will be replaced.")
+        if job is not None:  # the controller may file it under the name inside (context.inner_name)
+            body.append(f"\nIts //NAME line says {shown(job)}: the controller may store it as job "
+                        f"{shown(job)}", style="bold")
+            if f"{job}.JBI".upper() in names:
+                replaces = True
+                body.append(f", replacing {shown(job)}.JBI", style="bold")
+            body.append(".", style="bold")
+        if replaces:
             confirmed = await self.push_screen_wait(TypedConfirm("Overwrite controller file?", body, name,
                                                                  "Overwrite"))
         else:
