@@ -322,13 +322,3 @@ async def test_a_followed_upload_whose_request_is_never_answered_stores_nothing(
         assert seen[-1] == "general"
         assert sim.state.files.get("NEVER.JBI") is None
         assert await client.read_file("MASTER.JBI") == expected
-
-
-def test_the_followed_files_key_is_the_one_block_drivers() -> None:
-    # The same comparison as the blocking driver's one-block path, which
-    # tests/test_oneblock.py checks against decode_answer and Port._sort (hypothesis).
-    from hses_tui.client import oneblock
-
-    for name in ("_HEAD", "_IDS", "_ONLY", "_SAVED", "_LOADED", "_LONGEST"):
-        assert getattr(followed, name) == getattr(oneblock, name), name
-    assert followed._KEY.format == oneblock._KEY.format

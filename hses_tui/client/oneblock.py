@@ -21,14 +21,15 @@ controller's address has two) always takes the general path, whose ``_sort`` com
 from __future__ import annotations
 
 import logging
-import struct
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from hses_tui.protocol import Service, UnknownStatus
-from hses_tui.protocol.files import file_ack, file_data, file_name_bytes, file_request
-from hses_tui.protocol.framing import HEADER_SIZE, IDENTIFIER, LAST_BLOCK, MAX_DATA, Division
+from hses_tui.protocol.files import (ANSWER_FIELDS, ANSWER_HEAD, ANSWER_IDS, LOADED, LONGEST_ANSWER,
+                                     ONLY_BLOCK, SAVED, file_ack, file_data, file_name_bytes,
+                                     file_request)
+from hses_tui.protocol.framing import HEADER_SIZE, LAST_BLOCK, MAX_DATA
 
 from . import blocks
 from .blocks import Download, NothingArrived, Upload
@@ -43,17 +44,10 @@ __all__ = ["read_file", "download", "upload"]
 
 _SAVE = Service.FILE_SAVE
 _LOAD = Service.FILE_LOAD
-_ONLY = LAST_BLOCK | 1  # the first block, and the last
-_LONGEST = HEADER_SIZE + MAX_DATA
 _monotonic = time.monotonic
-# The answer's fields that decode_answer and Port._sort check, reserve 1, reserve 2 and the padding
-# skipped as they do: the identifier and header size; the data size; division, ACK and request id;
-# the block number; service, status and added-status size.
-_KEY = struct.Struct("<6sHx3sI8x3s")
-_HEAD = IDENTIFIER + HEADER_SIZE.to_bytes(2, "little")
-_IDS = [bytes((Division.FILE, 1, request_id)) for request_id in range(256)]  # division, ACK, id
-_SAVED = bytes((_SAVE | 0x80, 0, 0))  # the save's answer service, status 0, no added status
-_LOADED = bytes((_LOAD | 0x80, 0, 0))
+# One block's answers recognised by one comparison (protocol/files.py ANSWER_FIELDS).
+_KEY, _HEAD, _IDS = ANSWER_FIELDS, ANSWER_HEAD, ANSWER_IDS
+_SAVED, _LOADED, _ONLY, _LONGEST = SAVED, LOADED, ONLY_BLOCK, LONGEST_ANSWER
 
 
 def read_file(client: "HSESClient", name: str) -> bytes:

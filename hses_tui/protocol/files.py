@@ -133,6 +133,22 @@ def file_data(service: Service, request_id: int, block: int, chunk: bytes, last:
 
 # --------------------------------------------------------------------------- controller packets (answer layout)
 
+# One block's answer recognised by one unpack and one comparison (client/oneblock.py on the
+# blocking driver, client/followed.py in the asyncio follow): the fields decode_answer and
+# Port._sort check, reserve 1, reserve 2 and the padding skipped as decode_answer skips them.
+# ANSWER_FIELDS.unpack_from(datagram) == (ANSWER_HEAD, data size, ANSWER_IDS[request id], block,
+# SAVED or LOADED): identifier and header size; data size; division, ACK and request id; block
+# number; service, status 0 and no added status. tests/test_oneblock.py checks it against
+# decode_answer and Port._sort.
+ANSWER_FIELDS = struct.Struct("<6sHx3sI8x3s")
+ANSWER_HEAD = _HEAD
+ANSWER_IDS = tuple(bytes((Division.FILE, 1, request_id)) for request_id in range(256))
+SAVED = bytes((Service.FILE_SAVE | 0x80, 0, 0))
+LOADED = bytes((Service.FILE_LOAD | 0x80, 0, 0))
+ONLY_BLOCK = LAST_BLOCK | 1  # the first block, and the last
+LONGEST_ANSWER = HEADER_SIZE + MAX_DATA
+
+
 def controller_data(service: Service, request_id: int, block: int, chunk: bytes) -> bytes:
     """A controller data block of a list or save; ``block`` already carries bit 31 when last."""
     return AnswerPacket(Division.FILE, request_id, service | 0x80, data=chunk, block=block).encode()
