@@ -200,6 +200,17 @@ class Port:
             else:
                 self._follow()
 
+    def _set_wait(self) -> bool:
+        """The socket's receive timeout set to the follow's wait, once; False where it cannot be
+        set: no following from then on (a wait could block the loop)."""
+        try:
+            self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _timeval(_FOLLOW_WAIT_S))
+        except OSError:
+            self._skip = self._backoff = _FOLLOW_BACKOFF_MAX
+            return False
+        self._wait_set = True
+        return True
+
     def _follow(self, data: bytes = b"", addr: Any = None) -> None:
         """A transfer is under way: its answer to what it just sent (the next block, or the ACK
         of its block) usually comes within tens of microseconds, so wait for it here, briefly,
@@ -217,15 +228,10 @@ class Port:
         then, never one per block. Every datagram is sorted as in ``_on_readable``; ``data``
         (from ``addr``): one the reader callback has read already, taken first."""
         sock = self.sock
-        if not self._wait_set:
-            try:
-                sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _timeval(_FOLLOW_WAIT_S))
-            except OSError:  # no receive timeout here: never follow (a wait could block)
-                self._skip = self._backoff = _FOLLOW_BACKOFF_MAX
-                if addr is not None:
-                    self._dispatch(data, addr, True)
-                return
-            self._wait_set = True
+        if not self._wait_set and not self._set_wait():
+            if addr is not None:
+                self._dispatch(data, addr, True)
+            return
         recvfrom = sock.recvfrom
         sort = self._sort
         self._follow_end = _monotonic() + _FOLLOW_BUDGET_S
@@ -310,13 +316,8 @@ class Port:
         if self._follow_end or self._skip or not _DONTWAIT or self.closed:
             return False
         sock = self.sock
-        if not self._wait_set:
-            try:
-                sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVTIMEO, _timeval(_FOLLOW_WAIT_S))
-            except OSError:  # no receive timeout here: never follow (a wait could block)
-                self._skip = self._backoff = _FOLLOW_BACKOFF_MAX
-                return False
-            self._wait_set = True
+        if not self._wait_set and not self._set_wait():
+            return False
         self._follow_end = _monotonic() + _FOLLOW_BUDGET_S
         self._in_task = True
         sock.setblocking(True)
