@@ -14,6 +14,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import Iterator
 
 import pytest
 
@@ -340,46 +341,38 @@ def test_app_without_host_is_a_usage_error(run) -> None:
     assert code == 2 and "--demo" in err
 
 
-def readonly_folder(path: Path):
-    """Make ``path`` unwritable even for root (chattr +i); returns an undo callable or None."""
-    if os.geteuid() != 0:
-        path.chmod(0o555)
-        return lambda: path.chmod(0o755)
-    if shutil.which("chattr") and subprocess.run(["chattr", "+i", str(path)],
-                                                 capture_output=True).returncode == 0:
-        return lambda: subprocess.run(["chattr", "-i", str(path)], check=True)
-    return None
-
-
-def test_download_into_a_read_only_folder(sim, run, tmp_path: Path) -> None:
+@pytest.fixture
+def read_only(tmp_path: Path) -> Iterator[Path]:
+    """A folder unwritable even for root (chattr +i), made writable again after the test."""
     folder = tmp_path / "ro"
     folder.mkdir()
-    undo = readonly_folder(folder)
-    if undo is None:
+    if os.geteuid() != 0:
+        folder.chmod(0o555)
+        undo = lambda: folder.chmod(0o755)  # noqa: E731
+    elif shutil.which("chattr") and subprocess.run(["chattr", "+i", str(folder)],
+                                                   capture_output=True).returncode == 0:
+        undo = lambda: subprocess.run(["chattr", "-i", str(folder)], check=True)  # noqa: E731
+    else:
         pytest.skip("cannot make a read-only folder here")
     try:
-        code, _, err = run("files", "get", "MASTER.JBI", str(folder))
+        yield folder
     finally:
         undo()
-    assert code == 2 and "read-only" in err and list(folder.iterdir()) == []
+
+
+def test_download_into_a_read_only_folder(sim, run, read_only: Path) -> None:
+    code, _, err = run("files", "get", "MASTER.JBI", str(read_only))
+    assert code == 2 and "read-only" in err and list(read_only.iterdir()) == []
     # Said before the transfer, with what to do, not after the file came (tryout).
     assert "choose a folder you can write to" in err and sim.counters.files == [], err
 
 
-def test_backup_into_a_read_only_folder_downloads_nothing(sim, run, tmp_path: Path) -> None:
-    folder = tmp_path / "ro"
-    folder.mkdir()
-    undo = readonly_folder(folder)
-    if undo is None:
-        pytest.skip("cannot make a read-only folder here")
-    try:
-        code, out, err = run("backup", str(folder))
-    finally:
-        undo()
+def test_backup_into_a_read_only_folder_downloads_nothing(sim, run, read_only: Path) -> None:
+    code, out, err = run("backup", str(read_only))
     # One message before any transfer, not one failure per file after its download.
     assert code == 2 and "choose a folder you can write to" in err, err
-    assert err.count(str(folder)) == 1 and "MASTER.JBI" not in err and out == ""
-    assert sim.counters.files == [] and list(folder.iterdir()) == []
+    assert err.count(str(read_only)) == 1 and "MASTER.JBI" not in err and out == ""
+    assert sim.counters.files == [] and list(read_only.iterdir()) == []
 
 
 @contextlib.contextmanager

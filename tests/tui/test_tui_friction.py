@@ -58,6 +58,13 @@ async def test_a_cancelled_upload_says_cancelled_and_that_nothing_was_left(tmp_p
         await mon.until(lambda: "upload BIG.JBI: cancelled; nothing was left on the controller" in mon.text())
         assert "failed" not in mon.text()
         assert mon.sim.state.files.get("BIG.JBI") is None
+        # The toast (title "Cancelled") says it too, once, never "transfer failed: ... cancelled" (trust2).
+        await mon.until(lambda: any(n.startswith("upload BIG.JBI") for n in mon.notes()), message=str(mon.notes()))
+        toast = next(n for n in mon.notes() if n.startswith("upload BIG.JBI"))
+        assert "failed" not in toast, toast
+        assert toast.startswith("upload BIG.JBI: cancelled by the operator"), toast
+        assert "the controller did not store the file" in toast, toast
+        assert toast.count("BIG.JBI") == 1, toast  # not "upload BIG.JBI: ... upload BIG.JBI: ..."
 
 
 async def test_the_upload_picker_takes_a_typed_path_at_once(tmp_path):
