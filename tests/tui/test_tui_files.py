@@ -27,6 +27,17 @@ async def type_word(mon: Monitor, word: str) -> None:
     await mon.press("enter")
 
 
+async def pick_for_upload(mon: Monitor, local) -> None:
+    """Files, then u, then ``local``'s name typed in the picker (relative to the download folder)."""
+    await mon.show("files")
+    await mon.until(lambda: mon.app.panel("files").names)
+    await mon.press("u")
+    await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
+    mon.app.screen.query_one("#path", Input).focus()
+    await mon.type(local.name)
+    await mon.press("enter")
+
+
 async def test_download_saves_the_exact_bytes(tmp_path):
     async with monitor(tmp_path) as mon:
         name = "TEST.JBI"
@@ -67,14 +78,7 @@ async def test_upload_from_the_picker_puts_the_file_in_the_controller(tmp_path):
     local = tmp_path / "downloads" / "NEWJOB.JBI"
     async with monitor(tmp_path, allow_writes=True) as mon:
         local.write_bytes(job)
-        await mon.show("files")
-        await mon.until(lambda: mon.app.panel("files").names)
-        await mon.press("u")
-        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
-        path_field = mon.app.screen.query_one("#path", Input)
-        path_field.focus()
-        await mon.type(local.name)  # relative to the picker's folder (the download folder)
-        await mon.press("enter")
+        await pick_for_upload(mon, local)
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         assert "NEWJOB.JBI" in mon.text()
         await mon.click("#ok")
@@ -89,13 +93,7 @@ async def test_upload_over_an_existing_controller_file_needs_the_typed_name(tmp_
         original = mon.sim.state.files.get("TEST.JBI")
         local = tmp_path / "downloads" / "TEST.JBI"
         local.write_bytes(original.replace(b"NOP", b"NOP\r\n'changed here", 1))
-        await mon.show("files")
-        await mon.until(lambda: "TEST.JBI" in mon.app.panel("files").names)
-        await mon.press("u")
-        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
-        mon.app.screen.query_one("#path", Input).focus()
-        await mon.type(local.name)
-        await mon.press("enter")
+        await pick_for_upload(mon, local)
         await type_word(mon, "TEST.JBI")
         await mon.until(lambda: mon.sim.state.files.get("TEST.JBI") == local.read_bytes())
 

@@ -5,11 +5,11 @@ was confirmed "as TEST.OLD.JBI" with a plain Upload button). Real app, simulator
 
 from __future__ import annotations
 
-from textual.widgets import Input, Static
+from textual.widgets import Static
 
 from hses_tui.context import inner_name
 from hses_tui.tui.screens.dialogs import Confirm, TypedConfirm
-from hses_tui.tui.screens.picker import FilePicker
+from test_tui_files import pick_for_upload
 from tui_helpers import monitor
 
 JOB = (b"/JOB\r\n//NAME %s\r\n//POS\r\n///NPOS 0,0,0,0,0,0\r\n//INST\r\n///DATE 2024/05/14 10:00\r\n"
@@ -26,13 +26,7 @@ def test_the_name_inside_a_job_file_is_found_only_when_it_differs() -> None:
 
 
 async def _upload(mon, local) -> None:
-    await mon.show("files")
-    await mon.until(lambda: "TEST.JBI" in mon.app.panel("files").names)
-    await mon.press("u")
-    await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
-    mon.app.screen.query_one("#path", Input).focus()
-    await mon.type(local.name)
-    await mon.press("enter")
+    await pick_for_upload(mon, local)
     await mon.until(lambda: isinstance(mon.app.screen, (Confirm, TypedConfirm)))
 
 
