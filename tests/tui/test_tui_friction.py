@@ -13,6 +13,7 @@ from hses_tui.tui.screens.editor import VariableEditor
 from hses_tui.tui.screens.help import Help
 from hses_tui.tui.screens.picker import FilePicker
 from reliability.controller import big_job
+from test_tui_files import pick_for_upload
 from tui_helpers import monitor
 
 
@@ -43,12 +44,7 @@ async def test_a_cancelled_upload_says_cancelled_and_that_nothing_was_left(tmp_p
                        allow_writes=True) as mon:
         local.write_bytes(big_job(2_000_000))  # thousands of blocks: seconds to cancel in
         client = mon.app.client
-        await mon.show("files")
-        await mon.until(lambda: mon.app.panel("files").names)
-        await mon.press("u")
-        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
-        await mon.type(local.name)
-        await mon.press("enter")
+        await pick_for_upload(mon, local)
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         await mon.click("#ok")
         await mon.until(lambda: client.transferring)

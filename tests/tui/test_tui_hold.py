@@ -10,6 +10,7 @@ from textual.widgets import DataTable
 from hses_tui.sim import Faults, SimConfig
 from hses_tui.tui.screens.dialogs import Confirm
 from reliability.controller import big_job
+from test_tui_files import pick_for_upload
 from tui_helpers import monitor
 
 
@@ -120,23 +121,13 @@ async def test_a_command_the_controller_will_refuse_says_so_and_sends_nothing(tm
 
 
 async def test_esc_cancels_an_upload_and_the_controller_keeps_no_partial_job(tmp_path):
-    from textual.widgets import Input
-
-    from hses_tui.tui.screens.picker import FilePicker
-
     local = tmp_path / "downloads" / "BIG.JBI"
     async with monitor(tmp_path, SimConfig(motion=False, file_block_size=16), Faults(service_ms=5.0),
                        prepare=lambda sim: sim.state.set_mode("TEACH", remote=True),  # a YRC1000 loads in TEACH
                        allow_writes=True, allow_control=True) as mon:
         local.write_bytes(big_job(2_000_000))  # 4,000+ blocks of 479 bytes: 20 s or more at 5 ms a block
         client = mon.app.client
-        await mon.show("files")
-        await mon.until(lambda: mon.app.panel("files").names)
-        await mon.press("u")
-        await mon.until(lambda: isinstance(mon.app.screen, FilePicker))
-        mon.app.screen.query_one("#path", Input).focus()
-        await mon.type(local.name)
-        await mon.press("enter")
+        await pick_for_upload(mon, local)
         await mon.until(lambda: isinstance(mon.app.screen, Confirm))
         await mon.click("#ok")
         await mon.until(lambda: client.transferring)
