@@ -7,7 +7,7 @@ import errno
 import pytest
 
 from hses_tui.client import NotPermitted, OutcomeUnknown, Unreachable
-from hses_tui.protocol import Alarm, ControllerError, Frame, InvalidRequest, Position
+from hses_tui.protocol import Alarm, ControllerError, Frame, InvalidRequest, Position, Text
 from hses_tui.tui.clock import FixedClock
 from hses_tui.tui.messages import AlarmsUpdated, ScreenData, StatusUpdated
 from hses_tui.tui.poller import INTERVALS, Poller
@@ -64,6 +64,12 @@ def test_values_are_shown_in_the_operators_units():
                                              (3, 0b100101, "37 [SUT]"), (9, 0xFFFF, "65535 [-1]"), (9, 5, "5")])
 def test_alarm_sub_codes_by_type(kind, data, shown):
     assert sub_code(Alarm(1234, data, kind)) == shown
+
+
+def test_a_sub_code_string_that_repeats_the_number_is_not_shown_twice():
+    # The demo's 8001 WIRE STICK: data 1 with the string "[1]" read "sub 1 [1]" (tryout).
+    assert sub_code(Alarm(8001, 1, 0, sub_code_info=Text(b"[1]"))) == "1"
+    assert sub_code(Alarm(1377, 2, 0, sub_code_info=Text(b"[SV#1]"))) == "2 [SV#1]"
 
 
 def test_io_addresses_in_the_pendants_words():

@@ -65,7 +65,8 @@ def sub_code(alarm: Any) -> str:
         form = f"[{data - 0x10000}]"
     else:
         form = ""
-    return f"{data} {form}" if form else str(data)
+    # A sub-code string that only repeats the number ("[1]" beside 1) says nothing more.
+    return f"{data} {form}" if form and form.strip("[] ") != str(data) else str(data)
 
 
 def alarm_row(alarm: Any) -> tuple[Any, ...]:
