@@ -25,7 +25,6 @@ from hses_tui.protocol import (ControllerError, InvalidRequest, Kind, Service, U
                                parse_file_list)
 from hses_tui.protocol.files import file_name_bytes
 from hses_tui.protocol.framing import ANSWER_STATUSES, LAST_BLOCK, MAX_DATA
-from hses_tui.protocol.text import check_encoding
 
 from . import followed
 from ._aio import asyncio
@@ -64,19 +63,6 @@ def _answer_service(service: Service) -> int:
 
 def _name_bytes(client: "HSESClient", name: str, pattern: bool = False) -> bytes:
     return encode_name(name, client.config.encoding, pattern=pattern)
-
-
-def _checked_name_bytes(client: "HSESClient", name: str) -> bytes:
-    """``name``, already through check_file_name, in the pendant encoding (encode_name without
-    checking the name a second time: once per file is enough)."""
-    encoding = client.config.encoding
-    try:
-        return name.encode(encoding)
-    except LookupError:
-        check_encoding(encoding)  # says which encoding is unknown
-        raise
-    except UnicodeEncodeError:
-        return encode_name(name, encoding)  # the same InvalidRequest as everywhere else
 
 
 def _start_download(client: "HSESClient", exchange: "Exchange", service: Service, payload: bytes,
@@ -234,8 +220,7 @@ def read_file(client: "HSESClient", name: str, progress: Progress | None = None,
 
 def read_file_now(client: "HSESClient", name: str, progress: Progress | None = None) -> bytes:
     """``read_file`` on the blocking driver, as a plain function."""
-    name = check_file_name(name)
-    return receive_now(client, Service.FILE_SAVE, _checked_name_bytes(client, name),
+    return receive_now(client, Service.FILE_SAVE, file_name_bytes(name, client.config.encoding),
                        f"download {name}", progress)
 
 
@@ -406,16 +391,19 @@ def _read_whole(path: Path) -> bytes:
         os.close(fd)
 
 
-def _upload_source(client: "HSESClient", local_path: Path,
-                   name: str | None) -> tuple[str, bytes, bytes]:
-    """The name it is stored as, the whole content and the name's bytes; a bad name or an
+def upload_source(client: "HSESClient", local_path: Path,
+                  name: str | None) -> tuple[str, bytes, bytes]:
+    """The name it is stored as, the whole content and the name's bytes: the name checked first,
+    then the whole file read (a source vanishing later cannot matter). A bad name or an
     unreadable file fails here, with nothing sent."""
-    name = check_file_name(name if name is not None else local_path.name)
+    if name is None:
+        name = local_path.name
+    name_bytes = file_name_bytes(name, client.config.encoding)
     try:
-        data = _read_whole(local_path)  # whole file first: a source vanishing later cannot matter
+        data = _read_whole(local_path)
     except OSError as exc:
         raise _local_error(exc, f"cannot read {local_path}") from None
-    return name, data, _checked_name_bytes(client, name)
+    return name, data, name_bytes
 
 
 def _start_upload(client: "HSESClient", exchange: "Exchange", label: str, name_bytes: bytes,
@@ -453,15 +441,7 @@ async def upload(client: "HSESClient", local_path: "str | Path", name: str | Non
     if lock is not None:
         await lock.acquire()
     try:
-        if name is None:
-            name = path.name
-        # The name checked first, then the whole file read (a source vanishing later cannot
-        # matter): a bad name or an unreadable file fails here, with nothing sent.
-        name_bytes = file_name_bytes(name, client.config.encoding)
-        try:
-            data = _read_whole(path)
-        except OSError as exc:
-            raise _local_error(exc, f"cannot read {path}") from None
+        name, data, name_bytes = upload_source(client, path, name)
         channel = client._file_channel()
         blocking = getattr(channel, "open_now", None) is not None  # the blocking driver's
         service = Service.FILE_LOAD
@@ -517,7 +497,12 @@ def upload_now(client: "HSESClient", local_path: Path, name: str | None,
                progress: Progress | None) -> str:
     """``upload`` on the blocking driver, as a plain function (no coroutine per transfer). A
     Ctrl-C retires the id as a cancel does."""
-    name, data, name_bytes = _upload_source(client, local_path, name)
+    return load_now(client, *upload_source(client, local_path, name), progress)
+
+
+def load_now(client: "HSESClient", name: str, data: bytes, name_bytes: bytes,
+             progress: Progress | None) -> str:
+    """``upload_now`` of a source already read (``upload_source``)."""
     channel = client._file_channel()
     service = Service.FILE_LOAD
     label = f"upload {name}"

@@ -34,8 +34,8 @@ from hses_tui.protocol.framing import HEADER_SIZE, LAST_BLOCK, MAX_DATA
 from . import blocks
 from .blocks import Download, NothingArrived, Upload
 from .errors import TransferError
-from .files import (_download_target, _local_error, _no_answer, _read_whole, _unreachable,
-                    upload_now, write_atomically)
+from .files import (_download_target, _no_answer, _unreachable, load_now, upload_source,
+                    write_atomically)
 
 if TYPE_CHECKING:
     from .client import HSESClient
@@ -117,16 +117,10 @@ def download(client: "HSESClient", name: str, dest: Path, overwrite: bool) -> Pa
 def upload(client: "HSESClient", path: Path, name: str | None) -> str:
     """``files.upload_now`` without a progress callback (the write already permitted): the same
     outcome, errors and counts; a file of more than one block goes there."""
-    if name is None:
-        name = path.name
+    name, data, name_bytes = upload_source(client, path, name)
+    if len(data) > MAX_DATA:  # more than one block: the general path, with the source read
+        return load_now(client, name, data, name_bytes, None)
     config = client.config
-    name_bytes = file_name_bytes(name, config.encoding)  # the name first: nothing read otherwise
-    try:
-        data = _read_whole(path)  # whole first: a source vanishing later cannot matter
-    except OSError as exc:
-        raise _local_error(exc, f"cannot read {path}") from None
-    if len(data) > MAX_DATA:  # more than one block: read again there (0.1 % of a 1 MiB upload)
-        return upload_now(client, path, name, None)
     channel = client._file_channel()
     stats = client.stats
     timeout = config.file_timeout
