@@ -18,14 +18,13 @@ from __future__ import annotations
 import hashlib
 import json
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
 from hses_tui import protocol as P
 from hses_tui.client import HSESClient, LocalFileError, TransferError, Unreachable
-from hses_tui.client.files import CMOS_BACKUP_NAME, write_atomically
+from hses_tui.client.files import CMOS_BACKUP_NAME, check_writable, write_atomically
 
 from .exits import EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE, UsageError
 from .output import Output, error, progress_reporter
@@ -176,16 +175,13 @@ class Backup:
 
 
 def _writable_folder(folder: Path) -> None:
-    """Make the folder and prove a file can be written in it before anything is downloaded: a
-    read-only folder would otherwise fail every file after its transfer, one by one."""
+    """Make the folder, and find one the user cannot write before anything is downloaded."""
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder, prefix=".hses-tui-probe."):
-            pass
     except OSError as exc:
-        reason = exc.strerror or str(exc)
-        raise LocalFileError(f"cannot write into {folder}: {reason}; choose a folder you can "
-                             "write to. Nothing was downloaded.") from None
+        raise LocalFileError(f"cannot create {folder}: {exc.strerror or exc}; choose a folder you "
+                             "can write to. Nothing was downloaded.") from None
+    check_writable(folder)
 
 
 async def _identify(client: HSESClient, identity: dict[str, Any]) -> None:

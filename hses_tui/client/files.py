@@ -282,11 +282,16 @@ def _download_target(name: str, dest: Path, overwrite: bool) -> Path:
     if not overwrite and target.exists():
         raise LocalFileError(f"{target} already exists; not overwritten (use overwrite / "
                              "--overwrite to replace it). Nothing was downloaded.")
-    # Before the transfer, not after it: a folder that cannot take the file is said at once.
-    if not os.access(target.parent, os.W_OK | os.X_OK):
-        raise LocalFileError(f"cannot save into {target.parent}: the folder is read-only for you; "
-                             "choose a folder you can write to. Nothing was downloaded.")
+    check_writable(target.parent)
     return target
+
+
+def check_writable(folder: Path) -> None:
+    """Before a transfer, not after it: a folder the user cannot create files in is said at once,
+    with what to do (a download, or a backup's every file, would fail after its transfer)."""
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise LocalFileError(f"cannot save into {folder}: the folder is read-only for you; "
+                             "choose a folder you can write to. Nothing was downloaded.")
 
 
 async def download(client: "HSESClient", name: str, dest: "str | Path", progress: Progress | None,
