@@ -110,6 +110,21 @@ async def _load(client: "HSESClient", settings: "Settings") -> "NamesReport":
     return await load_names(client, _controller_files(client), settings.names_file)
 
 
+def _cached(client: "HSESClient", settings: "Settings") -> "NamesReport":
+    from hses_tui.context import cached_names
+    return cached_names(_controller_files(client), settings.names_file, client.config.encoding)
+
+
+async def names_report(client: "HSESClient", settings: "Settings", download: bool) -> "NamesReport":
+    """The controller's names: downloaded when ``download`` (and where they came from said, if
+    not fresh), else the cached copy with no transfer (read and watch of addresses alone)."""
+    if not download:
+        return _cached(client, settings)
+    report = await _load(client, settings)
+    _note_where_names_came_from(report)
+    return report
+
+
 def _resolve(targets: list[_Target], report: "NamesReport | None", where: str) -> list[_Target]:
     from hses_tui.context import AmbiguousName, Signal
     resolved = []
@@ -149,13 +164,7 @@ def _note_where_names_came_from(report: "NamesReport") -> None:
 
 async def cmd_read(client: "HSESClient", args, out: Output, settings: "Settings") -> int:
     targets = parse_targets(args.addresses)
-    report = None
-    if read_needs_files(args):
-        report = await _load(client, settings)
-        _note_where_names_came_from(report)
-    elif not args.no_names:
-        from hses_tui.context import cached_names
-        report = cached_names(_controller_files(client), settings.names_file, client.config.encoding)
+    report = None if args.no_names else await names_report(client, settings, read_needs_files(args))
     targets = _resolve(targets, report, client.address)
     # B010 and PART_COUNT are one variable: read once (first mention first)
     unique: dict[tuple, _Target] = {}
@@ -224,11 +233,7 @@ def _io_cell(value: int) -> str:
 
 # ----------------------------------------------------------------------------------- names
 async def cmd_names(client: "HSESClient", args, out: Output, settings: "Settings") -> int:
-    from hses_tui.context import cached_names
-    if args.cached:
-        report = cached_names(_controller_files(client), settings.names_file, client.config.encoding)
-    else:
-        report = await _load(client, settings)
+    report = _cached(client, settings) if args.cached else await _load(client, settings)
     if out.as_json:
         out.json({"controller": client.address, "files": [f.as_dict() for f in report.files],
                   **report.names.as_dict()})

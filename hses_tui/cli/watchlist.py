@@ -51,13 +51,9 @@ async def resolve(client: Any, texts: Sequence[str], settings: Any, use_names: b
     out three file-port timeouts before its first line where the file port did not answer)."""
     parsed = names_cli.parse_targets(texts)
     report = None
-    if use_names and cached_unless_named and not any(t.name for t in parsed):
-        from hses_tui.context import cached_names
-        report = cached_names(names_cli._controller_files(client), settings.names_file,
-                              client.config.encoding)
-    elif use_names:
-        report = await names_cli._load(client, settings)
-        names_cli._note_where_names_came_from(report)
+    if use_names:
+        download = not cached_unless_named or any(t.name for t in parsed)
+        report = await names_cli.names_report(client, settings, download)
     watch = WatchList()
     for t in names_cli._resolve(parsed, report, client.address):
         if t.signal is not None:
